@@ -1,0 +1,5 @@
+//! The `rerl` command-line tool.
+
+fn main() {
+    println!("rerl");
+}

@@ -1,0 +1,5 @@
+//! # rerl-envs: environments
+//!
+//! The crafting world, featured object collection, Overcooked and the contextual bandit.
+//!
+//! **Architecture Invariant:** depends only on `rerl-lang` among rerl crates.

@@ -1,0 +1,75 @@
+//! The reward-model trait.
+
+/// A trajectory with its label: `true` when it achieves the task.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+pub struct Labelled {
+    /// The trajectory as a string of task symbols.
+    pub trajectory: String,
+    /// Whether it is rewarding.
+    pub label: bool,
+}
+
+impl Labelled {
+    /// A labelled trajectory.
+    pub fn new(trajectory: impl Into<String>, label: bool) -> Self {
+        Labelled {
+            trajectory: trajectory.into(),
+            label,
+        }
+    }
+}
+
+/// What a model's scores mean, for callers that need a probability (query proposal).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ScoreKind {
+    /// Scores lie in `[0, 1]` and can be used as probabilities.
+    Probability,
+    /// Scores are unbounded (for example a log-likelihood ratio); squash with a sigmoid.
+    Unbounded,
+}
+
+/// Errors of reward models; each names its culprit.
+#[derive(Debug, thiserror::Error)]
+pub enum RewardError {
+    /// Fitting found no model (for example the synthesizer stopped at a limit).
+    #[error("{model}: fitting failed: {reason}")]
+    Fit {
+        /// The model's name.
+        model: String,
+        /// What happened.
+        reason: String,
+    },
+    /// `score` was called before `fit`.
+    #[error("{model}: score called before fit")]
+    NotFitted {
+        /// The model's name.
+        model: String,
+    },
+}
+
+/// A learned reward function over trajectories. Object-safe: experiments hold
+/// `Box<dyn RewardModel>`.
+pub trait RewardModel {
+    /// A short name for tables and records ("RERL", "LSTM-LM", ...).
+    fn name(&self) -> String;
+
+    /// Fits the model on `data` from scratch.
+    fn fit(&mut self, data: &[Labelled]) -> Result<(), RewardError>;
+
+    /// Refits after more data arrived; `data` is the whole training set so far. Models that can
+    /// continue training (the LSTMs) do so; the default fits from scratch.
+    fn refit(&mut self, data: &[Labelled]) -> Result<(), RewardError> {
+        self.fit(data)
+    }
+
+    /// The score of `trajectory`: higher means more likely rewarding.
+    fn score(&self, trajectory: &str) -> Result<f64, RewardError>;
+
+    /// Scores of many trajectories (models may batch).
+    fn score_all(&self, trajectories: &[&str]) -> Result<Vec<f64>, RewardError> {
+        trajectories.iter().map(|t| self.score(t)).collect()
+    }
+
+    /// What the scores mean.
+    fn score_kind(&self) -> ScoreKind;
+}

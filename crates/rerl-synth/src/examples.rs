@@ -1,0 +1,74 @@
+//! Labelled example sets.
+
+use rerl_lang::{Alphabet, LangError};
+
+/// Errors of this crate; each names its culprit.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum SynthError {
+    /// A string is both a positive and a negative example.
+    #[error("the string {string:?} is both a positive and a negative example")]
+    Contradiction {
+        /// The contradicting string.
+        string: String,
+    },
+    /// An example uses a symbol outside the alphabet, or the alphabet is invalid.
+    #[error(transparent)]
+    Lang(#[from] LangError),
+}
+
+/// Positive and negative example strings over an alphabet (the empty string is allowed).
+///
+/// Duplicates are removed; order of first appearance is kept.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Examples {
+    alphabet: Alphabet,
+    positive: Vec<String>,
+    negative: Vec<String>,
+}
+
+impl Examples {
+    /// Builds an example set over `alphabet`; every string must use only its symbols, and no
+    /// string may be both positive and negative.
+    pub fn new(alphabet: Alphabet, positive: Vec<String>, negative: Vec<String>) -> Result<Self, SynthError> {
+        let positive = dedup(positive);
+        let negative = dedup(negative);
+        for s in positive.iter().chain(&negative) {
+            alphabet.check(s)?;
+        }
+        if let Some(s) = positive.iter().find(|s| negative.contains(s)) {
+            return Err(SynthError::Contradiction { string: s.clone() });
+        }
+        Ok(Examples {
+            alphabet,
+            positive,
+            negative,
+        })
+    }
+
+    /// Builds an example set over the symbols seen in the examples.
+    pub fn from_strings(positive: Vec<String>, negative: Vec<String>) -> Result<Self, SynthError> {
+        let all: Vec<&String> = positive.iter().chain(&negative).collect();
+        let alphabet = Alphabet::from_examples(&all)?;
+        Self::new(alphabet, positive, negative)
+    }
+
+    /// The alphabet.
+    pub fn alphabet(&self) -> &Alphabet {
+        &self.alphabet
+    }
+
+    /// The positive examples.
+    pub fn positive(&self) -> &[String] {
+        &self.positive
+    }
+
+    /// The negative examples.
+    pub fn negative(&self) -> &[String] {
+        &self.negative
+    }
+}
+
+fn dedup(v: Vec<String>) -> Vec<String> {
+    let mut seen = rustc_hash::FxHashSet::default();
+    v.into_iter().filter(|s| seen.insert(s.clone())).collect()
+}

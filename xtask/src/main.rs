@@ -1,0 +1,5 @@
+//! `cargo xtask`: reproduction, benchmarks, data import.
+
+fn main() {
+    println!("xtask");
+}
