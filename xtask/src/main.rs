@@ -1,5 +1,49 @@
-//! `cargo xtask`: reproduction, benchmarks, data import.
+//! `cargo xtask`: project automation in Rust (benchmarks, data import, the paper's reproduction).
+//!
+//! One binary, one module per subcommand.
 
-fn main() {
-    println!("xtask");
+use clap::{Parser, Subcommand};
+
+mod bench_lstm;
+mod bench_synth;
+mod data;
+
+/// Project automation for rerl.
+#[derive(Parser)]
+#[command(name = "cargo xtask", about = "rerl project automation: benchmarks, data import, reproduction")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Benchmarks (they report what they measured).
+    #[command(subcommand)]
+    Bench(Bench),
+    /// Import external data sets.
+    #[command(subcommand)]
+    Data(Data),
+}
+
+#[derive(Subcommand)]
+enum Bench {
+    /// Run the synthesizer on every problem file of a folder and print a table.
+    Synth(bench_synth::Args),
+    /// Train the LSTM baselines on a fixed shape and report milliseconds per iteration.
+    Lstm(bench_lstm::Args),
+}
+
+#[derive(Subcommand)]
+enum Data {
+    /// Import the Overcooked-AI human trials (needs Python and PyPI).
+    Overcooked(data::OvercookedArgs),
+}
+
+fn main() -> anyhow::Result<()> {
+    match Cli::parse().command {
+        Command::Bench(Bench::Synth(args)) => bench_synth::run(args),
+        Command::Bench(Bench::Lstm(args)) => bench_lstm::run(args),
+        Command::Data(Data::Overcooked(args)) => data::overcooked(args),
+    }
 }
