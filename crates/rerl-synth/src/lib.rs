@@ -10,7 +10,9 @@
 //! **Architecture Invariant:** this crate does no I/O; it depends only on `rerl-lang`.
 
 mod examples;
+mod format;
 mod search;
 
 pub use examples::{Examples, SynthError};
+pub use format::{parse_examples, Format, FormatError};
 pub use search::{synthesize, Limits, Outcome, Solution, Stats, StopReason, SynthOptions};

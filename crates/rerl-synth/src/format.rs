@@ -1,0 +1,659 @@
+//! Example files as text: three formats, one parser, errors that name the line.
+//!
+//! - [`Format::Lines`], the format of the benchmark folders: `+ s` is a positive, `- s` a
+//!   negative, a lone `+` or `-` the empty string; lines starting with `#` and blank lines are
+//!   skipped, and a `#` after the string starts a trailing comment.
+//! - [`Format::Sections`], the AlphaRegex format: free text, then a line `++`, positives one per
+//!   line, a line `--`, negatives one per line. A string may be written in double quotes; `""` is
+//!   the empty string. Blank lines are skipped.
+//! - [`Format::JsonLines`]: one object per line, `{"trajectory": "WISG", "label": true}`; other
+//!   keys are ignored, blank lines skipped.
+//!
+//! The functions take `&str`: reading files is the caller's business.
+
+use std::collections::HashMap;
+
+use rerl_lang::Alphabet;
+
+use crate::{Examples, SynthError};
+
+/// An example-file format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Format {
+    /// `+ s` / `- s` lines.
+    Lines,
+    /// Free text, `++`, positives, `--`, negatives.
+    Sections,
+    /// JSON Lines with `trajectory` and `label` keys.
+    JsonLines,
+}
+
+impl Format {
+    /// All formats, in the order [`Format::detect`] tries them.
+    pub const ALL: [Format; 3] = [Format::Sections, Format::JsonLines, Format::Lines];
+
+    /// The format's short name: `lines`, `sections` or `jsonl`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Lines => "lines",
+            Format::Sections => "sections",
+            Format::JsonLines => "jsonl",
+        }
+    }
+
+    /// Guesses the format of `text`: [`Format::Sections`] when some line is `++`, otherwise
+    /// judged by the first line that is neither blank nor a `#` comment: `{` starts JSON Lines,
+    /// `+` or `-` starts the line format. `None` when no rule applies (an empty text included).
+    ///
+    /// ```
+    /// use rerl_synth::Format;
+    /// assert_eq!(Format::detect("# a comment\n+ 01\n- 10\n"), Some(Format::Lines));
+    /// assert_eq!(Format::detect("alternating\n++\n01\n--\n00\n"), Some(Format::Sections));
+    /// assert_eq!(Format::detect("{\"trajectory\": \"WI\", \"label\": true}"), Some(Format::JsonLines));
+    /// assert_eq!(Format::detect("hello"), None);
+    /// ```
+    pub fn detect(text: &str) -> Option<Format> {
+        if text.lines().any(|l| l.trim() == "++") {
+            return Some(Format::Sections);
+        }
+        let first = text
+            .lines()
+            .map(str::trim)
+            .find(|l| !l.is_empty() && !l.starts_with('#'))?;
+        match first.chars().next()? {
+            '{' => Some(Format::JsonLines),
+            '+' | '-' => Some(Format::Lines),
+            _ => None,
+        }
+    }
+}
+
+impl std::fmt::Display for Format {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Format {
+    type Err = FormatError;
+
+    /// Parses a format name: `lines`, `sections`, `jsonl` (also `json-lines`, `jsonlines`).
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "lines" => Ok(Format::Lines),
+            "sections" => Ok(Format::Sections),
+            "jsonl" | "jsonlines" | "json-lines" => Ok(Format::JsonLines),
+            _ => Err(FormatError::UnknownFormatName { name: s.to_string() }),
+        }
+    }
+}
+
+/// Errors reading example text; each names its culprit (the line number is 1-based).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum FormatError {
+    /// The text holds no example at all.
+    #[error("no examples (the input is empty or holds only comments and blank lines)")]
+    NoExamples,
+    /// No format was given and none could be recognised.
+    #[error(
+        "line {line}: cannot tell the format from {content:?} (expected `+ s`/`- s` lines, a `++`/`--` \
+         section file, or JSON Lines); give the format explicitly"
+    )]
+    Undetected {
+        /// The first significant line.
+        line: usize,
+        /// Its text.
+        content: String,
+    },
+    /// A line does not fit the format.
+    #[error("line {line}: malformed line {content:?}: {reason}")]
+    Malformed {
+        /// The line number.
+        line: usize,
+        /// The line's text.
+        content: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A section file lacks its `++` or `--` line.
+    #[error("missing a line {marker:?}: {reason}")]
+    MissingMarker {
+        /// The missing marker, `++` or `--`.
+        marker: &'static str,
+        /// Where it was expected.
+        reason: String,
+    },
+    /// An example uses a symbol outside the given alphabet.
+    #[error("line {line}: symbol {symbol:?} of {string:?} is not in the alphabet {alphabet:?}")]
+    UnknownSymbol {
+        /// The line number.
+        line: usize,
+        /// The offending symbol.
+        symbol: char,
+        /// The example string.
+        string: String,
+        /// The alphabet, printed.
+        alphabet: String,
+    },
+    /// An example uses a character that cannot be a task symbol (an operator, whitespace, ...).
+    #[error("line {line}: example {string:?}: {reason}")]
+    BadSymbol {
+        /// The line number.
+        line: usize,
+        /// The offending character.
+        symbol: char,
+        /// The example string.
+        string: String,
+        /// Why the character is rejected.
+        reason: String,
+    },
+    /// A string is both a positive and a negative example.
+    #[error(
+        "the string {string:?} is both a positive example (line {positive_line}) and a negative \
+         example (line {negative_line})"
+    )]
+    Contradiction {
+        /// The string.
+        string: String,
+        /// The line where it is positive (the first such line).
+        positive_line: usize,
+        /// The line where it is negative (the first such line).
+        negative_line: usize,
+    },
+    /// A format name is not one of `lines`, `sections`, `jsonl`.
+    #[error("unknown format {name:?} (known: lines, sections, jsonl)")]
+    UnknownFormatName {
+        /// The name given.
+        name: String,
+    },
+    /// The example set was rejected after parsing.
+    #[error(transparent)]
+    Examples(#[from] SynthError),
+}
+
+impl FormatError {
+    /// The line the error is about, when it is about one line.
+    pub fn line(&self) -> Option<usize> {
+        match self {
+            FormatError::Undetected { line, .. }
+            | FormatError::Malformed { line, .. }
+            | FormatError::UnknownSymbol { line, .. }
+            | FormatError::BadSymbol { line, .. } => Some(*line),
+            FormatError::Contradiction { negative_line, .. } => Some(*negative_line),
+            _ => None,
+        }
+    }
+}
+
+/// One example as read: its label, its string, its 1-based line.
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct Labelled {
+    positive: bool,
+    string: String,
+    line: usize,
+}
+
+/// Parses example text in `format` (detected with [`Format::detect`] when `None`) into
+/// [`Examples`] over `alphabet` (the symbols seen, sorted, when `None`).
+///
+/// ```
+/// use rerl_synth::{parse_examples, Format};
+/// let text = "# even number of 0s\n+ 00\n+\n- 0\n- 010\n";
+/// let examples = parse_examples(text, None, None)?;
+/// assert_eq!(examples.positive(), ["00", ""]);
+/// assert_eq!(examples.negative(), ["0", "010"]);
+/// assert_eq!(examples.alphabet().to_string(), "01");
+/// # Ok::<(), rerl_synth::FormatError>(())
+/// ```
+pub fn parse_examples(
+    text: &str,
+    format: Option<Format>,
+    alphabet: Option<&Alphabet>,
+) -> Result<Examples, FormatError> {
+    let format = match format {
+        Some(f) => f,
+        None => match Format::detect(text) {
+            Some(f) => f,
+            None => {
+                return Err(match first_significant(text) {
+                    Some((line, content)) => FormatError::Undetected {
+                        line,
+                        content: content.to_string(),
+                    },
+                    None => FormatError::NoExamples,
+                })
+            }
+        },
+    };
+    let labelled = match format {
+        Format::Lines => read_lines(text)?,
+        Format::Sections => read_sections(text)?,
+        Format::JsonLines => read_json_lines(text)?,
+    };
+    if labelled.is_empty() {
+        return Err(FormatError::NoExamples);
+    }
+    for example in &labelled {
+        check_symbols(example, alphabet)?;
+    }
+    check_contradictions(&labelled)?;
+    let (positive, negative): (Vec<Labelled>, Vec<Labelled>) = labelled.into_iter().partition(|e| e.positive);
+    let positive = positive.into_iter().map(|e| e.string).collect();
+    let negative = negative.into_iter().map(|e| e.string).collect();
+    Ok(match alphabet {
+        Some(a) => Examples::new(a.clone(), positive, negative)?,
+        None => Examples::from_strings(positive, negative)?,
+    })
+}
+
+fn first_significant(text: &str) -> Option<(usize, &str)> {
+    numbered(text).find(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+}
+
+/// Lines with their 1-based numbers, without a trailing `\r`.
+fn numbered(text: &str) -> impl Iterator<Item = (usize, &str)> {
+    text.lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.strip_suffix('\r').unwrap_or(l)))
+}
+
+fn malformed(line: usize, content: &str, reason: impl Into<String>) -> FormatError {
+    FormatError::Malformed {
+        line,
+        content: content.to_string(),
+        reason: reason.into(),
+    }
+}
+
+fn read_lines(text: &str) -> Result<Vec<Labelled>, FormatError> {
+    let mut out = Vec::new();
+    for (line, content) in numbered(text) {
+        let trimmed = content.trim();
+        if trimmed.is_empty() || trimmed.starts_with('#') {
+            continue;
+        }
+        let positive =
+            match trimmed.as_bytes()[0] {
+                b'+' => true,
+                b'-' => false,
+                _ => return Err(malformed(
+                    line,
+                    content,
+                    "expected `+ string`, `- string`, a lone `+`/`-` for the empty string, or a `#` comment",
+                )),
+            };
+        let rest = trimmed[1..].trim_start();
+        let mut words = rest.split_whitespace();
+        let string = match words.next() {
+            None => "",
+            Some(w) if w.starts_with('#') => "",
+            Some(w) => w,
+        };
+        if let Some(extra) = words.next() {
+            if !(extra.starts_with('#') || (string.is_empty() && rest.starts_with('#'))) {
+                return Err(malformed(
+                    line,
+                    content,
+                    format!("unexpected {extra:?} after the string (examples contain no whitespace)"),
+                ));
+            }
+        }
+        out.push(Labelled {
+            positive,
+            string: string.to_string(),
+            line,
+        });
+    }
+    Ok(out)
+}
+
+fn read_sections(text: &str) -> Result<Vec<Labelled>, FormatError> {
+    #[derive(PartialEq)]
+    enum State {
+        Preamble,
+        Positive,
+        Negative,
+    }
+    let mut state = State::Preamble;
+    let mut plus_line = 0;
+    let mut out = Vec::new();
+    for (line, content) in numbered(text) {
+        let trimmed = content.trim();
+        match (&state, trimmed) {
+            (State::Preamble, "++") => {
+                state = State::Positive;
+                plus_line = line;
+            }
+            (State::Preamble, _) => {}
+            (State::Positive, "--") => state = State::Negative,
+            (_, "++") => return Err(malformed(line, content, "a second `++` line")),
+            (State::Negative, "--") => return Err(malformed(line, content, "a second `--` line")),
+            (_, "") => {}
+            (_, _) => {
+                let string = unquote(trimmed).map_err(|reason| malformed(line, content, reason))?;
+                out.push(Labelled {
+                    positive: state == State::Positive,
+                    string: string.to_string(),
+                    line,
+                });
+            }
+        }
+    }
+    match state {
+        State::Preamble => Err(FormatError::MissingMarker {
+            marker: "++",
+            reason: "a section file lists positives after a line `++`".to_string(),
+        }),
+        State::Positive => Err(FormatError::MissingMarker {
+            marker: "--",
+            reason: format!("the positives that start after line {plus_line} end with a line `--`"),
+        }),
+        State::Negative => Ok(out),
+    }
+}
+
+/// A section-file string: bare, or in double quotes (`""` is the empty string).
+fn unquote(s: &str) -> Result<&str, String> {
+    let inner = if s.len() >= 2 && s.starts_with('"') && s.ends_with('"') {
+        &s[1..s.len() - 1]
+    } else {
+        s
+    };
+    if inner.chars().any(char::is_whitespace) {
+        return Err("examples contain no whitespace".to_string());
+    }
+    Ok(inner)
+}
+
+#[derive(serde::Deserialize)]
+struct JsonExample {
+    trajectory: String,
+    label: bool,
+}
+
+fn read_json_lines(text: &str) -> Result<Vec<Labelled>, FormatError> {
+    let mut out = Vec::new();
+    for (line, content) in numbered(text) {
+        if content.trim().is_empty() {
+            continue;
+        }
+        let example: JsonExample = serde_json::from_str(content).map_err(|e| {
+            malformed(
+                line,
+                content,
+                format!("expected {{\"trajectory\": \"...\", \"label\": true|false}}: {e}"),
+            )
+        })?;
+        out.push(Labelled {
+            positive: example.label,
+            string: example.trajectory,
+            line,
+        });
+    }
+    Ok(out)
+}
+
+fn check_symbols(example: &Labelled, alphabet: Option<&Alphabet>) -> Result<(), FormatError> {
+    for symbol in example.string.chars() {
+        match alphabet {
+            Some(a) if !a.contains(symbol) => {
+                return Err(FormatError::UnknownSymbol {
+                    line: example.line,
+                    symbol,
+                    string: example.string.clone(),
+                    alphabet: a.to_string(),
+                })
+            }
+            Some(_) => {}
+            None => {
+                if let Err(e) = Alphabet::new(symbol.encode_utf8(&mut [0; 4])) {
+                    return Err(FormatError::BadSymbol {
+                        line: example.line,
+                        symbol,
+                        string: example.string.clone(),
+                        reason: e.to_string(),
+                    });
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn check_contradictions(examples: &[Labelled]) -> Result<(), FormatError> {
+    // First line of each string under each label; report the contradiction met first in reading order.
+    let mut first: [HashMap<&str, usize>; 2] = [HashMap::new(), HashMap::new()];
+    for e in examples {
+        first[usize::from(e.positive)].entry(&e.string).or_insert(e.line);
+        if let Some(&other) = first[usize::from(!e.positive)].get(e.string.as_str()) {
+            let this = first[usize::from(e.positive)][e.string.as_str()];
+            let (positive_line, negative_line) = if e.positive { (this, other) } else { (other, this) };
+            return Err(FormatError::Contradiction {
+                string: e.string.clone(),
+                positive_line,
+                negative_line,
+            });
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ab() -> Alphabet {
+        Alphabet::new("01").unwrap()
+    }
+
+    #[test]
+    fn lines_format() {
+        let text = "# header | with | pipes\n+ 0\n\n+\n-   1 # trailing comment\n- 01\r\n+ 0\n";
+        let e = parse_examples(text, Some(Format::Lines), None).unwrap();
+        assert_eq!(e.positive(), ["0", ""]);
+        assert_eq!(e.negative(), ["1", "01"]);
+        assert_eq!(e.alphabet().to_string(), "01");
+    }
+
+    #[test]
+    fn lines_format_lone_sign_with_comment_is_empty_string() {
+        let e = parse_examples("+ # the empty string\n- 0\n", None, None).unwrap();
+        assert_eq!(e.positive(), [""]);
+    }
+
+    #[test]
+    fn sections_format() {
+        let text = "w has + and - in its\ndescription\n++\n0\n\"01\"\n\n\"\"\n--\n1\n  10  \n";
+        assert_eq!(Format::detect(text), Some(Format::Sections));
+        let e = parse_examples(text, None, None).unwrap();
+        assert_eq!(e.positive(), ["0", "01", ""]);
+        assert_eq!(e.negative(), ["1", "10"]);
+    }
+
+    #[test]
+    fn sections_format_without_negatives() {
+        let e = parse_examples("++\n0\n--\n", None, None).unwrap();
+        assert_eq!(e.positive(), ["0"]);
+        assert!(e.negative().is_empty());
+    }
+
+    #[test]
+    fn json_lines_format() {
+        let text = "{\"trajectory\": \"WISG\", \"label\": true}\n\n{\"label\": false, \"trajectory\": \"\", \"env\": 3}\n";
+        assert_eq!(Format::detect(text), Some(Format::JsonLines));
+        let e = parse_examples(text, None, None).unwrap();
+        assert_eq!(e.positive(), ["WISG"]);
+        assert_eq!(e.negative(), [""]);
+        assert_eq!(e.alphabet().to_string(), "GISW");
+    }
+
+    #[test]
+    fn given_alphabet_is_kept() {
+        let a = Alphabet::new("WISG").unwrap();
+        let e = parse_examples("+ WI\n- G\n", None, Some(&a)).unwrap();
+        assert_eq!(e.alphabet(), &a);
+    }
+
+    #[test]
+    fn format_names_round_trip() {
+        for f in Format::ALL {
+            assert_eq!(f.name().parse::<Format>().unwrap(), f);
+        }
+        assert!(matches!(
+            "csv".parse::<Format>(),
+            Err(FormatError::UnknownFormatName { name }) if name == "csv"
+        ));
+    }
+
+    #[test]
+    fn empty_input_is_no_examples() {
+        for text in ["", "\n\n", "# only a comment\n"] {
+            assert_eq!(
+                parse_examples(text, None, None),
+                Err(FormatError::NoExamples),
+                "{text:?}"
+            );
+        }
+        assert_eq!(
+            parse_examples("", Some(Format::JsonLines), None),
+            Err(FormatError::NoExamples)
+        );
+        assert_eq!(
+            parse_examples("text\n++\n--\n", None, None),
+            Err(FormatError::NoExamples)
+        );
+    }
+
+    #[test]
+    fn undetected_format_names_the_line() {
+        let e = parse_examples("# c\n\nhello world\n", None, None).unwrap_err();
+        assert_eq!(
+            e,
+            FormatError::Undetected {
+                line: 3,
+                content: "hello world".into()
+            }
+        );
+    }
+
+    #[test]
+    fn malformed_lines_name_line_and_content() {
+        let cases = [
+            ("+ 0\n* 01\n", 2, "* 01"),
+            ("+ 0\n- 0 1\n", 2, "- 0 1"),
+            ("+ 0\n++ 1\n", 2, "++ 1"),
+            ("+ 0\n01\n", 2, "01"),
+        ];
+        for (text, line, content) in cases {
+            match parse_examples(text, Some(Format::Lines), None) {
+                Err(FormatError::Malformed {
+                    line: l, content: c, ..
+                }) => {
+                    assert_eq!((l, c.as_str()), (line, content), "{text:?}")
+                }
+                other => panic!("{text:?}: {other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn malformed_sections() {
+        let e = parse_examples("++\n0 1\n--\n", None, None).unwrap_err();
+        assert!(matches!(e, FormatError::Malformed { line: 2, .. }), "{e:?}");
+        let e = parse_examples("++\n0\n--\n1\n--\n", None, None).unwrap_err();
+        assert!(matches!(e, FormatError::Malformed { line: 5, .. }), "{e:?}");
+        let e = parse_examples("++\n0\n++\n", None, None).unwrap_err();
+        assert!(matches!(e, FormatError::Malformed { line: 3, .. }), "{e:?}");
+        let e = parse_examples("text\n++\n0\n", None, None).unwrap_err();
+        assert!(
+            matches!(e, FormatError::MissingMarker { marker: "--", .. }),
+            "{e:?}"
+        );
+        assert!(e.to_string().contains("line 2"), "{e}");
+        let e = parse_examples("0\n--\n1\n", Some(Format::Sections), None).unwrap_err();
+        assert!(
+            matches!(e, FormatError::MissingMarker { marker: "++", .. }),
+            "{e:?}"
+        );
+    }
+
+    #[test]
+    fn malformed_json_lines() {
+        let text = "{\"trajectory\": \"01\", \"label\": true}\n{\"trajectory\": \"0\"}\n";
+        let e = parse_examples(text, None, None).unwrap_err();
+        assert!(matches!(&e, FormatError::Malformed { line: 2, .. }), "{e:?}");
+        assert!(e.to_string().contains("label"), "{e}");
+        let e = parse_examples("{\"trajectory\": 1, \"label\": true}\n", None, None).unwrap_err();
+        assert!(matches!(e, FormatError::Malformed { line: 1, .. }), "{e:?}");
+        let e = parse_examples("{not json\n", None, None).unwrap_err();
+        assert!(matches!(e, FormatError::Malformed { line: 1, .. }), "{e:?}");
+    }
+
+    #[test]
+    fn unknown_symbol_names_line_and_symbol() {
+        let e = parse_examples("+ 01\n- 0\n+ 012\n", None, Some(&ab())).unwrap_err();
+        assert_eq!(
+            e,
+            FormatError::UnknownSymbol {
+                line: 3,
+                symbol: '2',
+                string: "012".into(),
+                alphabet: "01".into()
+            }
+        );
+        assert!(e.to_string().contains("line 3"), "{e}");
+    }
+
+    #[test]
+    fn operator_character_names_line() {
+        let e = parse_examples("++\n0\n--\n0*\n", None, None).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                FormatError::BadSymbol {
+                    line: 4,
+                    symbol: '*',
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+    }
+
+    #[test]
+    fn contradiction_names_string_and_both_lines() {
+        let e = parse_examples("+ 0\n+ 01\n- 1\n- 01\n", None, None).unwrap_err();
+        assert_eq!(
+            e,
+            FormatError::Contradiction {
+                string: "01".into(),
+                positive_line: 2,
+                negative_line: 4
+            }
+        );
+        let msg = e.to_string();
+        assert!(
+            msg.contains("\"01\"") && msg.contains("line 2") && msg.contains("line 4"),
+            "{msg}"
+        );
+        // The empty string, negative before positive.
+        let e = parse_examples("-\n+ 0\n+\n", None, None).unwrap_err();
+        assert_eq!(
+            e,
+            FormatError::Contradiction {
+                string: String::new(),
+                positive_line: 3,
+                negative_line: 1
+            }
+        );
+    }
+
+    #[test]
+    fn first_contradiction_in_reading_order_is_reported() {
+        let e = parse_examples("+ 1\n+ 0\n- 0\n- 1\n", None, None).unwrap_err();
+        assert!(
+            matches!(e, FormatError::Contradiction { ref string, .. } if string == "0"),
+            "{e:?}"
+        );
+    }
+}
