@@ -66,6 +66,16 @@ impl Regex {
         }
     }
 
+    /// True when the language contains the empty string.
+    pub fn is_nullable(&self) -> bool {
+        match self {
+            Regex::Empty | Regex::Symbol(_) => false,
+            Regex::Epsilon | Regex::Star(_) | Regex::Option(_) => true,
+            Regex::Concat(v) => v.iter().all(Regex::is_nullable),
+            Regex::Union(v) => v.iter().any(Regex::is_nullable),
+        }
+    }
+
     /// The symbols used, each once, in order of first appearance.
     pub fn symbols(&self) -> Vec<char> {
         let mut out = Vec::new();
