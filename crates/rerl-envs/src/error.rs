@@ -20,13 +20,22 @@ pub enum EnvError {
         /// What is wrong with it.
         reason: String,
     },
-    /// More objects than free interior cells (plus one for the agent).
-    #[error("{objects} objects and the agent do not fit in {cells} interior cells")]
+    /// More objects than a grid can hold: the interior cells minus the agent's, or the 64 that an
+    /// [`ObjectSet`](crate::ObjectSet) can name.
+    #[error("{objects} objects exceed the limit of {limit} objects per grid")]
     TooManyObjects {
         /// Number of objects asked for.
         objects: usize,
-        /// Number of interior cells available.
-        cells: usize,
+        /// The limit.
+        limit: usize,
+    },
+    /// Two objects, or an object and the agent, were placed on one cell, or on a wall.
+    #[error("cell ({x}, {y}) is not a free interior cell")]
+    BadCell {
+        /// Column.
+        x: usize,
+        /// Row.
+        y: usize,
     },
     /// A string cannot be read as an interaction sequence of this environment.
     #[error("{trajectory:?} is not a trajectory of this environment: {reason} (at character {position})")]
@@ -38,19 +47,24 @@ pub enum EnvError {
         /// Why it fails there.
         reason: String,
     },
-    /// The planner found no collision-free path to an object (it is walled in by other objects).
-    #[error("no path to object {object} at ({x}, {y}) for interaction {step} of {trajectory:?}")]
+    /// The planner found no collision-free route: no reachable object of the wanted kind for one
+    /// interaction of the sequence.
+    #[error("no route reaches an object {symbol} for interaction {step} of {trajectory:?}")]
     Unreachable {
         /// The interaction sequence being planned.
         trajectory: String,
-        /// Index (0-based) of the interaction that failed.
+        /// Index (0-based) of the interaction that no route gets past.
         step: usize,
-        /// Index of the target object in the environment's object list.
-        object: usize,
-        /// Column of the target.
-        x: usize,
-        /// Row of the target.
-        y: usize,
+        /// The code of the wanted object (`W`, `01C`).
+        symbol: String,
+    },
+    /// Random placement kept walling objects in (some object had no reachable free neighbour).
+    #[error("no layout with every object reachable for {objects} objects in {tries} tries")]
+    NoLayout {
+        /// Number of objects to place.
+        objects: usize,
+        /// Number of layouts tried.
+        tries: usize,
     },
     /// A task id is not one of the known tasks.
     #[error("unknown task {id:?}; known tasks: {known}")]
@@ -73,6 +87,34 @@ pub enum EnvError {
         task: String,
         /// How many environments were tried.
         tries: usize,
+    },
+    /// An Overcooked layout cannot be read (line 0: the whole text).
+    #[error("layout {name:?}, line {line}: {reason}")]
+    BadLayout {
+        /// The layout's name.
+        name: String,
+        /// 1-based grid row, 0 when not about one row.
+        line: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A file cannot be read or written.
+    #[error("{path}: {reason}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The operating system's message.
+        reason: String,
+    },
+    /// A JSON Lines record (Overcooked trials) is malformed or does not fit its layout.
+    #[error("{file}, line {line}: {reason}")]
+    BadRecord {
+        /// The file, or the trial.
+        file: String,
+        /// 1-based line (for a trial: the timestep).
+        line: usize,
+        /// What is wrong.
+        reason: String,
     },
     /// An error from `rerl-lang` (parsing a task regex, checking an alphabet).
     #[error(transparent)]

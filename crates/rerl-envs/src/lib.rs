@@ -4,6 +4,17 @@
 //!
 //! **Architecture Invariant:** depends only on `rerl-lang` among rerl crates.
 
+mod collection;
+mod crafting;
 mod error;
+mod grid;
+mod plan;
 
+pub use collection::{collection_alphabet, Collection, OBJECTS};
+pub use crafting::{crafting_alphabet, Counts, Crafting, DEFAULT_STATION_VISITS};
 pub use error::EnvError;
+pub use grid::{
+    Action, AgentState, Direction, Features, Grid, GridWorld, Object, ObjectKind, ObjectSet,
+    Position, StepOutcome, World, WorldKind, INTERIOR, LAYOUT_TRIES, MAX_OBJECTS, SIZE,
+};
+pub use plan::{legs, plan, step_cost, Leg, Route};

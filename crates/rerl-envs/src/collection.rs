@@ -1,0 +1,223 @@
+//! Featured object collection (section 3.1, appendix B.2): objects known only by three features.
+//!
+//! Each object is a size (`0` large, `1` small), a colour (`0` red, `1` blue) and a shape (`B`
+//! ball, `C` cube), written as a 3-character code such as `01C` (a large blue cube). An
+//! environment holds 5 objects drawn uniformly from the 8 kinds, with replacement. A trajectory is
+//! a non-empty sequence of distinct objects (each picked up at most once), written as the
+//! concatenation of their codes; two objects of one kind give the same code, so trajectories are
+//! distinct *strings* (appendix B.4: five copies of one object give exactly five trajectories).
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rerl_lang::Alphabet;
+
+use crate::crafting::enumerate_bounded;
+use crate::grid::{Features, Grid, GridWorld, ObjectKind};
+use crate::EnvError;
+
+/// Objects in a sampled environment (appendix B.2).
+pub const OBJECTS: usize = 5;
+
+/// A featured object collection environment.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Collection {
+    items: Vec<Features>,
+    grid: Grid,
+}
+
+impl Collection {
+    /// The environment of `seed`: [`OBJECTS`] kinds drawn uniformly with replacement from the
+    /// eight, then a random layout.
+    ///
+    /// ```
+    /// use rerl_envs::{Collection, GridWorld};
+    /// let env = Collection::sample(1)?;
+    /// assert_eq!(env.items().len(), 5);
+    /// assert!(env.trajectories().iter().all(|t| t.len() % 3 == 0));
+    /// # Ok::<(), rerl_envs::EnvError>(())
+    /// ```
+    pub fn sample(seed: u64) -> Result<Collection, EnvError> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let items: Vec<Features> = (0..OBJECTS)
+            .map(|_| Features::ALL[rng.random_range(0..Features::ALL.len())])
+            .collect();
+        Collection::layout(items, &mut rng)
+    }
+
+    /// An environment holding the objects `codes` (any number, each a code like `01C`) at the
+    /// random layout of `seed`.
+    ///
+    /// ```
+    /// use rerl_envs::{Collection, GridWorld};
+    /// let env = Collection::with_objects(&["01C"; 5], 0)?;
+    /// assert_eq!(env.trajectories().len(), 5);
+    /// assert!(Collection::with_objects(&["01C", "2XB"], 0).is_err());
+    /// # Ok::<(), rerl_envs::EnvError>(())
+    /// ```
+    pub fn with_objects<S: AsRef<str>>(codes: &[S], seed: u64) -> Result<Collection, EnvError> {
+        let items = codes
+            .iter()
+            .map(|c| Features::parse(c.as_ref()))
+            .collect::<Result<Vec<_>, _>>()?;
+        Collection::layout(items, &mut ChaCha8Rng::seed_from_u64(seed))
+    }
+
+    /// Reads a comma-separated list of codes, `01C,01C,10B`.
+    pub fn parse_objects(text: &str) -> Result<Vec<Features>, EnvError> {
+        text.split(',').map(|t| Features::parse(t.trim())).collect()
+    }
+
+    /// An environment on a given grid of featured objects.
+    pub fn from_grid(grid: Grid) -> Result<Collection, EnvError> {
+        let items = grid
+            .objects()
+            .iter()
+            .map(|o| match o.kind {
+                ObjectKind::Item(f) => Ok(f),
+                other => Err(EnvError::BadObjectCode {
+                    code: other.code(),
+                    reason: "a collection grid holds only featured objects",
+                }),
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Collection { items, grid })
+    }
+
+    fn layout(items: Vec<Features>, rng: &mut ChaCha8Rng) -> Result<Collection, EnvError> {
+        let kinds: Vec<ObjectKind> = items.iter().map(|&f| ObjectKind::Item(f)).collect();
+        Ok(Collection {
+            grid: Grid::random(&kinds, rng)?,
+            items,
+        })
+    }
+
+    /// The objects' features, in object-index order.
+    pub fn items(&self) -> &[Features] {
+        &self.items
+    }
+
+    /// The distinct kinds present, in code order, with their multiplicities.
+    pub fn multiset(&self) -> Vec<(Features, usize)> {
+        let mut out: Vec<(Features, usize)> = Vec::new();
+        for &f in Features::ALL.iter() {
+            let n = self.items.iter().filter(|&&i| i == f).count();
+            if n > 0 {
+                out.push((f, n));
+            }
+        }
+        out
+    }
+}
+
+impl GridWorld for Collection {
+    fn alphabet(&self) -> Alphabet {
+        collection_alphabet()
+    }
+
+    fn grid(&self) -> &Grid {
+        &self.grid
+    }
+
+    fn tokens(&self, trajectory: &str) -> Result<Vec<ObjectKind>, EnvError> {
+        let fail = |position, reason: String| EnvError::NotATrajectory {
+            trajectory: trajectory.to_string(),
+            position,
+            reason,
+        };
+        let chars: Vec<char> = trajectory.chars().collect();
+        if chars.is_empty() {
+            return Err(fail(0, "a trajectory is not empty".into()));
+        }
+        if chars.len() % 3 != 0 {
+            return Err(fail(
+                chars.len() - chars.len() % 3,
+                "a trajectory is a concatenation of 3-character object codes".into(),
+            ));
+        }
+        let multiset = self.multiset();
+        let mut used = vec![0usize; multiset.len()];
+        let mut out = Vec::with_capacity(chars.len() / 3);
+        for (n, chunk) in chars.chunks(3).enumerate() {
+            let code: String = chunk.iter().collect();
+            let f = Features::parse(&code).map_err(|e| fail(3 * n, e.to_string()))?;
+            let Some(slot) = multiset.iter().position(|&(g, _)| g == f) else {
+                return Err(fail(3 * n, format!("no {code} in this environment")));
+            };
+            used[slot] += 1;
+            if used[slot] > multiset[slot].1 {
+                let reason = format!("the environment holds {} {code}", multiset[slot].1);
+                return Err(fail(3 * n, reason));
+            }
+            out.push(ObjectKind::Item(f));
+        }
+        Ok(out)
+    }
+
+    /// Every distinct string of distinct objects, fewest objects first, then in code order.
+    fn trajectories(&self) -> Vec<String> {
+        let multiset = self.multiset();
+        let codes: Vec<String> = multiset.iter().map(|(f, _)| f.code()).collect();
+        let caps: Vec<usize> = multiset.iter().map(|&(_, n)| n).collect();
+        enumerate_bounded(&codes, &caps)
+    }
+}
+
+/// The collection alphabet `01BC`.
+pub fn collection_alphabet() -> Alphabet {
+    Alphabet::new("01BC").expect("0, 1, B, C are valid distinct task symbols")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn five_copies_give_five_trajectories() {
+        let env = Collection::with_objects(&["01C"; 5], 4).unwrap();
+        let expected: Vec<String> = (1..=5).map(|n| "01C".repeat(n)).collect();
+        assert_eq!(env.trajectories(), expected);
+    }
+
+    #[test]
+    fn five_distinct_give_all_orderings() {
+        // Sum over k of 5!/(5-k)! = 5 + 20 + 60 + 120 + 120.
+        let env = Collection::with_objects(&["00B", "01B", "10C", "11B", "11C"], 2).unwrap();
+        assert_eq!(env.trajectories().len(), 325);
+        // Two pairs and one single: sequences over {a:2, b:2, c:1}, counted by the multinomial
+        // formula: 3 + 8 + 18 + 30 + 30 = 89 (checked with the crafting test's Python `cnt`).
+        let env = Collection::with_objects(&["00B", "00B", "10C", "10C", "11C"], 2).unwrap();
+        assert_eq!(env.trajectories().len(), 89);
+    }
+
+    #[test]
+    fn feasibility_respects_multiplicity() {
+        let env = Collection::with_objects(&["01C", "01C", "10B"], 0).unwrap();
+        assert!(env.is_feasible("01C10B01C"));
+        assert!(!env.is_feasible("10B10B"));
+        assert!(!env.is_feasible("11C"));
+        assert!(!env.is_feasible("01"));
+        assert!(!env.is_feasible(""));
+        match env.tokens("01C2XB") {
+            Err(EnvError::NotATrajectory { position, .. }) => assert_eq!(position, 3),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn sample_is_seeded() {
+        assert_eq!(Collection::sample(9).unwrap(), Collection::sample(9).unwrap());
+        let distinct: std::collections::HashSet<Vec<Features>> = (0..20)
+            .map(|s| Collection::sample(s).unwrap().items().to_vec())
+            .collect();
+        assert!(distinct.len() > 15);
+    }
+
+    #[test]
+    fn parse_objects_names_the_bad_token() {
+        match Collection::parse_objects("01C, 0C1 ,10B") {
+            Err(EnvError::BadObjectCode { code, .. }) => assert_eq!(code, "0C1"),
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(Collection::parse_objects("01C,10B").unwrap().len(), 2);
+    }
+}
