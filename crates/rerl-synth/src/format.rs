@@ -656,4 +656,95 @@ mod tests {
             "{e:?}"
         );
     }
+
+    /// Counts `a/b` right after `marker` in `header`.
+    fn counts_after(header: &str, marker: &str) -> (usize, usize) {
+        let rest = &header[header
+            .find(marker)
+            .unwrap_or_else(|| panic!("{marker:?} in {header:?}"))
+            + marker.len()..];
+        let word = rest.split_whitespace().next().expect("counts");
+        let (p, n) = word.split_once('/').expect("p/n");
+        (p.parse().expect("p"), n.parse().expect("n"))
+    }
+
+    /// Every file of the benchmark folders parses, with the counts its header states.
+    #[test]
+    fn reads_every_benchmark_file() {
+        let Some(root) = std::env::var_os("RERL_BENCHMARKS") else {
+            eprintln!("RERL_BENCHMARKS unset: benchmark files not read");
+            return;
+        };
+        let root = std::path::PathBuf::from(root);
+        let mut read = 0;
+        for entry in std::fs::read_dir(root.join("alpharegex")).expect("alpharegex/") {
+            let path = entry.expect("entry").path();
+            if path.extension().is_none_or(|e| e != "txt") {
+                continue;
+            }
+            let text = std::fs::read_to_string(&path).expect("read");
+            let header = text.lines().next().expect("header");
+            let e = parse_examples(&text, None, None).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            let expanded = counts_after(header, "-> expanded unique ");
+            assert_eq!(
+                (e.positive().len(), e.negative().len()),
+                expanded,
+                "{}",
+                path.display()
+            );
+            // The raw file of the same problem, in the section format (its wildcard X read as a symbol).
+            let raw_path = root.join("alpharegex/raw").join(path.file_stem().expect("stem"));
+            let raw = std::fs::read_to_string(&raw_path).expect("raw file");
+            assert_eq!(
+                Format::detect(&raw),
+                Some(Format::Sections),
+                "{}",
+                raw_path.display()
+            );
+            let r =
+                parse_examples(&raw, None, None).unwrap_or_else(|e| panic!("{}: {e}", raw_path.display()));
+            let raw_counts = counts_after(header, "raw pos/neg ");
+            assert_eq!(
+                (r.positive().len(), r.negative().len()),
+                raw_counts,
+                "{}",
+                raw_path.display()
+            );
+            read += 2;
+        }
+        for kind in ["type1", "type2"] {
+            for entry in std::fs::read_dir(root.join("paresy").join(kind)).expect("paresy/") {
+                let path = entry.expect("entry").path();
+                if path.extension().is_none_or(|e| e != "txt") {
+                    continue;
+                }
+                let text = std::fs::read_to_string(&path).expect("read");
+                let header = text.lines().next().expect("header");
+                let e =
+                    parse_examples(&text, None, None).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+                let p: usize = header
+                    .split("|P|=")
+                    .nth(1)
+                    .and_then(|r| r.split_whitespace().next())
+                    .expect("|P|")
+                    .parse()
+                    .expect("|P|");
+                let n: usize = header
+                    .split("|N|=")
+                    .nth(1)
+                    .and_then(|r| r.split_whitespace().next())
+                    .expect("|N|")
+                    .parse()
+                    .expect("|N|");
+                assert_eq!(
+                    (e.positive().len(), e.negative().len()),
+                    (p, n),
+                    "{}",
+                    path.display()
+                );
+                read += 1;
+            }
+        }
+        assert!(read >= 50 + 430, "read only {read} files");
+    }
 }
