@@ -39,6 +39,13 @@ pub enum RewardError {
         /// What happened.
         reason: String,
     },
+    /// Acting from a regex failed (the regex does not fit the environment's alphabet, or the
+    /// planner found no route).
+    #[error("acting from a regex: {reason}")]
+    Act {
+        /// What happened.
+        reason: String,
+    },
     /// `score` was called before `fit`.
     #[error("{model}: score called before fit")]
     NotFitted {

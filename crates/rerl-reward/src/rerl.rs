@@ -1,0 +1,286 @@
+//! RERL: the reward of equation 1.
+
+use rerl_lang::{Alphabet, Cost, CostModel, Dfa, Regex};
+use rerl_synth::{synthesize, Examples, Limits, StopReason, SynthError, SynthOptions};
+
+use crate::{Labelled, RewardError, RewardModel, ScoreKind};
+
+/// Settings of [`Rerl`].
+#[derive(Debug, Clone)]
+pub struct RerlConfig {
+    /// Node prices (the gridworlds use [`CostModel::table4`], the bandit [`CostModel::table2`]).
+    pub cost: CostModel,
+    /// How many of the cheapest satisfying regexes form the posterior (`K`; the paper uses 1).
+    pub k: usize,
+    /// Search limits for each fit.
+    pub limits: Limits,
+    /// The alphabet; when `None` it is taken from the training data at each fit.
+    pub alphabet: Option<Alphabet>,
+    /// Strings on which the K solutions must differ, beyond the examples' infix closure (for
+    /// example every trajectory of a test environment).
+    pub universe: Vec<String>,
+    /// Noise tolerance: minimise `cost + lambda * misclassified` instead of requiring every
+    /// example to be classified correctly.
+    pub noise_lambda: Option<Cost>,
+}
+
+impl Default for RerlConfig {
+    fn default() -> Self {
+        RerlConfig {
+            cost: CostModel::table4(),
+            k: 1,
+            limits: Limits::default(),
+            alphabet: None,
+            universe: Vec::new(),
+            noise_lambda: None,
+        }
+    }
+}
+
+/// One member of the fitted posterior, as reported by [`Rerl::explain`].
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Explanation {
+    /// The regex, in the paper's notation.
+    pub regex: String,
+    /// Its cost.
+    pub cost: Cost,
+    /// Its normalised weight `exp(-cost) / Σ exp(-cost')`.
+    pub weight: f64,
+    /// Training examples it misclassifies (0 unless noise tolerance is on).
+    pub errors: usize,
+}
+
+struct Member {
+    regex: Regex,
+    cost: Cost,
+    weight: f64,
+    errors: usize,
+    dfa: Dfa,
+}
+
+/// Regular expression reward learning (equation 1 of the paper):
+/// `R(τ) = Σ_ζ exp(-c_ζ) M(ζ, τ) / Σ_ζ exp(-c_ζ)` over the K cheapest regexes `ζ` that accept every
+/// positive and reject every negative demonstration.
+///
+/// ```
+/// use rerl_reward::{Labelled, Rerl, RerlConfig, RewardModel};
+/// let data = vec![
+///     Labelled::new("WISG", true),
+///     Labelled::new("IWSG", true),
+///     Labelled::new("WIG", false),
+///     Labelled::new("SG", false),
+/// ];
+/// let mut model = Rerl::new(RerlConfig::default());
+/// model.fit(&data)?;
+/// assert_eq!(model.score("WISG")?, 1.0);
+/// assert_eq!(model.score("SG")?, 0.0);
+/// println!("{:?}", model.explain());
+/// # Ok::<(), rerl_reward::RewardError>(())
+/// ```
+pub struct Rerl {
+    config: RerlConfig,
+    members: Vec<Member>,
+    alphabet: Option<Alphabet>,
+    last_stop: Option<StopReason>,
+}
+
+impl Rerl {
+    /// An unfitted model.
+    pub fn new(config: RerlConfig) -> Self {
+        Rerl {
+            config,
+            members: Vec::new(),
+            alphabet: None,
+            last_stop: None,
+        }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &RerlConfig {
+        &self.config
+    }
+
+    /// Replaces the universe on which the K solutions must differ (takes effect at the next fit).
+    pub fn set_universe(&mut self, universe: Vec<String>) {
+        self.config.universe = universe;
+    }
+
+    /// The fitted regexes with their costs and weights, cheapest first.
+    pub fn explain(&self) -> Vec<Explanation> {
+        self.members
+            .iter()
+            .map(|m| Explanation {
+                regex: m.regex.to_string(),
+                cost: m.cost,
+                weight: m.weight,
+                errors: m.errors,
+            })
+            .collect()
+    }
+
+    /// The fitted regexes, cheapest first.
+    pub fn regexes(&self) -> Vec<&Regex> {
+        self.members.iter().map(|m| &m.regex).collect()
+    }
+
+    /// Why the last search ended.
+    pub fn last_stop_reason(&self) -> Option<StopReason> {
+        self.last_stop
+    }
+
+    /// The dense "degree of match" of `trajectory`: the weighted average over the posterior of
+    /// [`degree_of_match`] for each regex. Equals [`RewardModel::score`] on accepted and on
+    /// dead-ended trajectories; in between it rewards progress towards acceptance.
+    pub fn degree_of_match(&self, trajectory: &str) -> Result<f64, RewardError> {
+        self.check_fitted()?;
+        Ok(self
+            .members
+            .iter()
+            .map(|m| m.weight * degree_of_match(&m.dfa, trajectory))
+            .sum())
+    }
+
+    fn check_fitted(&self) -> Result<(), RewardError> {
+        if self.members.is_empty() {
+            return Err(RewardError::NotFitted { model: self.name() });
+        }
+        Ok(())
+    }
+
+    fn fit_error(&self, reason: String) -> RewardError {
+        RewardError::Fit {
+            model: self.name(),
+            reason,
+        }
+    }
+}
+
+/// `exp(-c)` weights normalised in log space (costs are in the hundreds, `exp(-300)` underflows
+/// nowhere here because only differences to the cheapest cost are exponentiated).
+pub fn posterior_weights(costs: &[Cost]) -> Vec<f64> {
+    let Some(&min) = costs.iter().min() else {
+        return Vec::new();
+    };
+    let raw: Vec<f64> = costs.iter().map(|&c| (-(f64::from(c - min))).exp()).collect();
+    let total: f64 = raw.iter().sum();
+    raw.into_iter().map(|w| w / total).collect()
+}
+
+/// A dense score in `[0, 1]` from a regex's DFA: 1 when `trajectory` is accepted; 0 when it has
+/// left the regex for good (a dead state, or a symbol outside the alphabet); otherwise
+/// `1 / (2 + d)`, where `d >= 1` is the fewest further symbols that would lead to acceptance.
+/// It is monotone in how close the trajectory's DFA state is to acceptance, and usable as a
+/// shaped reward: a prefix of an accepted string scores higher the fewer symbols it lacks.
+pub fn degree_of_match(dfa: &Dfa, trajectory: &str) -> f64 {
+    let mut state = dfa.start();
+    for c in trajectory.chars() {
+        match dfa.next(state, c) {
+            Some(s) => state = s,
+            None => return 0.0,
+        }
+    }
+    if dfa.is_accepting(state) {
+        return 1.0;
+    }
+    match dfa.distance_to_accept(state) {
+        Some(d) => 1.0 / (2.0 + d as f64),
+        None => 0.0,
+    }
+}
+
+impl RewardModel for Rerl {
+    fn name(&self) -> String {
+        "RERL".to_string()
+    }
+
+    fn fit(&mut self, data: &[Labelled]) -> Result<(), RewardError> {
+        let positive: Vec<String> = data
+            .iter()
+            .filter(|d| d.label)
+            .map(|d| d.trajectory.clone())
+            .collect();
+        let negative: Vec<String> = data
+            .iter()
+            .filter(|d| !d.label)
+            .map(|d| d.trajectory.clone())
+            .collect();
+        let alphabet = match &self.config.alphabet {
+            Some(a) => a.clone(),
+            None => {
+                let all: Vec<&String> = positive
+                    .iter()
+                    .chain(&negative)
+                    .chain(&self.config.universe)
+                    .collect();
+                Alphabet::from_examples(&all).map_err(|e| self.fit_error(e.to_string()))?
+            }
+        };
+        let examples = Examples::new(alphabet.clone(), positive, negative).map_err(|e| match e {
+            SynthError::Contradiction { string } => self.fit_error(format!(
+                "the trajectory {string:?} is labelled both rewarding and not; \
+                 use noise tolerance (noise_lambda) for inconsistent demonstrations"
+            )),
+            other => self.fit_error(other.to_string()),
+        })?;
+        let mut options = SynthOptions::new(self.config.cost);
+        options.limits = self.config.limits.clone();
+        options.top_k = self.config.k.max(1);
+        options.universe = self.config.universe.clone();
+        options.noise_lambda = self.config.noise_lambda;
+        let outcome = synthesize(&examples, &options).map_err(|e| self.fit_error(e.to_string()))?;
+        self.last_stop = Some(outcome.stop_reason);
+        if outcome.solutions.is_empty() {
+            return Err(self.fit_error(format!(
+                "no satisfying regex found (search stopped: {:?}, {} infixes, {} languages, {} ms)",
+                outcome.stop_reason, outcome.stats.infixes, outcome.stats.languages, outcome.stats.millis
+            )));
+        }
+        let costs: Vec<Cost> = outcome.solutions.iter().map(|s| s.cost).collect();
+        let weights = posterior_weights(&costs);
+        let mut members = Vec::with_capacity(costs.len());
+        for (solution, weight) in outcome.solutions.into_iter().zip(weights) {
+            let dfa = solution
+                .regex
+                .compile(&alphabet)
+                .map_err(|e| self.fit_error(e.to_string()))?;
+            members.push(Member {
+                regex: solution.regex,
+                cost: solution.cost,
+                weight,
+                errors: solution.errors,
+                dfa,
+            });
+        }
+        self.members = members;
+        self.alphabet = Some(alphabet);
+        Ok(())
+    }
+
+    fn score(&self, trajectory: &str) -> Result<f64, RewardError> {
+        self.check_fitted()?;
+        Ok(self
+            .members
+            .iter()
+            .filter(|m| m.dfa.is_match(trajectory))
+            .map(|m| m.weight)
+            .sum())
+    }
+
+    fn score_kind(&self) -> ScoreKind {
+        ScoreKind::Probability
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn weights_are_normalised_and_ordered() {
+        let w = posterior_weights(&[300, 305, 320]);
+        assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        assert!(w[0] > w[1] && w[1] > w[2]);
+        // exp(-5) relative weight between the first two.
+        assert!((w[1] / w[0] - (-5.0f64).exp()).abs() < 1e-12);
+    }
+}
