@@ -7,10 +7,15 @@ use clap::{Parser, Subcommand};
 mod bench_lstm;
 mod bench_synth;
 mod data;
+mod plot;
+mod reproduce;
 
 /// Project automation for rerl.
 #[derive(Parser)]
-#[command(name = "cargo xtask", about = "rerl project automation: benchmarks, data import, reproduction")]
+#[command(
+    name = "cargo xtask",
+    about = "rerl project automation: benchmarks, data import, reproduction"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -24,6 +29,10 @@ enum Command {
     /// Import external data sets.
     #[command(subcommand)]
     Data(Data),
+    /// Reproduce a figure of the paper (resumable sweep, records, table, plots).
+    Reproduce(reproduce::Args),
+    /// Redraw a figure's table and plots from its saved records.
+    Plot(plot::Args),
 }
 
 #[derive(Subcommand)]
@@ -45,5 +54,7 @@ fn main() -> anyhow::Result<()> {
         Command::Bench(Bench::Synth(args)) => bench_synth::run(args),
         Command::Bench(Bench::Lstm(args)) => bench_lstm::run(args),
         Command::Data(Data::Overcooked(args)) => data::overcooked(args),
+        Command::Reproduce(args) => reproduce::run(args),
+        Command::Plot(args) => plot::run(args),
     }
 }

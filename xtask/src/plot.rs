@@ -1,0 +1,552 @@
+//! Figures: grouped bars with confidence intervals and line charts with shaded intervals, drawn
+//! with plotters into PNG and SVG. Text uses DejaVu Sans compiled into the binary, so no system
+//! font is needed.
+//!
+//! `cargo xtask plot <fig> [DIR]` redraws a figure from its saved records.
+
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+use anyhow::{anyhow, Result};
+use plotters::coord::ranged1d::{KeyPointHint, NoDefaultFormatting, Ranged, ValueFormatter};
+use plotters::coord::types::RangedCoordf64;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::reproduce;
+
+/// Options of `cargo xtask plot`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The figure to redraw.
+    pub figure: reproduce::FigureName,
+    /// Folder of the records (default: experiments/records/<fig>/<scale>).
+    pub dir: Option<PathBuf>,
+    /// The scale whose records to read when DIR is not given.
+    #[arg(long, value_enum, default_value_t = reproduce::Scale::Paper)]
+    pub scale: reproduce::Scale,
+    /// Where to write <fig>.{png,svg,md} (default: docs/figures for the paper scale's default
+    /// records, else DIR).
+    #[arg(long)]
+    pub figures: Option<PathBuf>,
+}
+
+/// Runs `cargo xtask plot`.
+pub fn run(args: Args) -> Result<()> {
+    let default_dir = reproduce::records_dir(None, args.figure, args.scale);
+    let dir = args.dir.clone().unwrap_or_else(|| default_dir.clone());
+    let figures = args.figures.clone().unwrap_or_else(|| {
+        if dir == default_dir && args.scale == reproduce::Scale::Paper {
+            reproduce::repo_root().join("docs/figures")
+        } else {
+            dir.clone()
+        }
+    });
+    let written = reproduce::render_figure(args.figure, &dir, &figures)?;
+    for path in written {
+        println!("{}", path.display());
+    }
+    Ok(())
+}
+
+/// The palette (matplotlib's tab10, the colours of the paper's figures).
+pub const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+];
+
+const FONT: &str = "sans-serif";
+
+fn register_fonts() -> Result<()> {
+    static ONCE: Once = Once::new();
+    let mut failed = false;
+    ONCE.call_once(|| {
+        failed = plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular()).is_err()
+            || plotters::style::register_font(FONT, FontStyle::Bold, dejavu::sans::bold()).is_err();
+    });
+    if failed {
+        return Err(anyhow!("the embedded DejaVu Sans font did not load"));
+    }
+    Ok(())
+}
+
+/// A mean with the half-width of its 95% confidence interval.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Estimate {
+    /// The mean.
+    pub mean: f64,
+    /// Half-width of the interval (0 for a single run).
+    pub half_width: f64,
+}
+
+/// One panel of grouped bars: for each group (task) one bar per series (model).
+#[derive(Debug, Clone)]
+pub struct BarPanel {
+    /// Panel title ("Crafting, 2N = 6").
+    pub title: String,
+    /// Group labels along the x axis.
+    pub groups: Vec<String>,
+    /// `values[series][group]`; `None` draws nothing.
+    pub values: Vec<Vec<Option<Estimate>>>,
+}
+
+/// One line of a line panel.
+#[derive(Debug, Clone)]
+pub struct LineSeries {
+    /// `(x, estimate)` points in x order.
+    pub points: Vec<(f64, Estimate)>,
+    /// Dashed (reference lines such as RERL's in figure 3).
+    pub dashed: bool,
+    /// Index into [`PALETTE`].
+    pub colour: usize,
+}
+
+/// One panel of lines with shaded intervals.
+#[derive(Debug, Clone)]
+pub struct LinePanel {
+    /// Panel title.
+    pub title: String,
+    /// x axis label.
+    pub x_label: String,
+    /// y axis label.
+    pub y_label: String,
+    /// The lines.
+    pub series: Vec<LineSeries>,
+    /// Fixed y range (AUC: 0..1); `None` fits the data.
+    pub y_range: Option<(f64, f64)>,
+    /// Label the x axis only at the points' x values (counts, rounds), formatted as integers.
+    pub integer_x: bool,
+}
+
+/// A figure's layout: title, legend entries and a grid of panels.
+pub struct Layout<'a> {
+    /// Figure title (top line).
+    pub title: &'a str,
+    /// Legend entries `(name, palette index, dashed)`, drawn once in a strip under the title.
+    pub legend: &'a [(String, usize, bool)],
+    /// Panels per row.
+    pub columns: usize,
+    /// Pixel size of one panel.
+    pub panel_size: (u32, u32),
+}
+
+/// An f64 axis with ticks exactly where the caller wants them (group centres, the x values of
+/// the points), or plotters' own choice when none are given.
+struct Ticks {
+    inner: RangedCoordf64,
+    keys: Vec<f64>,
+}
+
+impl Ticks {
+    fn new(range: std::ops::Range<f64>, keys: Vec<f64>) -> Self {
+        Ticks {
+            inner: range.into(),
+            keys,
+        }
+    }
+}
+
+impl Ranged for Ticks {
+    type FormatOption = NoDefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        self.inner.map(value, limit)
+    }
+
+    fn key_points<Hint: KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
+        if self.keys.is_empty() {
+            self.inner.key_points(hint)
+        } else {
+            self.keys.clone()
+        }
+    }
+
+    fn range(&self) -> std::ops::Range<f64> {
+        self.inner.range()
+    }
+}
+
+impl ValueFormatter<f64> for Ticks {
+    fn format(value: &f64) -> String {
+        format!("{value}")
+    }
+}
+
+fn plot_err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
+    anyhow!("plotting: {e:?}")
+}
+
+/// Draws the title and legend strip; returns the area left for panels.
+fn frame<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    layout: &Layout<'_>,
+) -> Result<DrawingArea<DB, Shift>> {
+    root.fill(&WHITE).map_err(plot_err)?;
+    let (width, _) = root.dim_in_pixel();
+    let (head, body) = root.split_vertically(64);
+    head.draw(&Text::new(
+        layout.title.to_string(),
+        (width as i32 / 2, 8),
+        TextStyle::from((FONT, 20).into_font().style(FontStyle::Bold)).pos(
+            plotters::style::text_anchor::Pos::new(
+                plotters::style::text_anchor::HPos::Center,
+                plotters::style::text_anchor::VPos::Top,
+            ),
+        ),
+    ))
+    .map_err(plot_err)?;
+    // Legend: centred row of swatches.
+    let font = (FONT, 15).into_font();
+    let entry_widths: Vec<i32> = layout
+        .legend
+        .iter()
+        .map(|(name, _, _)| {
+            let (w, _) = head
+                .estimate_text_size(name, &TextStyle::from(font.clone()))
+                .unwrap_or((80, 15));
+            w as i32 + 40
+        })
+        .collect();
+    let total: i32 = entry_widths.iter().sum();
+    let mut x = (width as i32 - total) / 2;
+    for ((name, colour, dashed), w) in layout.legend.iter().zip(&entry_widths) {
+        let colour = PALETTE[*colour % PALETTE.len()];
+        let y = 46;
+        if *dashed {
+            head.draw(&PathElement::new(
+                vec![(x, y), (x + 8, y)],
+                colour.stroke_width(3),
+            ))
+            .map_err(plot_err)?;
+            head.draw(&PathElement::new(
+                vec![(x + 14, y), (x + 22, y)],
+                colour.stroke_width(3),
+            ))
+            .map_err(plot_err)?;
+        } else {
+            head.draw(&Rectangle::new([(x, y - 7), (x + 22, y + 7)], colour.filled()))
+                .map_err(plot_err)?;
+        }
+        head.draw(&Text::new(
+            name.clone(),
+            (x + 28, y - 9),
+            font.clone().color(&BLACK),
+        ))
+        .map_err(plot_err)?;
+        x += w;
+    }
+    Ok(body)
+}
+
+fn grid_dims(panels: usize, columns: usize) -> (usize, usize) {
+    let columns = columns.clamp(1, panels.max(1));
+    (panels.div_ceil(columns), columns)
+}
+
+fn draw_bar_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &BarPanel) -> Result<()> {
+    let groups = panel.groups.len().max(1);
+    let series = panel.values.len().max(1);
+    let key_points: Vec<f64> = (0..groups).map(|g| g as f64 + 0.5).collect();
+    let mut chart = ChartBuilder::on(area)
+        .caption(&panel.title, (FONT, 17))
+        .margin(8)
+        .x_label_area_size(30)
+        .y_label_area_size(48)
+        .build_cartesian_2d(Ticks::new(0.0..groups as f64, key_points), 0.0..1.05f64)
+        .map_err(plot_err)?;
+    let labels = panel.groups.clone();
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_label_formatter(&|x| {
+            labels
+                .get(x.floor().max(0.0) as usize)
+                .cloned()
+                .unwrap_or_default()
+        })
+        .y_desc("AUC (average precision)")
+        .y_labels(6)
+        .label_style((FONT, 13))
+        .axis_desc_style((FONT, 13))
+        .light_line_style(TRANSPARENT)
+        .bold_line_style(RGBColor(225, 225, 225))
+        .draw()
+        .map_err(plot_err)?;
+    let slot = 0.8 / series as f64;
+    for (s, values) in panel.values.iter().enumerate() {
+        let colour = PALETTE[s % PALETTE.len()];
+        for (g, value) in values.iter().enumerate() {
+            let Some(Estimate { mean, half_width }) = value else {
+                continue;
+            };
+            if !mean.is_finite() {
+                continue;
+            }
+            let left = g as f64 + 0.1 + slot * s as f64;
+            let right = left + slot * 0.92;
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(left, 0.0), (right, *mean)],
+                    colour.filled(),
+                )))
+                .map_err(plot_err)?;
+            if *half_width > 0.0 {
+                let centre = (left + right) / 2.0;
+                let low = (mean - half_width).max(0.0);
+                let high = (mean + half_width).min(1.05);
+                let cap = slot * 0.2;
+                let style = BLACK.stroke_width(1);
+                for path in [
+                    vec![(centre, low), (centre, high)],
+                    vec![(centre - cap, low), (centre + cap, low)],
+                    vec![(centre - cap, high), (centre + cap, high)],
+                ] {
+                    chart
+                        .draw_series(std::iter::once(PathElement::new(path, style)))
+                        .map_err(plot_err)?;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn draw_line_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &LinePanel) -> Result<()> {
+    let xs: Vec<f64> = {
+        let mut xs: Vec<f64> = panel
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|(x, _)| *x))
+            .collect();
+        xs.sort_by(f64::total_cmp);
+        xs.dedup();
+        xs
+    };
+    let (x_min, x_max) = match (xs.first(), xs.last()) {
+        (Some(a), Some(b)) if a < b => (*a, *b),
+        (Some(a), _) => (*a - 1.0, *a + 1.0),
+        _ => (0.0, 1.0),
+    };
+    let pad = (x_max - x_min) * 0.04;
+    let (y_min, y_max) = panel.y_range.unwrap_or_else(|| {
+        let mut lo = f64::INFINITY;
+        let mut hi = f64::NEG_INFINITY;
+        for s in &panel.series {
+            for (_, e) in &s.points {
+                lo = lo.min(e.mean - e.half_width);
+                hi = hi.max(e.mean + e.half_width);
+            }
+        }
+        if !lo.is_finite() || !hi.is_finite() || lo >= hi {
+            (0.0, 1.0)
+        } else {
+            let margin = (hi - lo) * 0.05;
+            ((lo - margin).min(0.0).max(lo - margin), hi + margin)
+        }
+    });
+    let mut builder = ChartBuilder::on(area);
+    builder
+        .caption(&panel.title, (FONT, 17))
+        .margin(8)
+        .x_label_area_size(42)
+        .y_label_area_size(52);
+    let x_range = (x_min - pad)..(x_max + pad);
+    let integer_x = panel.integer_x;
+    let key_points = if integer_x { xs.clone() } else { Vec::new() };
+    let mut chart = builder
+        .build_cartesian_2d(Ticks::new(x_range, key_points), y_min..y_max)
+        .map_err(plot_err)?;
+    let formatter = |x: &f64| {
+        if integer_x {
+            format!("{}", x.round() as i64)
+        } else {
+            format!("{x}")
+        }
+    };
+    chart
+        .configure_mesh()
+        .x_desc(&panel.x_label)
+        .y_desc(&panel.y_label)
+        .x_label_formatter(&formatter)
+        .label_style((FONT, 13))
+        .axis_desc_style((FONT, 13))
+        .light_line_style(TRANSPARENT)
+        .bold_line_style(RGBColor(225, 225, 225))
+        .draw()
+        .map_err(plot_err)?;
+    for series in &panel.series {
+        let colour = PALETTE[series.colour % PALETTE.len()];
+        let upper = series
+            .points
+            .iter()
+            .map(|(x, e)| (*x, (e.mean + e.half_width).min(y_max)));
+        let lower = series
+            .points
+            .iter()
+            .rev()
+            .map(|(x, e)| (*x, (e.mean - e.half_width).max(y_min)));
+        let band: Vec<(f64, f64)> = upper.chain(lower).collect();
+        if series.points.iter().any(|(_, e)| e.half_width > 0.0) {
+            chart
+                .draw_series(std::iter::once(Polygon::new(band, colour.mix(0.18).filled())))
+                .map_err(plot_err)?;
+        }
+        let line: Vec<(f64, f64)> = series.points.iter().map(|(x, e)| (*x, e.mean)).collect();
+        if series.dashed {
+            chart
+                .draw_series(DashedLineSeries::new(line, 8, 5, colour.stroke_width(2)))
+                .map_err(plot_err)?;
+        } else {
+            chart
+                .draw_series(plotters::series::LineSeries::new(
+                    line.clone(),
+                    colour.stroke_width(2),
+                ))
+                .map_err(plot_err)?;
+            if line.len() <= 12 {
+                chart
+                    .draw_series(line.iter().map(|p| Circle::new(*p, 3, colour.filled())))
+                    .map_err(plot_err)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+fn draw_grid<DB: DrawingBackend, P>(
+    root: &DrawingArea<DB, Shift>,
+    layout: &Layout<'_>,
+    panels: &[P],
+    draw: impl Fn(&DrawingArea<DB, Shift>, &P) -> Result<()>,
+) -> Result<()> {
+    let body = frame(root, layout)?;
+    let (rows, columns) = grid_dims(panels.len(), layout.columns);
+    let areas = body.split_evenly((rows, columns));
+    for (area, panel) in areas.iter().zip(panels) {
+        draw(area, panel)?;
+    }
+    Ok(())
+}
+
+fn figure_size(layout: &Layout<'_>, panels: usize) -> (u32, u32) {
+    let (rows, columns) = grid_dims(panels, layout.columns);
+    (
+        layout.panel_size.0 * columns as u32,
+        layout.panel_size.1 * rows as u32 + 64,
+    )
+}
+
+/// Draws grouped-bar panels to `base.png` and `base.svg`; returns the paths written.
+pub fn bars(base: &Path, layout: &Layout<'_>, panels: &[BarPanel]) -> Result<Vec<PathBuf>> {
+    register_fonts()?;
+    let size = figure_size(layout, panels.len());
+    let png = base.with_extension("png");
+    let svg = base.with_extension("svg");
+    {
+        let root = BitMapBackend::new(&png, size).into_drawing_area();
+        draw_grid(&root, layout, panels, draw_bar_panel)?;
+        root.present().map_err(plot_err)?;
+    }
+    {
+        let root = SVGBackend::new(&svg, size).into_drawing_area();
+        draw_grid(&root, layout, panels, draw_bar_panel)?;
+        root.present().map_err(plot_err)?;
+    }
+    Ok(vec![png, svg])
+}
+
+/// Draws line panels to `base.png` and `base.svg`; returns the paths written.
+pub fn lines(base: &Path, layout: &Layout<'_>, panels: &[LinePanel]) -> Result<Vec<PathBuf>> {
+    register_fonts()?;
+    let size = figure_size(layout, panels.len());
+    let png = base.with_extension("png");
+    let svg = base.with_extension("svg");
+    {
+        let root = BitMapBackend::new(&png, size).into_drawing_area();
+        draw_grid(&root, layout, panels, draw_line_panel)?;
+        root.present().map_err(plot_err)?;
+    }
+    {
+        let root = SVGBackend::new(&svg, size).into_drawing_area();
+        draw_grid(&root, layout, panels, draw_line_panel)?;
+        root.present().map_err(plot_err)?;
+    }
+    Ok(vec![png, svg])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn draws_both_kinds_without_system_fonts() -> Result<()> {
+        let dir = tempfile::tempdir()?;
+        let legend = [("A".to_string(), 0, false), ("B".to_string(), 1, true)];
+        let layout = Layout {
+            title: "test",
+            legend: &legend,
+            columns: 2,
+            panel_size: (300, 200),
+        };
+        let e = |mean| {
+            Some(Estimate {
+                mean,
+                half_width: 0.1,
+            })
+        };
+        let bar_panel = BarPanel {
+            title: "p".into(),
+            groups: vec!["g1".into(), "g2".into()],
+            values: vec![vec![e(0.5), None], vec![e(0.9), e(1.0)]],
+        };
+        let written = bars(&dir.path().join("b"), &layout, &[bar_panel])?;
+        let line_panel = LinePanel {
+            title: "q".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            series: vec![LineSeries {
+                points: vec![
+                    (
+                        1.0,
+                        Estimate {
+                            mean: 0.2,
+                            half_width: 0.1,
+                        },
+                    ),
+                    (
+                        2.0,
+                        Estimate {
+                            mean: 0.4,
+                            half_width: 0.0,
+                        },
+                    ),
+                ],
+                dashed: false,
+                colour: 0,
+            }],
+            y_range: None,
+            integer_x: true,
+        };
+        let more = lines(&dir.path().join("l"), &layout, &[line_panel])?;
+        for path in written.iter().chain(&more) {
+            assert!(
+                std::fs::metadata(path)?.len() > 1000,
+                "{} is empty",
+                path.display()
+            );
+        }
+        let svg = std::fs::read_to_string(dir.path().join("b.svg"))?;
+        assert!(
+            svg.lines().any(|l| l.trim() == "g1"),
+            "group label missing from the SVG"
+        );
+        Ok(())
+    }
+}

@@ -1,0 +1,41 @@
+//! Cell seeds: a pure function of the figure seed and a key, never of run order.
+
+/// FNV-1a over the key's bytes: stable across Rust versions and platforms (unlike
+/// `std::hash`), so a record written today is recognised by a build of next year.
+fn fnv1a64(text: &str) -> u64 {
+    let mut hash = 0xcbf2_9ce4_8422_2325_u64;
+    for byte in text.bytes() {
+        hash ^= u64::from(byte);
+        hash = hash.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    hash
+}
+
+/// SplitMix64's finaliser: spreads nearby inputs over the whole range.
+fn mix(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// The seed of whatever `key` names (a cell, a training environment, a test environment) in a
+/// sweep run with `figure_seed`.
+pub fn derive_seed(figure_seed: u64, key: &str) -> u64 {
+    mix(figure_seed.wrapping_add(0x9e37_79b9_7f4a_7c15) ^ fnv1a64(key))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seeds_are_stable_and_distinct() {
+        // Golden value: pins the derivation so that a change (which would silently change every
+        // recorded cell) fails here first.
+        assert_eq!(fnv1a64(""), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(fnv1a64("a"), 0xaf63_dc4c_8601_ec8c);
+        assert_eq!(derive_seed(7, "x"), derive_seed(7, "x"));
+        assert_ne!(derive_seed(7, "x"), derive_seed(8, "x"));
+        assert_ne!(derive_seed(7, "x"), derive_seed(7, "y"));
+    }
+}
