@@ -1,0 +1,209 @@
+//! `rerl infer`: synthesize a minimal-cost regex from an example file.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Duration;
+
+use anyhow::Context;
+use rerl_lang::{Alphabet, Cost, CostModel};
+use rerl_synth::{parse_examples, synthesize, Format, Outcome, StopReason, SynthOptions};
+
+use crate::input::{self, Source, COST_HELP};
+
+/// Input formats, as `--format` spells them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FormatArg {
+    /// `+ s` / `- s` lines; a lone `+` or `-` is the empty string; `#` starts a comment.
+    Lines,
+    /// Free text, a line `++`, positives, a line `--`, negatives; `""` is the empty string.
+    Sections,
+    /// JSON Lines: `{"trajectory": "WISG", "label": true}` per line.
+    Jsonl,
+}
+
+impl From<FormatArg> for Format {
+    fn from(f: FormatArg) -> Format {
+        match f {
+            FormatArg::Lines => Format::Lines,
+            FormatArg::Sections => Format::Sections,
+            FormatArg::Jsonl => Format::JsonLines,
+        }
+    }
+}
+
+/// Arguments of `rerl infer`.
+#[derive(Debug, clap::Args)]
+#[command(after_help = "Input formats (detected unless --format is given):\n  \
+    lines     + 0101      one example per line; `+` positive, `-` negative,\n            \
+    - 011       a lone `+` or `-` is the empty string, `#` starts a comment\n  \
+    sections  free text, then a line `++`, positives one per line, a line `--`,\n            \
+    negatives one per line; strings may be quoted, \"\" is the empty string\n  \
+    jsonl     {\"trajectory\": \"WISG\", \"label\": true} per line\n\n\
+    Examples:\n  \
+    rerl infer examples.txt\n  \
+    rerl infer --cost table4 --alphabet WISG --top-k 3 demos.jsonl\n  \
+    printf '+ 01\\n+ 0101\\n- 0\\n' | rerl infer --json -\n\n\
+    Exit status: 0 when the requested solutions were found, 1 when a limit (--max-cost, --timeout,\n\
+    memory) stopped the search first, 2 for bad input or usage.")]
+pub struct Args {
+    /// Example file, or `-` for standard input.
+    #[arg(value_name = "FILE|-")]
+    pub file: PathBuf,
+    /// Input format (default: detected from the text).
+    #[arg(long, value_enum)]
+    pub format: Option<FormatArg>,
+    #[arg(long, default_value = "table2", value_parser = input::cost_model, help = COST_HELP)]
+    pub cost: CostModel,
+    /// Task symbols, in order (default: the symbols seen in the examples).
+    #[arg(long, value_parser = input::alphabet, value_name = "SYMBOLS")]
+    pub alphabet: Option<Alphabet>,
+    /// Return the K cheapest solutions that differ on the infix closure of the examples.
+    #[arg(long, default_value_t = 1, value_name = "K", value_parser = clap::value_parser!(u32).range(1..))]
+    pub top_k: u32,
+    /// Stop once every regex up to this cost has been considered.
+    #[arg(long, value_name = "N")]
+    pub max_cost: Option<Cost>,
+    /// Wall-clock limit in seconds (0 for none).
+    #[arg(long, default_value_t = 60.0, value_name = "SECS")]
+    pub timeout: f64,
+    /// Print a line per finished cost level to standard error.
+    #[arg(long, short)]
+    pub verbose: bool,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs `rerl infer`.
+pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
+    let source = Source::new(&args.file);
+    let text = source.read()?;
+    let examples = parse_examples(&text, args.format.map(Format::from), args.alphabet.as_ref())
+        .with_context(|| source.name())?;
+    let options = options(args)?;
+    let outcome =
+        synthesize(&examples, &options).with_context(|| format!("synthesizing from {}", source.name()))?;
+    if args.json {
+        println!("{}", json(&outcome));
+    } else {
+        print_human(&outcome, args.top_k);
+    }
+    Ok(exit_code(&outcome))
+}
+
+fn options(args: &Args) -> anyhow::Result<SynthOptions> {
+    let mut options = SynthOptions::new(args.cost);
+    options.top_k = args.top_k as usize;
+    options.limits.max_cost = args.max_cost;
+    options.limits.timeout = if args.timeout == 0.0 {
+        None
+    } else {
+        let limit = Duration::try_from_secs_f64(args.timeout)
+            .with_context(|| format!("--timeout {} is not a number of seconds", args.timeout))?;
+        Some(limit)
+    };
+    if args.verbose {
+        options.on_level = Some(report_level);
+    }
+    Ok(options)
+}
+
+fn report_level(cost: Cost, languages: usize) {
+    eprintln!("rerl: cost level {cost} done, {languages} languages stored");
+}
+
+/// 0 when every requested solution was found (or all that exist), 1 when a limit came first.
+fn exit_code(outcome: &Outcome) -> ExitCode {
+    let complete = matches!(outcome.stop_reason, StopReason::Found | StopReason::Exhausted);
+    if complete && !outcome.solutions.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    }
+}
+
+fn stop_reason_name(reason: StopReason) -> String {
+    serde_json::to_value(reason)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_else(|| format!("{reason:?}"))
+}
+
+/// The `--json` object; fields in the documented order.
+#[derive(serde::Serialize)]
+struct Report {
+    regex: Option<String>,
+    cost: Option<Cost>,
+    stop_reason: StopReason,
+    solutions: Vec<SolutionReport>,
+    stats: StatsReport,
+}
+
+#[derive(serde::Serialize)]
+struct SolutionReport {
+    regex: String,
+    cost: Cost,
+}
+
+#[derive(serde::Serialize)]
+struct StatsReport {
+    infixes: usize,
+    languages: usize,
+    millis: u64,
+}
+
+fn json(outcome: &Outcome) -> String {
+    let solutions: Vec<SolutionReport> = outcome
+        .solutions
+        .iter()
+        .map(|s| SolutionReport {
+            regex: s.regex.to_string(),
+            cost: s.cost,
+        })
+        .collect();
+    let report = Report {
+        regex: solutions.first().map(|s| s.regex.clone()),
+        cost: solutions.first().map(|s| s.cost),
+        stop_reason: outcome.stop_reason,
+        solutions,
+        stats: StatsReport {
+            infixes: outcome.stats.infixes,
+            languages: outcome.stats.languages,
+            millis: outcome.stats.millis,
+        },
+    };
+    serde_json::to_string(&report).expect("a report of strings and numbers serializes")
+}
+
+fn print_human(outcome: &Outcome, top_k: u32) {
+    let stats = &outcome.stats;
+    let reason = stop_reason_name(outcome.stop_reason);
+    match outcome.solutions.as_slice() {
+        [] => println!(
+            "no regex found: stopped by {reason} after cost level {}",
+            stats.max_level
+        ),
+        [only] => {
+            println!("{}", only.regex);
+            println!("cost: {}", only.cost);
+        }
+        many => {
+            for (i, s) in many.iter().enumerate() {
+                println!("{:>3}. {}  (cost {})", i + 1, s.regex, s.cost);
+            }
+        }
+    }
+    let found = outcome.solutions.len();
+    match outcome.stop_reason {
+        StopReason::Found => {}
+        StopReason::Exhausted => {
+            println!("only {found} distinct solutions exist on the universe ({top_k} requested)")
+        }
+        _ if found > 0 => println!("stopped by {reason} before all {top_k} requested solutions were found"),
+        _ => {}
+    }
+    println!(
+        "stats: {} infixes, {} languages, {} ms",
+        stats.infixes, stats.languages, stats.millis
+    );
+}
