@@ -11,6 +11,12 @@ pub enum SynthError {
         /// The contradicting string.
         string: String,
     },
+    /// A node price is zero; the search enumerates by increasing cost and needs every price >= 1.
+    #[error("the cost of {node} is 0; every node price must be at least 1")]
+    ZeroCost {
+        /// The node kind (`symbol`, `concat`, ...).
+        node: &'static str,
+    },
     /// An example uses a symbol outside the alphabet, or the alphabet is invalid.
     #[error(transparent)]
     Lang(#[from] LangError),

@@ -5,13 +5,81 @@
 //! positive and rejects every negative, or the K cheapest such regexes that are pairwise distinct
 //! on a universe of strings.
 //!
-//! (The algorithm and its minimality argument are described here once implemented.)
+//! Primary items: [`Examples`] (validated input), [`SynthOptions`] (cost model, [`Limits`],
+//! top-K, extra universe strings, noise tolerance), [`synthesize`], and its [`Outcome`]
+//! ([`Solution`]s cheapest first, a [`StopReason`], [`Stats`]). Running out of a limit is an
+//! outcome, not an error.
+//!
+//! ```
+//! use rerl_lang::{CostModel, Regex};
+//! use rerl_synth::{synthesize, Examples, StopReason, SynthOptions};
+//! let ex = Examples::from_strings(
+//!     vec!["".into(), "ab".into(), "abab".into()],
+//!     vec!["a".into(), "b".into(), "ba".into(), "aba".into()],
+//! )?;
+//! let mut opts = SynthOptions::new(CostModel::table4());
+//! opts.top_k = 3;
+//! let out = synthesize(&ex, &opts)?;
+//! assert_eq!(out.stop_reason, StopReason::Found);
+//! // (ab)*: 10 + 10 + 5 (concat) + 20 (star)
+//! let ab = Regex::star(Regex::concat(vec![Regex::sym('a'), Regex::sym('b')]));
+//! assert_eq!(out.solutions[0].regex, ab);
+//! assert_eq!(out.solutions[0].cost, 45);
+//! assert!(out.solutions.windows(2).all(|w| w[0].cost <= w[1].cost));
+//! # Ok::<(), rerl_synth::SynthError>(())
+//! ```
+//!
+//! ## Algorithm
+//!
+//! Let `U` be the *infix closure* of the examples (and of any [`SynthOptions::universe`]
+//! strings): every substring of every string, `ε` included. A language is represented by its
+//! restriction to `U`, a bit vector of `|U|` bits (any width: vectors are rows of 64-bit words in
+//! one arena). The search enumerates cost levels `c = g, 2g, ...` (`g` the gcd of the node
+//! prices) and at each level forms every construction from cheaper stored languages: the leaves
+//! (symbols, `ε`, `∅`) of price `c`, `L*` and `L?` of level `c - star` / `c - option`, `L1 | L2`
+//! and `L1 L2` of levels summing to `c - union` / `c - concat`. Concatenation and star are
+//! table walks: for each `w` in `U` its splits `w = x y` (both parts are in `U`). A hash set keyed
+//! by the vector keeps only the first, hence cheapest, construction of each distinct vector, as a
+//! back-pointer (operator and child ids) from which the regex tree is rebuilt at the end.
+//!
+//! **Why the first consistent vector is minimal.** (1) *Restriction is compositional.* For
+//! `w` in `U`: `w ∈ L1 L2` iff some split `w = x y` has `x ∈ L1`, `y ∈ L2`, and `x`, `y` are
+//! infixes of `w`, so in `U`; `w ∈ L*` iff `w = ε` or `w = x y` with non-empty `x ∈ L` and
+//! `y ∈ L*`, again infixes; union and option are pointwise. So the vector of a regex is a
+//! function of its children's vectors, and replacing a child by a cheaper regex with the same
+//! vector changes neither the parent's vector nor makes it dearer (costs are sums). (2) *Cost
+//! order.* By induction on the level, every vector realisable at cost `<= c` is stored with its
+//! least cost once level `c` is done: a cheapest regex for it has children of lower cost, whose
+//! vectors were stored with their least costs, and the construction from those stored children
+//! is enumerated at a level `<= c`. (3) The examples are in `U`, so consistency is a property of
+//! the vector. Hence the first level holding a consistent vector is the minimal cost, and the
+//! K cheapest consistent vectors (found in level order) are the K cheapest solutions pairwise
+//! distinct on `U`; distinct vectors are distinct on `U` by definition. With noise tolerance
+//! (`cost + λ · errors`) the same enumeration stops once the level alone reaches the K-th best
+//! objective, since errors are never negative.
+//!
+//! **Speed without losing exactness.** 64 languages are processed at once in bit-sliced form
+//! (transposed: one word per universe string, one bit per language), so one word operation is one
+//! step of 64 constructions. A level is first *checked*: constructions are computed only on the
+//! example strings and tested, nothing stored. It is *built* (computed on all of `U`, deduplicated
+//! and stored) only when a later level needs it as a child, that is `d` levels later, `d` the
+//! least amount a parent costs over a child; the top levels of a search, which hold most
+//! languages, are never stored. Skipped work only ever yields vectors already stored more
+//! cheaply (`(L*)*`, `(L?)*`, `L?` when `ε ∈ L`, unions whose result is an operand) or no
+//! solution (checked unions and products whose parts miss a positive prefix or suffix, or take
+//! in a negative). The search is exhausted, and stops with [`StopReason::Exhausted`], when
+//! no new vector appeared since a level `n` and every level up to what children of level `n`
+//! can reach has been built.
 //!
 //! **Architecture Invariant:** this crate does no I/O; it depends only on `rerl-lang`.
 
+mod bits;
+mod engine;
 mod examples;
 mod format;
 mod search;
+mod store;
+mod universe;
 
 pub use examples::{Examples, SynthError};
 pub use format::{parse_examples, Format, FormatError};

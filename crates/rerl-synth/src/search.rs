@@ -1,9 +1,11 @@
-//! The search. (To be written: see the crate doc.)
+//! The public face of the search: options, limits, outcome, and [`synthesize`].
 
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use rerl_lang::{Cost, CostModel, Regex};
 
+use crate::engine::{Engine, Sink, Units};
+use crate::universe::Universe;
 use crate::{Examples, SynthError};
 
 /// Limits on one search. Hitting one ends the search with a [`StopReason`], never a crash.
@@ -112,8 +114,91 @@ pub struct Outcome {
     pub stats: Stats,
 }
 
-/// Runs the search.
+/// Finds the cheapest regexes consistent with `examples` (see the crate doc for the algorithm
+/// and why the result is minimal).
+///
+/// Errors only on bad input: a universe string outside the alphabet, or a node price of zero.
+/// Running out of a limit is an [`Outcome`] with its [`StopReason`].
+///
+/// ```
+/// use rerl_lang::CostModel;
+/// use rerl_synth::{synthesize, Examples, StopReason, SynthOptions};
+/// let ex = Examples::from_strings(
+///     vec!["".into(), "ab".into(), "abab".into()],
+///     vec!["a".into(), "b".into(), "ba".into(), "aba".into()],
+/// )?;
+/// let out = synthesize(&ex, &SynthOptions::new(CostModel::table2()))?;
+/// assert_eq!(out.stop_reason, StopReason::Found);
+/// assert_eq!(out.solutions[0].cost, 65); // (ab)*: 20 + 20 + 5 + 20
+/// # Ok::<(), rerl_synth::SynthError>(())
+/// ```
 pub fn synthesize(examples: &Examples, options: &SynthOptions) -> Result<Outcome, SynthError> {
-    let _ = (examples, options);
-    todo!("exact bottom-up search")
+    let started = Instant::now();
+    let units = units_of(&options.cost)?;
+    for s in &options.universe {
+        examples.alphabet().check(s)?;
+    }
+    let universe = Universe::new(examples.positive(), examples.negative(), &options.universe);
+    let mut sink = Sink::new(options.top_k, options.noise_lambda);
+    sink.deadline = options.limits.timeout.map(|t| started + t);
+    sink.max_languages = options.limits.max_languages;
+    sink.max_bytes = options.limits.max_bytes;
+    let mut engine = Engine::new(universe, units, examples.alphabet().symbols().to_vec(), sink);
+    let end = engine.run(options.limits.max_cost, options.on_level);
+    let solutions = engine
+        .sink
+        .found
+        .iter()
+        .map(|f| Solution {
+            regex: engine.regex(f.node),
+            cost: f.cost,
+            errors: f.errors,
+        })
+        .collect();
+    Ok(Outcome {
+        solutions,
+        stop_reason: end.stop,
+        stats: Stats {
+            infixes: engine.u.len(),
+            languages: engine.store.len(),
+            millis: started.elapsed().as_millis() as u64,
+            max_level: end.max_level,
+        },
+    })
+}
+
+/// Prices in units of their gcd; every price must be at least 1.
+fn units_of(m: &CostModel) -> Result<Units, SynthError> {
+    let prices = [
+        ("symbol", m.symbol),
+        ("epsilon", m.epsilon),
+        ("empty", m.empty),
+        ("concat", m.concat),
+        ("union", m.union),
+        ("star", m.star),
+        ("option", m.option),
+    ];
+    if let Some((node, _)) = prices.iter().find(|(_, p)| *p == 0) {
+        return Err(SynthError::ZeroCost { node });
+    }
+    let gcd = prices.iter().fold(0, |g, &(_, p)| gcd(g, p));
+    let u = |p: Cost| (p / gcd) as usize;
+    Ok(Units {
+        gcd,
+        symbol: u(m.symbol),
+        epsilon: u(m.epsilon),
+        empty: u(m.empty),
+        concat: u(m.concat),
+        union: u(m.union),
+        star: u(m.star),
+        option: u(m.option),
+    })
+}
+
+fn gcd(a: Cost, b: Cost) -> Cost {
+    if b == 0 {
+        a
+    } else {
+        gcd(b, a % b)
+    }
 }

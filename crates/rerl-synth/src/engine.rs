@@ -1,0 +1,894 @@
+//! The bottom-up enumeration by cost (see the crate doc for the algorithm and its proof).
+//!
+//! Two passes act on a cost level: *check* generates every construction of the level and tests
+//! it against the examples without storing anything (only example rows are computed), *build*
+//! generates them again over the whole universe and stores the new distinct vectors. A level is
+//! built only once a check needs it as a child, `d` levels later (`d` = the least a parent can
+//! cost over its child), so the top levels of a search are never stored.
+
+use std::time::Instant;
+
+use rerl_lang::{Cost, Regex};
+use rustc_hash::FxHashSet;
+
+use crate::bits::{self, for_each_bit, transpose64};
+use crate::store::{flag, Node, Store};
+use crate::universe::{Ext, Universe};
+use crate::StopReason;
+
+/// Node prices divided by their gcd.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Units {
+    pub gcd: Cost,
+    pub symbol: usize,
+    pub epsilon: usize,
+    pub empty: usize,
+    pub concat: usize,
+    pub union: usize,
+    pub star: usize,
+    pub option: usize,
+}
+
+impl Units {
+    fn min_leaf(&self) -> usize {
+        self.symbol.min(self.epsilon).min(self.empty)
+    }
+
+    fn max_leaf(&self) -> usize {
+        self.symbol.max(self.epsilon).max(self.empty)
+    }
+
+    /// The least a parent costs more than any one of its children.
+    fn min_overhead(&self) -> usize {
+        let leaf = self.min_leaf();
+        self.star
+            .min(self.option)
+            .min(self.concat + leaf)
+            .min(self.union + leaf)
+    }
+}
+
+/// One built cost level: the ids `start..end` and their bit-sliced copy in groups of 64.
+struct Level {
+    start: u32,
+    end: u32,
+    groups: Vec<Group>,
+    /// Group `g`'s rows are `trans[g * rows .. (g + 1) * rows]`; row `w`, bit `j`: language
+    /// `first + j` contains string `w`.
+    trans: Vec<u64>,
+    rows: usize,
+}
+
+impl Level {
+    fn len(&self) -> usize {
+        (self.end - self.start) as usize
+    }
+
+    fn rows(&self, g: usize) -> &[u64] {
+        &self.trans[g * self.rows..(g + 1) * self.rows]
+    }
+}
+
+/// Lane masks of one group of up to 64 languages.
+struct Group {
+    first: u32,
+    valid: u64,
+    star_ok: u64,
+    eps: u64,
+    neg_free: u64,
+    prefix_cover: u64,
+    suffix_cover: u64,
+}
+
+/// A solution found by the check pass.
+#[derive(Debug, Clone)]
+pub(crate) struct Found {
+    pub node: Node,
+    pub cost: Cost,
+    pub errors: usize,
+    objective: u64,
+}
+
+/// Why generation stopped early.
+enum Halt {
+    /// Enough solutions (exact mode).
+    Done,
+    /// A limit.
+    Limit(StopReason),
+}
+
+/// How the lanes of a batch were built.
+#[derive(Clone, Copy)]
+enum Prov {
+    Star(u32),
+    Option(u32),
+    /// `scalar · (first + j)`.
+    ConcatLeft(u32, u32),
+    /// `(first + j) · scalar`.
+    ConcatRight(u32, u32),
+    /// `scalar | (first + j)`.
+    Union(u32, u32),
+}
+
+impl Prov {
+    fn node(self, j: usize) -> Node {
+        let j = j as u32;
+        match self {
+            Prov::Star(f) => Node::Star(f + j),
+            Prov::Option(f) => Node::Option(f + j),
+            Prov::ConcatLeft(s, f) => Node::Concat(s, f + j),
+            Prov::ConcatRight(s, f) => Node::Concat(f + j, s),
+            Prov::Union(s, f) => Node::Union(s, f + j),
+        }
+    }
+}
+
+/// Limits and solution bookkeeping.
+pub(crate) struct Sink {
+    pub top_k: usize,
+    pub lambda: Option<Cost>,
+    pub found: Vec<Found>,
+    seen: FxHashSet<Vec<u64>>,
+    /// Largest number of misclassified examples a candidate of the current level may have.
+    max_err: usize,
+    pub deadline: Option<Instant>,
+    pub max_languages: Option<usize>,
+    pub max_bytes: Option<usize>,
+    trans_bytes: usize,
+    ticks: u32,
+}
+
+impl Sink {
+    pub fn new(top_k: usize, lambda: Option<Cost>) -> Sink {
+        Sink {
+            top_k,
+            lambda,
+            found: Vec::new(),
+            seen: FxHashSet::default(),
+            max_err: 0,
+            deadline: None,
+            max_languages: None,
+            max_bytes: None,
+            trans_bytes: 0,
+            ticks: 0,
+        }
+    }
+
+    fn full(&self) -> bool {
+        self.found.len() >= self.top_k
+    }
+
+    fn kth_objective(&self) -> u64 {
+        self.found.last().map_or(u64::MAX, |f| f.objective)
+    }
+
+    #[inline]
+    fn tick(&mut self) -> Result<(), Halt> {
+        self.ticks = self.ticks.wrapping_add(1);
+        if self.ticks & 1023 == 0 {
+            if let Some(d) = self.deadline {
+                if Instant::now() >= d {
+                    return Err(Halt::Limit(StopReason::Timeout));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Reusable buffers.
+struct Buffers {
+    /// Bit-sliced rows over the whole universe (padded to whole 64-row blocks, the padding zero).
+    out: Vec<u64>,
+    /// Bit-sliced rows of the examples only.
+    out_ex: Vec<u64>,
+    scalar: Vec<u64>,
+    lanes: Vec<u64>,
+    vector: Vec<u64>,
+    active: Vec<Ext>,
+    missing: Vec<u32>,
+}
+
+/// The whole search state.
+pub(crate) struct Engine {
+    pub u: Universe,
+    pub store: Store,
+    levels: Vec<Option<Level>>,
+    pub units: Units,
+    symbols: Vec<char>,
+    pub sink: Sink,
+    buf: Buffers,
+}
+
+/// What [`Engine::run`] reports.
+pub(crate) struct RunEnd {
+    pub stop: StopReason,
+    pub max_level: Cost,
+}
+
+impl Engine {
+    pub fn new(u: Universe, units: Units, symbols: Vec<char>, sink: Sink) -> Engine {
+        let words = u.words.max(1);
+        let buf = Buffers {
+            out: vec![0; words * 64],
+            out_ex: vec![0; u.example.len()],
+            scalar: vec![0; words],
+            lanes: vec![0; words * 64],
+            vector: vec![0; words],
+            active: Vec::new(),
+            missing: Vec::new(),
+        };
+        Engine {
+            store: Store::new(words),
+            levels: Vec::new(),
+            u,
+            units,
+            symbols,
+            sink,
+            buf,
+        }
+    }
+
+    /// Runs levels in increasing cost until a stop; `on_level` after each checked level.
+    pub fn run(&mut self, max_cost: Option<Cost>, on_level: Option<fn(Cost, usize)>) -> RunEnd {
+        let g = self.units.gcd;
+        let d = self.units.min_overhead();
+        let mut built: usize = 0; // levels 0..built are built
+        let mut last_new: Option<usize> = None;
+        let mut c = self.units.min_leaf();
+        let mut max_level: Cost = 0;
+        if self.sink.top_k == 0 {
+            return RunEnd {
+                stop: StopReason::Found,
+                max_level,
+            };
+        }
+        loop {
+            let cost = c as Cost * g;
+            if max_cost.is_some_and(|m| cost > m) {
+                return RunEnd {
+                    stop: StopReason::MaxCost,
+                    max_level,
+                };
+            }
+            while built + d <= c {
+                if let Err(Halt::Limit(stop)) = self.build_level(built) {
+                    return RunEnd { stop, max_level };
+                }
+                if self.levels[built].as_ref().is_some_and(|l| l.len() > 0) {
+                    last_new = Some(built);
+                }
+                built += 1;
+            }
+            if let Some(n) = last_new {
+                let u = &self.units;
+                let bound = (n + u.star.max(u.option))
+                    .max(2 * n + u.concat.max(u.union))
+                    .max(u.max_leaf());
+                if built > bound {
+                    let stop = if self.sink.full() {
+                        StopReason::Found
+                    } else {
+                        StopReason::Exhausted
+                    };
+                    return RunEnd { stop, max_level };
+                }
+            }
+            self.sink.max_err = match self.sink.lambda {
+                None => 0,
+                Some(_) if !self.sink.full() => usize::MAX,
+                Some(l) => {
+                    let kth = self.sink.kth_objective();
+                    if cost as u64 >= kth {
+                        return RunEnd {
+                            stop: StopReason::Found,
+                            max_level,
+                        };
+                    }
+                    if l == 0 {
+                        usize::MAX
+                    } else {
+                        ((kth - cost as u64 - 1) / l as u64) as usize
+                    }
+                }
+            };
+            match self.check_level(c) {
+                Ok(()) => {}
+                Err(Halt::Done) => {
+                    return RunEnd {
+                        stop: StopReason::Found,
+                        max_level: cost,
+                    }
+                }
+                Err(Halt::Limit(stop)) => return RunEnd { stop, max_level },
+            }
+            max_level = cost;
+            if let Some(f) = on_level {
+                f(cost, self.store.len());
+            }
+            c += 1;
+        }
+    }
+
+    fn build_level(&mut self, m: usize) -> Result<(), Halt> {
+        let start = self.store.len() as u32;
+        let result = self.generate(m, true);
+        let end = self.store.len() as u32;
+        let level = make_level(&self.u, &self.store, start, end);
+        self.sink.trans_bytes += level.trans.len() * 8;
+        if self.levels.len() <= m {
+            self.levels.resize_with(m + 1, || None);
+        }
+        self.levels[m] = Some(level);
+        result
+    }
+
+    fn check_level(&mut self, c: usize) -> Result<(), Halt> {
+        self.generate(c, false)
+    }
+
+    /// Every construction of cost level `c` from the built levels, in a fixed order: leaves,
+    /// options, stars, unions, concatenations.
+    fn generate(&mut self, c: usize, build: bool) -> Result<(), Halt> {
+        let units = self.units;
+        let mut gen = Gen {
+            u: &self.u,
+            levels: &self.levels,
+            store: &mut self.store,
+            sink: &mut self.sink,
+            buf: &mut self.buf,
+            build,
+            cost: c as Cost * units.gcd,
+        };
+        let eps_row = {
+            let mut r = vec![0u64; gen.u.words.max(1)];
+            bits::set(&mut r, 0);
+            r
+        };
+        if units.symbol == c {
+            for (i, &s) in self.symbols.iter().enumerate() {
+                let mut r = vec![0u64; gen.u.words.max(1)];
+                let mut b = [0u8; 4];
+                if let Some(w) = gen.u.index_of(s.encode_utf8(&mut b).as_bytes()) {
+                    bits::set(&mut r, w);
+                }
+                gen.single(&r, Node::Symbol(i as u32))?;
+            }
+        }
+        if units.epsilon == c {
+            gen.single(&eps_row, Node::Epsilon)?;
+        }
+        if units.empty == c {
+            gen.single(&vec![0u64; gen.u.words.max(1)], Node::Empty)?;
+        }
+        if let Some(m) = c.checked_sub(units.option) {
+            gen.option(m)?;
+        }
+        if let Some(m) = c.checked_sub(units.star) {
+            gen.star(m)?;
+        }
+        if let Some(rest) = c.checked_sub(units.union) {
+            for c1 in 1..=rest / 2 {
+                gen.union(c1, rest - c1)?;
+            }
+        }
+        if let Some(rest) = c.checked_sub(units.concat) {
+            for c1 in 1..rest {
+                gen.concat(c1, rest - c1)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The regex of a solution, rebuilt from back-pointers.
+    pub fn regex(&self, node: Node) -> Regex {
+        match node {
+            Node::Empty => Regex::Empty,
+            Node::Epsilon => Regex::Epsilon,
+            Node::Symbol(i) => Regex::Symbol(self.symbols[i as usize]),
+            Node::Star(a) => Regex::star(self.regex(self.store.node(a))),
+            Node::Option(a) => Regex::opt(self.regex(self.store.node(a))),
+            Node::Concat(a, b) => Regex::Concat(vec![
+                self.regex(self.store.node(a)),
+                self.regex(self.store.node(b)),
+            ]),
+            Node::Union(a, b) => Regex::Union(vec![
+                self.regex(self.store.node(a)),
+                self.regex(self.store.node(b)),
+            ]),
+        }
+    }
+}
+
+fn make_level(u: &Universe, store: &Store, start: u32, end: u32) -> Level {
+    let words = u.words.max(1);
+    let rows = words * 64;
+    let n = (end - start) as usize;
+    let n_groups = n.div_ceil(64);
+    let mut trans = vec![0u64; n_groups * rows];
+    let mut groups = Vec::with_capacity(n_groups);
+    let mut block = [0u64; 64];
+    for g in 0..n_groups {
+        let first = start + (g * 64) as u32;
+        let lanes = (end - first).min(64) as usize;
+        for b in 0..words {
+            for (j, x) in block.iter_mut().enumerate() {
+                *x = if j < lanes {
+                    store.row(first + j as u32)[b]
+                } else {
+                    0
+                };
+            }
+            transpose64(&mut block);
+            trans[g * rows + b * 64..g * rows + b * 64 + 64].copy_from_slice(&block);
+        }
+        let mask = |f: u8| -> u64 {
+            (0..lanes)
+                .filter(|&j| store.flags(first + j as u32) & f != 0)
+                .fold(0, |m, j| m | 1 << j)
+        };
+        let valid = if lanes == 64 { !0 } else { (1u64 << lanes) - 1 };
+        groups.push(Group {
+            first,
+            valid,
+            star_ok: valid & !mask(flag::NO_STAR),
+            eps: mask(flag::EPS),
+            neg_free: mask(flag::NEG_FREE),
+            prefix_cover: mask(flag::PREFIX_COVER),
+            suffix_cover: mask(flag::SUFFIX_COVER),
+        });
+    }
+    Level {
+        start,
+        end,
+        groups,
+        trans,
+        rows,
+    }
+}
+
+/// The flags of a new language.
+fn flags_of(u: &Universe, row: &[u64], node: Node) -> u8 {
+    let mut f = 0;
+    if bits::get(row, 0) {
+        f |= flag::EPS;
+    }
+    if row.iter().zip(&u.neg_mask).all(|(a, b)| a & b == 0) {
+        f |= flag::NEG_FREE;
+    }
+    if u.pos_prefixes
+        .iter()
+        .all(|p| p.iter().any(|&x| bits::get(row, x as usize)))
+    {
+        f |= flag::PREFIX_COVER;
+    }
+    if u.pos_suffixes
+        .iter()
+        .all(|p| p.iter().any(|&x| bits::get(row, x as usize)))
+    {
+        f |= flag::SUFFIX_COVER;
+    }
+    if matches!(node, Node::Star(_) | Node::Option(_)) {
+        f |= flag::NO_STAR;
+    }
+    f
+}
+
+/// One pass over one level.
+struct Gen<'e> {
+    u: &'e Universe,
+    levels: &'e [Option<Level>],
+    store: &'e mut Store,
+    sink: &'e mut Sink,
+    buf: &'e mut Buffers,
+    build: bool,
+    cost: Cost,
+}
+
+/// Built, non-empty level `m`.
+fn level_of(levels: &[Option<Level>], m: usize) -> Option<&Level> {
+    levels.get(m).and_then(|l| l.as_ref()).filter(|l| l.len() > 0)
+}
+
+impl Gen<'_> {
+    /// Checks or stores one whole vector.
+    fn single(&mut self, row: &[u64], node: Node) -> Result<(), Halt> {
+        if self.build {
+            return self.insert(row, node);
+        }
+        let u = self.u;
+        let mut errors = 0;
+        for (e, &w) in u.example.iter().enumerate() {
+            if bits::get(row, w as usize) != (e < u.positives) {
+                errors += 1;
+            }
+        }
+        if errors <= self.sink.max_err {
+            self.consider(node, errors, Some(row))?;
+        }
+        Ok(())
+    }
+
+    fn insert(&mut self, row: &[u64], node: Node) -> Result<(), Halt> {
+        let u = self.u;
+        if self.store.insert(row, node, |r| flags_of(u, r, node)) {
+            let n = self.store.len();
+            if self.sink.max_languages.is_some_and(|m| n > m)
+                || self
+                    .sink
+                    .max_bytes
+                    .is_some_and(|m| self.store.bytes() + self.sink.trans_bytes > m)
+            {
+                return Err(Halt::Limit(StopReason::Memory));
+            }
+        }
+        Ok(())
+    }
+
+    /// A candidate that passed the example test with `errors` misclassified examples.
+    fn consider(&mut self, node: Node, errors: usize, row: Option<&[u64]>) -> Result<(), Halt> {
+        let objective = self.cost as u64 + self.sink.lambda.map_or(0, |l| l as u64 * errors as u64);
+        if self.sink.full() && objective >= self.sink.kth_objective() {
+            return Ok(());
+        }
+        let needs_vector = self.sink.top_k > 1 || self.sink.lambda.is_some();
+        if needs_vector {
+            let vector = match row {
+                Some(r) => r.to_vec(),
+                None => {
+                    let mut v = std::mem::take(&mut self.buf.vector);
+                    vector_of(self.u, self.store, node, &mut v);
+                    let out = v.clone();
+                    self.buf.vector = v;
+                    out
+                }
+            };
+            if !self.sink.seen.insert(vector) {
+                return Ok(());
+            }
+        }
+        let found = Found {
+            node,
+            cost: self.cost,
+            errors,
+            objective,
+        };
+        let at = self.sink.found.partition_point(|f| f.objective <= objective);
+        self.sink.found.insert(at, found);
+        self.sink.found.truncate(self.sink.top_k);
+        if self.sink.lambda.is_none() && self.sink.full() {
+            return Err(Halt::Done);
+        }
+        Ok(())
+    }
+
+    /// Hands a computed batch (`buf.out` when building, `buf.out_ex` when checking) on.
+    fn batch(&mut self, lanes: u64, prov: Prov) -> Result<(), Halt> {
+        self.sink.tick()?;
+        if lanes == 0 {
+            return Ok(());
+        }
+        if self.build {
+            let words = self.u.words.max(1);
+            let mut block = [0u64; 64];
+            for b in 0..words {
+                block.copy_from_slice(&self.buf.out[b * 64..b * 64 + 64]);
+                transpose64(&mut block);
+                for (j, &x) in block.iter().enumerate() {
+                    self.buf.lanes[j * words + b] = x;
+                }
+            }
+            let rows = std::mem::take(&mut self.buf.lanes);
+            let mut result = Ok(());
+            for_each_bit(&[lanes], |j| {
+                if result.is_ok() {
+                    result = self.insert(&rows[j * words..(j + 1) * words], prov.node(j));
+                }
+            });
+            self.buf.lanes = rows;
+            return result;
+        }
+        let u = self.u;
+        let ex = &self.buf.out_ex;
+        if self.sink.max_err == 0 {
+            let mut m = lanes;
+            for &r in &ex[..u.positives] {
+                m &= r;
+            }
+            for &r in &ex[u.positives..] {
+                m &= !r;
+            }
+            let mut result = Ok(());
+            for_each_bit(&[m], |j| {
+                if result.is_ok() {
+                    result = self.consider(prov.node(j), 0, None);
+                }
+            });
+            return result;
+        }
+        // Bit-sliced counters of misclassified examples per lane.
+        let mut counter = [0u64; 33];
+        let mut width = 0;
+        for (e, &r) in ex.iter().enumerate() {
+            let mut carry = if e < u.positives { !r } else { r };
+            let mut b = 0;
+            while carry != 0 {
+                let t = counter[b] & carry;
+                counter[b] ^= carry;
+                carry = t;
+                b += 1;
+            }
+            width = width.max(b);
+        }
+        let mut result = Ok(());
+        for_each_bit(&[lanes], |j| {
+            let errors: usize = (0..width).map(|b| (((counter[b] >> j) & 1) as usize) << b).sum();
+            if result.is_ok() && errors <= self.sink.max_err {
+                result = self.consider(prov.node(j), errors, None);
+            }
+        });
+        result
+    }
+
+    fn option(&mut self, m: usize) -> Result<(), Halt> {
+        let Some(level) = level_of(self.levels, m) else {
+            return Ok(());
+        };
+        let u = self.u;
+        for (g, group) in level.groups.iter().enumerate() {
+            let lanes = group.valid & !group.eps;
+            if lanes == 0 {
+                continue;
+            }
+            let t = level.rows(g);
+            if self.build {
+                self.buf.out[..u.len()].copy_from_slice(&t[..u.len()]);
+                self.buf.out[0] = !0;
+            } else {
+                for (o, &w) in self.buf.out_ex.iter_mut().zip(&u.example) {
+                    *o = if w == 0 { !0 } else { t[w as usize] };
+                }
+            }
+            self.batch(lanes, Prov::Option(group.first))?;
+        }
+        Ok(())
+    }
+
+    fn star(&mut self, m: usize) -> Result<(), Halt> {
+        let Some(level) = level_of(self.levels, m) else {
+            return Ok(());
+        };
+        let u = self.u;
+        for (g, group) in level.groups.iter().enumerate() {
+            let lanes = group.star_ok;
+            if lanes == 0 {
+                continue;
+            }
+            let t = level.rows(g);
+            let out = &mut self.buf.out;
+            out[0] = !0;
+            for w in 1..u.len() {
+                let mut acc = 0;
+                for &(x, y) in &u.splits(w)[1..] {
+                    acc |= t[x as usize] & out[y as usize];
+                }
+                out[w] = acc;
+            }
+            if !self.build {
+                for (o, &w) in self.buf.out_ex.iter_mut().zip(&u.example) {
+                    *o = self.buf.out[w as usize];
+                }
+            }
+            self.batch(lanes, Prov::Star(group.first))?;
+        }
+        Ok(())
+    }
+
+    /// Unions of levels `c1 <= c2`.
+    fn union(&mut self, c1: usize, c2: usize) -> Result<(), Halt> {
+        let (Some(l1), Some(l2)) = (level_of(self.levels, c1), level_of(self.levels, c2)) else {
+            return Ok(());
+        };
+        let (scalars, groups) = if l1.len() <= l2.len() { (l1, l2) } else { (l2, l1) };
+        let same = c1 == c2;
+        let u = self.u;
+        let fast_check = !self.build && self.sink.max_err == 0;
+        for id in scalars.start..scalars.end {
+            self.sink.tick()?;
+            let fl = self.store.flags(id);
+            if fast_check && fl & flag::NEG_FREE == 0 {
+                continue;
+            }
+            self.buf.scalar.copy_from_slice(self.store.row(id));
+            let scalar = &self.buf.scalar;
+            if scalar.iter().all(|&x| x == 0) {
+                continue;
+            }
+            if fast_check {
+                self.buf.missing.clear();
+                for &p in &u.example[..u.positives] {
+                    if !bits::get(scalar, p as usize) {
+                        self.buf.missing.push(p);
+                    }
+                }
+            }
+            for (g, group) in groups.groups.iter().enumerate() {
+                let mut lanes = group.valid;
+                if same {
+                    if id >= group.first + 63 {
+                        continue;
+                    }
+                    if id >= group.first {
+                        lanes &= !0u64 << (id - group.first + 1);
+                    }
+                }
+                let t = groups.rows(g);
+                if fast_check {
+                    lanes &= group.neg_free;
+                    for &p in &self.buf.missing {
+                        if lanes == 0 {
+                            break;
+                        }
+                        lanes &= t[p as usize];
+                    }
+                    let mut result = Ok(());
+                    for_each_bit(&[lanes], |j| {
+                        if result.is_ok() {
+                            result = self.consider(Node::Union(id, group.first + j as u32), 0, None);
+                        }
+                    });
+                    result?;
+                    self.sink.tick()?;
+                    continue;
+                }
+                let scalar = &self.buf.scalar;
+                if self.build {
+                    let (mut sup, mut sub) = (!0u64, !0u64);
+                    let out = &mut self.buf.out;
+                    for w in 0..u.len() {
+                        if bits::get(scalar, w) {
+                            out[w] = !0;
+                            sup &= t[w];
+                        } else {
+                            out[w] = t[w];
+                            sub &= !t[w];
+                        }
+                    }
+                    // Lanes containing the scalar, or contained in it, give a stored language.
+                    lanes &= !sup & !sub;
+                } else {
+                    for (o, &w) in self.buf.out_ex.iter_mut().zip(&u.example) {
+                        *o = if bits::get(scalar, w as usize) {
+                            !0
+                        } else {
+                            t[w as usize]
+                        };
+                    }
+                }
+                self.batch(lanes, Prov::Union(id, group.first))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Concatenations `L1 · L2` with `L1` from level `c1`, `L2` from level `c2`.
+    fn concat(&mut self, c1: usize, c2: usize) -> Result<(), Halt> {
+        let (Some(l1), Some(l2)) = (level_of(self.levels, c1), level_of(self.levels, c2)) else {
+            return Ok(());
+        };
+        // The smaller level supplies the scalar (one language), the larger the 64-lane groups.
+        let scalar_left = l1.len() <= l2.len();
+        let (scalars, groups) = if scalar_left { (l1, l2) } else { (l2, l1) };
+        let u = self.u;
+        let prune = !self.build && self.sink.max_err == 0;
+        let table = match (self.build, scalar_left) {
+            (true, true) => &u.ext_left,
+            (true, false) => &u.ext_right,
+            (false, true) => &u.ext_left_ex,
+            (false, false) => &u.ext_right_ex,
+        };
+        let (cover, need) = if scalar_left {
+            (flag::PREFIX_COVER, flag::SUFFIX_COVER)
+        } else {
+            (flag::SUFFIX_COVER, flag::PREFIX_COVER)
+        };
+        for id in scalars.start..scalars.end {
+            self.sink.tick()?;
+            let fl = self.store.flags(id);
+            if prune && fl & cover == 0 {
+                continue;
+            }
+            let row = self.store.row(id);
+            // ∅ and {ε} give a stored language.
+            if row[0] & !1 == 0 && row[1..].iter().all(|&x| x == 0) {
+                continue;
+            }
+            let mut active = std::mem::take(&mut self.buf.active);
+            active.clear();
+            for_each_bit(row, |x| active.extend_from_slice(table.row(x)));
+            for (g, group) in groups.groups.iter().enumerate() {
+                let mut lanes = group.valid;
+                if prune {
+                    lanes &= if need == flag::SUFFIX_COVER {
+                        group.suffix_cover
+                    } else {
+                        group.prefix_cover
+                    };
+                    // ε in one factor puts the other factor's strings in the product.
+                    if fl & flag::EPS != 0 {
+                        lanes &= group.neg_free;
+                    }
+                    if fl & flag::NEG_FREE == 0 {
+                        lanes &= !group.eps;
+                    }
+                    if lanes == 0 {
+                        continue;
+                    }
+                }
+                let t = groups.rows(g);
+                let out: &mut [u64] = if self.build {
+                    &mut self.buf.out[..u.len()]
+                } else {
+                    &mut self.buf.out_ex
+                };
+                out.fill(0);
+                for &(o, w) in &active {
+                    out[w as usize] |= t[o as usize];
+                }
+                let prov = if scalar_left {
+                    Prov::ConcatLeft(id, group.first)
+                } else {
+                    Prov::ConcatRight(id, group.first)
+                };
+                if let Err(h) = self.batch(lanes, prov) {
+                    self.buf.active = active;
+                    return Err(h);
+                }
+            }
+            self.buf.active = active;
+        }
+        Ok(())
+    }
+}
+
+/// The full vector of `node` (children stored) into `out`.
+fn vector_of(u: &Universe, store: &Store, node: Node, out: &mut [u64]) {
+    out.fill(0);
+    match node {
+        Node::Empty => {}
+        Node::Epsilon => bits::set(out, 0),
+        Node::Symbol(_) => unreachable!("leaves are checked with their row"),
+        Node::Option(a) => {
+            out.copy_from_slice(store.row(a));
+            bits::set(out, 0);
+        }
+        Node::Union(a, b) => {
+            for ((o, x), y) in out.iter_mut().zip(store.row(a)).zip(store.row(b)) {
+                *o = x | y;
+            }
+        }
+        Node::Concat(a, b) => {
+            let (ra, rb) = (store.row(a), store.row(b));
+            for w in 0..u.len() {
+                if u.splits(w)
+                    .iter()
+                    .any(|&(x, y)| bits::get(ra, x as usize) && bits::get(rb, y as usize))
+                {
+                    bits::set(out, w);
+                }
+            }
+        }
+        Node::Star(a) => {
+            let ra = store.row(a);
+            bits::set(out, 0);
+            for w in 1..u.len() {
+                if u.splits(w)[1..]
+                    .iter()
+                    .any(|&(x, y)| bits::get(ra, x as usize) && bits::get(out, y as usize))
+                {
+                    bits::set(out, w);
+                }
+            }
+        }
+    }
+}

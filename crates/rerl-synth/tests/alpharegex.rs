@@ -1,0 +1,86 @@
+//! The 25 AlphaRegex teaching problems under both cost presets, against the exact minimal costs
+//! in `alpharegex/oracle_min_costs.tsv` (found by an independent exact solver).
+//!
+//! Needs `RERL_BENCHMARKS` (the path of `../shared/benchmarks`); skips with a note when unset. In
+//! a debug build only the problems that take well under a second there run (the rest are named
+//! in the note); `cargo test --release -p rerl-synth --test alpharegex` runs all 25.
+
+mod common;
+
+use std::path::PathBuf;
+
+use common::{consistent, parse_benchmark};
+use rerl_lang::{CostModel, Regex};
+use rerl_synth::{synthesize, Examples, StopReason, SynthOptions};
+
+/// Problems too slow for an unoptimised build of this crate (seconds in debug, see the bench).
+const HEAVY_IN_DEBUG: &[&str] = &["no3", "no5", "no6", "no9", "no13", "no14", "no25"];
+
+fn dir() -> Option<PathBuf> {
+    std::env::var_os("RERL_BENCHMARKS").map(|d| PathBuf::from(d).join("alpharegex"))
+}
+
+/// `(0|1)*1(0|1)(0|1)(0|1)(0|1)`, the published regex of no9.
+fn no9_published() -> Regex {
+    let bit = || Regex::union(vec![Regex::sym('0'), Regex::sym('1')]);
+    Regex::concat(vec![
+        Regex::star(bit()),
+        Regex::sym('1'),
+        bit(),
+        bit(),
+        bit(),
+        bit(),
+    ])
+}
+
+#[test]
+fn alpharegex_at_oracle_cost() {
+    let Some(dir) = dir() else {
+        eprintln!("note: RERL_BENCHMARKS unset; skipping the AlphaRegex oracle suite");
+        return;
+    };
+    let oracle = std::fs::read_to_string(dir.join("oracle_min_costs.tsv")).unwrap();
+    let mut rows = Vec::new();
+    for line in oracle
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with("name"))
+    {
+        let f: Vec<&str> = line.split('\t').collect();
+        rows.push((
+            f[0].to_string(),
+            f[2].parse::<u32>().ok(),
+            f[5].parse::<u32>().ok(),
+        ));
+    }
+    assert_eq!(rows.len(), 25);
+    // By hand: 11 symbols, 5 unions, 1 star, 5 concatenations. Table 2: 220 + 150 + 20 + 25 = 415;
+    // Table 4: 110 + 100 + 20 + 25 = 255.
+    assert_eq!(CostModel::table2().cost(&no9_published()), 415);
+    assert_eq!(CostModel::table4().cost(&no9_published()), 255);
+    let heavy_skipped = cfg!(debug_assertions);
+    let mut skipped = Vec::new();
+    for (name, cost_a, cost_b) in rows {
+        let short = name.split('_').next().unwrap();
+        if heavy_skipped && HEAVY_IN_DEBUG.contains(&short) {
+            skipped.push(short.to_string());
+            continue;
+        }
+        let text = std::fs::read_to_string(dir.join(format!("{name}.txt"))).unwrap();
+        let (pos, neg) = parse_benchmark(&text);
+        let ex = Examples::from_strings(pos.clone(), neg.clone()).unwrap();
+        for (model, expected) in [(CostModel::table2(), cost_a), (CostModel::table4(), cost_b)] {
+            let out = synthesize(&ex, &SynthOptions::new(model)).unwrap();
+            assert_eq!(out.stop_reason, StopReason::Found, "{name} under {model}");
+            let sol = &out.solutions[0];
+            assert!(consistent(&sol.regex, &pos, &neg), "{name}: {:?}", sol.regex);
+            assert_eq!(model.cost(&sol.regex), sol.cost, "{name}");
+            match expected {
+                Some(c) => assert_eq!(sol.cost, c, "{name} under {model}"),
+                None => assert!(sol.cost <= model.cost(&no9_published()), "{name}"),
+            }
+        }
+    }
+    if !skipped.is_empty() {
+        eprintln!("note: debug build; skipped {skipped:?} (run with --release for all 25)");
+    }
+}

@@ -1,0 +1,247 @@
+//! Soundness, minimality, top-K, noise and limits of `synthesize`, checked against code that
+//! shares nothing with the search (see `common`).
+
+mod common;
+
+use std::time::Duration;
+
+use common::{all_strings, all_trees, consistent, infix_closure, matches, Reference};
+use proptest::prelude::*;
+use rerl_lang::{Alphabet, CostModel};
+use rerl_synth::{synthesize, Examples, StopReason, SynthOptions};
+
+/// A small random example set: alphabet of 2 or 3 symbols, strings of length <= `max_len`.
+fn examples(max_len: usize) -> impl Strategy<Value = Examples> {
+    (2usize..=3).prop_flat_map(move |k| {
+        let alphabet: Vec<char> = "abc".chars().take(k).collect();
+        let strings = all_strings(&alphabet, max_len);
+        let n = strings.len();
+        (
+            Just(alphabet),
+            Just(strings),
+            proptest::collection::btree_set(0..n, 1..=4),
+            proptest::collection::btree_set(0..n, 1..=4),
+        )
+            .prop_map(|(alphabet, strings, p, n)| {
+                let pos: Vec<String> = p.iter().map(|&i| strings[i].clone()).collect();
+                let neg: Vec<String> = n
+                    .iter()
+                    .filter(|i| !p.contains(i))
+                    .map(|&i| strings[i].clone())
+                    .collect();
+                let alphabet = Alphabet::new(&alphabet.iter().collect::<String>()).unwrap();
+                Examples::new(alphabet, pos, neg).unwrap()
+            })
+    })
+}
+
+fn run(ex: &Examples, cost: CostModel, top_k: usize) -> rerl_synth::Outcome {
+    let mut opts = SynthOptions::new(cost);
+    opts.top_k = top_k;
+    synthesize(ex, &opts).unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    /// Uniform costs: the solution is consistent, priced right, and no tree at all of a lower
+    /// cost (up to 6) is consistent; when the optimum is at most 7 this proves minimality
+    /// by exhaustive enumeration of trees.
+    #[test]
+    fn minimal_against_every_tree(ex in examples(4)) {
+        let model = CostModel::uniform();
+        let out = run(&ex, model, 1);
+        prop_assert_eq!(out.stop_reason, StopReason::Found);
+        let sol = &out.solutions[0];
+        prop_assert!(consistent(&sol.regex, ex.positive(), ex.negative()), "{:?}", sol.regex);
+        prop_assert_eq!(model.cost(&sol.regex), sol.cost);
+        let trees = all_trees(ex.alphabet().symbols(), &model, (sol.cost - 1).min(6));
+        for level in &trees {
+            for t in level {
+                prop_assert!(!consistent(t, ex.positive(), ex.negative()), "cheaper: {:?}", t);
+            }
+        }
+    }
+
+    /// Table 2 costs, binary alphabet: the cost equals the first consistent language of a plain
+    /// enumeration over all strings up to the longest example (infix-closed, but not the
+    /// search's universe).
+    #[test]
+    fn minimal_against_reference(ex in examples(3).prop_filter("binary", |e| e.alphabet().len() == 2)) {
+        let model = CostModel::table2();
+        let out = run(&ex, model, 1);
+        let sol = &out.solutions[0];
+        prop_assert!(consistent(&sol.regex, ex.positive(), ex.negative()));
+        prop_assert_eq!(model.cost(&sol.regex), sol.cost);
+        let strings = all_strings(ex.alphabet().symbols(), 3);
+        let r = Reference::new(strings, ex.alphabet().symbols(), model);
+        let (pos, neg) = (r.mask(ex.positive()), r.mask(ex.negative()));
+        let mut best = None;
+        r.enumerate(sol.cost, |c, l| {
+            let ok = l & pos == pos && l & neg == 0;
+            if ok { best = Some(c); }
+            ok
+        });
+        prop_assert_eq!(best, Some(sol.cost));
+    }
+
+    /// Top-K: consistent, costs nondecreasing and equal to the K cheapest distinct languages on
+    /// the infix closure, pairwise distinct there, the first as cheap as the K = 1 solution.
+    #[test]
+    fn top_k(ex in examples(3)) {
+        let model = CostModel::table4();
+        let k = 4;
+        let out = run(&ex, model, k);
+        let one = run(&ex, model, 1);
+        prop_assert_eq!(out.solutions[0].cost, one.solutions[0].cost);
+        let all: Vec<String> = ex.positive().iter().chain(ex.negative()).cloned().collect();
+        let r = Reference::new(infix_closure(&all), ex.alphabet().symbols(), model);
+        let mut langs = Vec::new();
+        for s in &out.solutions {
+            prop_assert!(consistent(&s.regex, ex.positive(), ex.negative()));
+            prop_assert_eq!(model.cost(&s.regex), s.cost);
+            langs.push(r.language(&s.regex));
+        }
+        for w in out.solutions.windows(2) {
+            prop_assert!(w[0].cost <= w[1].cost);
+        }
+        for i in 0..langs.len() {
+            for j in 0..i {
+                prop_assert_ne!(langs[i], langs[j]);
+            }
+        }
+        let (pos, neg) = (r.mask(ex.positive()), r.mask(ex.negative()));
+        let mut expected = Vec::new();
+        let max = out.solutions.last().unwrap().cost;
+        r.enumerate(max, |c, l| {
+            if l & pos == pos && l & neg == 0 { expected.push(c); }
+            false
+        });
+        expected.truncate(k);
+        let got: Vec<u32> = out.solutions.iter().map(|s| s.cost).collect();
+        prop_assert_eq!(got, expected);
+    }
+
+    /// Noise tolerance: the objective cost + lambda * errors is minimal over the languages of a
+    /// plain enumeration, and `errors` is what the regex really misclassifies.
+    #[test]
+    fn noise_objective_is_minimal(ex in examples(3)) {
+        let model = CostModel::table2();
+        let lambda = 30;
+        let mut opts = SynthOptions::new(model);
+        opts.noise_lambda = Some(lambda);
+        let out = synthesize(&ex, &opts).unwrap();
+        prop_assert_eq!(out.stop_reason, StopReason::Found);
+        let sol = &out.solutions[0];
+        let errors = ex.positive().iter().filter(|s| !matches(&sol.regex, s)).count()
+            + ex.negative().iter().filter(|s| matches(&sol.regex, s)).count();
+        prop_assert_eq!(errors, sol.errors);
+        let objective = sol.cost + lambda * errors as u32;
+        let all: Vec<String> = ex.positive().iter().chain(ex.negative()).cloned().collect();
+        let r = Reference::new(infix_closure(&all), ex.alphabet().symbols(), model);
+        let (pos, neg) = (r.mask(ex.positive()), r.mask(ex.negative()));
+        let mut best = u32::MAX;
+        r.enumerate(objective, |c, l| {
+            let e = (pos & !l).count_ones() + (neg & l).count_ones();
+            best = best.min(c + lambda * e);
+            false
+        });
+        prop_assert_eq!(best, objective);
+    }
+}
+
+#[test]
+fn exhausted_when_fewer_than_k_exist() {
+    // U = {ε, a}: four languages, two of them contain "a".
+    let ex = Examples::from_strings(vec!["a".into()], vec![]).unwrap();
+    let out = run(&ex, CostModel::table2(), 10);
+    assert_eq!(out.stop_reason, StopReason::Exhausted);
+    assert_eq!(out.solutions.len(), 2);
+}
+
+#[test]
+fn universe_strings_separate_top_k() {
+    // On the examples' closure alone "a" and "a*" agree except on ε, which is negative; adding
+    // "aa" to the universe separates "a" from "aa*" and more.
+    let ex = Examples::from_strings(vec!["a".into()], vec!["".into()]).unwrap();
+    let mut opts = SynthOptions::new(CostModel::table2());
+    opts.top_k = 3;
+    let small = synthesize(&ex, &opts).unwrap();
+    opts.universe = vec!["aaa".into()];
+    let big = synthesize(&ex, &opts).unwrap();
+    assert_eq!(small.stop_reason, StopReason::Exhausted);
+    assert_eq!(small.solutions.len(), 1);
+    assert_eq!(big.stop_reason, StopReason::Found);
+    assert_eq!(big.solutions.len(), 3);
+    assert_eq!(big.stats.infixes, 4);
+}
+
+#[test]
+fn universe_string_outside_alphabet_is_an_error() {
+    let ex = Examples::from_strings(vec!["a".into()], vec![]).unwrap();
+    let mut opts = SynthOptions::new(CostModel::table2());
+    opts.universe = vec!["ab".into()];
+    assert!(synthesize(&ex, &opts).is_err());
+}
+
+#[test]
+fn zero_price_is_an_error_naming_the_node() {
+    let ex = Examples::from_strings(vec!["a".into()], vec![]).unwrap();
+    let mut cost = CostModel::table2();
+    cost.star = 0;
+    let e = synthesize(&ex, &SynthOptions::new(cost)).unwrap_err();
+    assert!(e.to_string().contains("star"), "{e}");
+}
+
+/// An instance whose optimum is far away (parity of length 7 strings over 3 symbols).
+fn hard() -> Examples {
+    let strings = all_strings(&['a', 'b', 'c'], 5);
+    let (pos, neg): (Vec<String>, Vec<String>) = strings.into_iter().partition(|s| {
+        s.chars().filter(|&c| c == 'a').count() % 3 == s.chars().filter(|&c| c == 'b').count() % 2
+    });
+    Examples::from_strings(pos, neg).unwrap()
+}
+
+#[test]
+fn timeout_stops_with_reason() {
+    let mut opts = SynthOptions::new(CostModel::table2());
+    opts.limits.timeout = Some(Duration::from_millis(200));
+    let out = synthesize(&hard(), &opts).unwrap();
+    assert_eq!(out.stop_reason, StopReason::Timeout);
+    assert!(out.solutions.is_empty());
+    assert!(out.stats.millis < 5_000, "{}", out.stats.millis);
+}
+
+#[test]
+fn language_and_memory_limits_stop_with_reason() {
+    let mut opts = SynthOptions::new(CostModel::table2());
+    opts.limits.max_languages = Some(1000);
+    let out = synthesize(&hard(), &opts).unwrap();
+    assert_eq!(out.stop_reason, StopReason::Memory);
+    assert!(out.stats.languages <= 1001);
+    let mut opts = SynthOptions::new(CostModel::table2());
+    opts.limits.max_bytes = Some(1 << 20);
+    let out = synthesize(&hard(), &opts).unwrap();
+    assert_eq!(out.stop_reason, StopReason::Memory);
+}
+
+#[test]
+fn max_cost_stops_with_reason() {
+    let mut opts = SynthOptions::new(CostModel::table2());
+    opts.limits.max_cost = Some(100);
+    let out = synthesize(&hard(), &opts).unwrap();
+    assert_eq!(out.stop_reason, StopReason::MaxCost);
+    assert_eq!(out.stats.max_level, 100);
+}
+
+#[test]
+fn on_level_reports_each_level() {
+    fn report(cost: u32, languages: usize) {
+        assert!(cost % 5 == 0 && languages < 1_000_000);
+    }
+    let ex = Examples::from_strings(vec!["ab".into(), "abab".into()], vec!["a".into()]).unwrap();
+    let mut opts = SynthOptions::new(CostModel::table2());
+    opts.on_level = Some(report);
+    let out = synthesize(&ex, &opts).unwrap();
+    assert_eq!(out.solutions[0].cost, 65);
+}
