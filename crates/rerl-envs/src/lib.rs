@@ -9,7 +9,9 @@ mod crafting;
 mod demos;
 mod error;
 mod grid;
+pub mod overcooked;
 mod plan;
+mod policy;
 pub mod render;
 mod tasks;
 
@@ -21,5 +23,7 @@ pub use grid::{
     Action, AgentState, Direction, Features, Grid, GridWorld, Object, ObjectKind, ObjectSet, Position,
     StepOutcome, World, WorldKind, INTERIOR, LAYOUT_TRIES, MAX_OBJECTS, SIZE,
 };
+pub use overcooked::{Overcooked, OvercookedState};
 pub use plan::{legs, plan, step_cost, Leg, Route};
+pub use policy::Policy;
 pub use tasks::{Task, TaskSet, TASKS};
