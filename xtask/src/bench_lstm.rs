@@ -1,10 +1,113 @@
-//! (Owned by the issue that builds it.)
+//! `cargo xtask bench lstm`: milliseconds per training iteration of the LSTM baselines.
+//!
+//! Each model trains on the fixed shape of issue 6 (14 seeded random sequences over 4 symbols,
+//! lengths 1..=12, full batch) and every iteration is timed alone; the table reports the median.
+//! The fused models are `rerl-baselines`' `LstmLm` and `LstmCls`; the references are the same
+//! networks built from candle-nn's `LSTM` and trained by candle's autograd with the same momentum
+//! SGD (the bidirectional one as two candle-nn LSTMs).
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::Context;
+use rerl_baselines::reference::{benchmark_batch, ReferenceTrainer};
+use rerl_baselines::{LstmCls, LstmClsConfig, LstmLm, LstmLmConfig};
 
 /// Options.
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Write the rows (`model`, `ms_per_iter`) as a JSON array to this file.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Timed iterations per model.
+    #[arg(long, default_value_t = 2000)]
+    iters: usize,
+    /// Seed of the data and the weights.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+}
+
+/// One row of the table.
+#[derive(serde::Serialize)]
+struct Row {
+    model: String,
+    ms_per_iter: f64,
+}
+
+fn row(model: &str, ms_per_iter: f64) -> Row {
+    Row {
+        model: model.to_string(),
+        ms_per_iter,
+    }
+}
+
+fn median_ms(mut nanos: Vec<u128>) -> f64 {
+    nanos.sort_unstable();
+    if nanos.is_empty() {
+        return f64::NAN;
+    }
+    nanos[nanos.len() / 2] as f64 / 1e6
+}
+
+fn time(iters: usize, mut step: impl FnMut() -> anyhow::Result<f32>) -> anyhow::Result<f64> {
+    let mut nanos = Vec::with_capacity(iters);
+    for _ in 0..iters {
+        let start = Instant::now();
+        std::hint::black_box(step()?);
+        nanos.push(start.elapsed().as_nanos());
+    }
+    Ok(median_ms(nanos))
+}
 
 /// Runs the command.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("not built yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    if std::env::var_os("RAYON_NUM_THREADS").is_none() {
+        // Unset, candle re-reads /proc/cpuinfo on every matmul (NOTES.md section 4).
+        std::env::set_var("RAYON_NUM_THREADS", "1");
+    }
+    let threads = std::env::var("RAYON_NUM_THREADS").unwrap_or_default();
+    let (alphabet, data) = benchmark_batch(args.seed);
+    let mut rows = Vec::new();
+
+    let lm_config = LstmLmConfig {
+        seed: args.seed,
+        ..LstmLmConfig::default()
+    };
+    let mut lm = LstmLm::with_alphabet(lm_config, alphabet.clone());
+    let mut trainer = lm.trainer(&data)?;
+    let mut reference = ReferenceTrainer::lm(&trainer, &lm_config, &alphabet, &data)?;
+    rows.push(row("LSTM-LM (fused)", time(args.iters, || Ok(trainer.step()))?));
+    rows.push(row(
+        "LSTM-LM (candle-nn LSTM + autograd)",
+        time(args.iters, || Ok(reference.step()?))?,
+    ));
+
+    let cls_config = LstmClsConfig {
+        seed: args.seed,
+        ..LstmClsConfig::default()
+    };
+    let mut cls = LstmCls::with_alphabet(cls_config, alphabet.clone());
+    let mut trainer = cls.trainer(&data)?;
+    let mut reference = ReferenceTrainer::cls(&trainer, &cls_config, &alphabet, &data)?;
+    rows.push(row("LSTM-CLS (fused)", time(args.iters, || Ok(trainer.step()))?));
+    rows.push(row(
+        "LSTM-CLS (candle-nn LSTM x2 + autograd)",
+        time(args.iters, || Ok(reference.step()?))?,
+    ));
+
+    let lengths: Vec<usize> = data.iter().map(|l| l.trajectory.len()).collect();
+    println!(
+        "{} sequences, lengths {lengths:?}, hidden 8, full batch; median of {} timed iterations; RAYON_NUM_THREADS={threads}",
+        data.len(),
+        args.iters
+    );
+    println!("{:<42} {:>12}", "model", "ms_per_iter");
+    for r in &rows {
+        println!("{:<42} {:>12.4}", r.model, r.ms_per_iter);
+    }
+    if let Some(path) = &args.json {
+        let text = serde_json::to_string_pretty(&rows)?;
+        std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
+    }
+    Ok(())
 }

@@ -239,6 +239,65 @@ pub fn reference_step(loss: &Tensor, opt: &mut MomentumSgd) -> Result<f32, Basel
     Ok(value)
 }
 
+/// Which reference network a [`ReferenceTrainer`] trains.
+enum ReferenceNet {
+    Lm(ReferenceLm),
+    Cls(ReferenceCls),
+}
+
+/// A reference network with its optimizer, started from a fused [`Trainer`](crate::Trainer)'s
+/// current parameters (copied into a fresh `VarMap`): the autograd twin of that trainer.
+pub struct ReferenceTrainer {
+    net: ReferenceNet,
+    opt: MomentumSgd,
+    varmap: VarMap,
+}
+
+impl ReferenceTrainer {
+    /// The candle-nn twin of an LSTM-LM trainer over `data`.
+    pub fn lm(
+        fused: &crate::Trainer<'_>,
+        config: &crate::LstmLmConfig,
+        alphabet: &Alphabet,
+        data: &[Labelled],
+    ) -> Result<Self, BaselineError> {
+        let varmap = fused.layout().to_varmap(fused.parameters(), NAME)?;
+        let net = ReferenceNet::Lm(ReferenceLm::new(&varmap, config.hidden, alphabet, data)?);
+        Self::with(net, varmap, config.sgd)
+    }
+
+    /// The candle-nn twin of an LSTM-CLS trainer over `data`.
+    pub fn cls(
+        fused: &crate::Trainer<'_>,
+        config: &crate::LstmClsConfig,
+        alphabet: &Alphabet,
+        data: &[Labelled],
+    ) -> Result<Self, BaselineError> {
+        let varmap = fused.layout().to_varmap(fused.parameters(), NAME)?;
+        let net = ReferenceNet::Cls(ReferenceCls::new(&varmap, config.hidden, alphabet, data)?);
+        Self::with(net, varmap, config.sgd)
+    }
+
+    fn with(net: ReferenceNet, varmap: VarMap, sgd: MomentumSgdConfig) -> Result<Self, BaselineError> {
+        let opt = MomentumSgd::new(varmap.all_vars(), sgd).map_err(candle_err)?;
+        Ok(ReferenceTrainer { net, opt, varmap })
+    }
+
+    /// One iteration (loss, autograd, optimizer step); returns the loss before the step.
+    pub fn step(&mut self) -> Result<f32, BaselineError> {
+        let loss = match &self.net {
+            ReferenceNet::Lm(net) => net.loss()?,
+            ReferenceNet::Cls(net) => net.loss()?,
+        };
+        reference_step(&loss, &mut self.opt)
+    }
+
+    /// The variables being trained.
+    pub fn varmap(&self) -> &VarMap {
+        &self.varmap
+    }
+}
+
 /// The benchmark shape of issue 6: 14 sequences over the 4 symbols `WISG`, each of a length drawn
 /// uniformly from `1..=12` and uniform symbols, from `seed`; every other one is positive.
 pub fn benchmark_batch(seed: u64) -> (Alphabet, Vec<Labelled>) {
@@ -383,49 +442,34 @@ mod tests {
     #[test]
     fn lm_loss_curve_matches_reference() {
         let (alphabet, data) = benchmark_batch(11);
-        let mut lm = LstmLm::with_alphabet(LstmLmConfig::default(), alphabet.clone());
+        let config = LstmLmConfig::default();
+        let mut lm = LstmLm::with_alphabet(config, alphabet.clone());
         let mut trainer = lm.trainer(&data).unwrap();
-        let varmap = trainer.layout().to_varmap(trainer.parameters(), "test").unwrap();
-        let reference = ReferenceLm::new(&varmap, 8, &alphabet, &data).unwrap();
-        let mut opt = MomentumSgd::new(varmap.all_vars(), LstmLmConfig::default().sgd).unwrap();
-        let (mut first, mut last) = (0.0, 0.0);
-        for i in 0..100 {
-            let fused = trainer.step();
-            let candle = reference_step(&reference.loss().unwrap(), &mut opt).unwrap();
-            assert!(
-                (fused - candle).abs() < 1e-4,
-                "iteration {i}: fused {fused}, candle {candle}"
-            );
-            if i == 0 {
-                first = fused;
-            }
-            last = fused;
-        }
-        assert!(last < first - 0.05, "the loss should fall: {first} -> {last}");
+        let mut reference = ReferenceTrainer::lm(&trainer, &config, &alphabet, &data).unwrap();
+        let curve = compare_curves(&mut trainer, &mut reference, 100);
+        assert!(curve[99] < curve[0] - 0.05, "the loss should fall: {curve:?}");
+    }
+
+    /// Steps both for `n` iterations, asserting equal losses; returns the fused curve.
+    fn compare_curves(fused: &mut Trainer<'_>, reference: &mut ReferenceTrainer, n: usize) -> Vec<f32> {
+        (0..n)
+            .map(|i| {
+                let (a, b) = (fused.step(), reference.step().unwrap());
+                assert!((a - b).abs() < 1e-4, "iteration {i}: fused {a}, candle {b}");
+                a
+            })
+            .collect()
     }
 
     #[test]
     fn cls_loss_curve_matches_reference() {
         let (alphabet, data) = benchmark_batch(12);
-        let mut cls = LstmCls::with_alphabet(LstmClsConfig::default(), alphabet.clone());
+        let config = LstmClsConfig::default();
+        let mut cls = LstmCls::with_alphabet(config, alphabet.clone());
         let mut trainer = cls.trainer(&data).unwrap();
-        let varmap = trainer.layout().to_varmap(trainer.parameters(), "test").unwrap();
-        let reference = ReferenceCls::new(&varmap, 8, &alphabet, &data).unwrap();
-        let mut opt = MomentumSgd::new(varmap.all_vars(), LstmClsConfig::default().sgd).unwrap();
-        let (mut first, mut last) = (0.0, 0.0);
-        for i in 0..100 {
-            let fused = trainer.step();
-            let candle = reference_step(&reference.loss().unwrap(), &mut opt).unwrap();
-            assert!(
-                (fused - candle).abs() < 1e-4,
-                "iteration {i}: fused {fused}, candle {candle}"
-            );
-            if i == 0 {
-                first = fused;
-            }
-            last = fused;
-        }
-        assert!(last < first, "the loss should fall: {first} -> {last}");
+        let mut reference = ReferenceTrainer::cls(&trainer, &config, &alphabet, &data).unwrap();
+        let curve = compare_curves(&mut trainer, &mut reference, 100);
+        assert!(curve[99] < curve[0], "the loss should fall: {curve:?}");
     }
 
     #[test]
