@@ -116,6 +116,24 @@ pub enum EnvError {
         /// What is wrong.
         reason: String,
     },
+    /// A bandit arm id is not one of Table 1's `b1` .. `b12`.
+    #[error("unknown bandit arm {id:?}; known arms: {known}")]
+    UnknownArm {
+        /// The id given.
+        id: String,
+        /// The known ids, comma separated.
+        known: String,
+    },
+    /// A bandit example file (or example set) is malformed.
+    #[error("{file}, line {line}: {reason}")]
+    BadExamples {
+        /// The file (empty for examples given in memory).
+        file: String,
+        /// 1-based line, 0 when not about one line.
+        line: usize,
+        /// What is wrong.
+        reason: String,
+    },
     /// An error from `rerl-lang` (parsing a task regex, checking an alphabet).
     #[error(transparent)]
     Lang(#[from] rerl_lang::LangError),
