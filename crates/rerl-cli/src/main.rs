@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod cost;
+mod env;
 mod infer;
 mod input;
 mod match_cmd;
@@ -46,6 +47,8 @@ enum Command {
     Match(match_cmd::Args),
     /// Print the cost of a regex under a cost model.
     Cost(cost::Args),
+    /// Draw a gridworld environment, list its trajectories, list the tasks.
+    Env(env::Args),
 }
 
 fn main() -> ExitCode {
@@ -54,6 +57,7 @@ fn main() -> ExitCode {
         Command::Infer(args) => infer::run(&args),
         Command::Match(args) => match_cmd::run(&args),
         Command::Cost(args) => cost::run(&args),
+        Command::Env(args) => env::run(&args),
     };
     match result {
         Ok(code) => code,

@@ -251,13 +251,19 @@ fn draw_route<DB: DrawingBackend>(
         if state.pos != pos {
             let (ax, ay) = centre(pos);
             let (bx, by) = centre(state.pos);
-            let (ax, ay, bx, by) = (ax + shift, ay + shift, bx + shift, by + shift);
-            // A wide segment as a rectangle: plotters' wide polylines break where they double back.
-            let w = 2;
-            let corners = [(ax.min(bx) - w, ay.min(by) - w), (ax.max(bx) + w, ay.max(by) + w)];
-            area.draw(&Rectangle::new(corners, colour.filled()))?;
+            let (a, b) = ((ax + shift, ay + shift), (bx + shift, by + shift));
+            // A new leg starts a few pixels off the last one's end: join them with an elbow.
+            let elbow = (a.0, last.1);
+            for (p, q) in [(last, elbow), (elbow, a), (a, b)] {
+                // Wide segments as rectangles: plotters' wide polylines break where they double back.
+                let corners = [
+                    (p.0.min(q.0) - 2, p.1.min(q.1) - 2),
+                    (p.0.max(q.0) + 2, p.1.max(q.1) + 2),
+                ];
+                area.draw(&Rectangle::new(corners, colour.filled()))?;
+            }
             pos = state.pos;
-            last = (bx, by);
+            last = b;
         }
         if matches!(action, crate::Action::PickUp | crate::Action::Toggle) {
             area.draw(&Circle::new(last, 5, colour.filled()))?;
