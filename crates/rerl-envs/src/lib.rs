@@ -57,6 +57,7 @@
 //! **Architecture Invariant:** depends only on `rerl-lang` among rerl crates, and does no I/O
 //! except where asked to (PNG files, Overcooked trial records).
 
+pub mod bandit;
 mod collection;
 mod crafting;
 mod demos;
