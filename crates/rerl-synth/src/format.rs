@@ -668,6 +668,23 @@ mod tests {
         (p.parse().expect("p"), n.parse().expect("n"))
     }
 
+    /// The `.txt` files of `dir`.
+    fn txt_files(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
+        let entries = std::fs::read_dir(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+        let paths = entries.map(|e| e.expect("directory entry").path());
+        paths
+            .filter(|p| p.extension().is_some_and(|e| e == "txt"))
+            .collect()
+    }
+
+    /// The file's first line and the (positive, negative) counts it parses to.
+    fn header_and_counts(path: &std::path::Path) -> (String, (usize, usize)) {
+        let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let e = parse_examples(&text, None, None).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let header = text.lines().next().unwrap_or_default().to_string();
+        (header, (e.positive().len(), e.negative().len()))
+    }
+
     /// Every file of the benchmark folders parses, with the counts its header states.
     #[test]
     fn reads_every_benchmark_file() {
@@ -677,71 +694,37 @@ mod tests {
         };
         let root = std::path::PathBuf::from(root);
         let mut read = 0;
-        for entry in std::fs::read_dir(root.join("alpharegex")).expect("alpharegex/") {
-            let path = entry.expect("entry").path();
-            if path.extension().is_none_or(|e| e != "txt") {
-                continue;
-            }
-            let text = std::fs::read_to_string(&path).expect("read");
-            let header = text.lines().next().expect("header");
-            let e = parse_examples(&text, None, None).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-            let expanded = counts_after(header, "-> expanded unique ");
+        for path in txt_files(&root.join("alpharegex")) {
+            let (header, counts) = header_and_counts(&path);
             assert_eq!(
-                (e.positive().len(), e.negative().len()),
-                expanded,
+                counts,
+                counts_after(&header, "-> expanded unique "),
                 "{}",
                 path.display()
             );
             // The raw file of the same problem, in the section format (its wildcard X read as a symbol).
-            let raw_path = root.join("alpharegex/raw").join(path.file_stem().expect("stem"));
-            let raw = std::fs::read_to_string(&raw_path).expect("raw file");
+            let raw = root.join("alpharegex/raw").join(path.file_stem().expect("stem"));
+            let text = std::fs::read_to_string(&raw).expect("raw file");
+            assert_eq!(Format::detect(&text), Some(Format::Sections), "{}", raw.display());
+            let (_, raw_counts) = header_and_counts(&raw);
             assert_eq!(
-                Format::detect(&raw),
-                Some(Format::Sections),
-                "{}",
-                raw_path.display()
-            );
-            let r =
-                parse_examples(&raw, None, None).unwrap_or_else(|e| panic!("{}: {e}", raw_path.display()));
-            let raw_counts = counts_after(header, "raw pos/neg ");
-            assert_eq!(
-                (r.positive().len(), r.negative().len()),
                 raw_counts,
+                counts_after(&header, "raw pos/neg "),
                 "{}",
-                raw_path.display()
+                raw.display()
             );
             read += 2;
         }
         for kind in ["type1", "type2"] {
-            for entry in std::fs::read_dir(root.join("paresy").join(kind)).expect("paresy/") {
-                let path = entry.expect("entry").path();
-                if path.extension().is_none_or(|e| e != "txt") {
-                    continue;
-                }
-                let text = std::fs::read_to_string(&path).expect("read");
-                let header = text.lines().next().expect("header");
-                let e =
-                    parse_examples(&text, None, None).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-                let p: usize = header
-                    .split("|P|=")
-                    .nth(1)
-                    .and_then(|r| r.split_whitespace().next())
-                    .expect("|P|")
-                    .parse()
-                    .expect("|P|");
-                let n: usize = header
-                    .split("|N|=")
-                    .nth(1)
-                    .and_then(|r| r.split_whitespace().next())
-                    .expect("|N|")
-                    .parse()
-                    .expect("|N|");
-                assert_eq!(
-                    (e.positive().len(), e.negative().len()),
-                    (p, n),
-                    "{}",
-                    path.display()
-                );
+            for path in txt_files(&root.join("paresy").join(kind)) {
+                let (header, counts) = header_and_counts(&path);
+                let stated = |key: &str| -> usize {
+                    let value = header.split(key).nth(1).and_then(|r| r.split_whitespace().next());
+                    value
+                        .and_then(|v| v.parse().ok())
+                        .unwrap_or_else(|| panic!("{key} in {header:?}"))
+                };
+                assert_eq!(counts, (stated("|P|="), stated("|N|=")), "{}", path.display());
                 read += 1;
             }
         }
