@@ -333,9 +333,15 @@ impl Dfa {
     /// The state reached by reading `s` from the start; `None` when `s` has a character that
     /// is not a symbol.
     pub fn state_after(&self, s: &str) -> Option<usize> {
+        // Symbols are ASCII, so the bytes of a non-ASCII character (all >= 128) are no symbol.
+        let k = self.alphabet.len();
         let mut state = self.start();
-        for c in s.chars() {
-            state = self.next(state, c)?;
+        for b in s.bytes() {
+            let i = *self.symbol_index.get(b as usize)?;
+            if i == NO_SYMBOL {
+                return None;
+            }
+            state = self.table[state * k + i as usize] as usize;
         }
         Some(state)
     }

@@ -57,6 +57,21 @@ impl Regex {
     }
 }
 
+impl std::str::FromStr for Regex {
+    type Err = LangError;
+
+    /// The same as [`Regex::parse_any`].
+    ///
+    /// ```
+    /// let r: rerl_lang::Regex = "a(b|c)*".parse()?;
+    /// assert_eq!(r.to_string(), "a(b|c)*");
+    /// # Ok::<(), rerl_lang::LangError>(())
+    /// ```
+    fn from_str(text: &str) -> Result<Regex, LangError> {
+        Regex::parse_any(text)
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Token {
     Symbol(char),
