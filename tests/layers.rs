@@ -24,7 +24,11 @@ fn metadata() -> serde_json::Value {
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .expect("cargo metadata runs");
-    assert!(out.status.success(), "cargo metadata failed: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "cargo metadata failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).expect("cargo metadata prints JSON")
 }
 
@@ -64,14 +68,56 @@ fn the_check_catches_an_upward_edge() {
         {"name": "rerl-synth", "dependencies": [{"name": "rerl-lang"}]},
     ]});
     let layers: BTreeMap<&str, u32> = LAYERS.iter().copied().collect();
-    assert_eq!(violations(&meta, &layers), vec!["rerl-lang (layer 0) -> rerl-synth (layer 1)".to_string()]);
+    assert_eq!(
+        violations(&meta, &layers),
+        vec!["rerl-lang (layer 0) -> rerl-synth (layer 1)".to_string()]
+    );
 }
 
 #[test]
 fn every_workspace_crate_is_in_the_table() {
     let meta = metadata();
-    let names: Vec<&str> = meta["packages"].as_array().unwrap().iter().map(|p| p["name"].as_str().unwrap()).collect();
+    let names: Vec<&str> = meta["packages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
     for (name, _) in LAYERS {
-        assert!(names.contains(name), "layer table names {name}, which is not a workspace crate");
+        assert!(
+            names.contains(name),
+            "layer table names {name}, which is not a workspace crate"
+        );
     }
+}
+
+/// The `| layer | crates |` table of ARCHITECTURE.md, as (crate, layer) pairs.
+fn documented_layers() -> Vec<(String, u32)> {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../ARCHITECTURE.md");
+    let text = std::fs::read_to_string(path).expect("ARCHITECTURE.md exists");
+    let mut out = Vec::new();
+    for line in text.lines() {
+        let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+        // A row looks like `| 1 | `rerl-synth`, `rerl-envs` |`.
+        let [_, layer, crates, _] = cells.as_slice() else {
+            continue;
+        };
+        let Ok(layer) = layer.parse::<u32>() else { continue };
+        for name in crates.split(',') {
+            out.push((name.trim().trim_matches('`').to_string(), layer));
+        }
+    }
+    out
+}
+
+#[test]
+fn architecture_md_states_the_same_layers() {
+    let mut documented = documented_layers();
+    documented.sort();
+    let mut enforced: Vec<(String, u32)> = LAYERS.iter().map(|&(c, l)| (c.to_string(), l)).collect();
+    enforced.sort();
+    assert_eq!(
+        documented, enforced,
+        "ARCHITECTURE.md's layer table and LAYERS in tests/layers.rs differ"
+    );
 }

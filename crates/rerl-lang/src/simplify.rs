@@ -151,3 +151,78 @@ mod tests {
         }
     }
 }
+
+impl Regex {
+    /// Flattens nested concatenations and unions into n-ary nodes (`a(bc)` becomes `abc`,
+    /// `a|(b|c)` becomes `a|b|c`) and changes nothing else.
+    ///
+    /// Unlike [`Regex::simplify`] this keeps the cost under every [`CostModel`](crate::CostModel),
+    /// since an n-ary node of `k` children is priced as `k - 1` binary nodes; searches that build
+    /// binary trees use it to print their results readably.
+    ///
+    /// ```
+    /// use rerl_lang::{CostModel, Regex};
+    /// let nested = Regex::parse_any("0(0(0*1))")?;
+    /// let flat = nested.flatten();
+    /// assert_eq!(flat.to_string(), "000*1");
+    /// assert_eq!(CostModel::table2().cost(&flat), CostModel::table2().cost(&nested));
+    /// # Ok::<(), rerl_lang::LangError>(())
+    /// ```
+    pub fn flatten(&self) -> Regex {
+        match self {
+            Regex::Empty | Regex::Epsilon | Regex::Symbol(_) => self.clone(),
+            Regex::Concat(v) => Regex::Concat(flatten_into(v, |r| matches!(r, Regex::Concat(_)))),
+            Regex::Union(v) => Regex::Union(flatten_into(v, |r| matches!(r, Regex::Union(_)))),
+            Regex::Star(e) => Regex::star(e.flatten()),
+            Regex::Option(e) => Regex::opt(e.flatten()),
+        }
+    }
+}
+
+/// The flattened children of an n-ary node: children of the same kind are spliced in.
+fn flatten_into(children: &[Regex], same_kind: impl Fn(&Regex) -> bool + Copy) -> Vec<Regex> {
+    let mut out = Vec::with_capacity(children.len());
+    for child in children {
+        let flat = child.flatten();
+        if same_kind(&flat) {
+            match flat {
+                Regex::Concat(inner) | Regex::Union(inner) => out.extend(inner),
+                _ => unreachable!("same_kind matched an n-ary node"),
+            }
+        } else {
+            out.push(flat);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod flatten_tests {
+    use crate::{Alphabet, CostModel, Regex};
+    use proptest::prelude::*;
+
+    fn arb_regex() -> impl Strategy<Value = Regex> {
+        let leaf = prop_oneof![Just(Regex::Epsilon), Just(Regex::sym('a')), Just(Regex::sym('b'))];
+        leaf.prop_recursive(4, 24, 3, |inner| {
+            prop_oneof![
+                prop::collection::vec(inner.clone(), 2..4).prop_map(Regex::Concat),
+                prop::collection::vec(inner.clone(), 2..4).prop_map(Regex::Union),
+                inner.clone().prop_map(Regex::star),
+                inner.prop_map(Regex::opt),
+            ]
+        })
+    }
+
+    proptest! {
+        #[test]
+        fn flatten_keeps_cost_and_language(r in arb_regex()) {
+            let f = r.flatten();
+            for model in [CostModel::table2(), CostModel::table4(), CostModel::uniform()] {
+                prop_assert_eq!(model.cost(&f), model.cost(&r));
+            }
+            let ab = Alphabet::new("ab").unwrap();
+            prop_assert!(f.equivalent(&r, &ab).unwrap());
+            prop_assert_eq!(f.flatten(), f.clone());
+        }
+    }
+}
