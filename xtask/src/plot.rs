@@ -63,6 +63,9 @@ pub const PALETTE: [RGBColor; 8] = [
 
 const FONT: &str = "sans-serif";
 
+/// A legend entry: name, palette index, dashed.
+type LegendEntry = (String, usize, bool);
+
 fn register_fonts() -> Result<()> {
     static ONCE: Once = Once::new();
     let mut failed = false;
@@ -190,7 +193,7 @@ fn frame<DB: DrawingBackend>(
 ) -> Result<DrawingArea<DB, Shift>> {
     root.fill(&WHITE).map_err(plot_err)?;
     let (width, _) = root.dim_in_pixel();
-    let (head, body) = root.split_vertically(64);
+    let (head, body) = root.split_vertically(header_height(layout, width));
     head.draw(&Text::new(
         layout.title.to_string(),
         (width as i32 / 2, 8),
@@ -202,47 +205,86 @@ fn frame<DB: DrawingBackend>(
         ),
     ))
     .map_err(plot_err)?;
-    // Legend: centred row of swatches.
+    // Legend: centred rows of swatches, wrapped to the figure's width.
     let font = (FONT, 15).into_font();
-    let entry_widths: Vec<i32> = layout
-        .legend
-        .iter()
-        .map(|(name, _, _)| {
-            let (w, _) = head
-                .estimate_text_size(name, &TextStyle::from(font.clone()))
-                .unwrap_or((80, 15));
-            w as i32 + 40
+    let rows: Vec<Vec<(&LegendEntry, i32)>> = legend_rows(layout, width)
+        .into_iter()
+        .map(|row| {
+            row.into_iter()
+                .map(|entry| {
+                    let (w, _) = head
+                        .estimate_text_size(&entry.0, &TextStyle::from(font.clone()))
+                        .unwrap_or((80, 15));
+                    (entry, w as i32 + 44)
+                })
+                .collect()
         })
         .collect();
-    let total: i32 = entry_widths.iter().sum();
-    let mut x = (width as i32 - total) / 2;
-    for ((name, colour, dashed), w) in layout.legend.iter().zip(&entry_widths) {
-        let colour = PALETTE[*colour % PALETTE.len()];
-        let y = 46;
-        if *dashed {
-            head.draw(&PathElement::new(
-                vec![(x, y), (x + 8, y)],
-                colour.stroke_width(3),
-            ))
-            .map_err(plot_err)?;
-            head.draw(&PathElement::new(
-                vec![(x + 14, y), (x + 22, y)],
-                colour.stroke_width(3),
-            ))
-            .map_err(plot_err)?;
-        } else {
-            head.draw(&Rectangle::new([(x, y - 7), (x + 22, y + 7)], colour.filled()))
+    for (r, row) in rows.iter().enumerate() {
+        let total: i32 = row.iter().map(|(_, w)| w).sum();
+        let mut x = (width as i32 - total) / 2;
+        let y = 46 + 22 * r as i32;
+        for ((name, colour, dashed), w) in row {
+            let colour = PALETTE[*colour % PALETTE.len()];
+            if *dashed {
+                head.draw(&PathElement::new(
+                    vec![(x, y), (x + 8, y)],
+                    colour.stroke_width(3),
+                ))
                 .map_err(plot_err)?;
+                head.draw(&PathElement::new(
+                    vec![(x + 14, y), (x + 22, y)],
+                    colour.stroke_width(3),
+                ))
+                .map_err(plot_err)?;
+            } else {
+                head.draw(&Rectangle::new([(x, y - 7), (x + 22, y + 7)], colour.filled()))
+                    .map_err(plot_err)?;
+            }
+            head.draw(&Text::new(
+                name.clone(),
+                (x + 28, y - 9),
+                font.clone().color(&BLACK),
+            ))
+            .map_err(plot_err)?;
+            x += w;
         }
-        head.draw(&Text::new(
-            name.clone(),
-            (x + 28, y - 9),
-            font.clone().color(&BLACK),
-        ))
-        .map_err(plot_err)?;
-        x += w;
     }
     Ok(body)
+}
+
+/// Figures are at least this wide, so that title and legend fit above a single panel.
+const MIN_WIDTH: u32 = 960;
+
+/// Title plus legend rows (a legend wider than the figure wraps; estimated at 9 px a
+/// character, 44 px a swatch).
+fn header_height(layout: &Layout<'_>, width: u32) -> u32 {
+    let rows = legend_rows(layout, width).len() as u32;
+    42 + 22 * rows.max(1)
+}
+
+/// The legend entries of each row, for a figure `width` pixels wide.
+fn legend_rows<'a>(layout: &'a Layout<'_>, width: u32) -> Vec<Vec<&'a LegendEntry>> {
+    let limit = width as i32 - 20;
+    let mut rows: Vec<Vec<&LegendEntry>> = vec![Vec::new()];
+    let mut row_width = 0;
+    for entry in layout.legend {
+        let w = 9 * entry.0.chars().count() as i32 + 44;
+        if row_width + w > limit && row_width > 0 {
+            rows.push(Vec::new());
+            row_width = 0;
+        }
+        row_width += w;
+        if let Some(row) = rows.last_mut() {
+            row.push(entry);
+        }
+    }
+    rows
+}
+
+fn figure_width(layout: &Layout<'_>, panels: usize) -> u32 {
+    let (_, columns) = grid_dims(panels, layout.columns);
+    (layout.panel_size.0 * columns as u32).max(MIN_WIDTH)
 }
 
 fn grid_dims(panels: usize, columns: usize) -> (usize, usize) {
@@ -436,10 +478,11 @@ fn draw_grid<DB: DrawingBackend, P>(
 }
 
 fn figure_size(layout: &Layout<'_>, panels: usize) -> (u32, u32) {
-    let (rows, columns) = grid_dims(panels, layout.columns);
+    let (rows, _) = grid_dims(panels, layout.columns);
+    let width = figure_width(layout, panels);
     (
-        layout.panel_size.0 * columns as u32,
-        layout.panel_size.1 * rows as u32 + 64,
+        width,
+        layout.panel_size.1 * rows as u32 + header_height(layout, width),
     )
 }
 

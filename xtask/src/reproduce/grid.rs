@@ -173,13 +173,12 @@ pub fn bars_sweep(figure: FigureName, scale: Scale, figure_seed: u64) -> Result<
             for train in 0..config.train_envs {
                 for &kind in &config.models {
                     let key = format!("{fig}/{task_id}/n{n}/train{train}/{}", kind.name());
-                    let task = task.clone();
                     let settings = config.settings;
                     let test_count = config.test_envs;
                     let base = env_key(fig, task_id, train);
                     cells.push(Cell {
                         params: params(&[
-                            ("world", Value::from(task.world.as_str())),
+                            ("world", Value::from(task.world)),
                             ("task", Value::from(task_id.as_str())),
                             ("n", Value::from(n)),
                             ("train", Value::from(train)),
@@ -189,8 +188,7 @@ pub fn bars_sweep(figure: FigureName, scale: Scale, figure_seed: u64) -> Result<
                         key,
                         run: Box::new(move |seed| {
                             let env_seed = derive_seed(figure_seed, &base);
-                            let demo_seed = derive_seed(figure_seed, &format!("{base}/n{n}"));
-                            let demos = world::demonstrations(&task, n, env_seed, demo_seed)?;
+                            let demos = world::demonstrations(&task, n, env_seed)?;
                             let tests = test_envs(&task, figure_seed, &base, test_count)?;
                             let mut model = models::make(kind, &settings, &task.alphabet(), seed);
                             let fit = models::fit(&mut model, &demos, false);
@@ -248,9 +246,9 @@ fn task_rows(tasks: &[String]) -> String {
         if let Ok(task) = world::task(id) {
             table.row([
                 id.clone(),
-                task.world.clone(),
+                task.world.to_string(),
                 format!("`{}`", task.regex.replace('|', "\\|")),
-                task.description.clone(),
+                task.description.to_string(),
             ]);
         }
     }
@@ -435,13 +433,12 @@ pub fn data_efficiency_sweep(scale: Scale, figure_seed: u64) -> Result<Sweep<'st
         for train in 0..config.train_envs {
             for &(kind, k) in &runs {
                 let key = format!("fig3/{task_id}/train{train}/k{k}/{}", kind.name());
-                let task = task.clone();
                 let settings = config.settings;
                 let test_count = config.test_envs;
                 let base = env_key("fig3", task_id, train);
                 cells.push(Cell {
                     params: params(&[
-                        ("world", Value::from(task.world.as_str())),
+                        ("world", Value::from(task.world)),
                         ("task", Value::from(task_id.as_str())),
                         ("k", Value::from(k)),
                         ("train", Value::from(train)),
@@ -452,8 +449,7 @@ pub fn data_efficiency_sweep(scale: Scale, figure_seed: u64) -> Result<Sweep<'st
                     run: Box::new(move |seed| {
                         let n = 5 * k;
                         let env_seed = derive_seed(figure_seed, &base);
-                        let demo_seed = derive_seed(figure_seed, &format!("{base}/k{k}"));
-                        let demos = world::demonstrations(&task, n, env_seed, demo_seed)?;
+                        let demos = world::demonstrations(&task, n, env_seed)?;
                         let tests = test_envs(&task, figure_seed, &base, test_count)?;
                         let mut model = models::make(kind, &settings, &task.alphabet(), seed);
                         let fit = models::fit(&mut model, &demos, false);
@@ -664,12 +660,11 @@ pub fn interactive_sweep(scale: Scale, figure_seed: u64) -> Result<Sweep<'static
         for run in 0..config.runs {
             for &kind in &config.models {
                 let key = format!("fig4/{task_id}/run{run}/{}", kind.name());
-                let task = task.clone();
                 let (settings, n, w, rounds) = (config.settings, config.n, config.w, config.rounds);
                 let base = env_key("fig4", task_id, run);
                 cells.push(Cell {
                     params: params(&[
-                        ("world", Value::from(task.world.as_str())),
+                        ("world", Value::from(task.world)),
                         ("task", Value::from(task_id.as_str())),
                         ("run", Value::from(run)),
                         ("model", Value::from(kind.name())),
@@ -678,8 +673,7 @@ pub fn interactive_sweep(scale: Scale, figure_seed: u64) -> Result<Sweep<'static
                     key,
                     run: Box::new(move |seed| {
                         let env_seed = derive_seed(figure_seed, &base);
-                        let demo_seed = derive_seed(figure_seed, &format!("{base}/n{n}"));
-                        let mut data = world::demonstrations(&task, n, env_seed, demo_seed)?;
+                        let mut data = world::demonstrations(&task, n, env_seed)?;
                         let tests = test_envs(&task, figure_seed, &base, rounds)?;
                         let mut model = models::make(kind, &settings, &task.alphabet(), seed);
                         let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, "queries"));

@@ -1,18 +1,398 @@
-//! (Interim: the overcooked figure waits for its pieces in rerl-envs and rerl-baselines.)
+//! Figure 5: Overcooked (section 3.2, appendix B.6). A trajectory is both chefs' interaction
+//! string over `O P D S`; it is positive when a soup is served within 50 timesteps.
+//!
+//! The paper's demonstrator is a behaviour-cloned policy of human play. Without the imported
+//! human data the noisy greedy pair stands in for it (its failures are the negatives, as the
+//! cloned policy's are), and the figure's title says so.
 
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
+use std::time::Duration;
 
-use anyhow::{bail, Result};
+use anyhow::{Context, Result};
+use rand::seq::{IndexedRandom, SliceRandom};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rerl_envs::overcooked::{rollout, GreedyAgent, Layout, NoisyGreedyAgent, RandomAgent, RolloutConfig};
+use rerl_envs::{Overcooked, Policy};
+use rerl_eval::{average_precision, pr_auc_trapezoid};
+use rerl_lang::{Alphabet, CostModel};
+use rerl_reward::{Labelled, Rerl, RerlConfig};
+use rerl_synth::Limits;
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
 
+use super::aggregate::{document, estimate, format_ci, summarise, Table};
+use super::models::{self, FitNote, Model, ModelKind, ModelSettings};
+use super::seed::derive_seed;
 use super::store::Record;
-use super::{Scale, Sweep};
+use super::{Cell, Scale, Sweep};
+use crate::plot::{self, Layout as PlotLayout, LinePanel, LineSeries};
 
-/// The sweep.
-pub fn sweep(_scale: Scale, _seed: u64) -> Result<Sweep<'static>> {
-    bail!("the overcooked figure is not wired yet: its environment is missing from rerl-envs")
+/// cramped_room of the Overcooked-AI layouts (NOTES.md section 3), used when `RERL_DATA` does not
+/// point at the layout files.
+const CRAMPED_ROOM: [&str; 4] = ["XXPXX", "O  2O", "X1  X", "XDXSX"];
+
+/// The protocol of figure 5.
+#[derive(Debug, Clone, Serialize)]
+pub struct OvercookedConfig {
+    /// The layout's name.
+    pub layout: String,
+    /// Timesteps per rollout (the label looks at the first 50).
+    pub steps: u32,
+    /// Demonstrator rollouts (noisy greedy pair standing in for the cloned policy).
+    pub demonstrator_rollouts: usize,
+    /// Random-pair rollouts (more negatives).
+    pub random_rollouts: usize,
+    /// Probability of a random action of the noisy greedy demonstrator.
+    pub demonstrator_epsilon: f64,
+    /// Out-of-distribution heuristic rollouts added to the test set (greedy chef paired with a
+    /// chef of noise `heuristic_epsilon`).
+    pub heuristic_rollouts: usize,
+    /// Noise of the heuristic policy's second chef.
+    pub heuristic_epsilon: f64,
+    /// Demonstration counts (sampled from the training half).
+    pub counts: Vec<usize>,
+    /// Runs per count.
+    pub runs: usize,
+    /// RERL's penalty per misclassified demonstration (noise tolerance: human-like
+    /// demonstrations contradict each other).
+    pub noise_lambda: u32,
+    /// Training settings.
+    pub settings: ModelSettings,
 }
 
-/// Table and plots.
-pub fn render(_records: &[Record], _base: &Path) -> Result<Vec<PathBuf>> {
-    bail!("the overcooked figure is not wired yet")
+impl OvercookedConfig {
+    /// The protocol at `scale`.
+    pub fn new(scale: Scale) -> Self {
+        let base = OvercookedConfig {
+            layout: "cramped_room".into(),
+            steps: 100,
+            demonstrator_rollouts: 400,
+            random_rollouts: 200,
+            demonstrator_epsilon: 0.15,
+            heuristic_rollouts: 100,
+            heuristic_epsilon: 0.3,
+            counts: vec![10, 20, 50, 100],
+            runs: 5,
+            noise_lambda: 20,
+            settings: ModelSettings {
+                lstm_iterations: 6000,
+                synth_timeout_s: 60,
+            },
+        };
+        match scale {
+            Scale::Paper => base,
+            Scale::Smoke => OvercookedConfig {
+                demonstrator_rollouts: 40,
+                random_rollouts: 20,
+                heuristic_rollouts: 10,
+                counts: vec![10],
+                runs: 1,
+                settings: ModelSettings {
+                    lstm_iterations: 50,
+                    synth_timeout_s: 20,
+                },
+                ..base
+            },
+        }
+    }
+}
+
+fn layout(name: &str) -> Result<Layout> {
+    if let Some(dir) = std::env::var_os("RERL_DATA") {
+        let path = Path::new(&dir)
+            .join("overcooked/layouts")
+            .join(format!("{name}.layout"));
+        if path.exists() {
+            return Layout::load(&path).with_context(|| format!("loading {}", path.display()));
+        }
+    }
+    anyhow::ensure!(name == "cramped_room", "layout {name} needs RERL_DATA");
+    Ok(Layout::from_rows(name, &CRAMPED_ROOM)?)
+}
+
+/// Labelled rollouts of a policy pair, each with its own seed.
+fn rollouts(
+    env: &Overcooked,
+    make: &dyn Fn() -> [Box<dyn Policy>; 2],
+    count: usize,
+    steps: u32,
+    seed: u64,
+    tag: &str,
+) -> Vec<Labelled> {
+    let config = RolloutConfig {
+        steps,
+        ..RolloutConfig::default()
+    };
+    (0..count)
+        .map(|i| {
+            let [mut a, mut b] = make();
+            let out = rollout(
+                env,
+                [a.as_mut(), b.as_mut()],
+                &config,
+                derive_seed(seed, &format!("{tag}{i}")),
+            );
+            Labelled::new(out.string(false), out.label)
+        })
+        .collect()
+}
+
+/// The data set of figure 5: training pool, in-distribution test set, out-of-distribution set.
+struct DataSet {
+    train: Vec<Labelled>,
+    test: Vec<Labelled>,
+    heuristic: Vec<Labelled>,
+}
+
+fn data_set(config: &OvercookedConfig, seed: u64) -> Result<DataSet> {
+    let env = Overcooked::new(layout(&config.layout)?);
+    let eps = config.demonstrator_epsilon;
+    let mut pool = rollouts(
+        &env,
+        &|| {
+            [
+                Box::new(NoisyGreedyAgent::new(eps)),
+                Box::new(NoisyGreedyAgent::new(eps)),
+            ]
+        },
+        config.demonstrator_rollouts,
+        config.steps,
+        seed,
+        "demonstrator",
+    );
+    pool.extend(rollouts(
+        &env,
+        &|| [Box::new(RandomAgent), Box::new(RandomAgent)],
+        config.random_rollouts,
+        config.steps,
+        seed,
+        "random",
+    ));
+    let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, "split"));
+    pool.shuffle(&mut rng);
+    let test = pool.split_off(pool.len() / 2);
+    let h = config.heuristic_epsilon;
+    let heuristic = rollouts(
+        &env,
+        &|| [Box::new(GreedyAgent), Box::new(NoisyGreedyAgent::new(h))],
+        config.heuristic_rollouts,
+        config.steps,
+        seed,
+        "heuristic",
+    );
+    Ok(DataSet {
+        train: pool,
+        test,
+        heuristic,
+    })
+}
+
+/// What a figure-5 cell records.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct OvercookedMetrics {
+    /// AP on the test set (demonstrator and random held out, plus the heuristic rollouts).
+    pub ap: f64,
+    /// Trapezoidal PR-AUC on the same.
+    pub trapezoid: f64,
+    /// AP on the held-out in-distribution part alone.
+    pub ap_in_distribution: f64,
+    /// AP on the heuristic (out-of-distribution) part alone.
+    pub ap_heuristic: f64,
+    /// Demonstrations and positives among them.
+    pub demos: usize,
+    /// Positive demonstrations.
+    pub demo_positives: usize,
+    /// Test trajectories and positives among them.
+    pub test: usize,
+    /// Positive test trajectories.
+    pub test_positives: usize,
+    /// The fit.
+    pub fit: FitNote,
+}
+
+fn make_model(kind: ModelKind, config: &OvercookedConfig, seed: u64) -> Result<Model> {
+    let alphabet = Alphabet::new("OPDS")?;
+    Ok(match kind {
+        ModelKind::Rerl => Model::Rerl(Rerl::new(RerlConfig {
+            cost: CostModel::table4(),
+            k: 1,
+            limits: Limits {
+                timeout: Some(Duration::from_secs(config.settings.synth_timeout_s)),
+                ..Limits::default()
+            },
+            alphabet: Some(alphabet),
+            noise_lambda: Some(config.noise_lambda),
+            ..RerlConfig::default()
+        })),
+        other => models::make(other, &config.settings, &alphabet, seed),
+    })
+}
+
+fn auc(model: &Model, fit: &FitNote, set: &[Labelled]) -> Result<(f64, f64)> {
+    let trajectories: Vec<String> = set.iter().map(|l| l.trajectory.clone()).collect();
+    let labels: Vec<bool> = set.iter().map(|l| l.label).collect();
+    let scores = models::scores(model, fit, &trajectories)?;
+    Ok((
+        average_precision(&scores, &labels),
+        pr_auc_trapezoid(&scores, &labels),
+    ))
+}
+
+/// The sweep of figure 5.
+pub fn sweep(scale: Scale, figure_seed: u64) -> Result<Sweep<'static>> {
+    let config = OvercookedConfig::new(scale);
+    let data_seed = derive_seed(figure_seed, "fig5/data");
+    let mut cells = Vec::new();
+    for &count in &config.counts {
+        for run in 0..config.runs {
+            for kind in ModelKind::ALL {
+                let key = format!("fig5/m{count}/run{run}/{}", kind.name());
+                let config = config.clone();
+                let demo_seed = derive_seed(figure_seed, &format!("fig5/m{count}/run{run}"));
+                cells.push(Cell {
+                    params: BTreeMap::from([
+                        ("count".to_string(), Value::from(count)),
+                        ("run".to_string(), Value::from(run)),
+                        ("model".to_string(), Value::from(kind.name())),
+                    ]),
+                    seed: derive_seed(figure_seed, &key),
+                    key,
+                    run: Box::new(move |seed| {
+                        let data = data_set(&config, data_seed)?;
+                        let mut rng = ChaCha8Rng::seed_from_u64(demo_seed);
+                        let demos: Vec<Labelled> =
+                            data.train.choose_multiple(&mut rng, count).cloned().collect();
+                        let mut model = make_model(kind, &config, seed)?;
+                        let fit = models::fit(&mut model, &demos, false);
+                        let mut test = data.test.clone();
+                        test.extend(data.heuristic.iter().cloned());
+                        let (ap, trapezoid) = auc(&model, &fit, &test)?;
+                        let (ap_in_distribution, _) = auc(&model, &fit, &data.test)?;
+                        let (ap_heuristic, _) = auc(&model, &fit, &data.heuristic)?;
+                        Ok(serde_json::to_value(OvercookedMetrics {
+                            ap,
+                            trapezoid,
+                            ap_in_distribution,
+                            ap_heuristic,
+                            demos: demos.len(),
+                            demo_positives: demos.iter().filter(|d| d.label).count(),
+                            test: test.len(),
+                            test_positives: test.iter().filter(|d| d.label).count(),
+                            fit,
+                        })?)
+                    }),
+                });
+            }
+        }
+    }
+    Ok(Sweep {
+        cells,
+        config: serde_json::to_value(&config)?,
+    })
+}
+
+/// Table and plots of figure 5.
+pub fn render(records: &[Record], base: &Path) -> Result<Vec<PathBuf>> {
+    type Key = (String, usize);
+    let mut ap: BTreeMap<Key, Vec<f64>> = BTreeMap::new();
+    let mut trap: BTreeMap<Key, Vec<f64>> = BTreeMap::new();
+    let mut ap_in: BTreeMap<Key, Vec<f64>> = BTreeMap::new();
+    let mut ap_ood: BTreeMap<Key, Vec<f64>> = BTreeMap::new();
+    let mut failed = 0;
+    let mut regexes: BTreeSet<String> = BTreeSet::new();
+    for record in records {
+        let m: OvercookedMetrics = record.metrics_as()?;
+        let key = (
+            record.param_str("model")?.to_string(),
+            record.param_u64("count")? as usize,
+        );
+        ap.entry(key.clone()).or_default().push(m.ap);
+        trap.entry(key.clone()).or_default().push(m.trapezoid);
+        ap_in.entry(key.clone()).or_default().push(m.ap_in_distribution);
+        ap_ood.entry(key).or_default().push(m.ap_heuristic);
+        if m.fit.status != "ok" {
+            failed += 1;
+        }
+        if !m.fit.regex.is_empty() {
+            regexes.insert(m.fit.regex.clone());
+        }
+    }
+    let mut table = Table::new([
+        "model",
+        "demonstrations",
+        "AP (all test)",
+        "trapezoid",
+        "AP in-distribution",
+        "AP heuristic (OOD)",
+        "n",
+    ]);
+    let mut series = Vec::new();
+    for (colour, kind) in ModelKind::ALL.iter().enumerate() {
+        let name = kind.name().to_string();
+        let mut points = Vec::new();
+        for (key, values) in ap.range((name.clone(), 0)..=(name.clone(), usize::MAX)) {
+            let ci = summarise(values);
+            table.row([
+                name.clone(),
+                key.1.to_string(),
+                format_ci(&ci),
+                format_ci(&summarise(&trap[key])),
+                format_ci(&summarise(&ap_in[key])),
+                format_ci(&summarise(&ap_ood[key])),
+                ci.n.to_string(),
+            ]);
+            if let Some(e) = estimate(&ci) {
+                points.push((key.1 as f64, e));
+            }
+        }
+        if !points.is_empty() {
+            series.push(LineSeries {
+                points,
+                dashed: false,
+                colour,
+            });
+        }
+    }
+    let legend: Vec<(String, usize, bool)> = ModelKind::ALL
+        .iter()
+        .enumerate()
+        .map(|(i, k)| (k.name().to_string(), i, false))
+        .collect();
+    let title = "Figure 5: Overcooked (noisy greedy demonstrator standing in for the cloned policy)";
+    let mut written = plot::lines(
+        base,
+        &PlotLayout {
+            title,
+            legend: &legend,
+            columns: 1,
+            panel_size: (960, 420),
+        },
+        &[LinePanel {
+            title: "cramped_room, positive = soup served within 50 timesteps".into(),
+            x_label: "demonstrations".into(),
+            y_label: "AUC (AP)".into(),
+            series,
+            y_range: Some((0.0, 1.05)),
+            integer_x: true,
+        }],
+    )?;
+    let regex_list: Vec<String> = regexes.iter().take(8).map(|r| format!("`{r}`")).collect();
+    let about = format!(
+        "The demonstrator here is a pair of noisy greedy chefs (the behaviour-cloned policy of \
+         the paper needs the imported human data): its served-in-time rollouts are positives, its \
+         failures negatives; a random pair adds negatives. The pool is split in halves, training \
+         and test; the test set is augmented with rollouts of a heuristic pair (a greedy chef \
+         with a noisier partner), out of distribution. AP = average precision (headline AUC), \
+         mean ± 95% interval over n runs (different demonstration samples). RERL runs with noise \
+         tolerance (cost + lambda x misclassified). {failed} fit(s) failed and scored 0. Some \
+         RERL regexes: {}",
+        regex_list.join(", ")
+    );
+    let md = document(title, &about, &[("Results".to_string(), table.to_markdown())]);
+    let md_path = base.with_extension("md");
+    std::fs::write(&md_path, md).with_context(|| format!("writing {}", md_path.display()))?;
+    written.push(md_path);
+    Ok(written)
 }
