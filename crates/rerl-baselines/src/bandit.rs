@@ -19,6 +19,7 @@ use rerl_reward::{Labelled, RewardError, RewardModel, ScoreKind};
 use smartcore::ensemble::random_forest_classifier::{
     RandomForestClassifier, RandomForestClassifierParameters,
 };
+use smartcore::error::Failed;
 use smartcore::linalg::basic::arrays::Array;
 use smartcore::linalg::basic::matrix::DenseMatrix;
 use smartcore::linear::logistic_regression::{LogisticRegression, LogisticRegressionParameters};
@@ -113,18 +114,11 @@ impl ContextEncoder {
     }
 }
 
-fn smartcore_err(model: &str, e: smartcore::error::Failed) -> BaselineError {
+fn smartcore_err(model: &str, e: Failed) -> BaselineError {
     BaselineError::Smartcore {
         model: model.to_string(),
         reason: e.to_string(),
     }
-}
-
-/// A fitted classifier, or the one class seen (smartcore refuses to fit a single class).
-#[derive(Debug)]
-enum Fitted<M> {
-    Constant(f64),
-    Model(M),
 }
 
 /// `Some(reward)` when all labels are equal.
@@ -139,60 +133,72 @@ type Lr = LogisticRegression<f64, i32, DenseMatrix<f64>, Vec<i32>>;
 type Tree = DecisionTreeClassifier<f64, i32, DenseMatrix<f64>, Vec<i32>>;
 type Forest = RandomForestClassifier<f64, i32, DenseMatrix<f64>, Vec<i32>>;
 
-/// Logistic regression (smartcore, L-BFGS on the L2-regularised log-loss); score = predicted
-/// probability of reward.
-#[derive(Debug)]
-pub struct LogisticRegressionModel {
-    encoder: ContextEncoder,
-    /// L2 penalty (smartcore's `alpha`; 1.0 mirrors scikit-learn's default `C = 1`).
-    alpha: f64,
-    fitted: Option<Fitted<Lr>>,
+/// A smartcore classifier as a per-arm reward model: how to fit one and read its prediction.
+pub trait Learner {
+    /// The fitted smartcore model.
+    type Fitted;
+    /// The name for tables ("LogisticRegression", ...).
+    const NAME: &'static str;
+    /// Fits on a design matrix with 0/1 targets holding both classes.
+    #[allow(clippy::ptr_arg)] // smartcore's target type is `Vec<i32>` itself.
+    fn fit(&self, x: &DenseMatrix<f64>, y: &Vec<i32>) -> Result<Self::Fitted, Failed>;
+    /// The predicted reward, in `[0, 1]`, of the single row of `x` (`features` is that row).
+    fn predict(fitted: &Self::Fitted, x: &DenseMatrix<f64>, features: &[f64]) -> Result<f64, Failed>;
 }
 
-impl LogisticRegressionModel {
-    /// An unfitted model with L2 penalty `alpha`.
-    pub fn new(encoder: ContextEncoder, alpha: f64) -> Self {
-        LogisticRegressionModel {
+/// What a [`Classifier`] knows after `fit`: a model, or the one class seen (smartcore refuses
+/// to fit a single class).
+enum Fitted<M> {
+    Constant(f64),
+    Model(M),
+}
+
+/// One arm's reward model over a smartcore [`Learner`]: contexts one-hot encoded by a
+/// [`ContextEncoder`], fit on `(context, reward > 0)`, refit from scratch on every `fit`.
+pub struct Classifier<L: Learner> {
+    encoder: ContextEncoder,
+    learner: L,
+    fitted: Option<Fitted<L::Fitted>>,
+}
+
+impl<L: Learner> Classifier<L> {
+    /// An unfitted classifier.
+    pub fn with_learner(encoder: ContextEncoder, learner: L) -> Self {
+        Classifier {
             encoder,
-            alpha,
+            learner,
             fitted: None,
         }
     }
 }
 
-impl RewardModel for LogisticRegressionModel {
+impl<L: Learner> RewardModel for Classifier<L> {
     fn name(&self) -> String {
-        "LogisticRegression".to_string()
+        L::NAME.to_string()
     }
 
     fn fit(&mut self, data: &[Labelled]) -> Result<(), RewardError> {
-        let name = self.name();
-        let (x, y) = self.encoder.design(data, &name)?;
+        let (x, y) = self.encoder.design(data, L::NAME)?;
         self.fitted = Some(match single_class(data) {
             Some(r) => Fitted::Constant(r),
             None => {
-                let x = self.encoder.matrix(x, data.len(), &name)?;
-                let params = LogisticRegressionParameters::default().with_alpha(self.alpha);
-                Fitted::Model(Lr::fit(&x, &y, params).map_err(|e| smartcore_err(&name, e))?)
+                let x = self.encoder.matrix(x, data.len(), L::NAME)?;
+                Fitted::Model(self.learner.fit(&x, &y).map_err(|e| smartcore_err(L::NAME, e))?)
             }
         });
         Ok(())
     }
 
     fn score(&self, context: &str) -> Result<f64, RewardError> {
-        let name = self.name();
         match self.fitted.as_ref() {
-            None => Err(RewardError::NotFitted { model: name }),
+            None => Err(RewardError::NotFitted {
+                model: L::NAME.to_string(),
+            }),
             Some(Fitted::Constant(r)) => Ok(*r),
-            Some(Fitted::Model(lr)) => {
-                let x = self.encoder.encode(context, &name)?;
-                // Classes are sorted, [0, 1]: the sigmoid is p(reward = 1), as `predict` uses it.
-                let w = lr.coefficients();
-                let mut z = *lr.intercept().get((0, 0));
-                for (j, xj) in x.iter().enumerate() {
-                    z += xj * *w.get((0, j));
-                }
-                Ok(1.0 / (1.0 + (-z).exp()))
+            Some(Fitted::Model(m)) => {
+                let features = self.encoder.encode(context, L::NAME)?;
+                let x = self.encoder.matrix(features.clone(), 1, L::NAME)?;
+                Ok(L::predict(m, &x, &features).map_err(|e| smartcore_err(L::NAME, e))?)
             }
         }
     }
@@ -202,125 +208,113 @@ impl RewardModel for LogisticRegressionModel {
     }
 }
 
-/// A decision tree (smartcore, Gini, grown to purity, seeded); score = the leaf's class.
-#[derive(Debug)]
-pub struct DecisionTreeModel {
-    encoder: ContextEncoder,
-    seed: u64,
-    fitted: Option<Fitted<Tree>>,
+/// Logistic regression (smartcore, L-BFGS on the log-loss with L2 penalty `alpha`; 1.0
+/// mirrors scikit-learn's default `C = 1`); the prediction is `p(reward = 1)`.
+#[derive(Debug, Clone, Copy)]
+pub struct Logistic {
+    /// The L2 penalty.
+    pub alpha: f64,
+}
+
+impl Learner for Logistic {
+    type Fitted = Lr;
+    const NAME: &'static str = "LogisticRegression";
+
+    fn fit(&self, x: &DenseMatrix<f64>, y: &Vec<i32>) -> Result<Lr, Failed> {
+        Lr::fit(
+            x,
+            y,
+            LogisticRegressionParameters::default().with_alpha(self.alpha),
+        )
+    }
+
+    fn predict(lr: &Lr, _x: &DenseMatrix<f64>, features: &[f64]) -> Result<f64, Failed> {
+        // Classes are sorted, [0, 1]: the sigmoid is p(reward = 1), as `predict` uses it.
+        let w = lr.coefficients();
+        let mut z = *lr.intercept().get((0, 0));
+        for (j, xj) in features.iter().enumerate() {
+            z += xj * *w.get((0, j));
+        }
+        Ok(1.0 / (1.0 + (-z).exp()))
+    }
+}
+
+/// A decision tree (smartcore, Gini, grown to purity, seeded); the prediction is the leaf's
+/// class.
+#[derive(Debug, Clone, Copy)]
+pub struct DecisionTree {
+    /// The tree's seed.
+    pub seed: u64,
+}
+
+impl Learner for DecisionTree {
+    type Fitted = Tree;
+    const NAME: &'static str = "DecisionTree";
+
+    fn fit(&self, x: &DenseMatrix<f64>, y: &Vec<i32>) -> Result<Tree, Failed> {
+        let params = DecisionTreeClassifierParameters {
+            seed: Some(self.seed),
+            ..DecisionTreeClassifierParameters::default()
+        };
+        Tree::fit(x, y, params)
+    }
+
+    fn predict(tree: &Tree, x: &DenseMatrix<f64>, _features: &[f64]) -> Result<f64, Failed> {
+        Ok(*tree.predict_proba(x)?.get((0, 1)))
+    }
+}
+
+/// A random forest (smartcore, `trees` Gini trees on bootstrap samples, seeded); the
+/// prediction is the majority vote (smartcore 0.7 exposes no vote fractions).
+#[derive(Debug, Clone, Copy)]
+pub struct RandomForest {
+    /// Number of trees (scikit-learn's and smartcore's default is 100).
+    pub trees: u16,
+    /// The forest's seed.
+    pub seed: u64,
+}
+
+impl Learner for RandomForest {
+    type Fitted = Forest;
+    const NAME: &'static str = "RandomForest";
+
+    fn fit(&self, x: &DenseMatrix<f64>, y: &Vec<i32>) -> Result<Forest, Failed> {
+        let params = RandomForestClassifierParameters::default()
+            .with_n_trees(self.trees)
+            .with_seed(self.seed);
+        Forest::fit(x, y, params)
+    }
+
+    fn predict(forest: &Forest, x: &DenseMatrix<f64>, _features: &[f64]) -> Result<f64, Failed> {
+        Ok(f64::from(forest.predict(x)?[0]))
+    }
+}
+
+/// Logistic regression per arm.
+pub type LogisticRegressionModel = Classifier<Logistic>;
+/// A decision tree per arm.
+pub type DecisionTreeModel = Classifier<DecisionTree>;
+/// A random forest per arm.
+pub type RandomForestModel = Classifier<RandomForest>;
+
+impl LogisticRegressionModel {
+    /// An unfitted logistic regression with L2 penalty `alpha`.
+    pub fn new(encoder: ContextEncoder, alpha: f64) -> Self {
+        Classifier::with_learner(encoder, Logistic { alpha })
+    }
 }
 
 impl DecisionTreeModel {
     /// An unfitted tree.
     pub fn new(encoder: ContextEncoder, seed: u64) -> Self {
-        DecisionTreeModel {
-            encoder,
-            seed,
-            fitted: None,
-        }
+        Classifier::with_learner(encoder, DecisionTree { seed })
     }
-}
-
-impl RewardModel for DecisionTreeModel {
-    fn name(&self) -> String {
-        "DecisionTree".to_string()
-    }
-
-    fn fit(&mut self, data: &[Labelled]) -> Result<(), RewardError> {
-        let name = self.name();
-        let (x, y) = self.encoder.design(data, &name)?;
-        self.fitted = Some(match single_class(data) {
-            Some(r) => Fitted::Constant(r),
-            None => {
-                let x = self.encoder.matrix(x, data.len(), &name)?;
-                let params = DecisionTreeClassifierParameters {
-                    seed: Some(self.seed),
-                    ..DecisionTreeClassifierParameters::default()
-                };
-                Fitted::Model(Tree::fit(&x, &y, params).map_err(|e| smartcore_err(&name, e))?)
-            }
-        });
-        Ok(())
-    }
-
-    fn score(&self, context: &str) -> Result<f64, RewardError> {
-        let name = self.name();
-        match self.fitted.as_ref() {
-            None => Err(RewardError::NotFitted { model: name }),
-            Some(Fitted::Constant(r)) => Ok(*r),
-            Some(Fitted::Model(tree)) => {
-                let x = self.encoder.encode(context, &name)?;
-                let x = self.encoder.matrix(x, 1, &name)?;
-                let p = tree.predict_proba(&x).map_err(|e| smartcore_err(&name, e))?;
-                Ok(*p.get((0, 1)))
-            }
-        }
-    }
-
-    fn score_kind(&self) -> ScoreKind {
-        ScoreKind::Probability
-    }
-}
-
-/// A random forest (smartcore, `trees` Gini trees on bootstrap samples, seeded); score = the
-/// majority vote (smartcore 0.7 exposes no vote fractions).
-#[derive(Debug)]
-pub struct RandomForestModel {
-    encoder: ContextEncoder,
-    trees: u16,
-    seed: u64,
-    fitted: Option<Fitted<Forest>>,
 }
 
 impl RandomForestModel {
-    /// An unfitted forest of `trees` trees (scikit-learn's and smartcore's default is 100).
+    /// An unfitted forest of `trees` trees.
     pub fn new(encoder: ContextEncoder, trees: u16, seed: u64) -> Self {
-        RandomForestModel {
-            encoder,
-            trees,
-            seed,
-            fitted: None,
-        }
-    }
-}
-
-impl RewardModel for RandomForestModel {
-    fn name(&self) -> String {
-        "RandomForest".to_string()
-    }
-
-    fn fit(&mut self, data: &[Labelled]) -> Result<(), RewardError> {
-        let name = self.name();
-        let (x, y) = self.encoder.design(data, &name)?;
-        self.fitted = Some(match single_class(data) {
-            Some(r) => Fitted::Constant(r),
-            None => {
-                let x = self.encoder.matrix(x, data.len(), &name)?;
-                let params = RandomForestClassifierParameters::default()
-                    .with_n_trees(self.trees)
-                    .with_seed(self.seed);
-                Fitted::Model(Forest::fit(&x, &y, params).map_err(|e| smartcore_err(&name, e))?)
-            }
-        });
-        Ok(())
-    }
-
-    fn score(&self, context: &str) -> Result<f64, RewardError> {
-        let name = self.name();
-        match self.fitted.as_ref() {
-            None => Err(RewardError::NotFitted { model: name }),
-            Some(Fitted::Constant(r)) => Ok(*r),
-            Some(Fitted::Model(forest)) => {
-                let x = self.encoder.encode(context, &name)?;
-                let x = self.encoder.matrix(x, 1, &name)?;
-                let y = forest.predict(&x).map_err(|e| smartcore_err(&name, e))?;
-                Ok(f64::from(y[0]))
-            }
-        }
-    }
-
-    fn score_kind(&self) -> ScoreKind {
-        ScoreKind::Probability
+        Classifier::with_learner(encoder, RandomForest { trees, seed })
     }
 }
 

@@ -7,11 +7,17 @@ use rerl_lang::Alphabet;
 use rerl_reward::{Labelled, RewardError, RewardModel, ScoreKind};
 
 use crate::kernel::{self, Cache, LstmGrads, LstmWeights};
-use crate::net::{self, Net, Objective, Trainer};
+use crate::net::{self, Architecture, Core, Objective, Settings, Trainer};
 use crate::params::{Layout, MomentumSgdConfig};
 use crate::BaselineError;
 
 const NAME: &str = "LSTM-CLS";
+
+const ARCH: Architecture = Architecture {
+    name: NAME,
+    layout: cls_layout,
+    objective: |alphabet, hidden, data| Ok(Box::new(ClsObjective::new(alphabet, hidden, data)?)),
+};
 
 /// Hyper-parameters of [`LstmCls`]; the defaults are the paper's (appendix B.3).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -26,6 +32,18 @@ pub struct LstmClsConfig {
     pub sgd: MomentumSgdConfig,
     /// Seed of the weight initialisation.
     pub seed: u64,
+}
+
+impl LstmClsConfig {
+    fn settings(&self) -> Settings {
+        Settings {
+            hidden: self.hidden,
+            iterations: self.iterations,
+            refit_iterations: self.refit_iterations,
+            sgd: self.sgd,
+            seed: self.seed,
+        }
+    }
 }
 
 impl Default for LstmClsConfig {
@@ -62,26 +80,23 @@ pub fn cls_layout(symbols: usize, hidden: usize) -> Layout {
 /// batch). The empty trajectory leaves both final states at zero.
 pub struct LstmCls {
     config: LstmClsConfig,
-    alphabet: Option<Alphabet>,
-    net: Option<Net>,
+    core: Core,
 }
 
 impl LstmCls {
     /// An untrained model whose vocabulary will be the symbols of the first training set.
     pub fn new(config: LstmClsConfig) -> Self {
         LstmCls {
+            core: Core::new(ARCH, config.settings(), None),
             config,
-            alphabet: None,
-            net: None,
         }
     }
 
-    /// An untrained model over a given alphabet.
+    /// An untrained model over a given alphabet (scores any string over it, seen or not).
     pub fn with_alphabet(config: LstmClsConfig, alphabet: Alphabet) -> Self {
         LstmCls {
+            core: Core::new(ARCH, config.settings(), Some(alphabet)),
             config,
-            alphabet: Some(alphabet),
-            net: None,
         }
     }
 
@@ -91,46 +106,21 @@ impl LstmCls {
     }
 
     /// A trainer over `data`: it initialises the parameters if the model has none (from
-    /// `config.seed`), else continues from the current ones and their momentum.
+    /// `config.seed`), else continues from the current ones and their momentum. A symbol
+    /// outside the vocabulary fixed at initialisation is an error.
     pub fn trainer(&mut self, data: &[Labelled]) -> Result<Trainer<'_>, BaselineError> {
-        if data.is_empty() {
-            return Err(BaselineError::EmptyData {
-                model: NAME.to_string(),
-            });
-        }
-        if self.config.hidden == 0 {
-            return Err(BaselineError::Config {
-                model: NAME.to_string(),
-                reason: "hidden size 0".to_string(),
-            });
-        }
-        let net = match self.net.take() {
-            Some(net) => net,
-            None => {
-                let alphabet = net::vocabulary(self.alphabet.as_ref(), data, NAME)?;
-                let layout = cls_layout(alphabet.len(), self.config.hidden);
-                Net::init(alphabet, layout, self.config.seed, NAME)?
-            }
-        };
-        let net = self.net.insert(net);
-        let objective = ClsObjective::new(&net.alphabet, self.config.hidden, data)?;
-        Ok(Trainer {
-            grads: vec![0.0; net.params.len()],
-            net,
-            sgd: self.config.sgd,
-            objective: Box::new(objective),
-        })
+        self.core.trainer(data)
     }
 
     /// Trains `iterations` more iterations on `data` (initialising first if needed); returns the
     /// loss before each.
     pub fn train(&mut self, data: &[Labelled], iterations: usize) -> Result<Vec<f32>, BaselineError> {
-        Ok(self.trainer(data)?.run(iterations))
+        self.core.train(data, iterations)
     }
 
     /// `p(r = 1 | trajectory)`.
     pub fn probability(&self, trajectory: &str) -> Result<f64, BaselineError> {
-        let net = self.fitted()?;
+        let net = self.core.fitted()?;
         let tokens = net.encode(trajectory, NAME)?;
         let reversed: Vec<u32> = tokens.iter().rev().copied().collect();
         let dims = ClsDims {
@@ -145,22 +135,22 @@ impl LstmCls {
 
     /// The parameters as a candle `VarMap` (PyTorch names), up to date.
     pub fn varmap(&self) -> Result<&VarMap, BaselineError> {
-        self.fitted()?.varmap(NAME)
+        self.core.varmap()
     }
 
     /// The vocabulary, once fitted.
     pub fn alphabet(&self) -> Option<&Alphabet> {
-        self.net.as_ref().map(|n| &n.alphabet)
+        self.core.alphabet()
     }
 
     /// Iterations trained so far.
     pub fn iterations(&self) -> usize {
-        self.net.as_ref().map_or(0, |n| n.iterations)
+        self.core.iterations()
     }
 
     /// Saves the parameters as safetensors.
     pub fn save(&self, path: impl AsRef<Path>) -> Result<(), BaselineError> {
-        self.fitted()?.save(path.as_ref(), NAME)
+        self.core.save(path.as_ref())
     }
 
     /// A model with parameters loaded from a safetensors file written by [`LstmCls::save`] for
@@ -170,20 +160,8 @@ impl LstmCls {
         alphabet: Alphabet,
         path: impl AsRef<Path>,
     ) -> Result<Self, BaselineError> {
-        let layout = cls_layout(alphabet.len(), config.hidden);
-        let params = layout.load_file(path.as_ref(), NAME)?;
-        let net = Net::from_params(alphabet.clone(), layout, params, NAME)?;
-        Ok(LstmCls {
-            config,
-            alphabet: Some(alphabet),
-            net: Some(net),
-        })
-    }
-
-    fn fitted(&self) -> Result<&Net, BaselineError> {
-        self.net.as_ref().ok_or_else(|| BaselineError::NotFitted {
-            model: NAME.to_string(),
-        })
+        let core = Core::load(ARCH, config.settings(), alphabet, path.as_ref())?;
+        Ok(LstmCls { config, core })
     }
 }
 
@@ -193,21 +171,13 @@ impl RewardModel for LstmCls {
     }
 
     fn fit(&mut self, data: &[Labelled]) -> Result<(), RewardError> {
-        self.net = None;
-        let iterations = self.config.iterations;
-        self.train(data, iterations)?;
-        Ok(())
+        Ok(self.core.fit(data)?)
     }
 
     /// Continues training (same parameters, same momentum buffer) for
     /// `config.refit_iterations` on the enlarged set.
     fn refit(&mut self, data: &[Labelled]) -> Result<(), RewardError> {
-        if self.net.is_none() {
-            return self.fit(data);
-        }
-        let iterations = self.config.refit_iterations;
-        self.train(data, iterations)?;
-        Ok(())
+        Ok(self.core.refit(data)?)
     }
 
     fn score(&self, trajectory: &str) -> Result<f64, RewardError> {

@@ -64,8 +64,7 @@ impl Cache {
         }
     }
 
-    /// The hidden state after step `t` (`t = usize::MAX` style "before the first step" is
-    /// `h_before(0)`).
+    /// The hidden state after step `t`.
     pub(crate) fn h(&self, t: usize) -> &[f32] {
         &self.h[(t + 1) * self.hidden..(t + 2) * self.hidden]
     }

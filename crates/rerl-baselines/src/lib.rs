@@ -50,9 +50,11 @@
 //! ## The bandit classifiers (appendix A)
 //!
 //! [`LogisticRegressionModel`], [`DecisionTreeModel`], [`RandomForestModel`] (smartcore,
-//! seeded), [`MlpModel`] (candle, squared error) and [`RandomModel`] each model one arm: fit on
-//! `(context, reward > 0)`, score = predicted reward. [`ContextEncoder`] pads contexts to one
-//! length and one-hot encodes the symbols and the padding.
+//! seeded, each a [`Classifier`] over a [`Learner`]), [`MlpModel`] (candle, squared error) and
+//! [`RandomModel`] each model one arm: fit on `(context, reward > 0)`, score = predicted reward
+//! in `[0, 1]`; when an arm's data holds one class only, the smartcore models predict that
+//! class. [`ContextEncoder`] pads contexts to one length and one-hot encodes the symbols and
+//! the padding.
 //!
 //! ## Example
 //!

@@ -7,6 +7,7 @@ use candle_nn::VarMap;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rerl_lang::Alphabet;
+use rerl_reward::Labelled;
 
 use crate::params::{Layout, MomentumSgdConfig};
 use crate::BaselineError;
@@ -86,7 +87,7 @@ pub(crate) fn encode(alphabet: &Alphabet, s: &str, model: &str) -> Result<Vec<u3
 /// The vocabulary: the one given, else the symbols of the data.
 pub(crate) fn vocabulary(
     given: Option<&Alphabet>,
-    data: &[rerl_reward::Labelled],
+    data: &[Labelled],
     model: &str,
 ) -> Result<Alphabet, BaselineError> {
     match given {
@@ -143,5 +144,135 @@ impl Trainer<'_> {
     /// The current parameters, flat.
     pub fn parameters(&self) -> &[f32] {
         &self.net.params
+    }
+}
+
+/// The hyper-parameters both LSTM configs carry.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Settings {
+    pub hidden: usize,
+    pub iterations: usize,
+    pub refit_iterations: usize,
+    pub sgd: MomentumSgdConfig,
+    pub seed: u64,
+}
+
+/// Builds an architecture's loss over `(alphabet, hidden, data)`.
+pub(crate) type MakeObjective =
+    fn(&Alphabet, usize, &[Labelled]) -> Result<Box<dyn Objective>, BaselineError>;
+
+/// How one architecture lays out its parameters and builds its loss.
+pub(crate) struct Architecture {
+    pub name: &'static str,
+    /// The layout for `(symbols, hidden)`.
+    pub layout: fn(usize, usize) -> Layout,
+    /// The loss over a batch, for `(alphabet, hidden, data)`.
+    pub objective: MakeObjective,
+}
+
+/// The state and behaviour both LSTM models share; `LstmLm` and `LstmCls` wrap it.
+pub(crate) struct Core {
+    pub arch: Architecture,
+    pub settings: Settings,
+    /// The vocabulary given at construction, if any.
+    pub alphabet: Option<Alphabet>,
+    pub net: Option<Net>,
+}
+
+impl Core {
+    pub fn new(arch: Architecture, settings: Settings, alphabet: Option<Alphabet>) -> Self {
+        Core {
+            arch,
+            settings,
+            alphabet,
+            net: None,
+        }
+    }
+
+    pub fn trainer(&mut self, data: &[Labelled]) -> Result<Trainer<'_>, BaselineError> {
+        let name = self.arch.name;
+        if data.is_empty() {
+            return Err(BaselineError::EmptyData {
+                model: name.to_string(),
+            });
+        }
+        let hidden = self.settings.hidden;
+        if hidden == 0 {
+            return Err(BaselineError::Config {
+                model: name.to_string(),
+                reason: "hidden size 0".to_string(),
+            });
+        }
+        let net = match self.net.take() {
+            Some(net) => net,
+            None => {
+                let alphabet = vocabulary(self.alphabet.as_ref(), data, name)?;
+                let layout = (self.arch.layout)(alphabet.len(), hidden);
+                Net::init(alphabet, layout, self.settings.seed, name)?
+            }
+        };
+        let net = self.net.insert(net);
+        let objective = (self.arch.objective)(&net.alphabet, hidden, data)?;
+        Ok(Trainer {
+            grads: vec![0.0; net.params.len()],
+            net,
+            sgd: self.settings.sgd,
+            objective,
+        })
+    }
+
+    pub fn train(&mut self, data: &[Labelled], iterations: usize) -> Result<Vec<f32>, BaselineError> {
+        Ok(self.trainer(data)?.run(iterations))
+    }
+
+    pub fn fit(&mut self, data: &[Labelled]) -> Result<(), BaselineError> {
+        self.net = None;
+        self.train(data, self.settings.iterations).map(drop)
+    }
+
+    pub fn refit(&mut self, data: &[Labelled]) -> Result<(), BaselineError> {
+        if self.net.is_none() {
+            return self.fit(data);
+        }
+        self.train(data, self.settings.refit_iterations).map(drop)
+    }
+
+    pub fn fitted(&self) -> Result<&Net, BaselineError> {
+        self.net.as_ref().ok_or_else(|| BaselineError::NotFitted {
+            model: self.arch.name.to_string(),
+        })
+    }
+
+    pub fn varmap(&self) -> Result<&VarMap, BaselineError> {
+        self.fitted()?.varmap(self.arch.name)
+    }
+
+    pub fn save(&self, path: &Path) -> Result<(), BaselineError> {
+        self.fitted()?.save(path, self.arch.name)
+    }
+
+    pub fn load(
+        arch: Architecture,
+        settings: Settings,
+        alphabet: Alphabet,
+        path: &Path,
+    ) -> Result<Self, BaselineError> {
+        let layout = (arch.layout)(alphabet.len(), settings.hidden);
+        let params = layout.load_file(path, arch.name)?;
+        let net = Net::from_params(alphabet.clone(), layout, params, arch.name)?;
+        Ok(Core {
+            arch,
+            settings,
+            alphabet: Some(alphabet),
+            net: Some(net),
+        })
+    }
+
+    pub fn alphabet(&self) -> Option<&Alphabet> {
+        self.net.as_ref().map(|n| &n.alphabet)
+    }
+
+    pub fn iterations(&self) -> usize {
+        self.net.as_ref().map_or(0, |n| n.iterations)
     }
 }
