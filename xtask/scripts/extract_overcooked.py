@@ -116,9 +116,14 @@ def trial_record(split, key, rows):
 
 
 def find_pickles():
-    import overcooked_ai_py
+    # find_spec locates the package without running its __init__, which imports gym (not needed
+    # here, and absent when the package was installed with --no-deps).
+    import importlib.util
 
-    base = os.path.join(os.path.dirname(overcooked_ai_py.__file__), "data", "human_data")
+    spec = importlib.util.find_spec("overcooked_ai_py")
+    if spec is None or not spec.submodule_search_locations:
+        sys.exit("overcooked_ai_py is not installed (pip install overcooked-ai==1.1.0)")
+    base = os.path.join(list(spec.submodule_search_locations)[0], "data", "human_data")
     return {split: os.path.join(base, f"clean_{split}_trials.pickle") for split in ("train", "test")}
 
 
