@@ -494,7 +494,7 @@ impl Gen<'_> {
     /// Checks or stores one whole vector.
     fn single(&mut self, row: &[u64], node: Node) -> Result<(), Halt> {
         if self.build {
-            return self.insert(row, node);
+            return self.insert(row, crate::bits::hash_words(row), node);
         }
         let u = self.u;
         let mut errors = 0;
@@ -509,9 +509,12 @@ impl Gen<'_> {
         Ok(())
     }
 
-    fn insert(&mut self, row: &[u64], node: Node) -> Result<(), Halt> {
+    fn insert(&mut self, row: &[u64], hash: u64, node: Node) -> Result<(), Halt> {
         let u = self.u;
-        if self.store.insert(row, node, |r| flags_of(u, r, node)) {
+        if self
+            .store
+            .insert_hashed(row, hash, node, |r| flags_of(u, r, node))
+        {
             let n = self.store.len();
             if self.sink.max_languages.is_some_and(|m| n > m)
                 || self
@@ -579,10 +582,13 @@ impl Gen<'_> {
                 }
             }
             let rows = std::mem::take(&mut self.buf.lanes);
+            let mut hashes = [0u64; 64];
+            self.store.prefetch(&rows, lanes, &mut hashes);
             let mut result = Ok(());
             for_each_bit(&[lanes], |j| {
                 if result.is_ok() {
-                    result = self.insert(&rows[j * words..(j + 1) * words], prov.node(j));
+                    let row = &rows[j * words..(j + 1) * words];
+                    result = self.insert(row, hashes[j], prov.node(j));
                 }
             });
             self.buf.lanes = rows;

@@ -20,7 +20,9 @@
 //! let mut opts = SynthOptions::new(CostModel::table4());
 //! opts.top_k = 3;
 //! let out = synthesize(&ex, &opts)?;
-//! assert_eq!(out.stop_reason, StopReason::Found);
+//! // On the infix closure only "bab" is free, so just two consistent languages exist there.
+//! assert_eq!(out.stop_reason, StopReason::Exhausted);
+//! assert_eq!(out.solutions.len(), 2);
 //! // (ab)*: 10 + 10 + 5 (concat) + 20 (star)
 //! let ab = Regex::star(Regex::concat(vec![Regex::sym('a'), Regex::sym('b')]));
 //! assert_eq!(out.solutions[0].regex, ab);

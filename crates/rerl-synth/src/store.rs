@@ -121,9 +121,41 @@ impl Store {
     /// Stores `row` built by `node` unless an equal vector is already stored; true when new.
     ///
     /// `flags` is called only for a new vector.
+    #[cfg(test)]
     pub fn insert(&mut self, row: &[u64], node: Node, flags: impl FnOnce(&[u64]) -> u8) -> bool {
+        self.insert_hashed(row, hash_words(row), node, flags)
+    }
+
+    /// Hashes the rows of a batch (row `j` of `rows` for each bit `j` of `lanes`) into `hashes`
+    /// and touches their table slots and the rows those slots point to, so that the inserts
+    /// that follow find them in cache: the loads of the 64 lanes are independent and overlap,
+    /// where one insert after another would wait for each miss in turn.
+    pub fn prefetch(&self, rows: &[u64], lanes: u64, hashes: &mut [u64; 64]) {
+        let mask = self.table.len() - 1;
+        let mut acc = 0u64;
+        crate::bits::for_each_bit(&[lanes], |j| {
+            let h = hash_words(&rows[j * self.words..(j + 1) * self.words]);
+            hashes[j] = h;
+            acc ^= self.table[(h as usize) & mask];
+        });
+        crate::bits::for_each_bit(&[lanes], |j| {
+            let s = self.table[(hashes[j] as usize) & mask];
+            if s != 0 {
+                acc ^= self.row((s as u32) - 1)[0];
+            }
+        });
+        std::hint::black_box(acc);
+    }
+
+    /// [`Store::insert`] with the row's hash already computed.
+    pub fn insert_hashed(
+        &mut self,
+        row: &[u64],
+        h: u64,
+        node: Node,
+        flags: impl FnOnce(&[u64]) -> u8,
+    ) -> bool {
         debug_assert_eq!(row.len(), self.words);
-        let h = hash_words(row);
         let mask = self.table.len() - 1;
         let mut slot = (h as usize) & mask;
         let tag = h >> 32;
