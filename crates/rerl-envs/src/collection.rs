@@ -68,7 +68,11 @@ impl Collection {
     }
 
     /// An environment on a given grid of featured objects.
+    ///
+    /// Every object must be reachable ([`Grid::check_reachable`]), so that every enumerated
+    /// trajectory has a route.
     pub fn from_grid(grid: Grid) -> Result<Collection, EnvError> {
+        grid.check_reachable()?;
         let items = grid
             .objects()
             .iter()
@@ -210,6 +214,27 @@ mod tests {
             .map(|s| Collection::sample(s).unwrap().items().to_vec())
             .collect();
         assert!(distinct.len() > 15);
+    }
+
+    #[test]
+    fn from_grid_rejects_walled_in_objects() {
+        use crate::grid::{AgentState, Direction, Object, Position};
+        let item = |code, x, y| Object {
+            kind: ObjectKind::Item(Features::parse(code).unwrap()),
+            pos: Position::new(x, y),
+        };
+        let objects = vec![item("01C", 1, 1), item("10B", 2, 1), item("10B", 1, 2)];
+        let agent = AgentState {
+            pos: Position::new(8, 8),
+            dir: Direction::Up,
+        };
+        let grid = Grid::new(objects, agent).unwrap();
+        assert!(matches!(
+            Collection::from_grid(grid),
+            Err(EnvError::WalledIn { x: 1, y: 1, .. })
+        ));
+        let env = Collection::sample(4).unwrap();
+        assert_eq!(Collection::from_grid(env.grid().clone()).unwrap(), env);
     }
 
     #[test]

@@ -136,7 +136,11 @@ impl Crafting {
     }
 
     /// An environment on a given grid (one station, any wood, iron and gems; no featured objects).
+    ///
+    /// Every object must be reachable ([`Grid::check_reachable`]), so that every enumerated
+    /// trajectory has a route.
     pub fn from_grid(grid: Grid) -> Result<Crafting, EnvError> {
+        grid.check_reachable()?;
         let mut counts = Counts {
             wood: 0,
             iron: 0,

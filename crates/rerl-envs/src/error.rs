@@ -66,6 +66,16 @@ pub enum EnvError {
         /// Number of layouts tried.
         tries: usize,
     },
+    /// A given grid has an object that the agent cannot reach (no free neighbour in its region).
+    #[error("object {code} at ({x}, {y}) is walled in: no free neighbour the agent can walk to")]
+    WalledIn {
+        /// The object's code.
+        code: String,
+        /// Column.
+        x: usize,
+        /// Row.
+        y: usize,
+    },
     /// A task id is not one of the known tasks.
     #[error("unknown task {id:?}; known tasks: {known}")]
     UnknownTask {

@@ -497,6 +497,11 @@ impl Grid {
     /// True when every object has a free neighbour in the agent's walkable region (all objects
     /// present). Collecting objects only frees cells, so this stays true during an episode.
     pub fn all_reachable(&self) -> bool {
+        self.walled_in().is_none()
+    }
+
+    /// The first object without a free neighbour in the agent's walkable region, if any.
+    pub fn walled_in(&self) -> Option<usize> {
         let mut seen = [[false; SIZE]; SIZE];
         let start = self.agent.pos;
         seen[start.y][start.x] = true;
@@ -511,11 +516,27 @@ impl Grid {
                 }
             }
         }
-        (0..self.objects.len()).all(|i| {
-            self.approaches(i, self.removed)
+        (0..self.objects.len()).find(|&i| {
+            !self
+                .approaches(i, self.removed)
                 .iter()
                 .any(|a| seen[a.pos.y][a.pos.x])
         })
+    }
+
+    /// Checks [`walled_in`](Grid::walled_in): the error names the first unreachable object.
+    pub fn check_reachable(&self) -> Result<(), EnvError> {
+        match self.walled_in() {
+            None => Ok(()),
+            Some(i) => {
+                let o = self.objects[i];
+                Err(EnvError::WalledIn {
+                    code: o.kind.code(),
+                    x: o.pos.x,
+                    y: o.pos.y,
+                })
+            }
+        }
     }
 
     /// Applies one action, MiniGrid style: turning changes the direction; `Forward` moves into a
@@ -838,6 +859,14 @@ mod tests {
         ];
         let g = Grid::new(objects, at(5, 5, Direction::Left)).unwrap();
         assert!(!g.all_reachable());
+        assert_eq!(
+            g.check_reachable(),
+            Err(EnvError::WalledIn {
+                code: "G".into(),
+                x: 1,
+                y: 1
+            })
+        );
         assert!(g.approaches(0, ObjectSet::EMPTY).is_empty());
         assert_eq!(g.approaches(0, ObjectSet::EMPTY.with(1)).len(), 1);
     }
