@@ -56,6 +56,13 @@
 //! class. [`ContextEncoder`] pads contexts to one length and one-hot encodes the symbols and
 //! the padding.
 //!
+//! ## The behaviour-cloned Overcooked policy (section 3.2)
+//!
+//! [`ClonedPolicy`] is an MLP (two ReLU layers of 64) from `rerl-envs`' state features to the six
+//! actions, trained on candle by Adam on human (state, action) pairs ([`demonstrations`]); it
+//! implements `rerl-envs`' `Policy`. The `bc_overcooked` example trains it on the human trials
+//! and reports its serve rate.
+//!
 //! ## Example
 //!
 //! ```
@@ -79,12 +86,14 @@
 //!
 //! ## Where it sits
 //!
-//! Above `rerl-reward` (whose trait it implements) and `rerl-lang` (alphabets); below
+//! Above `rerl-reward` (whose trait it implements), `rerl-envs` (the Overcooked simulator and
+//! `Policy`) and `rerl-lang` (alphabets); below
 //! `rerl-cli` and `xtask`.
 //!
 //! **Architecture Invariant:** candle lives here and nowhere else.
 
 mod bandit;
+mod cloning;
 mod cls;
 mod error;
 mod kernel;
@@ -94,9 +103,10 @@ mod params;
 pub mod reference;
 
 pub use bandit::{
-    ContextEncoder, DecisionTreeModel, LogisticRegressionModel, MlpConfig, MlpModel, RandomForestModel,
-    RandomModel,
+    Classifier, ContextEncoder, DecisionTree, DecisionTreeModel, Learner, Logistic, LogisticRegressionModel,
+    MlpConfig, MlpModel, RandomForest, RandomForestModel, RandomModel,
 };
+pub use cloning::{demonstrations, ClonedPolicy, CloningConfig, Demonstration};
 pub use cls::{cls_layout, LstmCls, LstmClsConfig};
 pub use error::BaselineError;
 pub use lm::{LmVocabulary, LstmLm, LstmLmConfig};
