@@ -7,6 +7,9 @@ use std::process::ExitCode;
 use anyhow::{bail, Context};
 use rerl_envs::{render, Collection, Counts, Crafting, Features, GridWorld, World, WorldKind, TASKS};
 
+/// Most trajectories `rerl env trajectories` lists (the largest paper environment has 7364).
+const MAX_LISTED: u128 = 2_000_000;
+
 /// Arguments of `rerl env`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -157,7 +160,11 @@ fn show(args: &ShowArgs) -> anyhow::Result<ExitCode> {
         Some(t) => Some(world.route(t).with_context(|| format!("route {t:?}"))?),
         None => None,
     };
-    let mut title = args.env.describe(&world);
+    let mut title = format!(
+        "{}; {} trajectories",
+        args.env.describe(&world),
+        world.trajectory_count()
+    );
     if let (Some(t), Some(r)) = (&args.route, &route) {
         title.push_str(&format!("; route {t}, {} steps", r.steps()));
     }
@@ -172,6 +179,13 @@ fn show(args: &ShowArgs) -> anyhow::Result<ExitCode> {
 
 fn trajectories(args: &TrajectoriesArgs) -> anyhow::Result<ExitCode> {
     let world = args.env.build()?;
+    let count = world.trajectory_count();
+    if count > MAX_LISTED {
+        bail!(
+            "{} has {count} trajectories, more than the {MAX_LISTED} this command lists",
+            args.env.describe(&world)
+        );
+    }
     let all = world.trajectories();
     if args.json {
         let value = serde_json::json!({

@@ -98,6 +98,16 @@ fn bad_values_name_the_bad_token() {
         assert_eq!(o.status.code(), Some(2), "{args:?}");
         assert!(stderr(&o).contains(needle), "{args:?}: {}", stderr(&o));
     }
+    let o = rerl(&[
+        "env",
+        "trajectories",
+        "--world",
+        "crafting",
+        "--counts",
+        "W=9,I=9,G=9",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("more than the 2000000"), "{}", stderr(&o));
     let o = rerl(&["env", "show", "--world", "crafting", "--route", "SSS"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("station visits"), "{}", stderr(&o));

@@ -11,7 +11,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rerl_lang::Alphabet;
 
-use crate::crafting::enumerate_bounded;
+use crate::crafting::{count_bounded, enumerate_bounded};
 use crate::grid::{Features, Grid, GridWorld, ObjectKind};
 use crate::EnvError;
 
@@ -164,6 +164,11 @@ impl GridWorld for Collection {
         let caps: Vec<usize> = multiset.iter().map(|&(_, n)| n).collect();
         enumerate_bounded(&codes, &caps)
     }
+
+    fn trajectory_count(&self) -> u128 {
+        let caps: Vec<usize> = self.multiset().iter().map(|&(_, n)| n).collect();
+        count_bounded(&caps)
+    }
 }
 
 /// The collection alphabet `01BC`.
@@ -191,6 +196,7 @@ mod tests {
         // formula: 3 + 8 + 18 + 30 + 30 = 89 (checked with the crafting test's Python `cnt`).
         let env = Collection::with_objects(&["00B", "00B", "10C", "10C", "11C"], 2).unwrap();
         assert_eq!(env.trajectories().len(), 89);
+        assert_eq!(env.trajectory_count(), 89);
     }
 
     #[test]

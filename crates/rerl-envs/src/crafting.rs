@@ -258,11 +258,37 @@ impl GridWorld for Crafting {
         let symbols: Vec<String> = SYMBOLS.iter().map(|(c, _)| c.to_string()).collect();
         enumerate_bounded(&symbols, &self.caps())
     }
+
+    fn trajectory_count(&self) -> u128 {
+        count_bounded(&self.caps())
+    }
 }
 
 /// The crafting alphabet `WISG`.
 pub fn crafting_alphabet() -> Alphabet {
     Alphabet::new("WISG").expect("W, I, S, G are valid distinct task symbols")
+}
+
+/// The number of non-empty sequences that use symbol `i` at most `caps[i]` times: the sum over
+/// count vectors of multinomial coefficients, built up one symbol at a time (adding `c` copies
+/// of a new symbol to a sequence of length `n` can be done in `C(n + c, c)` ways). Saturates.
+pub(crate) fn count_bounded(caps: &[usize]) -> u128 {
+    // ways[n]: sequences of length n over the symbols seen so far.
+    let mut ways: Vec<u128> = vec![1];
+    for &cap in caps {
+        let mut next = vec![0u128; ways.len() + cap];
+        for (n, &w) in ways.iter().enumerate() {
+            let mut binomial: u128 = 1; // C(n + c, c)
+            for c in 0..=cap {
+                if c > 0 {
+                    binomial = binomial.saturating_mul((n + c) as u128) / c as u128;
+                }
+                next[n + c] = next[n + c].saturating_add(w.saturating_mul(binomial));
+            }
+        }
+        ways = next;
+    }
+    ways.iter().fold(0u128, |a, &w| a.saturating_add(w)) - 1
 }
 
 /// Every distinct non-empty concatenation of `symbols` that uses symbol `i` at most `caps[i]`
@@ -351,6 +377,7 @@ mod tests {
             sorted.dedup();
             assert_eq!(sorted.len(), t.len());
             assert_eq!(t.len(), count_formula(&[w, i, 2, g]));
+            assert_eq!(env.trajectory_count(), t.len() as u128);
             assert!(t.iter().all(|s| env.is_feasible(s)));
         }
         // Golden counts, from Python (independent of the formula above):
@@ -373,12 +400,23 @@ mod tests {
     }
 
     #[test]
+    fn counting_saturates_instead_of_overflowing() {
+        let env = Crafting::with_counts(9, 9, 9, 0).unwrap().with_station_visits(30);
+        // The longest strings alone: 57! / (9!^3 30!) = 3.2e27 (Python `math.factorial`).
+        assert!(env.trajectory_count() > 3_197_381_000_000_000_000_000_000_000);
+        assert_eq!(count_bounded(&[200, 200, 200]), u128::MAX - 1);
+        assert_eq!(count_bounded(&[]), 0);
+        assert_eq!(count_bounded(&[3]), 3);
+    }
+
+    #[test]
     fn station_cap_is_configurable() {
         let env = Crafting::with_counts(1, 1, 1, 0).unwrap();
         assert!(!env.is_feasible("SSS"));
         let env = env.with_station_visits(3);
         assert!(env.is_feasible("SSS"));
         assert_eq!(env.trajectories().len(), count_formula(&[1, 1, 3, 1]));
+        assert_eq!(env.trajectory_count(), count_formula(&[1, 1, 3, 1]) as u128);
         let none = Crafting::with_counts(1, 1, 1, 0).unwrap().with_station_visits(0);
         assert!(none.trajectories().iter().all(|s| !s.contains('S')));
     }

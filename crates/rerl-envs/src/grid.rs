@@ -621,6 +621,10 @@ pub trait GridWorld {
     /// Every trajectory of the environment, each string once, in a fixed order.
     fn trajectories(&self) -> Vec<String>;
 
+    /// How many [`trajectories`](GridWorld::trajectories) there are, counted without listing
+    /// them (saturating at `u128::MAX`): check it before enumerating a large environment.
+    fn trajectory_count(&self) -> u128;
+
     /// True when `trajectory` is one of [`trajectories`](GridWorld::trajectories).
     fn is_feasible(&self, trajectory: &str) -> bool {
         self.tokens(trajectory).is_ok()
@@ -745,6 +749,10 @@ impl GridWorld for World {
 
     fn trajectories(&self) -> Vec<String> {
         self.inner().trajectories()
+    }
+
+    fn trajectory_count(&self) -> u128 {
+        self.inner().trajectory_count()
     }
 }
 
