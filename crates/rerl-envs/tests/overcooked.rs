@@ -243,6 +243,30 @@ fn the_greedy_pair_serves_in_cramped_room_within_fifty_steps() {
 }
 
 #[test]
+fn the_greedy_pair_keeps_serving_in_a_ring_kitchen() {
+    // coordination_ring of Overcooked-AI: the chefs must pass each other around the centre.
+    let layout = Layout::from_rows(
+        "coordination_ring",
+        &["XXXPX", "X 1 P", "D2X X", "O   X", "XOSXX"],
+    )
+    .expect("ring");
+    let env = Overcooked::new(layout);
+    let config = RolloutConfig {
+        steps: 300,
+        ..RolloutConfig::default()
+    };
+    for seed in 0..5 {
+        let r = rollout(&env, [&mut GreedyAgent, &mut GreedyAgent], &config, seed);
+        assert!(
+            r.last.served >= 5,
+            "seed {seed}: {} soups in 300 steps: {}",
+            r.last.served,
+            r.string(true)
+        );
+    }
+}
+
+#[test]
 fn rollouts_are_reproducible_and_labelled_by_the_first_serve() {
     let env = cramped();
     let config = RolloutConfig {

@@ -44,7 +44,11 @@ fn the_fixture_is_what_the_simulator_writes() {
     if std::env::var("RERL_BLESS").is_ok() {
         write_trials(Path::new(FIXTURE), &trials).expect("write fixture");
     }
-    assert_eq!(load_trials(Path::new(FIXTURE)).expect("fixture loads"), trials);
+    let stored = load_trials(Path::new(FIXTURE)).expect("fixture loads");
+    assert!(
+        stored == trials,
+        "the simulator no longer writes the fixture (re-bless it if that is intended)"
+    );
 }
 
 #[test]

@@ -30,7 +30,7 @@ pub enum Task {
     FetchSoup,
     /// Put the held onion into a pot that is not full.
     FillPot,
-    /// Stand at this pot (index) with a dish and take the soup once it is ready.
+    /// Stand at this cooking pot (index) with a dish and take the soup once it is ready.
     PlateSoup(usize),
     /// Bring the held soup to a serving window.
     Serve,
@@ -42,14 +42,14 @@ pub enum Task {
 
 /// The greedy heuristic chef. Both chefs of a greedy pair compute the same joint assignment of
 /// tasks from the state ([`GreedyAgent::assign`]) and each carries out its own part, so they
-/// split the work without talking: onions until the pots are (about to be) full, one dish per
-/// pot that has onions, plate when ready, serve.
+/// split the work without talking: a dish for a pot that is cooking, onions until the pots are
+/// (about to be) full, a dish for each other pot with onions, plate when ready, serve.
 ///
-/// Moves follow a breadth-first shortest path over (position, orientation) that treats the
-/// partner's cell as a wall; when the partner blocks every route, the chef plans through it and,
-/// if the next step would bump into the partner, takes a random move instead (this breaks the
-/// symmetric standoffs of narrow kitchens). An idle chef steps aside when it blocks the
-/// partner's every route.
+/// Moves follow breadth-first shortest paths over (position, orientation). Deadlocks are avoided
+/// by right of way: the chef with the more urgent task (serve, plate, fill, dish, onion; then the
+/// shorter plan; then chef 1) goes its shortest way; the other treats the leader's cell, next
+/// cell and whole route as walls, and steps off the route when standing on it (in a dead end:
+/// ahead of the leader). A chef walled in waits, now and then trying a random step.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct GreedyAgent;
 
@@ -62,9 +62,10 @@ impl GreedyAgent {
         for (i, chef) in state.chefs.iter().enumerate() {
             tasks[i] = match chef.held {
                 Some(Item::Onion) if state.pots.iter().any(|p| !p.is_full()) => Task::FillPot,
+                // A dish holder waits away from a pot that is still filling (it would block it).
                 Some(Item::Dish) => match best_pot(env, state) {
-                    Some(p) => Task::PlateSoup(p),
-                    None => Task::Idle,
+                    Some(p) if state.pots[p].ticks.is_some() => Task::PlateSoup(p),
+                    _ => Task::Idle,
                 },
                 Some(Item::Soup) => Task::Serve,
                 Some(_) => Task::PutDown,
@@ -88,10 +89,14 @@ impl GreedyAgent {
             .filter(|p| p.onions > 0 || p.is_ready(cook))
             .count();
         let dishes = started.saturating_sub(held(Item::Dish));
+        // Dishes for pots already cooking come before onions, the rest after.
+        let cooking = state.pots.iter().filter(|p| p.ticks.is_some()).count();
+        let urgent = dishes.min(cooking.saturating_sub(held(Item::Dish)));
         let counter_soups = state.counters.iter().filter(|c| **c == Some(Item::Soup)).count();
         let wanted = std::iter::repeat_n(Task::FetchSoup, counter_soups)
+            .chain(std::iter::repeat_n(Task::FetchDish, urgent))
             .chain(std::iter::repeat_n(Task::FetchOnion, onions))
-            .chain(std::iter::repeat_n(Task::FetchDish, dishes));
+            .chain(std::iter::repeat_n(Task::FetchDish, dishes - urgent));
         for task in wanted {
             if free.is_empty() {
                 break;
@@ -163,71 +168,106 @@ fn targets(env: &Overcooked, state: &OvercookedState, task: Task) -> Vec<Pos> {
     }
 }
 
+/// A shortest plan: its first action, its length in actions (the final interact included), and
+/// the cells it passes through after the start, in order.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct Plan {
+    first: Action,
+    len: u32,
+    cells: Vec<Pos>,
+}
+
 /// Breadth-first search over (position, orientation) from `chef` to a state facing one of
-/// `targets`, with `blocked` treated as a wall. Returns the first action (`Interact` when already
-/// facing a target) and the number of actions including the final interact.
+/// `targets`, with the `blocked` cells treated as walls.
+fn plan_path(env: &Overcooked, chef: Chef, targets: &[Pos], blocked: &[Pos]) -> Option<Plan> {
+    let layout = env.layout();
+    if targets.is_empty() {
+        return None;
+    }
+    if targets.contains(&chef.faced()) {
+        return Some(Plan {
+            first: Action::Interact,
+            len: 1,
+            cells: Vec::new(),
+        });
+    }
+    let key = |pos: Pos, dir: Direction| layout.index(pos).map(|i| i * 4 + dir.index());
+    // parent[k] = (previous key, direction moved); the start is its own parent.
+    let mut parent: Vec<Option<(usize, Direction)>> = vec![None; layout.cells() * 4];
+    let start = key(chef.pos, chef.facing)?;
+    parent[start] = Some((start, chef.facing));
+    let mut queue = VecDeque::from([(chef.pos, chef.facing, start)]);
+    while let Some((pos, _, k0)) = queue.pop_front() {
+        for d in Direction::ALL {
+            let next = pos.step(d);
+            let next_pos = if layout.is_floor(next) && !blocked.contains(&next) {
+                next
+            } else {
+                pos
+            };
+            let k = key(next_pos, d)?;
+            if parent[k].is_some() {
+                continue;
+            }
+            parent[k] = Some((k0, d));
+            if targets.contains(&next_pos.step(d)) {
+                let mut moves = Vec::new();
+                let mut at = k;
+                while at != start {
+                    let (prev, dir) = parent[at]?;
+                    moves.push((layout.pos_of(at / 4), dir));
+                    at = prev;
+                }
+                moves.reverse();
+                let first = Action::toward(moves.first()?.1);
+                let len = moves.len() as u32 + 1;
+                let mut cells: Vec<Pos> = moves.into_iter().map(|(p, _)| p).collect();
+                cells.dedup();
+                cells.retain(|&p| p != chef.pos);
+                return Some(Plan { first, len, cells });
+            }
+            queue.push_back((next_pos, d, k));
+        }
+    }
+    None
+}
+
+/// The first action and length of a shortest plan to face one of `targets`, with `blocked` as a
+/// wall (see [`plan_path`]).
 pub(crate) fn plan(
     env: &Overcooked,
     chef: Chef,
     targets: &[Pos],
     blocked: Option<Pos>,
 ) -> Option<(Action, u32)> {
-    let layout = env.layout();
-    if targets.is_empty() {
-        return None;
-    }
-    if targets.contains(&chef.faced()) {
-        return Some((Action::Interact, 1));
-    }
-    let key = |pos: Pos, dir: Direction| layout.index(pos).map(|i| i * 4 + dir.index());
-    let mut first: Vec<Option<(Action, u32)>> = vec![None; layout.cells() * 4];
-    let start = key(chef.pos, chef.facing)?;
-    let mut queue = VecDeque::new();
-    first[start] = Some((Action::Stay, 0));
-    queue.push_back((chef.pos, chef.facing));
-    while let Some((pos, dir)) = queue.pop_front() {
-        let (first_action, dist) = first[key(pos, dir)?]?;
-        for d in Direction::ALL {
-            let next = pos.step(d);
-            let next_pos = if layout.is_floor(next) && Some(next) != blocked {
-                next
-            } else {
-                pos
-            };
-            let k = key(next_pos, d)?;
-            if first[k].is_some() {
-                continue;
-            }
-            let action = if dist == 0 {
-                Action::toward(d)
-            } else {
-                first_action
-            };
-            first[k] = Some((action, dist + 1));
-            if targets.contains(&next_pos.step(d)) {
-                return Some((action, dist + 2));
-            }
-            queue.push_back((next_pos, d));
-        }
-    }
-    None
+    let blocked: Vec<Pos> = blocked.into_iter().collect();
+    plan_path(env, chef, targets, &blocked).map(|p| (p.first, p.len))
 }
 
-/// The deterministic part of a greedy chef's choice: its planned action, the length of its plan
-/// (`u32::MAX` when idle or stuck), and whether the plan runs through the partner's cell.
-fn intent(env: &Overcooked, state: &OvercookedState, tasks: &[Task; 2], chef: usize) -> (Action, u32, bool) {
+/// How urgent a task is for right of way (smaller goes first).
+fn rank(task: Task) -> u8 {
+    match task {
+        Task::Serve => 0,
+        Task::PlateSoup(_) => 1,
+        Task::FillPot => 2,
+        Task::FetchDish => 3,
+        Task::FetchOnion => 4,
+        Task::FetchSoup => 5,
+        Task::PutDown => 6,
+        Task::Idle => 7,
+    }
+}
+
+/// The plan of the chef with right of way: its shortest plan, avoiding the other chef's cell
+/// only when that costs nothing (so the plan does not flip as the other chef moves).
+fn leader_plan(env: &Overcooked, state: &OvercookedState, task: Task, chef: usize) -> Option<Plan> {
     let me = state.chefs[chef];
-    let partner = state.chefs[1 - chef];
-    if tasks[chef] == Task::Idle {
-        return (Action::Stay, u32::MAX, false);
-    }
-    let mine = targets(env, state, tasks[chef]);
-    if let Some((action, d)) = plan(env, me, &mine, Some(partner.pos)) {
-        return (action, d, false);
-    }
-    match plan(env, me, &mine, None) {
-        Some((action, d)) => (action, d, true),
-        None => (Action::Stay, u32::MAX, false),
+    let other = state.chefs[1 - chef];
+    let goal = targets(env, state, task);
+    let direct = plan_path(env, me, &goal, &[])?;
+    match plan_path(env, me, &goal, &[other.pos]) {
+        Some(around) if around.len <= direct.len => Some(around),
+        _ => Some(direct),
     }
 }
 
@@ -248,44 +288,77 @@ impl Policy for GreedyAgent {
         rng: &mut dyn RngCore,
     ) -> Action {
         let tasks = GreedyAgent::assign(env, state);
+        let other = 1 - chef;
         let me = state.chefs[chef];
-        let partner = state.chefs[1 - chef];
-        let random_move = |rng: &mut dyn RngCore| Action::ALL[rng.random_range(0..4)];
+        let them = state.chefs[other];
+        let dist = |c: usize| {
+            plan(env, state.chefs[c], &targets(env, state, tasks[c]), None).map_or(u32::MAX, |p| p.1)
+        };
+        let floor_neighbours = |at: Pos, avoid: &[Pos]| -> Vec<Direction> {
+            Direction::ALL
+                .into_iter()
+                .filter(|&d| env.layout().is_floor(at.step(d)) && !avoid.contains(&at.step(d)))
+                .collect()
+        };
+        // The leader's start and every cell its plan passes.
+        let route_of = |c: usize| -> Vec<Pos> {
+            let mut route = vec![state.chefs[c].pos];
+            if tasks[c] != Task::Idle {
+                if let Some(p) = leader_plan(env, state, tasks[c], c) {
+                    route.extend(p.cells);
+                }
+            }
+            route
+        };
+        let mut leads = (rank(tasks[chef]), dist(chef), chef) < (rank(tasks[other]), dist(other), other);
+        // A working follower at the far end of a dead end on the leader's route cannot give way:
+        // it takes the lead instead, and the other chef steps aside.
+        let follower = if leads { other } else { chef };
+        let route = route_of(1 - follower);
+        let at = state.chefs[follower].pos;
+        if tasks[follower] != Task::Idle
+            && route.last() == Some(&at)
+            && route.len() > 1
+            && floor_neighbours(at, &route).is_empty()
+        {
+            leads = !leads;
+        }
+        if leads {
+            return leader_plan(env, state, tasks[chef], chef).map_or(Action::Stay, |p| p.first);
+        }
+        // Work that needs no step (an interact, a turn) never collides: do it.
+        if let Some((action, _)) = plan(env, me, &targets(env, state, tasks[chef]), None) {
+            if next_cell(env, me, action) == me.pos && action != Action::Stay {
+                return action;
+            }
+        }
+        // Give way: the leader's route (its start and every cell it will pass) is a wall to me,
+        // and if I stand on it I step off it, or, in a dead end, ahead of the leader.
+        let route = route_of(other);
+        if route[1..].contains(&me.pos) {
+            let free = floor_neighbours(me.pos, &route);
+            if !free.is_empty() {
+                return Action::toward(free[rng.random_range(0..free.len())]);
+            }
+            let here = route.iter().position(|&p| p == me.pos).unwrap_or(0);
+            let ahead = route.get(here + 1).copied();
+            return Direction::ALL
+                .into_iter()
+                .find(|&d| Some(me.pos.step(d)) == ahead)
+                .map_or(Action::Stay, Action::toward);
+        }
         if tasks[chef] == Task::Idle {
-            let theirs = targets(env, state, tasks[1 - chef]);
-            let blocked_by_me = !theirs.is_empty()
-                && plan(env, partner, &theirs, Some(me.pos)).is_none()
-                && plan(env, partner, &theirs, None).is_some();
-            return if blocked_by_me {
-                random_move(rng)
-            } else {
-                Action::Stay
-            };
-        }
-        let (action, dist, _) = intent(env, state, &tasks, chef);
-        let (their_action, their_dist, _) = intent(env, state, &tasks, 1 - chef);
-        let mine = next_cell(env, me, action);
-        let theirs = next_cell(env, partner, their_action);
-        if mine == me.pos {
-            return action;
-        }
-        // Moves that the collision rule would cancel: the chef closer to its goal goes first
-        // (ties: chef 1), the other waits; standoffs where waiting cannot help get a random move.
-        let i_go_first = (dist, chef) < (their_dist, 1 - chef);
-        if mine == partner.pos && theirs == partner.pos {
-            return if rng.random_bool(0.5) {
-                random_move(rng)
-            } else {
-                Action::Stay
-            };
-        }
-        if mine == partner.pos && theirs == me.pos {
-            return if i_go_first { action } else { random_move(rng) };
-        }
-        if mine == theirs && !i_go_first {
             return Action::Stay;
         }
-        action
+        let goal = targets(env, state, tasks[chef]);
+        let next = route.get(1).copied();
+        let blocked: Vec<Pos> = [Some(them.pos), next].into_iter().flatten().collect();
+        match plan_path(env, me, &goal, &blocked) {
+            Some(p) => p.first,
+            // Walled in by the leader for now: wait, now and then trying a random step.
+            None if rng.random_bool(0.2) => Action::ALL[rng.random_range(0..4)],
+            None => Action::Stay,
+        }
     }
 }
 
