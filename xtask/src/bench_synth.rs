@@ -49,6 +49,9 @@ struct Row {
     regex: Option<String>,
     stop_reason: StopReason,
     languages: usize,
+    /// Constructions evaluated.
+    #[serde(default)]
+    candidates: u64,
     /// Peak resident memory of the process, MiB.
     peak_mib: Option<f64>,
 }
@@ -72,8 +75,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     println!("cost model: {cost}; limit {} s per problem", args.timeout);
     println!(
-        "{:<44} {:>7} {:>6} {:>9} {:>9} {:>10}  regex",
-        "name", "infixes", "cost", "millis", "peak MiB", "languages"
+        "{:<44} {:>7} {:>6} {:>9} {:>9} {:>10} {:>12}  regex",
+        "name", "infixes", "cost", "millis", "peak MiB", "languages", "candidates"
     );
     let exe = std::env::current_exe()?;
     let mut rows = Vec::new();
@@ -99,13 +102,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             serde_json::from_slice(&out.stdout).context("child row")?
         };
         println!(
-            "{:<44} {:>7} {:>6} {:>9} {:>9} {:>10}  {}",
+            "{:<44} {:>7} {:>6} {:>9} {:>9} {:>10} {:>12}  {}",
             row.name,
             row.infixes,
             row.cost.map_or("-".into(), |c| c.to_string()),
             row.millis,
             row.peak_mib.map_or("-".into(), |m| format!("{m:.1}")),
             row.languages,
+            row.candidates,
             row.regex
                 .clone()
                 .unwrap_or_else(|| format!("({:?})", row.stop_reason)),
@@ -164,6 +168,7 @@ fn solve(file: &Path, cost: CostModel, timeout: f64, verbose: bool) -> anyhow::R
         regex: best.map(|s| s.regex.to_string()),
         stop_reason: out.stop_reason,
         languages: out.stats.languages,
+        candidates: out.stats.candidates,
         peak_mib: peak_mib(),
     })
 }

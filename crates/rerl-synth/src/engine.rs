@@ -74,6 +74,8 @@ struct Group {
     first: u32,
     valid: u64,
     star_ok: u64,
+    concat: u64,
+    union: u64,
     eps: u64,
     neg_free: u64,
     prefix_cover: u64,
@@ -136,6 +138,8 @@ pub(crate) struct Sink {
     pub max_bytes: Option<usize>,
     trans_bytes: usize,
     ticks: u32,
+    /// Constructions evaluated (64-lane batches count their live lanes).
+    pub candidates: u64,
 }
 
 impl Sink {
@@ -151,6 +155,7 @@ impl Sink {
             max_bytes: None,
             trans_bytes: 0,
             ticks: 0,
+            candidates: 0,
         }
     }
 
@@ -432,6 +437,8 @@ fn make_level(u: &Universe, store: &Store, start: u32, end: u32) -> Level {
             first,
             valid,
             star_ok: valid & !mask(flag::NO_STAR),
+            concat: mask(flag::CONCAT),
+            union: mask(flag::UNION),
             eps: mask(flag::EPS),
             neg_free: mask(flag::NEG_FREE),
             prefix_cover: mask(flag::PREFIX_COVER),
@@ -470,6 +477,11 @@ fn flags_of(u: &Universe, row: &[u64], node: Node) -> u8 {
     }
     if matches!(node, Node::Star(_) | Node::Option(_)) {
         f |= flag::NO_STAR;
+    }
+    match node {
+        Node::Concat(..) => f |= flag::CONCAT,
+        Node::Union(..) => f |= flag::UNION,
+        _ => {}
     }
     f
 }
@@ -571,6 +583,7 @@ impl Gen<'_> {
         if lanes == 0 {
             return Ok(());
         }
+        self.sink.candidates += lanes.count_ones() as u64;
         if self.build {
             let words = self.u.words.max(1);
             let mut block = [0u64; 64];
@@ -718,8 +731,10 @@ impl Gen<'_> {
                     }
                 }
             }
+            // (A|B)|(C|D) = A|(B|(C|D)): one operand of a union is never itself a union.
+            let not_union = if fl & flag::UNION != 0 { !0u64 } else { 0 };
             for (g, group) in groups.groups.iter().enumerate() {
-                let mut lanes = group.valid;
+                let mut lanes = group.valid & !(group.union & not_union);
                 if same {
                     if id >= group.first + 63 {
                         continue;
@@ -731,6 +746,7 @@ impl Gen<'_> {
                 let t = groups.rows(g);
                 if fast_check {
                     lanes &= group.neg_free;
+                    self.sink.candidates += lanes.count_ones() as u64;
                     for &p in &self.buf.missing {
                         if lanes == 0 {
                             break;
@@ -804,6 +820,10 @@ impl Gen<'_> {
             if prune && fl & cover == 0 {
                 continue;
             }
+            // (A B) C = A (B C): a left factor is never itself a product.
+            if scalar_left && fl & flag::CONCAT != 0 {
+                continue;
+            }
             let row = self.store.row(id);
             // ∅ and {ε} give a stored language.
             if row[0] & !1 == 0 && row[1..].iter().all(|&x| x == 0) {
@@ -812,8 +832,15 @@ impl Gen<'_> {
             let mut active = std::mem::take(&mut self.buf.active);
             active.clear();
             for_each_bit(row, |x| active.extend_from_slice(table.row(x)));
+            let scalar_eps = fl & flag::EPS != 0;
+            if self.build {
+                self.buf.scalar.copy_from_slice(row);
+            }
             for (g, group) in groups.groups.iter().enumerate() {
                 let mut lanes = group.valid;
+                if !scalar_left {
+                    lanes &= !group.concat;
+                }
                 if prune {
                     lanes &= if need == flag::SUFFIX_COVER {
                         group.suffix_cover
@@ -840,6 +867,17 @@ impl Gen<'_> {
                 out.fill(0);
                 for &(o, w) in &active {
                     out[w as usize] |= t[o as usize];
+                }
+                if self.build && (scalar_eps || group.eps != 0) {
+                    // With ε in a factor the product contains the other factor; where it is no
+                    // more than that, it is a stored language.
+                    let (mut same_group, mut same_scalar) = (!0u64, !0u64);
+                    let scalar = &self.buf.scalar;
+                    for (w, (&o, &tw)) in out.iter().zip(t).enumerate() {
+                        same_group &= !(o ^ tw);
+                        same_scalar &= !(o ^ 0u64.wrapping_sub(bits::get(scalar, w) as u64));
+                    }
+                    lanes &= !same_group & !same_scalar;
                 }
                 let prov = if scalar_left {
                     Prov::ConcatLeft(id, group.first)

@@ -67,7 +67,9 @@
 //! and stored) only when a later level needs it as a child, that is `d` levels later, `d` the
 //! least amount a parent costs over a child; the top levels of a search, which hold most
 //! languages, are never stored. Skipped work only ever yields vectors already stored more
-//! cheaply (`(L*)*`, `(L?)*`, `L?` when `ε ∈ L`, unions whose result is an operand) or no
+//! cheaply (`(L*)*`, `(L?)*`, `L?` when `ε ∈ L`, unions and products whose result is an
+//! operand, a product whose left factor is itself a product and a union of two unions: both
+//! re-associate at the same cost into a construction that is enumerated) or no
 //! solution (checked unions and products whose parts miss a positive prefix or suffix, or take
 //! in a negative). The search is exhausted, and stops with [`StopReason::Exhausted`], when
 //! no new vector appeared since a level `n` and every level up to what children of level `n`

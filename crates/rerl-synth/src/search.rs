@@ -101,6 +101,9 @@ pub struct Stats {
     pub millis: u64,
     /// Highest cost level completed.
     pub max_level: Cost,
+    /// Constructions evaluated (checked or built), a machine-independent measure of work.
+    #[serde(default)]
+    pub candidates: u64,
 }
 
 /// The outcome of a search: the solutions found (cheapest first), why it stopped, statistics.
@@ -163,6 +166,7 @@ pub fn synthesize(examples: &Examples, options: &SynthOptions) -> Result<Outcome
             languages: engine.store.len(),
             millis: started.elapsed().as_millis() as u64,
             max_level: end.max_level,
+            candidates: engine.sink.candidates,
         },
     })
 }

@@ -35,6 +35,11 @@ pub(crate) mod flag {
     pub const SUFFIX_COVER: u8 = 8;
     /// Built as a star or an option, so its star is never the cheapest construction.
     pub const NO_STAR: u8 = 16;
+    /// Built as a concatenation: as the left factor of another one it is skipped (the product
+    /// re-associates to the right at the same cost).
+    pub const CONCAT: u8 = 32;
+    /// Built as a union: a union of two such is skipped (it re-associates at the same cost).
+    pub const UNION: u8 = 64;
 }
 
 /// log2 of the number of languages per arena chunk.
