@@ -16,7 +16,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use anyhow::{bail, Context, Result};
-use rerl_envs::overcooked::human::{load_trials, TrialRecord};
+use rerl_envs::overcooked::human::{load_trials, windows, TrialRecord, WindowScope};
+use rerl_envs::overcooked::LABEL_HORIZON;
 use rerl_envs::overcooked::{Event, Overcooked};
 
 /// Options of `cargo xtask data overcooked`.
@@ -44,7 +45,10 @@ pub struct OvercookedArgs {
 }
 
 fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."))
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."))
 }
 
 fn run(cmd: &mut Command) -> Result<()> {
@@ -59,9 +63,15 @@ fn run(cmd: &mut Command) -> Result<()> {
 /// Runs the command.
 pub fn overcooked(args: OvercookedArgs) -> Result<()> {
     let root = workspace_root();
-    let out = args.out.clone().unwrap_or_else(|| root.join("experiments/data/overcooked"));
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| root.join("experiments/data/overcooked"));
     if !args.check_only {
-        let venv = args.venv.clone().unwrap_or_else(|| root.join("target/overcooked-venv"));
+        let venv = args
+            .venv
+            .clone()
+            .unwrap_or_else(|| root.join("target/overcooked-venv"));
         let python = venv.join("bin/python");
         if !python.exists() {
             run(Command::new(&args.python).args(["-m", "venv"]).arg(&venv))?;
@@ -76,7 +86,10 @@ pub fn overcooked(args: OvercookedArgs) -> Result<()> {
         }
         run(pip.arg("overcooked-ai==1.1.0"))?;
         std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
-        run(Command::new(&python).arg(root.join("xtask/scripts/extract_overcooked.py")).arg("--out").arg(&out))?;
+        run(Command::new(&python)
+            .arg(root.join("xtask/scripts/extract_overcooked.py"))
+            .arg("--out")
+            .arg(&out))?;
     }
     let reference = args
         .reference
@@ -105,7 +118,24 @@ struct Report {
     reference_missing: usize,
     /// The differing ones: key, letters only in the reference, letters only here.
     reference_differences: Vec<Difference>,
+    /// Per-player 50-step windows (X kept) compared with the reference `windows_50.jsonl`.
+    windows_compared: usize,
+    windows_equal: usize,
+    /// Joint (both players, `O P D S`) 50-step windows per layout: (windows, positives).
+    joint_windows: BTreeMap<String, (usize, usize)>,
     first_replay_failures: Vec<String>,
+}
+
+#[derive(serde::Deserialize)]
+struct ReferenceWindow {
+    layout: String,
+    split: String,
+    worker: u32,
+    run: String,
+    player: usize,
+    t0: u32,
+    string: String,
+    label: u8,
 }
 
 #[derive(serde::Serialize)]
@@ -163,6 +193,7 @@ fn replay(trial: &TrialRecord, report: &mut Report) -> Result<()> {
 fn check(out: &Path, reference: Option<&Path>) -> Result<Report> {
     let mut report = Report::default();
     let mut extracted = BTreeMap::new();
+    let mut player_windows = BTreeMap::new();
     for split in ["train", "test"] {
         let path = out.join(format!("{split}_trials.jsonl"));
         let trials = load_trials(&path).with_context(|| format!("reading {}", path.display()))?;
@@ -170,7 +201,16 @@ fn check(out: &Path, reference: Option<&Path>) -> Result<Report> {
             report.trials += 1;
             replay(trial, &mut report)?;
             for p in &trial.players {
-                extracted.insert(key(split, &trial.layout, trial.worker, &trial.run, p.player), p.clone());
+                let k = key(split, &trial.layout, trial.worker, &trial.run, p.player);
+                extracted.insert(k.clone(), p.clone());
+                for w in windows(trial, LABEL_HORIZON, WindowScope::Player(p.player), true) {
+                    player_windows.insert(format!("{k}/t0 {}", w.t0), (w.string, w.label));
+                }
+            }
+            let entry = report.joint_windows.entry(trial.layout.clone()).or_default();
+            for w in windows(trial, LABEL_HORIZON, WindowScope::Joint, false) {
+                entry.0 += 1;
+                entry.1 += usize::from(w.label);
             }
         }
     }
@@ -194,12 +234,83 @@ fn check(out: &Path, reference: Option<&Path>) -> Result<Report> {
                 report.reference_equal += 1;
             } else {
                 report.reference_differences.push(Difference {
-                    only_reference: r.events.iter().copied().filter(|e| !mine.events.contains(e)).collect(),
-                    only_extracted: mine.events.iter().copied().filter(|e| !r.events.contains(e)).collect(),
+                    only_reference: r
+                        .events
+                        .iter()
+                        .copied()
+                        .filter(|e| !mine.events.contains(e))
+                        .collect(),
+                    only_extracted: mine
+                        .events
+                        .iter()
+                        .copied()
+                        .filter(|e| !r.events.contains(e))
+                        .collect(),
                     key: k,
                 });
             }
         }
     }
+    let path = reference.join("windows_50.jsonl");
+    if let Ok(text) = std::fs::read_to_string(&path) {
+        for (i, line) in text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+            let r: ReferenceWindow =
+                serde_json::from_str(line).with_context(|| format!("{}, line {}", path.display(), i + 1))?;
+            let k = format!(
+                "{}/t0 {}",
+                key(&r.split, &r.layout, r.worker, &r.run, r.player),
+                r.t0
+            );
+            report.windows_compared += 1;
+            if player_windows.get(&k) == Some(&(r.string, r.label == 1)) {
+                report.windows_equal += 1;
+            }
+        }
+    }
     Ok(report)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The simulator fixture of rerl-envs stands in for both splits: every transition replays,
+    /// and a reference that disagrees on one string is counted as a difference.
+    #[test]
+    fn check_replays_and_compares_a_fixture() {
+        let fixture = workspace_root().join("crates/rerl-envs/tests/data/overcooked_fixture.jsonl");
+        let dir = std::env::temp_dir().join(format!("xtask-overcooked-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("tmp");
+        for split in ["train", "test"] {
+            std::fs::copy(&fixture, dir.join(format!("{split}_trials.jsonl"))).expect("copy");
+        }
+        let trials = load_trials(&fixture).expect("fixture");
+        let mut reference = String::new();
+        for (i, t) in trials.iter().enumerate() {
+            for p in &t.players {
+                let string = if i == 0 && p.player == 0 {
+                    format!("{}S", p.string)
+                } else {
+                    p.string.clone()
+                };
+                let events: Vec<_> = p
+                    .events
+                    .iter()
+                    .map(|(t, c)| serde_json::json!([t, c.to_string()]))
+                    .collect();
+                let record = serde_json::json!({"layout": t.layout, "worker": t.worker, "run": t.run,
+                    "player": p.player, "string": string, "events": events});
+                reference.push_str(&format!("{record}\n"));
+            }
+        }
+        for split in ["train", "test"] {
+            std::fs::write(dir.join(format!("{split}_events.jsonl")), &reference).expect("write");
+        }
+        let report = check(&dir, Some(&dir)).expect("check");
+        std::fs::remove_dir_all(&dir).ok();
+        assert_eq!(report.trials, 4);
+        assert_eq!(report.transitions, report.transitions_replayed);
+        assert_eq!(report.trials_events_replayed, 4);
+        assert_eq!((report.reference_compared, report.reference_equal), (8, 6));
+    }
 }
