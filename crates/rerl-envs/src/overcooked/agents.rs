@@ -47,9 +47,11 @@ pub enum Task {
 ///
 /// Moves follow breadth-first shortest paths over (position, orientation). Deadlocks are avoided
 /// by right of way: the chef with the more urgent task (serve, plate, fill, dish, onion; then the
-/// shorter plan; then chef 1) goes its shortest way; the other treats the leader's cell, next
-/// cell and whole route as walls, and steps off the route when standing on it (in a dead end:
-/// ahead of the leader). A chef walled in waits, now and then trying a random step.
+/// shorter plan; then chef 1) goes its shortest way; the other plans around the leader's cell
+/// and next cell, and steps off the leader's route when standing on it (in a dead end: ahead of
+/// the leader, or, when it works at the dead end's far end, it takes the lead). Interacting and
+/// turning never collide, so a chef that needs no step does its work whatever its rank. A chef
+/// walled in waits, now and then trying a random step.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct GreedyAgent;
 
@@ -332,8 +334,9 @@ impl Policy for GreedyAgent {
                 return action;
             }
         }
-        // Give way: the leader's route (its start and every cell it will pass) is a wall to me,
-        // and if I stand on it I step off it, or, in a dead end, ahead of the leader.
+        // Give way: if I stand on the leader's route (its start and every cell it will pass), I
+        // step off it, or, in a dead end, ahead of the leader; otherwise I plan around its cell
+        // and its next cell.
         let route = route_of(other);
         if route[1..].contains(&me.pos) {
             let free = floor_neighbours(me.pos, &route);
