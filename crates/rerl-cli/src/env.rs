@@ -115,7 +115,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
 }
 
 impl EnvSpec {
-    fn build(&self) -> anyhow::Result<World> {
+    pub(crate) fn build(&self) -> anyhow::Result<World> {
         let world = match (self.world, &self.counts, &self.objects) {
             (WorldKind::Crafting, _, Some(_)) => {
                 bail!("--objects is for the collection world; crafting takes --counts W=..,I=..,G=..")
@@ -142,7 +142,7 @@ impl EnvSpec {
     }
 
     /// One line naming the environment: its world, seed and objects.
-    fn describe(&self, world: &World) -> String {
+    pub(crate) fn describe(&self, world: &World) -> String {
         let objects = match world {
             World::Crafting(c) => format!("{} and one station", c.counts()),
             World::Collection(c) => {

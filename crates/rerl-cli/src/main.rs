@@ -8,6 +8,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod act;
 mod cost;
 mod env;
 mod infer;
@@ -49,6 +50,8 @@ enum Command {
     Cost(cost::Args),
     /// Draw a gridworld environment, list its trajectories, list the tasks.
     Env(env::Args),
+    /// Act from a regex: the cheapest feasible trajectory it accepts, and its route.
+    Act(act::Args),
 }
 
 fn main() -> ExitCode {
@@ -58,6 +61,7 @@ fn main() -> ExitCode {
         Command::Match(args) => match_cmd::run(&args),
         Command::Cost(args) => cost::run(&args),
         Command::Env(args) => env::run(&args),
+        Command::Act(args) => act::run(&args),
     };
     match result {
         Ok(code) => code,
