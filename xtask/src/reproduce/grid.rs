@@ -14,7 +14,7 @@ use serde_json::Value;
 use super::aggregate::{document, estimate, format_ci, summarise, Table};
 use super::models::{self, FitNote, ModelKind, ModelSettings};
 use super::seed::derive_seed;
-use super::store::Record;
+use super::store::{nan, Record};
 use super::world::{self, GridTask};
 use super::{Cell, FigureName, Scale, Sweep};
 use crate::plot::{self, BarPanel, Layout, LinePanel, LineSeries};
@@ -83,8 +83,10 @@ impl BarsConfig {
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct BarsMetrics {
     /// Average precision on each test environment (the headline AUC).
+    #[serde(deserialize_with = "nan::vec")]
     pub ap: Vec<f64>,
     /// Trapezoidal PR-AUC on each test environment.
+    #[serde(deserialize_with = "nan::vec")]
     pub trapezoid: Vec<f64>,
     /// Trajectories of each test environment.
     pub test_trajectories: Vec<usize>,
@@ -253,6 +255,11 @@ fn task_rows(tasks: &[String]) -> String {
         }
     }
     table.to_markdown()
+}
+
+/// `c1: ISW*S`, the title of a task's panel.
+fn panel_title(id: &str) -> String {
+    world::task(id).map_or_else(|_| id.to_string(), |t| format!("{id}: {}", t.regex))
 }
 
 fn world_title(world: &str) -> &str {
@@ -550,7 +557,7 @@ pub fn render_data_efficiency(records: &[Record], base: &Path) -> Result<Vec<Pat
             }
         }
         panels.push(LinePanel {
-            title: task.clone(),
+            title: panel_title(task),
             x_label: "K (10 K demonstrations)".into(),
             y_label: "AUC (AP)".into(),
             series,
@@ -642,8 +649,10 @@ pub struct InteractiveMetrics {
     /// Training-set size at each evaluation.
     pub train_size: Vec<usize>,
     /// Average precision on each round's test environment.
+    #[serde(deserialize_with = "nan::vec")]
     pub ap: Vec<f64>,
     /// Trapezoidal PR-AUC on each round's test environment.
+    #[serde(deserialize_with = "nan::vec")]
     pub trapezoid: Vec<f64>,
     /// Positives among the queried trajectories after each round.
     pub queried_positives: Vec<usize>,
@@ -813,7 +822,7 @@ pub fn render_interactive(records: &[Record], base: &Path) -> Result<Vec<PathBuf
             });
         }
         panels.push(LinePanel {
-            title: task.clone(),
+            title: panel_title(task),
             x_label: "training examples".into(),
             y_label: "AUC (AP)".into(),
             series,

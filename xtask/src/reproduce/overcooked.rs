@@ -7,12 +7,15 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
+use std::sync::{Arc, OnceLock};
 use std::time::Duration;
 
 use anyhow::{Context, Result};
 use rand::seq::{IndexedRandom, SliceRandom};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use rerl_baselines::{ClonedPolicy, CloningConfig};
+use rerl_envs::overcooked::human::load_trials;
 use rerl_envs::overcooked::{rollout, GreedyAgent, Layout, NoisyGreedyAgent, RandomAgent, RolloutConfig};
 use rerl_envs::{Overcooked, Policy};
 use rerl_eval::{average_precision, pr_auc_trapezoid};
@@ -25,7 +28,7 @@ use serde_json::Value;
 use super::aggregate::{document, estimate, format_ci, summarise, Table};
 use super::models::{self, FitNote, Model, ModelKind, ModelSettings};
 use super::seed::derive_seed;
-use super::store::Record;
+use super::store::{nan, Record};
 use super::{Cell, Scale, Sweep};
 use crate::plot::{self, Layout as PlotLayout, LinePanel, LineSeries};
 
@@ -58,6 +61,8 @@ pub struct OvercookedConfig {
     /// RERL's penalty per misclassified demonstration (noise tolerance: human-like
     /// demonstrations contradict each other).
     pub noise_lambda: u32,
+    /// Epochs of behaviour cloning (when the human trials are imported).
+    pub cloning_epochs: usize,
     /// Training settings.
     pub settings: ModelSettings,
 }
@@ -76,6 +81,7 @@ impl OvercookedConfig {
             counts: vec![10, 20, 50, 100],
             runs: 5,
             noise_lambda: 20,
+            cloning_epochs: 100,
             settings: ModelSettings {
                 lstm_iterations: 6000,
                 synth_timeout_s: 60,
@@ -89,6 +95,7 @@ impl OvercookedConfig {
                 heuristic_rollouts: 10,
                 counts: vec![10],
                 runs: 1,
+                cloning_epochs: 3,
                 settings: ModelSettings {
                     lstm_iterations: 50,
                     synth_timeout_s: 20,
@@ -144,24 +151,73 @@ struct DataSet {
     train: Vec<Labelled>,
     test: Vec<Labelled>,
     heuristic: Vec<Labelled>,
+    demonstrator: String,
+}
+
+/// The human trials imported by `cargo xtask data overcooked` (git-ignored).
+fn human_trials_path() -> PathBuf {
+    super::repo_root().join("experiments/data/overcooked/train_trials.jsonl")
+}
+
+/// The paper's demonstrator: a policy cloned from the human trials of the layout, when they are
+/// imported.
+fn cloned_policy(config: &OvercookedConfig, env: &Overcooked, seed: u64) -> Result<Option<ClonedPolicy>> {
+    let path = human_trials_path();
+    if !path.exists() {
+        return Ok(None);
+    }
+    let trials = load_trials(&path)?;
+    let mut examples = Vec::new();
+    for trial in trials.iter().filter(|t| t.layout == config.layout) {
+        let transitions = trial.transitions(env)?;
+        examples.extend(rerl_baselines::demonstrations(env, &transitions));
+    }
+    if examples.is_empty() {
+        return Ok(None);
+    }
+    let policy = ClonedPolicy::fit(
+        &examples,
+        &CloningConfig {
+            seed,
+            epochs: config.cloning_epochs,
+            ..CloningConfig::default()
+        },
+    )?;
+    Ok(Some(policy))
 }
 
 fn data_set(config: &OvercookedConfig, seed: u64) -> Result<DataSet> {
     let env = Overcooked::new(layout(&config.layout)?);
     let eps = config.demonstrator_epsilon;
-    let mut pool = rollouts(
-        &env,
-        &|| {
-            [
-                Box::new(NoisyGreedyAgent::new(eps)),
-                Box::new(NoisyGreedyAgent::new(eps)),
-            ]
-        },
-        config.demonstrator_rollouts,
-        config.steps,
-        seed,
-        "demonstrator",
-    );
+    let cloned = cloned_policy(config, &env, derive_seed(seed, "cloning"))?;
+    let demonstrator = if cloned.is_some() {
+        "behaviour-cloned policy (human trials)".to_string()
+    } else {
+        format!("noisy greedy pair (epsilon {eps}) standing in for the cloned policy")
+    };
+    let mut pool = match &cloned {
+        Some(policy) => rollouts(
+            &env,
+            &|| [Box::new(policy.clone()), Box::new(policy.clone())],
+            config.demonstrator_rollouts,
+            config.steps,
+            seed,
+            "demonstrator",
+        ),
+        None => rollouts(
+            &env,
+            &|| {
+                [
+                    Box::new(NoisyGreedyAgent::new(eps)),
+                    Box::new(NoisyGreedyAgent::new(eps)),
+                ]
+            },
+            config.demonstrator_rollouts,
+            config.steps,
+            seed,
+            "demonstrator",
+        ),
+    };
     pool.extend(rollouts(
         &env,
         &|| [Box::new(RandomAgent), Box::new(RandomAgent)],
@@ -186,6 +242,7 @@ fn data_set(config: &OvercookedConfig, seed: u64) -> Result<DataSet> {
         train: pool,
         test,
         heuristic,
+        demonstrator,
     })
 }
 
@@ -193,12 +250,16 @@ fn data_set(config: &OvercookedConfig, seed: u64) -> Result<DataSet> {
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct OvercookedMetrics {
     /// AP on the test set (demonstrator and random held out, plus the heuristic rollouts).
+    #[serde(deserialize_with = "nan::f64")]
     pub ap: f64,
     /// Trapezoidal PR-AUC on the same.
+    #[serde(deserialize_with = "nan::f64")]
     pub trapezoid: f64,
     /// AP on the held-out in-distribution part alone.
+    #[serde(deserialize_with = "nan::f64")]
     pub ap_in_distribution: f64,
     /// AP on the heuristic (out-of-distribution) part alone.
+    #[serde(deserialize_with = "nan::f64")]
     pub ap_heuristic: f64,
     /// Demonstrations and positives among them.
     pub demos: usize,
@@ -208,6 +269,8 @@ pub struct OvercookedMetrics {
     pub test: usize,
     /// Positive test trajectories.
     pub test_positives: usize,
+    /// Which policy produced the demonstrations.
+    pub demonstrator: String,
     /// The fit.
     pub fit: FitNote,
 }
@@ -244,12 +307,15 @@ fn auc(model: &Model, fit: &FitNote, set: &[Labelled]) -> Result<(f64, f64)> {
 pub fn sweep(scale: Scale, figure_seed: u64) -> Result<Sweep<'static>> {
     let config = OvercookedConfig::new(scale);
     let data_seed = derive_seed(figure_seed, "fig5/data");
+    // Built once (cloning and rollouts), shared by every cell; a pure function of the seed.
+    let shared: Arc<OnceLock<Result<DataSet, String>>> = Arc::new(OnceLock::new());
     let mut cells = Vec::new();
     for &count in &config.counts {
         for run in 0..config.runs {
             for kind in ModelKind::ALL {
                 let key = format!("fig5/m{count}/run{run}/{}", kind.name());
                 let config = config.clone();
+                let shared = Arc::clone(&shared);
                 let demo_seed = derive_seed(figure_seed, &format!("fig5/m{count}/run{run}"));
                 cells.push(Cell {
                     params: BTreeMap::from([
@@ -260,7 +326,10 @@ pub fn sweep(scale: Scale, figure_seed: u64) -> Result<Sweep<'static>> {
                     seed: derive_seed(figure_seed, &key),
                     key,
                     run: Box::new(move |seed| {
-                        let data = data_set(&config, data_seed)?;
+                        let data = shared
+                            .get_or_init(|| data_set(&config, data_seed).map_err(|e| format!("{e:#}")))
+                            .as_ref()
+                            .map_err(|e| anyhow::anyhow!("fig5 data set: {e}"))?;
                         let mut rng = ChaCha8Rng::seed_from_u64(demo_seed);
                         let demos: Vec<Labelled> =
                             data.train.choose_multiple(&mut rng, count).cloned().collect();
@@ -280,6 +349,7 @@ pub fn sweep(scale: Scale, figure_seed: u64) -> Result<Sweep<'static>> {
                             demo_positives: demos.iter().filter(|d| d.label).count(),
                             test: test.len(),
                             test_positives: test.iter().filter(|d| d.label).count(),
+                            demonstrator: data.demonstrator.clone(),
                             fit,
                         })?)
                     }),
@@ -301,6 +371,7 @@ pub fn render(records: &[Record], base: &Path) -> Result<Vec<PathBuf>> {
     let mut ap_in: BTreeMap<Key, Vec<f64>> = BTreeMap::new();
     let mut ap_ood: BTreeMap<Key, Vec<f64>> = BTreeMap::new();
     let mut failed = 0;
+    let mut demonstrator = String::new();
     let mut regexes: BTreeSet<String> = BTreeSet::new();
     for record in records {
         let m: OvercookedMetrics = record.metrics_as()?;
@@ -315,6 +386,7 @@ pub fn render(records: &[Record], base: &Path) -> Result<Vec<PathBuf>> {
         if m.fit.status != "ok" {
             failed += 1;
         }
+        demonstrator.clone_from(&m.demonstrator);
         if !m.fit.regex.is_empty() {
             regexes.insert(m.fit.regex.clone());
         }
@@ -360,7 +432,12 @@ pub fn render(records: &[Record], base: &Path) -> Result<Vec<PathBuf>> {
         .enumerate()
         .map(|(i, k)| (k.name().to_string(), i, false))
         .collect();
-    let title = "Figure 5: Overcooked (noisy greedy demonstrator standing in for the cloned policy)";
+    let title = if demonstrator.starts_with("behaviour") {
+        "Figure 5: Overcooked, demonstrations from the behaviour-cloned policy".to_string()
+    } else {
+        "Figure 5: Overcooked (noisy greedy demonstrator standing in for the cloned policy)".to_string()
+    };
+    let title = title.as_str();
     let mut written = plot::lines(
         base,
         &PlotLayout {
@@ -380,8 +457,7 @@ pub fn render(records: &[Record], base: &Path) -> Result<Vec<PathBuf>> {
     )?;
     let regex_list: Vec<String> = regexes.iter().take(8).map(|r| format!("`{r}`")).collect();
     let about = format!(
-        "The demonstrator here is a pair of noisy greedy chefs (the behaviour-cloned policy of \
-         the paper needs the imported human data): its served-in-time rollouts are positives, its \
+        "Demonstrator: {demonstrator}. Its served-in-time rollouts are positives, its \
          failures negatives; a random pair adds negatives. The pool is split in halves, training \
          and test; the test set is augmented with rollouts of a heuristic pair (a greedy chef \
          with a noisier partner), out of distribution. AP = average precision (headline AUC), \

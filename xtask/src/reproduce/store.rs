@@ -54,6 +54,24 @@ impl Record {
     }
 }
 
+/// JSON has no NaN: serde_json writes an undefined AUC as `null`. These read it back as NaN.
+pub mod nan {
+    use serde::{Deserialize, Deserializer};
+
+    /// `null` as NaN.
+    pub fn f64<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+    }
+
+    /// Each `null` as NaN.
+    pub fn vec<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+        Ok(Vec::<Option<f64>>::deserialize(d)?
+            .into_iter()
+            .map(|v| v.unwrap_or(f64::NAN))
+            .collect())
+    }
+}
+
 /// The name of the records file a run appends to: one file per shard, so that array jobs on a
 /// shared file system never write to the same file; a figure's records are the union of all
 /// `records*.jsonl` files in its folder.
