@@ -258,7 +258,8 @@ impl Overcooked {
     }
 
     /// Advances `state` by one joint action and returns the events of this tick (at most one per
-    /// chef, chef 1's first).
+    /// chef, chef 1's first). `state` must come from this kitchen ([`Overcooked::initial_state`],
+    /// a conversion that [`Overcooked::validate`]s, or earlier steps).
     pub fn step(&self, state: &mut OvercookedState, joint: [Action; 2]) -> Vec<Event> {
         let mut events = Vec::new();
         for (chef, &action) in joint.iter().enumerate() {
@@ -293,7 +294,7 @@ impl Overcooked {
         let tile = self.layout.tile(target)?;
         let (new_held, kind) = match (tile, held) {
             (Tile::Counter, Some(item)) => {
-                let slot = &mut state.counters[self.layout.index(target)?];
+                let slot = state.counters.get_mut(self.layout.index(target)?)?;
                 if slot.is_some() {
                     return None;
                 }
@@ -301,13 +302,13 @@ impl Overcooked {
                 (None, EventKind::Counter)
             }
             (Tile::Counter, None) => {
-                let slot = &mut state.counters[self.layout.index(target)?];
+                let slot = state.counters.get_mut(self.layout.index(target)?)?;
                 (Some(slot.take()?), EventKind::Counter)
             }
             (Tile::OnionDispenser, None) => (Some(Item::Onion), EventKind::Onion),
             (Tile::DishDispenser, None) => (Some(Item::Dish), EventKind::Dish),
             (Tile::Pot, Some(Item::Onion)) => {
-                let pot = &mut state.pots[self.layout.pot_index(target)?];
+                let pot = state.pots.get_mut(self.layout.pot_index(target)?)?;
                 if pot.is_full() {
                     return None;
                 }
@@ -315,7 +316,7 @@ impl Overcooked {
                 (None, EventKind::Pot)
             }
             (Tile::Pot, Some(Item::Dish)) => {
-                let pot = &mut state.pots[self.layout.pot_index(target)?];
+                let pot = state.pots.get_mut(self.layout.pot_index(target)?)?;
                 if !pot.is_ready(self.cook_time) {
                     return None;
                 }
