@@ -267,6 +267,31 @@ fn the_greedy_pair_keeps_serving_in_a_ring_kitchen() {
 }
 
 #[test]
+fn the_greedy_pair_hands_items_over_in_a_split_kitchen() {
+    // forced_coordination of Overcooked-AI: onions and dishes on the left, pots and the serving
+    // window on the right, a wall of counters between the chefs.
+    let rows = ["XXXPX", "O X1P", "O2X X", "D X X", "XXXSX"];
+    let env = Overcooked::new(Layout::from_rows("forced_coordination", &rows).expect("layout"));
+    let config = RolloutConfig {
+        steps: 200,
+        ..RolloutConfig::default()
+    };
+    let r = rollout(&env, [&mut GreedyAgent, &mut GreedyAgent], &config, 0);
+    assert!(
+        r.last.served >= 3,
+        "{} soups in 200 steps: {}",
+        r.last.served,
+        r.string(true)
+    );
+    assert!(r.string(true).contains('X'), "items cross the counters");
+    // Chef 1 (right) never touches a dispenser; chef 2 (left) never a pot or the window.
+    assert!(r.events.iter().all(|e| match e.chef {
+        0 => !matches!(e.kind, EventKind::Onion | EventKind::Dish),
+        _ => !matches!(e.kind, EventKind::Pot | EventKind::Serve),
+    }));
+}
+
+#[test]
 fn rollouts_are_reproducible_and_labelled_by_the_first_serve() {
     let env = cramped();
     let config = RolloutConfig {

@@ -36,6 +36,9 @@ pub enum Task {
     Serve,
     /// Put the held item on an empty counter.
     PutDown,
+    /// Put the held item on an empty counter the partner can reach, for it to carry on (kitchens
+    /// split in two, such as forced_coordination).
+    HandOver,
     /// Nothing useful to do: stay, or step aside if in the partner's way.
     Idle,
 }
@@ -43,7 +46,10 @@ pub enum Task {
 /// The greedy heuristic chef. Both chefs of a greedy pair compute the same joint assignment of
 /// tasks from the state ([`GreedyAgent::assign`]) and each carries out its own part, so they
 /// split the work without talking: a dish for a pot that is cooking, onions until the pots are
-/// (about to be) full, a dish for each other pot with onions, plate when ready, serve.
+/// (about to be) full, a dish for each other pot with onions, plate when ready, serve. Items
+/// left on counters are collected before new ones are fetched; in a kitchen split by counters
+/// (forced_coordination) a chef that cannot reach where its item goes hands it over on a
+/// counter the partner can reach.
 ///
 /// Moves follow breadth-first shortest paths over (position, orientation). Deadlocks are avoided
 /// by right of way: the chef with the more urgent task (serve, plate, fill, dish, onion; then the
@@ -58,18 +64,35 @@ pub struct GreedyAgent;
 impl GreedyAgent {
     /// The tasks of both chefs in `state`.
     pub fn assign(env: &Overcooked, state: &OvercookedState) -> [Task; 2] {
-        let cook = env.cook_time();
+        let layout = env.layout();
+        let regions = [region(env, state.chefs[0].pos), region(env, state.chefs[1].pos)];
+        let open_pots: Vec<Pos> = open_pots(env, state);
+        let serve = layout.positions_of(Tile::Serve);
         let mut tasks = [Task::Idle; 2];
         let mut free = Vec::new();
         for (i, chef) in state.chefs.iter().enumerate() {
+            let (mine, theirs) = (&regions[i], &regions[1 - i]);
+            // Work I cannot finish myself goes to the partner over a counter, if it can.
+            let finish = |goal: &[Pos], task: Task| {
+                if can_face(env, mine, goal) {
+                    task
+                } else if can_face(env, theirs, goal) {
+                    Task::HandOver
+                } else {
+                    Task::PutDown
+                }
+            };
             tasks[i] = match chef.held {
-                Some(Item::Onion) if state.pots.iter().any(|p| !p.is_full()) => Task::FillPot,
+                Some(Item::Onion) if !open_pots.is_empty() => finish(&open_pots, Task::FillPot),
                 // A dish holder waits away from a pot that is still filling (it would block it).
                 Some(Item::Dish) => match best_pot(env, state) {
-                    Some(p) if state.pots[p].ticks.is_some() => Task::PlateSoup(p),
-                    _ => Task::Idle,
+                    Some(p) if state.pots[p].ticks.is_some() => {
+                        finish(&[layout.pots()[p]], Task::PlateSoup(p))
+                    }
+                    // Holding a dish I could never use would keep my hands from onions.
+                    _ => finish(layout.pots(), Task::Idle),
                 },
-                Some(Item::Soup) => Task::Serve,
+                Some(Item::Soup) => finish(&serve, Task::Serve),
                 Some(_) => Task::PutDown,
                 None => {
                     free.push(i);
@@ -77,49 +100,109 @@ impl GreedyAgent {
                 }
             };
         }
-        let held = |item| state.chefs.iter().filter(|c| c.held == Some(item)).count();
+        let count = |item| {
+            let held = state.chefs.iter().filter(|c| c.held == Some(item)).count();
+            let lying = state.counters.iter().filter(|c| **c == Some(item)).count();
+            (held, lying)
+        };
+        let (onions_held, onions_lying) = count(Item::Onion);
+        let (dishes_held, dishes_lying) = count(Item::Dish);
         let missing: usize = state
             .pots
             .iter()
             .filter(|p| !p.is_full())
             .map(|p| usize::from(3 - p.onions))
             .sum();
-        let onions = missing.saturating_sub(held(Item::Onion));
-        let started = state
-            .pots
-            .iter()
-            .filter(|p| p.onions > 0 || p.is_ready(cook))
-            .count();
-        let dishes = started.saturating_sub(held(Item::Dish));
-        // Dishes for pots already cooking come before onions, the rest after.
+        let onions = missing.saturating_sub(onions_held);
+        let started = state.pots.iter().filter(|p| p.onions > 0).count();
+        let dishes = started.saturating_sub(dishes_held);
+        // Dishes for pots already cooking come before onions, the rest after; items lying on
+        // counters are collected before new ones are fetched.
         let cooking = state.pots.iter().filter(|p| p.ticks.is_some()).count();
-        let urgent = dishes.min(cooking.saturating_sub(held(Item::Dish)));
+        let urgent = dishes.min(cooking.saturating_sub(dishes_held));
         let counter_soups = state.counters.iter().filter(|c| **c == Some(Item::Soup)).count();
         let wanted = std::iter::repeat_n(Task::FetchSoup, counter_soups)
             .chain(std::iter::repeat_n(Task::FetchDish, urgent))
             .chain(std::iter::repeat_n(Task::FetchOnion, onions))
             .chain(std::iter::repeat_n(Task::FetchDish, dishes - urgent));
+        let mut lying = [onions_lying, dishes_lying];
         for task in wanted {
             if free.is_empty() {
                 break;
             }
-            let targets = targets(env, state, task);
+            // A counter item counts as one fetched already: only a chef that can use it (its
+            // targets include that counter) may take this task, to collect it.
+            let collect = match task {
+                Task::FetchOnion => &mut lying[0],
+                Task::FetchDish => &mut lying[1],
+                _ => &mut 0,
+            };
+            let collecting = *collect > 0;
+            *collect = collect.saturating_sub(1);
             // The free chef closest to the task takes it (ties: lower index).
-            let (k, _) = free
+            let best = free
                 .iter()
                 .enumerate()
-                .map(|(k, &i)| {
-                    (
-                        k,
-                        plan(env, state.chefs[i], &targets, None).map_or(u32::MAX, |(_, d)| d),
-                    )
+                .filter_map(|(k, &i)| {
+                    let goal = targets(env, state, task, i);
+                    let usable = !collecting || goal.iter().any(|&t| state.counter(layout, t).is_some());
+                    if !usable {
+                        return None;
+                    }
+                    plan(env, state.chefs[i], &goal, None).map(|(_, d)| (d, k))
                 })
-                .min_by_key(|&(k, d)| (d, k))
-                .unwrap_or((0, 0));
+                .min();
+            let Some((_, k)) = best else { continue };
             tasks[free.remove(k)] = task;
         }
         tasks
     }
+}
+
+/// The floor cells reachable from `from`, chefs ignored.
+fn region(env: &Overcooked, from: Pos) -> Vec<bool> {
+    let layout = env.layout();
+    let mut seen = vec![false; layout.cells()];
+    let mut queue = VecDeque::new();
+    if let Some(i) = layout.index(from) {
+        seen[i] = true;
+        queue.push_back(from);
+    }
+    while let Some(p) = queue.pop_front() {
+        for d in Direction::ALL {
+            let q = p.step(d);
+            if let (true, Some(i)) = (layout.is_floor(q), layout.index(q)) {
+                if !seen[i] {
+                    seen[i] = true;
+                    queue.push_back(q);
+                }
+            }
+        }
+    }
+    seen
+}
+
+/// Whether a chef moving within `region` can face one of `targets`.
+fn can_face(env: &Overcooked, region: &[bool], targets: &[Pos]) -> bool {
+    let layout = env.layout();
+    targets.iter().any(|&t| {
+        Direction::ALL.iter().any(|&d| {
+            layout
+                .index(t.step(d))
+                .is_some_and(|i| region.get(i) == Some(&true))
+        })
+    })
+}
+
+/// The pots that are not full.
+fn open_pots(env: &Overcooked, state: &OvercookedState) -> Vec<Pos> {
+    env.layout()
+        .pots()
+        .iter()
+        .zip(&state.pots)
+        .filter(|(_, p)| !p.is_full())
+        .map(|(&pos, _)| pos)
+        .collect()
 }
 
 /// The pot a dish holder should wait at: ready first, then the one cooked longest, then the
@@ -134,8 +217,10 @@ fn best_pot(env: &Overcooked, state: &OvercookedState) -> Option<usize> {
         })
 }
 
-/// The tiles a chef must face to carry out `task`.
-fn targets(env: &Overcooked, state: &OvercookedState, task: Task) -> Vec<Pos> {
+/// The tiles chef `chef` must face to carry out `task`. Items on counters are fetched only by a
+/// chef that can use them (reach an open pot, a pot, a serving window); the other one takes new
+/// ones from the dispensers and hands them over.
+fn targets(env: &Overcooked, state: &OvercookedState, task: Task, chef: usize) -> Vec<Pos> {
     let layout = env.layout();
     let counters_with = |item: Option<Item>| {
         layout
@@ -144,28 +229,40 @@ fn targets(env: &Overcooked, state: &OvercookedState, task: Task) -> Vec<Pos> {
             .filter(|&p| state.counter(layout, p) == item)
             .collect::<Vec<_>>()
     };
+    let mine = || region(env, state.chefs[chef].pos);
     match task {
         Task::FetchOnion => {
             let mut t = layout.positions_of(Tile::OnionDispenser);
-            t.extend(counters_with(Some(Item::Onion)));
+            if can_face(env, &mine(), &open_pots(env, state)) {
+                t.extend(counters_with(Some(Item::Onion)));
+            }
             t
         }
         Task::FetchDish => {
             let mut t = layout.positions_of(Tile::DishDispenser);
-            t.extend(counters_with(Some(Item::Dish)));
+            if can_face(env, &mine(), layout.pots()) {
+                t.extend(counters_with(Some(Item::Dish)));
+            }
             t
         }
-        Task::FetchSoup => counters_with(Some(Item::Soup)),
-        Task::FillPot => layout
-            .pots()
-            .iter()
-            .zip(&state.pots)
-            .filter(|(_, p)| !p.is_full())
-            .map(|(&pos, _)| pos)
-            .collect(),
+        Task::FetchSoup => {
+            if can_face(env, &mine(), &layout.positions_of(Tile::Serve)) {
+                counters_with(Some(Item::Soup))
+            } else {
+                Vec::new()
+            }
+        }
+        Task::FillPot => open_pots(env, state),
         Task::PlateSoup(i) => layout.pots().get(i).copied().into_iter().collect(),
         Task::Serve => layout.positions_of(Tile::Serve),
         Task::PutDown => counters_with(None),
+        Task::HandOver => {
+            let theirs = region(env, state.chefs[1 - chef].pos);
+            counters_with(None)
+                .into_iter()
+                .filter(|&c| can_face(env, &theirs, &[c]))
+                .collect()
+        }
         Task::Idle => Vec::new(),
     }
 }
@@ -255,7 +352,7 @@ fn rank(task: Task) -> u8 {
         Task::FetchDish => 3,
         Task::FetchOnion => 4,
         Task::FetchSoup => 5,
-        Task::PutDown => 6,
+        Task::PutDown | Task::HandOver => 6,
         Task::Idle => 7,
     }
 }
@@ -265,7 +362,7 @@ fn rank(task: Task) -> u8 {
 fn leader_plan(env: &Overcooked, state: &OvercookedState, task: Task, chef: usize) -> Option<Plan> {
     let me = state.chefs[chef];
     let other = state.chefs[1 - chef];
-    let goal = targets(env, state, task);
+    let goal = targets(env, state, task, chef);
     let direct = plan_path(env, me, &goal, &[])?;
     match plan_path(env, me, &goal, &[other.pos]) {
         Some(around) if around.len <= direct.len => Some(around),
@@ -294,7 +391,7 @@ impl Policy for GreedyAgent {
         let me = state.chefs[chef];
         let them = state.chefs[other];
         let dist = |c: usize| {
-            plan(env, state.chefs[c], &targets(env, state, tasks[c]), None).map_or(u32::MAX, |p| p.1)
+            plan(env, state.chefs[c], &targets(env, state, tasks[c], c), None).map_or(u32::MAX, |p| p.1)
         };
         let floor_neighbours = |at: Pos, avoid: &[Pos]| -> Vec<Direction> {
             Direction::ALL
@@ -329,7 +426,7 @@ impl Policy for GreedyAgent {
             return leader_plan(env, state, tasks[chef], chef).map_or(Action::Stay, |p| p.first);
         }
         // Work that needs no step (an interact, a turn) never collides: do it.
-        if let Some((action, _)) = plan(env, me, &targets(env, state, tasks[chef]), None) {
+        if let Some((action, _)) = plan(env, me, &targets(env, state, tasks[chef], chef), None) {
             if next_cell(env, me, action) == me.pos && action != Action::Stay {
                 return action;
             }
@@ -353,7 +450,7 @@ impl Policy for GreedyAgent {
         if tasks[chef] == Task::Idle {
             return Action::Stay;
         }
-        let goal = targets(env, state, tasks[chef]);
+        let goal = targets(env, state, tasks[chef], chef);
         let next = route.get(1).copied();
         let blocked: Vec<Pos> = [Some(them.pos), next].into_iter().flatten().collect();
         match plan_path(env, me, &goal, &blocked) {
