@@ -34,6 +34,9 @@ impl Plan {
 
 type Key = (ObjectSet, AgentState, usize, usize);
 
+/// Best known cost of each node, with its predecessor and the object used to reach it.
+type Settled = HashMap<Key, (usize, Option<(Key, usize)>)>;
+
 /// The trajectory of `world` that `regex` accepts and that is cheapest to carry out in grid
 /// steps, with its route; `Ok(None)` when the regex accepts no feasible non-empty trajectory.
 ///
@@ -71,11 +74,10 @@ fn cheapest_accepted(world: &dyn GridWorld, dfa: &Dfa) -> Option<(String, usize)
     let objects = world.objects();
     let codes: Vec<String> = objects.iter().map(|o| o.kind.code()).collect();
     let start: Key = (world.grid().removed(), world.grid().agent(), dfa.start(), 0);
-    // Each settled node keeps its predecessor and the object used to reach it.
-    let mut best: HashMap<Key, (usize, Option<(Key, usize)>)> = HashMap::from([(start, (0, None))]);
+    let mut best: Settled = HashMap::from([(start, (0, None))]);
     let mut heap = BinaryHeap::from([Reverse((0usize, 0u64, start))]);
     let mut order = 0u64; // FIFO tie-break keeps the search deterministic.
-    let trajectory_of = |best: &HashMap<Key, (usize, Option<(Key, usize)>)>, mut key: Key| {
+    let trajectory_of = |best: &Settled, mut key: Key| {
         let mut used = Vec::new();
         while let Some((prev, object)) = best[&key].1 {
             used.push(object);
