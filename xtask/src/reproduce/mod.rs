@@ -203,9 +203,29 @@ fn sweep(figure: FigureName, scale: Scale, seed: u64) -> Result<Sweep<'static>> 
 
 /// Draws `<fig>.{png,svg,md}` into `figures` from the records in `dir`; returns the paths.
 pub fn render_figure(figure: FigureName, dir: &Path, figures: &Path) -> Result<Vec<PathBuf>> {
-    let records = store::load_records(dir)?;
+    let mut records = store::load_records(dir)?;
     if records.is_empty() {
         bail!("no records in {}", dir.display());
+    }
+    // Only the cells of the current protocol: records of cells an older protocol had (kept
+    // for provenance) do not leak into the figure. Keys do not depend on the seed.
+    let scale = if records[0].scale == "smoke" {
+        Scale::Smoke
+    } else {
+        Scale::Paper
+    };
+    let keys: std::collections::BTreeSet<String> = sweep(figure, scale, DEFAULT_SEED)?
+        .cells
+        .into_iter()
+        .map(|c| c.key)
+        .collect();
+    records.retain(|r| keys.contains(&r.key));
+    if records.is_empty() {
+        bail!(
+            "no records of the current {} protocol in {}",
+            figure.as_str(),
+            dir.display()
+        );
     }
     std::fs::create_dir_all(figures).with_context(|| format!("creating {}", figures.display()))?;
     let base = figures.join(figure.as_str());

@@ -47,13 +47,15 @@ pub struct OvercookedConfig {
     pub demonstrator_rollouts: usize,
     /// Random-pair rollouts (more negatives).
     pub random_rollouts: usize,
-    /// Probability of a random action of the noisy greedy demonstrator.
-    pub demonstrator_epsilon: f64,
+    /// Probability of a random action of the noisy greedy demonstrator: rollout i uses the
+    /// i-th step (mod 10) of a ladder from the first to the second value, a demonstrator of
+    /// varying skill that sometimes fails.
+    pub demonstrator_epsilon: (f64, f64),
     /// Out-of-distribution heuristic rollouts added to the test set (greedy chef paired with a
     /// chef of noise `heuristic_epsilon`).
     pub heuristic_rollouts: usize,
-    /// Noise of the heuristic policy's second chef.
-    pub heuristic_epsilon: f64,
+    /// Noise of the heuristic policy's second chef (a ladder as for the demonstrator).
+    pub heuristic_epsilon: (f64, f64),
     /// Demonstration counts (sampled from the training half).
     pub counts: Vec<usize>,
     /// Runs per count.
@@ -75,9 +77,9 @@ impl OvercookedConfig {
             steps: 100,
             demonstrator_rollouts: 400,
             random_rollouts: 200,
-            demonstrator_epsilon: 0.15,
+            demonstrator_epsilon: (0.1, 0.7),
             heuristic_rollouts: 100,
-            heuristic_epsilon: 0.3,
+            heuristic_epsilon: (0.0, 0.9),
             counts: vec![10, 20, 50, 100],
             runs: 5,
             noise_lambda: 20,
@@ -122,7 +124,7 @@ fn layout(name: &str) -> Result<Layout> {
 /// Labelled rollouts of a policy pair, each with its own seed.
 fn rollouts(
     env: &Overcooked,
-    make: &dyn Fn() -> [Box<dyn Policy>; 2],
+    make: &dyn Fn(usize) -> [Box<dyn Policy>; 2],
     count: usize,
     steps: u32,
     seed: u64,
@@ -134,7 +136,7 @@ fn rollouts(
     };
     (0..count)
         .map(|i| {
-            let [mut a, mut b] = make();
+            let [mut a, mut b] = make(i);
             let out = rollout(
                 env,
                 [a.as_mut(), b.as_mut()],
@@ -153,6 +155,14 @@ struct DataSet {
     heuristic: Vec<Labelled>,
     demonstrator: String,
 }
+
+/// Step `i % 10` of a ladder of ten values from `range.0` to `range.1`.
+fn ladder(range: (f64, f64), i: usize) -> f64 {
+    range.0 + (range.1 - range.0) * (i % 10) as f64 / 9.0
+}
+
+/// The smallest share of served-in-time rollouts for which the cloned policy is used.
+const MIN_SERVE_RATE: f64 = 0.05;
 
 /// The human trials imported by `cargo xtask data overcooked` (git-ignored).
 fn human_trials_path() -> PathBuf {
@@ -190,37 +200,67 @@ fn data_set(config: &OvercookedConfig, seed: u64) -> Result<DataSet> {
     let env = Overcooked::new(layout(&config.layout)?);
     let eps = config.demonstrator_epsilon;
     let cloned = cloned_policy(config, &env, derive_seed(seed, "cloning"))?;
-    let demonstrator = if cloned.is_some() {
-        "behaviour-cloned policy (human trials)".to_string()
-    } else {
-        format!("noisy greedy pair (epsilon {eps}) standing in for the cloned policy")
-    };
-    let mut pool = match &cloned {
-        Some(policy) => rollouts(
+    let cloned_pool = cloned.as_ref().map(|policy| {
+        rollouts(
             &env,
-            &|| [Box::new(policy.clone()), Box::new(policy.clone())],
+            &|_| [Box::new(policy.clone()), Box::new(policy.clone())],
             config.demonstrator_rollouts,
             config.steps,
             seed,
             "demonstrator",
-        ),
-        None => rollouts(
-            &env,
-            &|| {
-                [
-                    Box::new(NoisyGreedyAgent::new(eps)),
-                    Box::new(NoisyGreedyAgent::new(eps)),
-                ]
-            },
-            config.demonstrator_rollouts,
-            config.steps,
-            seed,
-            "demonstrator",
-        ),
+        )
+    });
+    let served = |pool: &[Labelled]| pool.iter().filter(|l| l.label).count();
+    // The cloned policy is the paper's demonstrator, but only if it succeeds often enough to
+    // give positives; otherwise the noisy greedy pair stands in, and the note says why.
+    let (mut pool, demonstrator) = match cloned_pool {
+        Some(pool) if served(&pool) as f64 >= MIN_SERVE_RATE * pool.len() as f64 => {
+            let note = format!(
+                "behaviour-cloned policy of the human trials ({} of {} rollouts served within 50 \
+                 timesteps)",
+                served(&pool),
+                pool.len()
+            );
+            (pool, note)
+        }
+        other => {
+            let why = match &other {
+                Some(pool) => format!(
+                    "the policy cloned from the human trials served within 50 timesteps in only {} \
+                     of {} rollouts",
+                    served(pool),
+                    pool.len()
+                ),
+                None => "the human trials are not imported (`cargo xtask data overcooked`)".into(),
+            };
+            let pool = rollouts(
+                &env,
+                &|i| {
+                    let e = ladder(eps, i);
+                    [
+                        Box::new(NoisyGreedyAgent::new(e)),
+                        Box::new(NoisyGreedyAgent::new(e)),
+                    ]
+                },
+                config.demonstrator_rollouts,
+                config.steps,
+                seed,
+                "demonstrator",
+            );
+            let note = format!(
+                "noisy greedy pair (epsilon {} to {}; {} of {} rollouts served within 50 timesteps) \
+                 standing in for the cloned policy, because {why}",
+                eps.0,
+                eps.1,
+                served(&pool),
+                pool.len()
+            );
+            (pool, note)
+        }
     };
     pool.extend(rollouts(
         &env,
-        &|| [Box::new(RandomAgent), Box::new(RandomAgent)],
+        &|_| [Box::new(RandomAgent), Box::new(RandomAgent)],
         config.random_rollouts,
         config.steps,
         seed,
@@ -232,7 +272,12 @@ fn data_set(config: &OvercookedConfig, seed: u64) -> Result<DataSet> {
     let h = config.heuristic_epsilon;
     let heuristic = rollouts(
         &env,
-        &|| [Box::new(GreedyAgent), Box::new(NoisyGreedyAgent::new(h))],
+        &|i| {
+            [
+                Box::new(GreedyAgent),
+                Box::new(NoisyGreedyAgent::new(ladder(h, i))),
+            ]
+        },
         config.heuristic_rollouts,
         config.steps,
         seed,
@@ -432,7 +477,7 @@ pub fn render(records: &[Record], base: &Path) -> Result<Vec<PathBuf>> {
         .enumerate()
         .map(|(i, k)| (k.name().to_string(), i, false))
         .collect();
-    let title = if demonstrator.starts_with("behaviour") {
+    let title = if demonstrator.starts_with("behaviour-cloned") {
         "Figure 5: Overcooked, demonstrations from the behaviour-cloned policy".to_string()
     } else {
         "Figure 5: Overcooked (noisy greedy demonstrator standing in for the cloned policy)".to_string()
