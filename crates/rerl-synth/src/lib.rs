@@ -75,6 +75,9 @@
 //! no new vector appeared since a level `n` and every level up to what children of level `n`
 //! can reach has been built.
 //!
+//! Layer: above `rerl-lang` (regex trees and cost models); `rerl-reward` and the `rerl` CLI call
+//! [`synthesize`]; `cargo xtask bench synth DIR` measures it.
+//!
 //! **Architecture Invariant:** this crate does no I/O; it depends only on `rerl-lang`.
 
 mod bits;
