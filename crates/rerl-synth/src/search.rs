@@ -82,7 +82,8 @@ pub enum StopReason {
 /// One solution.
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Solution {
-    /// The regex, as built by the search.
+    /// The regex the search built, with nested concatenations and unions flattened into n-ary
+    /// nodes ([`Regex::flatten`], which keeps the cost).
     pub regex: Regex,
     /// Its cost under the search's model.
     pub cost: Cost,
@@ -153,7 +154,7 @@ pub fn synthesize(examples: &Examples, options: &SynthOptions) -> Result<Outcome
         .found
         .iter()
         .map(|f| Solution {
-            regex: engine.regex(f.node),
+            regex: engine.regex(f.node).flatten(),
             cost: f.cost,
             errors: f.errors,
         })
