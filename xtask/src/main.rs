@@ -5,6 +5,7 @@
 use clap::{Parser, Subcommand};
 
 mod bench_lstm;
+mod bench_rerl;
 mod bench_synth;
 mod data;
 mod plot;
@@ -41,6 +42,8 @@ enum Bench {
     Synth(bench_synth::Args),
     /// Train the LSTM baselines on a fixed shape and report milliseconds per iteration.
     Lstm(bench_lstm::Args),
+    /// Solve the B.4 demonstrations of every Table 3 task exactly and report times and sizes.
+    Rerl(bench_rerl::Args),
 }
 
 #[derive(Subcommand)]
@@ -53,6 +56,7 @@ fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
         Command::Bench(Bench::Synth(args)) => bench_synth::run(args),
         Command::Bench(Bench::Lstm(args)) => bench_lstm::run(args),
+        Command::Bench(Bench::Rerl(args)) => bench_rerl::run(args),
         Command::Data(Data::Overcooked(args)) => data::overcooked(args),
         Command::Reproduce(args) => reproduce::run(args),
         Command::Plot(args) => plot::run(args),
