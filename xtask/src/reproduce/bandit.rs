@@ -243,8 +243,9 @@ pub fn sweep(scale: Scale, figure_seed: u64) -> Result<Sweep<'static>> {
     let config = BanditConfig::new(scale);
     let problem_seed = derive_seed(figure_seed, "fig6/contexts");
     let mut cells = Vec::new();
-    for &k in &config.ks {
-        for run in 0..config.runs {
+    // Runs outermost: a sweep stopped early (or one shard) still covers every k.
+    for run in 0..config.runs {
+        for &k in &config.ks {
             for name in &config.models {
                 let key = format!("fig6/k{k}/run{run}/{name}");
                 let config = config.clone();

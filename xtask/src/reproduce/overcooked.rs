@@ -41,7 +41,8 @@ const CRAMPED_ROOM: [&str; 4] = ["XXPXX", "O  2O", "X1  X", "XDXSX"];
 pub struct OvercookedConfig {
     /// The layout's name.
     pub layout: String,
-    /// Timesteps per rollout (the label looks at the first 50).
+    /// Timesteps per rollout: 50, the label's horizon, so that a trajectory is the interaction
+    /// string of the labelled window (the paper's examples, `OPOPOPDPS`, end at the serve).
     pub steps: u32,
     /// Demonstrator rollouts (noisy greedy pair standing in for the cloned policy).
     pub demonstrator_rollouts: usize,
@@ -74,7 +75,7 @@ impl OvercookedConfig {
     pub fn new(scale: Scale) -> Self {
         let base = OvercookedConfig {
             layout: "cramped_room".into(),
-            steps: 100,
+            steps: 50,
             demonstrator_rollouts: 400,
             random_rollouts: 200,
             demonstrator_epsilon: (0.1, 0.7),
@@ -82,7 +83,7 @@ impl OvercookedConfig {
             heuristic_epsilon: (0.0, 0.9),
             counts: vec![10, 20, 50, 100],
             runs: 5,
-            noise_lambda: 20,
+            noise_lambda: 200,
             cloning_epochs: 100,
             settings: ModelSettings {
                 lstm_iterations: 6000,
