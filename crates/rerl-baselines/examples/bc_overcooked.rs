@@ -4,8 +4,11 @@
 //! ```text
 //! cargo xtask data overcooked      # writes experiments/data/overcooked/{train,test}_trials.jsonl
 //! RAYON_NUM_THREADS=1 cargo run -p rerl-baselines --release --example bc_overcooked -- \
-//!     experiments/data/overcooked cramped_room [EPOCHS] [LEARNING_RATE]
+//!     experiments/data/overcooked cramped_room [EPOCHS] [LEARNING_RATE] [KEY=VALUE...]
 //! ```
+//!
+//! `KEY=VALUE` sets a field of `CloningConfig`: `hidden`, `epochs`, `batch`, `lr`, `seed`,
+//! `stay_weight`, `temperature`, `unstick`.
 
 use std::path::PathBuf;
 
@@ -59,12 +62,26 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (env, train) = load(&dir, "train", &layout)?;
     let (_, test) = load(&dir, "test", &layout)?;
     let mut config = CloningConfig::default();
-    if let Some(epochs) = args.next() {
-        config.epochs = epochs.parse()?;
+    for (i, arg) in args.enumerate() {
+        let (key, value) = match arg.split_once('=') {
+            Some(kv) => kv,
+            None if i == 0 => ("epochs", arg.as_str()),
+            None if i == 1 => ("lr", arg.as_str()),
+            None => return Err(format!("argument {arg:?} is not KEY=VALUE").into()),
+        };
+        match key {
+            "hidden" => config.hidden = value.parse()?,
+            "epochs" => config.epochs = value.parse()?,
+            "batch" => config.batch = value.parse()?,
+            "lr" => config.learning_rate = value.parse()?,
+            "seed" => config.seed = value.parse()?,
+            "stay_weight" => config.stay_weight = value.parse()?,
+            "temperature" => config.temperature = value.parse()?,
+            "unstick" => config.unstick = value.parse()?,
+            _ => return Err(format!("unknown key {key:?}").into()),
+        }
     }
-    if let Some(lr) = args.next() {
-        config.learning_rate = lr.parse()?;
-    }
+    println!("{config:?}");
     let start = std::time::Instant::now();
     let policy = ClonedPolicy::fit(&train, &config)?;
     println!(
@@ -80,9 +97,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         policy.accuracy(&train),
         policy.accuracy(&test)
     );
+    let moves = |d: &[Demonstration]| -> Vec<Demonstration> {
+        d.iter().filter(|d| d.action != Action::Stay).cloned().collect()
+    };
+    println!(
+        "on the frames whose action is not Stay: train {:.3}, test {:.3}",
+        policy.accuracy(&moves(&train)),
+        policy.accuracy(&moves(&test))
+    );
     type Pair = Box<dyn Fn() -> [Box<dyn Policy>; 2]>;
     let (sampling, likely) = (policy.clone(), policy.clone().deterministic());
-    let pairs: [(&str, Pair); 4] = [
+    let with_greedy = policy.clone();
+    let pairs: [(&str, Pair); 5] = [
         (
             "BC (sampling)",
             Box::new(move || [Box::new(sampling.clone()), Box::new(sampling.clone())]),
@@ -90,6 +116,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         (
             "BC (most likely)",
             Box::new(move || [Box::new(likely.clone()), Box::new(likely.clone())]),
+        ),
+        (
+            "BC + greedy",
+            Box::new(move || [Box::new(with_greedy.clone()), Box::new(GreedyAgent)]),
         ),
         (
             "greedy",

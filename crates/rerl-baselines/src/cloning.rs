@@ -6,13 +6,22 @@
 //! the behaviour-cloning agents of the Overcooked-AI study; it is trained on candle by Adam on
 //! the cross-entropy, over seeded shuffled minibatches. After training the weights are copied
 //! out of candle so that acting is an infallible, allocation-light forward pass.
+//!
+//! Two departures from plain cloning make the policy serve (measured by the `bc_overcooked`
+//! example on cramped_room, 200 seeded 50-step rollouts of a cloned pair): about 72% of the
+//! human frames are `Stay`, so with the plain cross-entropy the sampled pair serves within 50
+//! steps in none of them. [`CloningConfig::stay_weight`] (0.2) down-weights those frames in the
+//! loss, and [`CloningConfig::unstick`] applies Overcooked-AI's rule that a chef which has not
+//! moved, turned or picked anything up for 3 steps does not repeat what it tried; together the
+//! sampled pair serves within 50 steps in about 40% of rollouts (the human pairs: 277 of 380
+//! 50-step windows), the most-likely pair in about 70%.
 
 use candle_core::{DType, Device, Tensor};
 use candle_nn::{AdamW, Linear, Module, Optimizer, ParamsAdamW, VarBuilder};
 use rand::seq::SliceRandom;
 use rand::{Rng, RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rerl_envs::overcooked::{Action, FEATURE_LEN};
+use rerl_envs::overcooked::{Action, Chef, FEATURE_LEN};
 use rerl_envs::{Overcooked, OvercookedState, Policy};
 
 use crate::params::Layout;
@@ -37,6 +46,17 @@ pub struct CloningConfig {
     /// Act by sampling from the predicted distribution (`true`, the default: a deterministic
     /// cloned policy gets stuck where humans hesitate) or by its most likely action.
     pub sample: bool,
+    /// Weight of the frames whose action is `Stay` in the cross-entropy (0.2): most human
+    /// frames are idle time, and a policy fitted to them mostly waits. 1 is the plain
+    /// cross-entropy, 0 drops those frames.
+    pub stay_weight: f32,
+    /// Temperature of the sampled distribution (1): logits are divided by it before the
+    /// softmax, so below 1 sharpens towards the most likely action.
+    pub temperature: f32,
+    /// Overcooked-AI's unsticking rule (3): when the chef's position, facing and held item
+    /// have stayed the same for this many steps of a rollout, the actions it took in them are
+    /// ruled out for the next one. 0 turns it off.
+    pub unstick: usize,
 }
 
 impl Default for CloningConfig {
@@ -48,6 +68,9 @@ impl Default for CloningConfig {
             learning_rate: 0.001,
             seed: 0,
             sample: true,
+            stay_weight: 0.2,
+            temperature: 1.0,
+            unstick: 3,
         }
     }
 }
@@ -113,9 +136,16 @@ impl Dense {
 
 /// The behaviour-cloned policy. Implements `rerl-envs`' [`Policy`] for either chef.
 #[derive(Debug, Clone)]
+///
+/// Acting keeps a short memory of the chef's recent (timestep, chef, action) triples for the
+/// unsticking rule; it starts afresh whenever a rollout's timesteps do not follow on, so one
+/// clone per chef and rollout (or a clone reused across rollouts) acts the same.
 pub struct ClonedPolicy {
     layers: [Dense; 3],
     sample: bool,
+    temperature: f32,
+    unstick: usize,
+    history: Vec<(u32, Chef, Action)>,
 }
 
 fn mlp(vb: &VarBuilder<'_>, hidden: usize) -> candle_core::Result<[Linear; 3]> {
@@ -130,6 +160,26 @@ fn logits(layers: &[Linear; 3], x: &Tensor) -> candle_core::Result<Tensor> {
     let h = layers[0].forward(x)?.relu()?;
     let h = layers[1].forward(&h)?.relu()?;
     layers[2].forward(&h)
+}
+
+/// The mean of the cross-entropies of a minibatch, each weighted by `w`, over their sum `total`.
+fn weighted_cross_entropy(
+    layers: &[Linear; 3],
+    x: &[f32],
+    y: &[u32],
+    w: &[f32],
+    total: f32,
+) -> candle_core::Result<Tensor> {
+    let n = y.len();
+    let xs = Tensor::from_slice(x, (n, FEATURE_LEN), &Device::Cpu)?;
+    let ys = Tensor::from_slice(y, (n, 1), &Device::Cpu)?;
+    let ws = Tensor::from_slice(w, n, &Device::Cpu)?;
+    let log_p = candle_nn::ops::log_softmax(&logits(layers, &xs)?, 1)?;
+    let picked = log_p.gather(&ys, 1)?.squeeze(1)?;
+    picked
+        .mul(&ws)?
+        .sum_all()?
+        .affine(-1.0 / f64::from(total.max(f32::MIN_POSITIVE)), 0.0)
 }
 
 impl ClonedPolicy {
@@ -155,6 +205,33 @@ impl ClonedPolicy {
                 reason: "hidden size and batch size must be positive".to_string(),
             });
         }
+        if !(config.stay_weight.is_finite() && config.stay_weight >= 0.0) {
+            return Err(BaselineError::Config {
+                model: NAME.to_string(),
+                reason: format!("stay weight {} is not a finite number >= 0", config.stay_weight),
+            });
+        }
+        if !(config.temperature.is_finite() && config.temperature > 0.0) {
+            return Err(BaselineError::Config {
+                model: NAME.to_string(),
+                reason: format!("temperature {} is not a finite number > 0", config.temperature),
+            });
+        }
+        let weight = |d: &Demonstration| {
+            if d.action == Action::Stay {
+                config.stay_weight
+            } else {
+                1.0
+            }
+        };
+        // Frames of weight 0 take no part in training at all.
+        let mut order: Vec<usize> = (0..data.len()).filter(|&i| weight(&data[i]) > 0.0).collect();
+        if order.is_empty() {
+            return Err(BaselineError::Config {
+                model: NAME.to_string(),
+                reason: "every demonstration is Stay and the stay weight is 0".to_string(),
+            });
+        }
         let err = BaselineError::candle(NAME);
         let mut layout = Layout::default();
         layout.push_linear("l1", FEATURE_LEN, config.hidden);
@@ -170,23 +247,22 @@ impl ClonedPolicy {
             ..ParamsAdamW::default()
         };
         let mut opt = AdamW::new(varmap.all_vars(), params).map_err(BaselineError::candle(NAME))?;
-        let mut order: Vec<usize> = (0..data.len()).collect();
         let mut x = Vec::with_capacity(config.batch * FEATURE_LEN);
         let mut y = Vec::with_capacity(config.batch);
+        let mut wts = Vec::with_capacity(config.batch);
         for _ in 0..config.epochs {
             order.shuffle(&mut rng);
             for chunk in order.chunks(config.batch) {
                 x.clear();
                 y.clear();
+                wts.clear();
                 for &i in chunk {
                     x.extend_from_slice(&data[i].features);
                     y.push(data[i].action.index() as u32);
+                    wts.push(weight(&data[i]));
                 }
-                let xs = Tensor::from_slice(&x, (chunk.len(), FEATURE_LEN), &Device::Cpu);
-                let ys = Tensor::from_slice(&y, chunk.len(), &Device::Cpu);
-                let loss = xs
-                    .and_then(|xs| logits(&layers, &xs))
-                    .and_then(|l| ys.and_then(|ys| candle_nn::loss::cross_entropy(&l, &ys)))
+                let total: f32 = wts.iter().sum();
+                let loss = weighted_cross_entropy(&layers, &x, &y, &wts, total)
                     .map_err(BaselineError::candle(NAME))?;
                 opt.backward_step(&loss).map_err(BaselineError::candle(NAME))?;
             }
@@ -199,6 +275,9 @@ impl ClonedPolicy {
                 Dense::from_linear(l3)?,
             ],
             sample: config.sample,
+            temperature: config.temperature,
+            unstick: config.unstick,
+            history: Vec::new(),
         })
     }
 
@@ -242,6 +321,62 @@ impl ClonedPolicy {
     }
 }
 
+impl ClonedPolicy {
+    /// The distribution [`Policy::act`] samples from: [`ClonedPolicy::probabilities`] at the
+    /// configured temperature, with the actions of a stuck spell ruled out (see
+    /// [`CloningConfig::unstick`]). `tried` lists those actions.
+    fn acting_distribution(&self, features: &[f32], tried: &[Action]) -> [f32; ACTIONS] {
+        let mut p = self.probabilities(features);
+        if self.temperature != 1.0 {
+            let inv = 1.0 / self.temperature;
+            for v in &mut p {
+                *v = v.max(f32::MIN_POSITIVE).powf(inv);
+            }
+        }
+        for a in tried {
+            p[a.index()] = 0.0;
+        }
+        let sum: f32 = p.iter().sum();
+        if sum > 0.0 && sum.is_finite() {
+            p.map(|v| v / sum)
+        } else {
+            // Everything likely was tried: any untried action, evenly.
+            let mut q = [0.0; ACTIONS];
+            for (i, v) in q.iter_mut().enumerate() {
+                if !tried.contains(&Action::ALL[i]) {
+                    *v = 1.0;
+                }
+            }
+            let n: f32 = q.iter().sum();
+            q.map(|v| v / n.max(1.0))
+        }
+    }
+
+    /// The actions of the last [`CloningConfig::unstick`] steps when the chef stood still
+    /// through them (same position, facing and held item as now), `Stay` included; else none.
+    fn stuck_actions(&mut self, state: &OvercookedState, me: Chef) -> Vec<Action> {
+        if self
+            .history
+            .last()
+            .is_some_and(|&(t, _, _)| t + 1 != state.timestep)
+        {
+            self.history.clear();
+        }
+        let k = self.unstick;
+        if k == 0 || self.history.len() < k {
+            return Vec::new();
+        }
+        let recent = &self.history[self.history.len() - k..];
+        if recent.iter().all(|&(_, c, _)| c == me) {
+            let mut tried = vec![Action::Stay];
+            tried.extend(recent.iter().map(|&(_, _, a)| a));
+            tried
+        } else {
+            Vec::new()
+        }
+    }
+}
+
 impl Policy for ClonedPolicy {
     fn act(
         &mut self,
@@ -251,18 +386,31 @@ impl Policy for ClonedPolicy {
         rng: &mut dyn RngCore,
     ) -> Action {
         let features = env.features(state, chef);
-        if !self.sample {
-            return self.most_likely(&features);
-        }
-        let p = self.probabilities(&features);
-        let mut u: f32 = rng.random();
-        for (i, &pi) in p.iter().enumerate() {
-            if u < pi {
-                return Action::ALL[i];
+        let me = state.chefs[chef.min(1)];
+        let tried = self.stuck_actions(state, me);
+        let action = if !self.sample && tried.is_empty() {
+            self.most_likely(&features)
+        } else {
+            let p = self.acting_distribution(&features, &tried);
+            let mut u: f32 = rng.random();
+            let mut pick = None;
+            for (i, &pi) in p.iter().enumerate() {
+                if pi > 0.0 && u < pi {
+                    pick = Some(Action::ALL[i]);
+                    break;
+                }
+                u -= pi;
             }
-            u -= pi;
+            // Rounding can leave `u` just above the total: take the last possible action.
+            pick.or_else(|| (0..ACTIONS).rev().find(|&i| p[i] > 0.0).map(|i| Action::ALL[i]))
+                .unwrap_or(Action::Stay)
+        };
+        self.history.push((state.timestep, me, action));
+        let keep = self.unstick.max(1);
+        if self.history.len() > keep {
+            self.history.drain(..self.history.len() - keep);
         }
-        Action::Stay
+        action
     }
 }
 
@@ -345,8 +493,113 @@ mod tests {
         assert!(greedy.label, "the greedy pair serves within 50 steps");
     }
 
+    /// The fixture with every action replaced by `Stay`: a demonstrator that never moves.
+    fn idle(env: &Overcooked) -> Vec<Demonstration> {
+        fixture(env)
+            .into_iter()
+            .map(|d| Demonstration {
+                action: Action::Stay,
+                ..d
+            })
+            .collect()
+    }
+
+    fn mean_stay(policy: &ClonedPolicy, data: &[Demonstration]) -> f32 {
+        let sum: f32 = data
+            .iter()
+            .map(|d| policy.probabilities(&d.features)[Action::Stay.index()])
+            .sum();
+        sum / data.len() as f32
+    }
+
+    #[test]
+    fn down_weighted_stay_frames_make_stay_less_likely() {
+        let env = cramped();
+        // Half the frames of the fixture turned into idle time.
+        let mut data = fixture(&env);
+        let n = data.len();
+        data.extend(idle(&env).into_iter().take(n));
+        let fit = |stay_weight| {
+            let config = CloningConfig {
+                stay_weight,
+                ..small()
+            };
+            ClonedPolicy::fit(&data, &config).unwrap()
+        };
+        let (plain, down, dropped) = (fit(1.0), fit(0.1), fit(0.0));
+        let (p1, p01, p0) = (
+            mean_stay(&plain, &data),
+            mean_stay(&down, &data),
+            mean_stay(&dropped, &data),
+        );
+        assert!(p1 > p01 + 0.1 && p01 > p0, "P(Stay): {p1} {p01} {p0}");
+    }
+
+    #[test]
+    fn a_stuck_chef_is_unstuck_after_the_configured_steps() {
+        let env = cramped();
+        let data = idle(&env);
+        let config = |unstick| CloningConfig {
+            stay_weight: 1.0,
+            unstick,
+            ..small()
+        };
+        let moves = |unstick| {
+            let policy = ClonedPolicy::fit(&data, &config(unstick))
+                .unwrap()
+                .deterministic();
+            let (mut a, mut b) = (policy.clone(), policy);
+            let record = RolloutConfig {
+                steps: 20,
+                record: true,
+                ..RolloutConfig::default()
+            };
+            let r = rollout(&env, [&mut a, &mut b], &record, 5);
+            r.steps
+                .iter()
+                .filter(|(_, joint)| joint[0] != Action::Stay)
+                .count()
+        };
+        assert_eq!(moves(0), 0, "a policy cloned from idle chefs stays put");
+        let unstuck = moves(3);
+        assert!(unstuck >= 3, "{unstuck} non-Stay actions in 20 steps");
+        assert!(
+            unstuck <= 10,
+            "{unstuck} non-Stay actions: it is unstuck too often"
+        );
+    }
+
     #[test]
     fn bad_input_is_an_error() {
+        let env = cramped();
+        let data = fixture(&env);
+        for bad in [
+            CloningConfig {
+                temperature: 0.0,
+                ..small()
+            },
+            CloningConfig {
+                temperature: f32::NAN,
+                ..small()
+            },
+            CloningConfig {
+                stay_weight: -1.0,
+                ..small()
+            },
+        ] {
+            assert!(matches!(
+                ClonedPolicy::fit(&data, &bad),
+                Err(BaselineError::Config { .. })
+            ));
+        }
+        let no_weight = CloningConfig {
+            stay_weight: 0.0,
+            ..small()
+        };
+        assert!(matches!(
+            ClonedPolicy::fit(&idle(&env), &no_weight),
+            Err(BaselineError::Config { .. })
+        ));
         assert!(matches!(
             ClonedPolicy::fit(&[], &small()),
             Err(BaselineError::EmptyData { .. })
