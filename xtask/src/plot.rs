@@ -390,7 +390,8 @@ fn draw_line_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Li
             (0.0, 1.0)
         } else {
             let margin = (hi - lo) * 0.05;
-            ((lo - margin).min(0.0).max(lo - margin), hi + margin)
+            // Non-negative data (regret, AUC) keeps its zero line.
+            (if lo >= 0.0 { 0.0 } else { lo - margin }, hi + margin)
         }
     });
     let mut builder = ChartBuilder::on(area);
