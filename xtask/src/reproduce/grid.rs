@@ -402,13 +402,13 @@ impl DataEfficiencyConfig {
     /// The protocol at `scale`.
     pub fn new(scale: Scale) -> Self {
         match scale {
-            // Four training environments (16 runs) and K up to 4: the LSTMs' training time grows
-            // with the data, and K = 8 with 8 environments would take most of an hour here.
+            // Eight training environments (32 runs, as figure 2) and K up to 4: the LSTMs'
+            // training time grows with the data, and K = 8 would take most of an hour here.
             Scale::Paper => DataEfficiencyConfig {
                 tasks: world::TABLE3.iter().map(|s| s.to_string()).collect(),
                 ks: vec![1, 2, 4],
                 rerl_ks: vec![1, 2],
-                train_envs: 4,
+                train_envs: 8,
                 test_envs: 4,
                 settings: settings(scale),
             },
