@@ -32,6 +32,9 @@ use super::store::{nan, Record};
 use super::{Cell, Scale, Sweep};
 use crate::plot::{self, Layout as PlotLayout, LinePanel, LineSeries};
 
+#[path = "overcooked_human.rs"]
+mod human;
+
 /// cramped_room of the Overcooked-AI layouts (NOTES.md section 3), used when `RERL_DATA` does not
 /// point at the layout files.
 const CRAMPED_ROOM: [&str; 4] = ["XXPXX", "O  2O", "X1  X", "XDXSX"];
@@ -403,10 +406,21 @@ pub fn sweep(scale: Scale, figure_seed: u64) -> Result<Sweep<'static>> {
             }
         }
     }
-    Ok(Sweep {
-        cells,
-        config: serde_json::to_value(&config)?,
-    })
+    // The second experiment, on windows of the human trials, when they are imported.
+    let human_status = match human::cells(&config, figure_seed) {
+        Ok(human) => {
+            let status = format!("{} cells", human.len());
+            cells.extend(human);
+            status
+        }
+        Err(why) => {
+            eprintln!("fig5: human-window variant {why}");
+            why
+        }
+    };
+    let mut config = serde_json::to_value(&config)?;
+    config["human_windows"] = Value::from(human_status);
+    Ok(Sweep { cells, config })
 }
 
 /// Table and plots of figure 5.
@@ -419,6 +433,8 @@ pub fn render(records: &[Record], base: &Path) -> Result<Vec<PathBuf>> {
     let mut failed = 0;
     let mut demonstrator = String::new();
     let mut regexes: BTreeSet<String> = BTreeSet::new();
+    let (human_records, records): (Vec<&Record>, Vec<&Record>) =
+        records.iter().partition(|r| r.key.starts_with("fig5/human/"));
     for record in records {
         let m: OvercookedMetrics = record.metrics_as()?;
         let key = (
@@ -484,22 +500,39 @@ pub fn render(records: &[Record], base: &Path) -> Result<Vec<PathBuf>> {
         "Figure 5: Overcooked (noisy greedy demonstrator standing in for the cloned policy)".to_string()
     };
     let title = title.as_str();
+    let mut panels = vec![LinePanel {
+        title: "cramped_room rollouts, positive = soup served within 50 timesteps".into(),
+        x_label: "demonstrations".into(),
+        y_label: "AUC (AP)".into(),
+        series,
+        y_range: Some((0.0, 1.05)),
+        integer_x: true,
+    }];
+    let human = human::summary(&human_records)?;
+    let mut sections = vec![("Results".to_string(), table.to_markdown())];
+    if let Some(h) = &human {
+        panels.push(LinePanel {
+            title: "windows of the human trials (cramped_room, 50 timesteps)".into(),
+            x_label: "demonstrations".into(),
+            y_label: "AUC (AP)".into(),
+            series: h.series.clone(),
+            y_range: Some((0.0, 1.05)),
+            integer_x: true,
+        });
+        sections.push((
+            "Windows of the human trials".to_string(),
+            format!("{}\n\n{}", h.about, h.table.to_markdown()),
+        ));
+    }
     let mut written = plot::lines(
         base,
         &PlotLayout {
             title,
             legend: &legend,
-            columns: 1,
-            panel_size: (960, 420),
+            columns: panels.len(),
+            panel_size: (720, 420),
         },
-        &[LinePanel {
-            title: "cramped_room, positive = soup served within 50 timesteps".into(),
-            x_label: "demonstrations".into(),
-            y_label: "AUC (AP)".into(),
-            series,
-            y_range: Some((0.0, 1.05)),
-            integer_x: true,
-        }],
+        &panels,
     )?;
     let regex_list: Vec<String> = regexes.iter().take(8).map(|r| format!("`{r}`")).collect();
     let about = format!(
@@ -512,7 +545,7 @@ pub fn render(records: &[Record], base: &Path) -> Result<Vec<PathBuf>> {
          RERL regexes: {}",
         regex_list.join(", ")
     );
-    let md = document(title, &about, &[("Results".to_string(), table.to_markdown())]);
+    let md = document(title, &about, &sections);
     let md_path = base.with_extension("md");
     std::fs::write(&md_path, md).with_context(|| format!("writing {}", md_path.display()))?;
     written.push(md_path);
