@@ -12,6 +12,7 @@ use rerl_lang::{Cost, Regex};
 use rustc_hash::FxHashSet;
 
 use crate::bits::{self, for_each_bit, transpose64};
+use crate::prune::{Pruner, Sources};
 use crate::store::{flag, Node, Store};
 use crate::universe::{Ext, Universe};
 use crate::StopReason;
@@ -203,12 +204,19 @@ pub(crate) struct Engine {
     symbols: Vec<char>,
     pub sink: Sink,
     buf: Buffers,
+    /// Budgeted pruning (see [`crate::prune`]); None: every new vector is stored.
+    pub pruner: Option<Pruner>,
+    /// Most contexts a pruner may enumerate.
+    pub context_cap: usize,
 }
 
 /// What [`Engine::run`] reports.
 pub(crate) struct RunEnd {
     pub stop: StopReason,
     pub max_level: Cost,
+    /// The search ended (budget reached, or nothing new under pruning) without proving that no
+    /// cheaper solution exists beyond the budget: a larger budget may still find one.
+    pub over_budget: bool,
 }
 
 impl Engine {
@@ -231,6 +239,8 @@ impl Engine {
             symbols,
             sink,
             buf,
+            pruner: None,
+            context_cap: 4096,
         }
     }
 
@@ -246,6 +256,7 @@ impl Engine {
             return RunEnd {
                 stop: StopReason::Found,
                 max_level,
+                over_budget: false,
             };
         }
         loop {
@@ -254,11 +265,23 @@ impl Engine {
                 return RunEnd {
                     stop: StopReason::MaxCost,
                     max_level,
+                    over_budget: false,
+                };
+            }
+            if self.pruner.as_ref().is_some_and(|p| c > p.budget) {
+                return RunEnd {
+                    stop: StopReason::Exhausted,
+                    max_level,
+                    over_budget: true,
                 };
             }
             while built + d <= c {
                 if let Err(Halt::Limit(stop)) = self.build_level(built) {
-                    return RunEnd { stop, max_level };
+                    return RunEnd {
+                        stop,
+                        max_level,
+                        over_budget: false,
+                    };
                 }
                 if self.levels[built].as_ref().is_some_and(|l| l.len() > 0) {
                     last_new = Some(built);
@@ -276,7 +299,12 @@ impl Engine {
                     } else {
                         StopReason::Exhausted
                     };
-                    return RunEnd { stop, max_level };
+                    let over_budget = !self.sink.full() && self.pruner.as_ref().is_some_and(|p| p.pruned > 0);
+                    return RunEnd {
+                        stop,
+                        max_level,
+                        over_budget,
+                    };
                 }
             }
             self.sink.max_err = match self.sink.lambda {
@@ -288,6 +316,7 @@ impl Engine {
                         return RunEnd {
                             stop: StopReason::Found,
                             max_level,
+                            over_budget: false,
                         };
                     }
                     if l == 0 {
@@ -303,9 +332,16 @@ impl Engine {
                     return RunEnd {
                         stop: StopReason::Found,
                         max_level: cost,
+                        over_budget: false,
                     }
                 }
-                Err(Halt::Limit(stop)) => return RunEnd { stop, max_level },
+                Err(Halt::Limit(stop)) => {
+                    return RunEnd {
+                        stop,
+                        max_level,
+                        over_budget: false,
+                    }
+                }
             }
             max_level = cost;
             if let Some(f) = on_level {
@@ -315,9 +351,43 @@ impl Engine {
         }
     }
 
+    /// The context budget for pruning level `m`, enumerating the contexts when first needed.
+    fn prune_budget(&mut self, m: usize) -> Option<usize> {
+        let units = self.units;
+        let p = self.pruner.as_mut()?;
+        if m <= units.max_leaf() {
+            return None;
+        }
+        let k = p.budget.saturating_sub(m);
+        if !p.enumerated && k < m {
+            let store = &self.store;
+            let row = |id: u32| store.row(id);
+            let src = Sources {
+                u: &self.u,
+                levels: self
+                    .levels
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(i, l)| l.as_ref().map(|l| (i, l.start, l.end)))
+                    .collect(),
+                row: &row,
+                concat: units.concat,
+                union: units.union,
+                star: units.star,
+                option: units.option,
+            };
+            p.enumerate(&src, k, self.context_cap);
+        }
+        match p.complete {
+            Some(kc) if k <= kc => Some(k),
+            _ => None,
+        }
+    }
+
     fn build_level(&mut self, m: usize) -> Result<(), Halt> {
+        let prune_k = self.prune_budget(m);
         let start = self.store.len() as u32;
-        let result = self.generate(m, true);
+        let result = self.generate(m, true, prune_k);
         let end = self.store.len() as u32;
         let level = make_level(&self.u, &self.store, start, end);
         self.sink.trans_bytes += level.trans.len() * 8;
@@ -329,12 +399,12 @@ impl Engine {
     }
 
     fn check_level(&mut self, c: usize) -> Result<(), Halt> {
-        self.generate(c, false)
+        self.generate(c, false, None)
     }
 
     /// Every construction of cost level `c` from the built levels, in a fixed order: leaves,
     /// options, stars, unions, concatenations.
-    fn generate(&mut self, c: usize, build: bool) -> Result<(), Halt> {
+    fn generate(&mut self, c: usize, build: bool, prune_k: Option<usize>) -> Result<(), Halt> {
         let units = self.units;
         let mut gen = Gen {
             u: &self.u,
@@ -344,6 +414,10 @@ impl Engine {
             buf: &mut self.buf,
             build,
             cost: c as Cost * units.gcd,
+            prune: match (prune_k, self.pruner.as_mut()) {
+                (Some(k), Some(p)) => Some((p, k)),
+                _ => None,
+            },
         };
         let eps_row = {
             let mut r = vec![0u64; gen.u.words.max(1)];
@@ -495,6 +569,8 @@ struct Gen<'e> {
     buf: &'e mut Buffers,
     build: bool,
     cost: Cost,
+    /// Pruning of this build: the pruner and the context budget of the level.
+    prune: Option<(&'e mut Pruner, usize)>,
 }
 
 /// Built, non-empty level `m`.
@@ -585,6 +661,13 @@ impl Gen<'_> {
         }
         self.sink.candidates += lanes.count_ones() as u64;
         if self.build {
+            let lanes = match &mut self.prune {
+                Some((p, k)) => p.useful(self.u, &self.buf.out, lanes, *k),
+                None => lanes,
+            };
+            if lanes == 0 {
+                return Ok(());
+            }
             let words = self.u.words.max(1);
             let mut block = [0u64; 64];
             for b in 0..words {

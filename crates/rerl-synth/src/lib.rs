@@ -84,6 +84,7 @@ mod bits;
 mod engine;
 mod examples;
 mod format;
+mod prune;
 mod search;
 mod store;
 mod universe;

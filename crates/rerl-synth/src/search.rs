@@ -5,6 +5,7 @@ use std::time::{Duration, Instant};
 use rerl_lang::{Cost, CostModel, Regex};
 
 use crate::engine::{Engine, Sink, Units};
+use crate::prune::Pruner;
 use crate::universe::Universe;
 use crate::{Examples, SynthError};
 
@@ -47,6 +48,10 @@ pub struct SynthOptions {
     pub noise_lambda: Option<Cost>,
     /// Called once per finished cost level with (cost, languages stored so far).
     pub on_level: Option<fn(Cost, usize)>,
+    /// Switch to budgeted pruning once the plain search holds this many bytes without a
+    /// solution (default 256 MiB; None: never). The answer is the same either way (see the
+    /// crate doc); only time and memory differ. Not used with noise tolerance.
+    pub prune_after_bytes: Option<usize>,
 }
 
 impl SynthOptions {
@@ -59,6 +64,7 @@ impl SynthOptions {
             universe: Vec::new(),
             noise_lambda: None,
             on_level: None,
+            prune_after_bytes: Some(256 << 20),
         }
     }
 }
@@ -105,6 +111,12 @@ pub struct Stats {
     /// Constructions evaluated (checked or built), a machine-independent measure of work.
     #[serde(default)]
     pub candidates: u64,
+    /// Budgeted searches run after the plain one gave up on memory (0: none).
+    #[serde(default)]
+    pub budgeted_attempts: u32,
+    /// New vectors the budgeted searches left out as fitting no cheap enough context.
+    #[serde(default)]
+    pub pruned: u64,
 }
 
 /// The outcome of a search: the solutions found (cheapest first), why it stopped, statistics.
@@ -142,13 +154,61 @@ pub fn synthesize(examples: &Examples, options: &SynthOptions) -> Result<Outcome
     for s in &options.universe {
         examples.alphabet().check(s)?;
     }
-    let universe = Universe::new(examples.positive(), examples.negative(), &options.universe);
-    let mut sink = Sink::new(options.top_k, options.noise_lambda);
-    sink.deadline = options.limits.timeout.map(|t| started + t);
-    sink.max_languages = options.limits.max_languages;
-    sink.max_bytes = options.limits.max_bytes;
-    let mut engine = Engine::new(universe, units, examples.alphabet().symbols().to_vec(), sink);
-    let end = engine.run(options.limits.max_cost, options.on_level);
+    let deadline = options.limits.timeout.map(|t| started + t);
+    let limits = &options.limits;
+    let new_engine = |max_bytes: Option<usize>| {
+        let universe = Universe::new(examples.positive(), examples.negative(), &options.universe);
+        let mut sink = Sink::new(options.top_k, options.noise_lambda);
+        sink.deadline = deadline;
+        sink.max_languages = limits.max_languages;
+        sink.max_bytes = max_bytes;
+        Engine::new(universe, units, examples.alphabet().symbols().to_vec(), sink)
+    };
+    // The plain search first, under a soft memory cap when pruning may take over.
+    let soft = options
+        .prune_after_bytes
+        .filter(|_| options.noise_lambda.is_none())
+        .filter(|&s| limits.max_bytes.is_none_or(|m| s < m));
+    let first_cap = match (soft, limits.max_bytes) {
+        (Some(s), _) => Some(s),
+        (None, m) => m,
+    };
+    let mut engine = new_engine(first_cap);
+    let mut end = engine.run(limits.max_cost, options.on_level);
+    let mut candidates = engine.sink.candidates;
+    let (mut attempts, mut pruned) = (0u32, 0u64);
+    if soft.is_some() && end.stop == StopReason::Memory && engine.sink.found.len() < options.top_k {
+        // Budgeted attempts: every solution of cost <= budget is found exactly; widen the
+        // budget until the requested solutions fit under it.
+        let checked = (end.max_level / units.gcd) as usize;
+        let mut step = (checked / 8).max(2);
+        let mut budget = checked + step;
+        loop {
+            if let Some(m) = limits.max_cost {
+                budget = budget.min((m / units.gcd) as usize);
+            }
+            let mut e = new_engine(limits.max_bytes);
+            e.pruner = Some(Pruner::new(budget, &e.u));
+            let r = e.run(limits.max_cost, options.on_level);
+            candidates += e.sink.candidates;
+            attempts += 1;
+            pruned += e.pruner.as_ref().map_or(0, |p| p.pruned);
+            engine = e;
+            end = r;
+            let at_max = limits
+                .max_cost
+                .is_some_and(|m| ((budget + 1) as Cost) * units.gcd > m);
+            if !end.over_budget {
+                break;
+            }
+            if at_max {
+                end.stop = StopReason::MaxCost;
+                break;
+            }
+            budget += step;
+            step += step / 2;
+        }
+    }
     let solutions = engine
         .sink
         .found
@@ -167,7 +227,9 @@ pub fn synthesize(examples: &Examples, options: &SynthOptions) -> Result<Outcome
             languages: engine.store.len(),
             millis: started.elapsed().as_millis() as u64,
             max_level: end.max_level,
-            candidates: engine.sink.candidates,
+            candidates,
+            budgeted_attempts: attempts,
+            pruned,
         },
     })
 }

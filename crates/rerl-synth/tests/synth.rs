@@ -122,6 +122,27 @@ proptest! {
         prop_assert_eq!(got, expected);
     }
 
+    /// Budgeted pruning (forced from the first stored language) finds the same costs as the
+    /// plain search, top-K included, under each preset, and its solutions are consistent.
+    #[test]
+    fn pruned_search_agrees(ex in examples(5), preset in 0usize..3, top_k in 1usize..=3) {
+        let model = [CostModel::uniform(), CostModel::table2(), CostModel::table4()][preset];
+        let mut plain = SynthOptions::new(model);
+        plain.top_k = top_k;
+        plain.prune_after_bytes = None;
+        let mut pruned = plain.clone();
+        pruned.prune_after_bytes = Some(0);
+        let a = synthesize(&ex, &plain).unwrap();
+        let b = synthesize(&ex, &pruned).unwrap();
+        let costs = |o: &rerl_synth::Outcome| o.solutions.iter().map(|s| s.cost).collect::<Vec<_>>();
+        prop_assert_eq!(costs(&a), costs(&b));
+        prop_assert_eq!(a.stop_reason, b.stop_reason);
+        for s in &b.solutions {
+            prop_assert!(consistent(&s.regex, ex.positive(), ex.negative()), "{:?}", s.regex);
+            prop_assert_eq!(model.cost(&s.regex), s.cost);
+        }
+    }
+
     /// Noise tolerance: the objective cost + lambda * errors is minimal over the languages of a
     /// plain enumeration, and `errors` is what the regex really misclassifies.
     #[test]

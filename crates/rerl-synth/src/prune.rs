@@ -1,0 +1,656 @@
+//! Budgeted pruning: with a cost budget `B`, a language first built at level `h` is stored only
+//! if some *context* (a regex with one hole) of cost at most `B - h` turns it into a consistent
+//! regex. Every subterm of a consistent regex of cost `<= B` passes that test (the rest of the
+//! regex is such a context), so every consistent regex of cost `<= B` is still found, with its
+//! least cost (see the crate doc). Contexts are enumerated once, exactly, up to a cost `k`; only
+//! levels `h >= B - k` are pruned.
+//!
+//! A context without a star above the hole is *affine*: on the examples it maps a language `L`
+//! to `K ∪ ⋃_{w ∈ L} W[w]` (concatenation with a fixed language, union with one and `?` all
+//! distribute over union). It is kept as that effect `(K, W)`, deduplicated (two contexts with
+//! the same effect accept the same holes, and extend to the same effects), and tested on 64
+//! candidates at once: a candidate fits iff it holds no string whose `W` row has a negative and,
+//! for every positive outside `K`, some string whose row has it. A context with a star is an
+//! affine *outer* part over `(I)*`, `I` a chain of steps evaluated exactly on the universe.
+
+use rustc_hash::FxHashSet;
+
+use crate::universe::{Ext, Universe};
+
+/// One step of an inner chain, applied hole-first to 64 bit-sliced languages over `U`.
+#[derive(Clone)]
+enum Step {
+    /// `out[to] |= in[from]` for each pair, `out` starting empty (concatenation with a fixed
+    /// language).
+    Map(Vec<Ext>),
+    /// `out = in`, then every listed string in (union with a fixed language).
+    Union(Vec<u32>),
+    /// Kleene star.
+    Star,
+    /// `?`.
+    Option,
+}
+
+/// A context's test, cheapest first in [`Pruner::ctxs`].
+struct Ctx {
+    cost: usize,
+    /// Index of the inner chain in [`Pruner::inners`] (None: affine).
+    inner: Option<usize>,
+    /// Star contexts: strings that put a negative in even with each star read as `?`, whose
+    /// language is smaller (a cheap necessary test before the exact one).
+    pre_bad: Vec<u32>,
+    /// Star contexts: lists the hole must hit (see [`star_tests`]).
+    pre_need: Vec<Vec<u32>>,
+    /// Strings that must stay out of the (inner) language.
+    bad: Vec<u32>,
+    /// For each positive not yet accepted: strings, one of which must be in.
+    need: Vec<Vec<u32>>,
+}
+
+/// The test lists of an affine context: strings to avoid, and lists to hit.
+type Lists = (Vec<u32>, Vec<Vec<u32>>);
+
+/// An affine context's effect on the examples: `K` (words `0..ew`) then `W[w]` for each `w`.
+type Effect = Vec<u64>;
+
+/// One way to extend a context at its hole, root first.
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
+pub(crate) enum Op {
+    /// `A · □` with `A` the stored language of this id.
+    Left(u32),
+    /// `□ · B`.
+    Right(u32),
+    /// `A | □`.
+    Union(u32),
+    /// `□*`.
+    Star,
+    /// `□?`.
+    Option,
+}
+
+/// What the enumeration needs from the search: prices and the stored languages.
+pub(crate) struct Sources<'a> {
+    pub u: &'a Universe,
+    /// `(level, first id, end id)` of each built level, in level order.
+    pub levels: Vec<(usize, u32, u32)>,
+    pub row: &'a dyn Fn(u32) -> &'a [u64],
+    pub concat: usize,
+    pub union: usize,
+    pub star: usize,
+    pub option: usize,
+}
+
+/// The contexts of one budget, and the statistics of their use.
+pub(crate) struct Pruner {
+    /// The budget `B` in cost units.
+    pub budget: usize,
+    ctxs: Vec<Ctx>,
+    /// Inner chains (steps hole first), shared by the star contexts over them.
+    inners: Vec<Vec<Step>>,
+    /// Per inner chain: its rows for the current batch, and the batch they belong to.
+    inner_rows: Vec<Vec<u64>>,
+    inner_batch: Vec<u64>,
+    batch: u64,
+    /// Every context of cost `<= complete` is in `ctxs` (None: none, or not enumerated yet).
+    pub complete: Option<usize>,
+    /// Whether the contexts were enumerated (once, when the first level needs them).
+    pub enumerated: bool,
+    /// Candidates rejected.
+    pub pruned: u64,
+    /// Candidates kept.
+    pub kept: u64,
+    /// Exact evaluations of star contexts (64 lanes each).
+    pub star_evals: u64,
+    cur: Vec<u64>,
+    next: Vec<u64>,
+}
+
+impl Pruner {
+    pub fn new(budget: usize, u: &Universe) -> Pruner {
+        let rows = u.words.max(1) * 64;
+        Pruner {
+            budget,
+            ctxs: Vec::new(),
+            inners: Vec::new(),
+            inner_rows: Vec::new(),
+            inner_batch: Vec::new(),
+            batch: 0,
+            complete: None,
+            enumerated: false,
+            pruned: 0,
+            kept: 0,
+            star_evals: 0,
+            cur: vec![0; rows],
+            next: vec![0; rows],
+        }
+    }
+
+    /// Enumerates every context of cost `<= k`, or of cost `<= j` for the largest `j < k` that
+    /// keeps their number within `cap`; records `j` in [`Pruner::complete`].
+    pub fn enumerate(&mut self, src: &Sources, k: usize, cap: usize) {
+        let (ctxs, inners, complete) = enumerate(src, k, cap);
+        self.ctxs = ctxs;
+        self.inner_rows = vec![Vec::new(); inners.len()];
+        self.inner_batch = vec![u64::MAX; inners.len()];
+        self.inners = inners;
+        self.complete = complete;
+        self.enumerated = true;
+    }
+
+    /// The lanes of `rows` (64 bit-sliced languages over `U`) that some context of cost `<= k`
+    /// makes consistent.
+    pub fn useful(&mut self, u: &Universe, rows: &[u64], lanes: u64, k: usize) -> u64 {
+        let mut unknown = lanes;
+        let mut useful = 0;
+        let n = u.len();
+        self.batch += 1;
+        let Pruner {
+            ctxs,
+            inners,
+            inner_rows,
+            inner_batch,
+            batch,
+            cur,
+            next,
+            star_evals,
+            ..
+        } = self;
+        for ctx in ctxs.iter() {
+            if ctx.cost > k || unknown == 0 {
+                break;
+            }
+            let mut cand = unknown;
+            let t: &[u64] = match ctx.inner {
+                None => rows,
+                Some(i) => {
+                    for &w in &ctx.pre_bad {
+                        cand &= !rows[w as usize];
+                        if cand == 0 {
+                            break;
+                        }
+                    }
+                    if cand == 0 {
+                        continue;
+                    }
+                    for need in &ctx.pre_need {
+                        let mut hit = 0;
+                        for &w in need {
+                            hit |= rows[w as usize];
+                        }
+                        cand &= hit;
+                        if cand == 0 {
+                            break;
+                        }
+                    }
+                    if cand == 0 {
+                        continue;
+                    }
+                    if inner_batch[i] != *batch {
+                        *star_evals += 1;
+                        cur[..n].copy_from_slice(&rows[..n]);
+                        for step in &inners[i] {
+                            apply(u, step, cur, next);
+                        }
+                        inner_rows[i].clear();
+                        inner_rows[i].extend_from_slice(&cur[..n]);
+                        inner_batch[i] = *batch;
+                    }
+                    &inner_rows[i]
+                }
+            };
+            for &w in &ctx.bad {
+                cand &= !t[w as usize];
+                if cand == 0 {
+                    break;
+                }
+            }
+            if cand == 0 {
+                continue;
+            }
+            for need in &ctx.need {
+                let mut hit = 0;
+                for &w in need {
+                    hit |= t[w as usize];
+                }
+                cand &= hit;
+                if cand == 0 {
+                    break;
+                }
+            }
+            useful |= cand;
+            unknown &= !cand;
+        }
+        self.pruned += (lanes & !useful).count_ones() as u64;
+        self.kept += useful.count_ones() as u64;
+        useful
+    }
+}
+
+/// Applies one step to `cur` (rows `0..|U|`), using `next` as scratch.
+fn apply(u: &Universe, step: &Step, cur: &mut Vec<u64>, next: &mut Vec<u64>) {
+    let n = u.len();
+    match step {
+        Step::Map(pairs) => {
+            next[..n].fill(0);
+            for &(from, to) in pairs {
+                next[to as usize] |= cur[from as usize];
+            }
+            std::mem::swap(cur, next);
+        }
+        Step::Union(list) => {
+            for &z in list {
+                cur[z as usize] = !0;
+            }
+        }
+        Step::Option => cur[0] = !0,
+        Step::Star => {
+            next[0] = !0;
+            for w in 1..n {
+                let mut acc = 0;
+                for &(x, y) in &u.splits(w)[1..] {
+                    acc |= cur[x as usize] & next[y as usize];
+                }
+                next[w] = acc;
+            }
+            std::mem::swap(cur, next);
+        }
+    }
+}
+
+fn ex_words(u: &Universe) -> usize {
+    u.example.len().div_ceil(64).max(1)
+}
+
+fn identity(u: &Universe) -> Effect {
+    let ew = ex_words(u);
+    let mut eff = vec![0u64; (1 + u.len()) * ew];
+    for (e, &w) in u.example.iter().enumerate() {
+        eff[(1 + w as usize) * ew + e / 64] |= 1 << (e % 64);
+    }
+    eff
+}
+
+/// The effect of `C[op(□)]` from the effect of `C` (affine ops only).
+fn extend(src: &Sources, eff: &Effect, op: Op) -> Effect {
+    let u = src.u;
+    let ew = ex_words(u);
+    let n = u.len();
+    let mut out = eff.clone();
+    match op {
+        Op::Left(a) | Op::Right(a) => {
+            let row = (src.row)(a);
+            let table = if matches!(op, Op::Left(_)) {
+                &u.ext_right
+            } else {
+                &u.ext_left
+            };
+            for w in 0..n {
+                let r = (1 + w) * ew..(2 + w) * ew;
+                out[r.clone()].fill(0);
+                for &(x, z) in table.row(w) {
+                    if crate::bits::get(row, x as usize) {
+                        for i in 0..ew {
+                            out[r.start + i] |= eff[(1 + z as usize) * ew + i];
+                        }
+                    }
+                }
+            }
+        }
+        Op::Union(a) => {
+            let row = (src.row)(a);
+            crate::bits::for_each_bit(row, |z| {
+                if z < n {
+                    for i in 0..ew {
+                        out[i] |= eff[(1 + z) * ew + i];
+                    }
+                }
+            });
+        }
+        Op::Option => {
+            for i in 0..ew {
+                out[i] |= eff[ew + i];
+            }
+        }
+        Op::Star => unreachable!("a star is not affine"),
+    }
+    out
+}
+
+/// The test lists of an outer effect; None if no hole fits (a negative accepted regardless, or
+/// a positive that no string brings in).
+fn lists(u: &Universe, eff: &Effect) -> Option<Lists> {
+    let ew = ex_words(u);
+    let n = u.len();
+    let bit = |row: &[u64], e: usize| (row[e / 64] >> (e % 64)) & 1 == 1;
+    let k = &eff[..ew];
+    if (u.positives..u.example.len()).any(|e| bit(k, e)) {
+        return None;
+    }
+    let row = |w: usize| &eff[(1 + w) * ew..(2 + w) * ew];
+    let bad: Vec<u32> = (0..n)
+        .filter(|&w| (u.positives..u.example.len()).any(|e| bit(row(w), e)))
+        .map(|w| w as u32)
+        .collect();
+    let mut need = Vec::new();
+    for p in 0..u.positives {
+        if bit(k, p) {
+            continue;
+        }
+        let list: Vec<u32> = (0..n).filter(|&w| bit(row(w), p)).map(|w| w as u32).collect();
+        if list.is_empty() {
+            return None;
+        }
+        need.push(list);
+    }
+    // Strings that fill a need but are bad never help: drop them from the needs.
+    let bad_set: FxHashSet<u32> = bad.iter().copied().collect();
+    for list in &mut need {
+        list.retain(|w| !bad_set.contains(w));
+        if list.is_empty() {
+            return None;
+        }
+    }
+    // Fewest alternatives first: those needs fail soonest.
+    need.sort_by_key(|l| l.len());
+    Some((bad, need))
+}
+
+/// The price of an op whose sibling is at `level`.
+fn price(src: &Sources, op: Op, level: usize) -> usize {
+    match op {
+        Op::Left(_) | Op::Right(_) => src.concat + level,
+        Op::Union(_) => src.union + level,
+        Op::Star => src.star,
+        Op::Option => src.option,
+    }
+}
+
+/// Ops whose price is `<= budget`, each with its price. `under` is the op just above (root
+/// side), for skips that keep the enumeration complete: `A(B□) = (AB)□`, `(□B)C = □(BC)`,
+/// `A|(B|□) = (A|B)|□` (the merged sibling is stored no dearer), `(A□)B` is enumerated as
+/// `A(□B)`, and `□**`, `□?*`, `□*?`, `□??` equal cheaper contexts.
+fn ops(src: &Sources, under: Option<Op>, budget: usize, mut f: impl FnMut(Op, usize)) {
+    let cheapest = src.concat.min(src.union);
+    for &(level, start, end) in &src.levels {
+        if level + cheapest > budget {
+            break;
+        }
+        for id in start..end {
+            let row = (src.row)(id);
+            // ∅ makes the context constant, {ε} is no context at all.
+            let trivial = row.iter().all(|&x| x == 0) || (row[0] == 1 && row[1..].iter().all(|&x| x == 0));
+            if trivial {
+                continue;
+            }
+            for op in [Op::Left(id), Op::Right(id), Op::Union(id)] {
+                let p = price(src, op, level);
+                if p > budget {
+                    continue;
+                }
+                let skip = matches!(
+                    (under, op),
+                    (Some(Op::Left(_)), Op::Left(_))
+                        | (Some(Op::Right(_)), Op::Right(_))
+                        | (Some(Op::Right(_)), Op::Left(_))
+                        | (Some(Op::Union(_)), Op::Union(_))
+                );
+                if !skip {
+                    f(op, p);
+                }
+            }
+        }
+    }
+    let unary_skip = matches!(under, Some(Op::Star) | Some(Op::Option));
+    for op in [Op::Star, Op::Option] {
+        let p = price(src, op, 0);
+        if p <= budget && !unary_skip {
+            f(op, p);
+        }
+    }
+}
+
+/// The inner step of an op (hole first).
+fn step(src: &Sources, op: Op) -> Step {
+    let u = src.u;
+    match op {
+        Op::Left(a) => {
+            let mut pairs = Vec::new();
+            crate::bits::for_each_bit((src.row)(a), |x| {
+                if x < u.len() {
+                    pairs.extend(u.ext_left.row(x).iter().copied());
+                }
+            });
+            Step::Map(pairs)
+        }
+        Op::Right(b) => {
+            let mut pairs = Vec::new();
+            crate::bits::for_each_bit((src.row)(b), |y| {
+                if y < u.len() {
+                    pairs.extend(u.ext_right.row(y).iter().copied());
+                }
+            });
+            Step::Map(pairs)
+        }
+        Op::Union(a) => {
+            let mut list = Vec::new();
+            crate::bits::for_each_bit((src.row)(a), |z| {
+                if z < u.len() {
+                    list.push(z as u32);
+                }
+            });
+            Step::Union(list)
+        }
+        Op::Star => Step::Star,
+        Op::Option => Step::Option,
+    }
+}
+
+/// Contexts by cost, breadth first: affine ones deduplicated by effect, star ones as an outer
+/// affine effect over a star and an inner chain (root first). Returns those of cost `<= j`,
+/// cheapest first, with `j` the largest cost `<= k` whose contexts number at most `cap`
+/// (None when even cost 0 does not fit).
+fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, Option<usize>) {
+    let u = src.u;
+    let mut inners: Vec<Vec<Step>> = Vec::new();
+    // Per inner chain: its id, the preimages of its relaxed form and of its body.
+    let mut inner_ids: rustc_hash::FxHashMap<Vec<Op>, (usize, Preimage, Option<Preimage>)> =
+        Default::default();
+    let mut effects: Vec<Effect> = Vec::new();
+    // Per cost: affine (effect index, last op) and star (outer effect index, chain root first).
+    let mut affine: Vec<Vec<(usize, Option<Op>)>> = vec![Vec::new(); k + 1];
+    let mut star: Vec<Vec<(usize, Vec<Op>)>> = vec![Vec::new(); k + 1];
+    let mut seen: FxHashSet<Effect> = FxHashSet::default();
+    let id = identity(u);
+    seen.insert(id.clone());
+    effects.push(id);
+    affine[0].push((0, None));
+    let mut count = 0usize;
+    let mut complete = None;
+    let mut ctxs = Vec::new();
+    let mut tests: Vec<Option<Lists>> = vec![lists(u, &effects[0])];
+    for c in 0..=k {
+        count += affine[c].len() + star[c].len();
+        if count > cap {
+            break;
+        }
+        complete = Some(c);
+        let here = std::mem::take(&mut affine[c]);
+        for &(e, last) in &here {
+            // Dead contexts stay dead when extended at the hole.
+            let Some((bad, need)) = tests[e].clone() else {
+                continue;
+            };
+            ctxs.push(Ctx {
+                cost: c,
+                inner: None,
+                pre_bad: Vec::new(),
+                pre_need: Vec::new(),
+                bad,
+                need,
+            });
+            let mut new = Vec::new();
+            ops(src, last, k - c, |op, p| new.push((op, p)));
+            for (op, p) in new {
+                if op == Op::Star {
+                    if !matches!(last, Some(Op::Option)) {
+                        star[c + p].push((e, vec![Op::Star]));
+                    }
+                    continue;
+                }
+                let eff = extend(src, &effects[e], op);
+                if seen.contains(&eff) {
+                    continue;
+                }
+                let test = lists(u, &eff);
+                seen.insert(eff.clone());
+                if test.is_none() {
+                    continue;
+                }
+                effects.push(eff);
+                tests.push(test);
+                affine[c + p].push((effects.len() - 1, Some(op)));
+            }
+        }
+        let here = std::mem::take(&mut star[c]);
+        for (e, chain) in here {
+            let (bad, need) = tests[e].clone().expect("live outer");
+            let (i, relaxed, body) = inner_ids.entry(chain.clone()).or_insert_with(|| {
+                let steps: Vec<Step> = chain.iter().rev().map(|&op| step(src, op)).collect();
+                let relaxed: Vec<Step> = steps
+                    .iter()
+                    .map(|s| match s {
+                        Step::Star => Step::Option,
+                        other => other.clone(),
+                    })
+                    .collect();
+                let below = &steps[..steps.len() - 1];
+                let body = (!below.iter().any(|s| matches!(s, Step::Star))).then(|| Preimage::new(u, below));
+                let relaxed = Preimage::new(u, &relaxed);
+                inners.push(steps);
+                (inners.len() - 1, relaxed, body)
+            });
+            let i = *i;
+            let Some((pre_bad, pre_need)) = star_tests(u, relaxed, body.as_ref(), &bad, &need) else {
+                count -= 1;
+                continue;
+            };
+            ctxs.push(Ctx {
+                cost: c,
+                inner: Some(i),
+                pre_bad,
+                pre_need,
+                bad,
+                need,
+            });
+            ops(src, chain.last().copied(), k - c, |op, p| {
+                let mut longer = chain.clone();
+                longer.push(op);
+                star[c + p].push((e, longer));
+            });
+        }
+    }
+    drop(seen);
+    let Some(j) = complete else {
+        return (Vec::new(), Vec::new(), None);
+    };
+    ctxs.retain(|c| c.cost <= j);
+    ctxs.sort_by_key(|c| (c.cost, c.inner.is_some()));
+    (ctxs, inners, Some(j))
+}
+
+/// A chain of steps evaluated once on `∅` and on every singleton `{w}`, to turn tests on its
+/// output into tests on its input.
+struct Preimage {
+    /// Rows of `steps(∅)`.
+    empty: Vec<u64>,
+    /// Per block `b` of 64 strings: rows of `steps({64 b + j})` in lane `j`.
+    single: Vec<Vec<u64>>,
+}
+
+impl Preimage {
+    fn new(u: &Universe, steps: &[Step]) -> Preimage {
+        let n = u.len();
+        let rows = u.words.max(1) * 64;
+        let (mut cur, mut next) = (vec![0u64; rows], vec![0u64; rows]);
+        for step in steps {
+            apply(u, step, &mut cur, &mut next);
+        }
+        let empty = cur.clone();
+        let mut single = Vec::new();
+        for b in 0..u.words.max(1) {
+            cur.fill(0);
+            for j in 0..64 {
+                if 64 * b + j < n {
+                    cur[64 * b + j] = 1 << j;
+                }
+            }
+            for step in steps {
+                apply(u, step, &mut cur, &mut next);
+            }
+            single.push(cur[..n].to_vec());
+        }
+        Preimage { empty, single }
+    }
+
+    /// None if `steps(∅)` meets `targets`; else the `w` whose `steps({w})` meets them.
+    fn of(&self, targets: &[u32]) -> Option<Vec<u32>> {
+        if targets.iter().any(|&z| self.empty[z as usize] != 0) {
+            return None;
+        }
+        let mut out = Vec::new();
+        for (b, rows) in self.single.iter().enumerate() {
+            let mut hit = 0u64;
+            for &z in targets {
+                hit |= rows[z as usize];
+            }
+            crate::bits::for_each_bit(&[hit], |j| out.push((64 * b + j) as u32));
+        }
+        Some(out)
+    }
+}
+
+/// The cheap necessary tests of a star context `O[(I(□))*]` with `inner` = the steps of `I`
+/// then the star, and `bad`, `need` the lists of `O`: the hole must avoid `pre_bad` (strings
+/// that put a bad string into `I(□)?`, which is inside `I(□)*`), and hit each `pre_need` list
+/// (a non-empty string of `I(□)*` has a non-empty prefix and a non-empty suffix in `I(□)`;
+/// only when `I` has no star of its own). None when no hole fits.
+fn star_tests(
+    u: &Universe,
+    relaxed: &Preimage,
+    body: Option<&Preimage>,
+    bad: &[u32],
+    need: &[Vec<u32>],
+) -> Option<Lists> {
+    let pre_bad = relaxed.of(bad)?;
+    let mut pre_need = Vec::new();
+    if let Some(body) = body {
+        for list in need {
+            if list.contains(&0) {
+                continue;
+            }
+            let mut pre = FxHashSet::default();
+            let mut suf = FxHashSet::default();
+            for &z in list {
+                for &(x, y) in u.splits(z as usize) {
+                    if x != 0 {
+                        pre.insert(x);
+                    }
+                    if y != 0 {
+                        suf.insert(y);
+                    }
+                }
+            }
+            for set in [pre, suf] {
+                let targets: Vec<u32> = set.into_iter().collect();
+                if let Some(q) = body.of(&targets) {
+                    if q.is_empty() {
+                        return None;
+                    }
+                    pre_need.push(q);
+                }
+            }
+        }
+    }
+    pre_need.sort_by_key(|l| l.len());
+    Some((pre_bad, pre_need))
+}
