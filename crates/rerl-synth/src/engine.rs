@@ -12,7 +12,7 @@ use rerl_lang::{Cost, Regex};
 use rustc_hash::FxHashSet;
 
 use crate::bits::{self, for_each_bit, transpose64};
-use crate::prune::{Pruner, Sources};
+use crate::prune::{Fixed, Pruner, Sources};
 use crate::store::{flag, Node, Store};
 use crate::universe::{Ext, Universe};
 use crate::StopReason;
@@ -418,6 +418,7 @@ impl Engine {
                 (Some(k), Some(p)) => Some((p, k)),
                 _ => None,
             },
+            alive: None,
         };
         let eps_row = {
             let mut r = vec![0u64; gen.u.words.max(1)];
@@ -571,6 +572,8 @@ struct Gen<'e> {
     cost: Cost,
     /// Pruning of this build: the pruner and the context budget of the level.
     prune: Option<(&'e mut Pruner, usize)>,
+    /// With pruning, the contexts the current scalar operand leaves possible (None: all).
+    alive: Option<Vec<u32>>,
 }
 
 /// Built, non-empty level `m`.
@@ -662,7 +665,7 @@ impl Gen<'_> {
         self.sink.candidates += lanes.count_ones() as u64;
         if self.build {
             let lanes = match &mut self.prune {
-                Some((p, k)) => p.useful(self.u, &self.buf.out, lanes, *k),
+                Some((p, k)) => p.useful(self.u, &self.buf.out, lanes, *k, self.alive.as_deref()),
                 None => lanes,
             };
             if lanes == 0 {
@@ -732,7 +735,21 @@ impl Gen<'_> {
         result
     }
 
+    /// With pruning, restricts the contexts to those the scalar operand in `buf.scalar` leaves
+    /// possible; false when none is left (the scalar's constructions are all useless).
+    fn narrow(&mut self, side: Fixed) -> bool {
+        let Some((p, k)) = &self.prune else {
+            return true;
+        };
+        let mut alive = self.alive.take().unwrap_or_default();
+        p.alive(&self.buf.scalar, side, *k, &mut alive);
+        let any = !alive.is_empty();
+        self.alive = Some(alive);
+        any
+    }
+
     fn option(&mut self, m: usize) -> Result<(), Halt> {
+        self.alive = None;
         let Some(level) = level_of(self.levels, m) else {
             return Ok(());
         };
@@ -757,6 +774,7 @@ impl Gen<'_> {
     }
 
     fn star(&mut self, m: usize) -> Result<(), Halt> {
+        self.alive = None;
         let Some(level) = level_of(self.levels, m) else {
             return Ok(());
         };
@@ -802,10 +820,13 @@ impl Gen<'_> {
                 continue;
             }
             self.buf.scalar.copy_from_slice(self.store.row(id));
-            let scalar = &self.buf.scalar;
-            if scalar.iter().all(|&x| x == 0) {
+            if self.buf.scalar.iter().all(|&x| x == 0) {
                 continue;
             }
+            if !self.narrow(Fixed::Union) {
+                continue;
+            }
+            let scalar = &self.buf.scalar;
             if fast_check {
                 self.buf.missing.clear();
                 for &p in &u.example[..u.positives] {
@@ -918,6 +939,10 @@ impl Gen<'_> {
             let scalar_eps = fl & flag::EPS != 0;
             if self.build {
                 self.buf.scalar.copy_from_slice(row);
+                if !self.narrow(if scalar_left { Fixed::Left } else { Fixed::Right }) {
+                    self.buf.active = active;
+                    continue;
+                }
             }
             for (g, group) in groups.groups.iter().enumerate() {
                 let mut lanes = group.valid;

@@ -45,6 +45,52 @@ struct Ctx {
     bad: Vec<u32>,
     /// For each positive not yet accepted: strings, one of which must be in.
     need: Vec<Vec<u32>>,
+    /// Per list the hole must hit (`need` for affine contexts, `pre_need` for star ones): the
+    /// bit vectors of all prefixes, and of all suffixes, of its strings. A product `A B` can
+    /// only hit the list if `A` meets the prefixes (and `B` the suffixes).
+    prefixes: Vec<Vec<u64>>,
+    suffixes: Vec<Vec<u64>>,
+    /// Strings a union operand must avoid (`bad`, or `pre_bad` for star contexts).
+    avoid: Vec<u32>,
+}
+
+/// Which part of a candidate is a fixed language, for [`Pruner::alive`].
+#[derive(Clone, Copy)]
+pub(crate) enum Fixed {
+    /// The candidate is `A · □`.
+    Left,
+    /// `□ · A`.
+    Right,
+    /// `A | □`.
+    Union,
+}
+
+impl Ctx {
+    fn finish(mut self, u: &Universe) -> Ctx {
+        let words = u.words.max(1);
+        let lists = if self.inner.is_some() {
+            &self.pre_need
+        } else {
+            &self.need
+        };
+        for list in lists {
+            let (mut pre, mut suf) = (vec![0u64; words], vec![0u64; words]);
+            for &z in list {
+                for &(x, y) in u.splits(z as usize) {
+                    crate::bits::set(&mut pre, x as usize);
+                    crate::bits::set(&mut suf, y as usize);
+                }
+            }
+            self.prefixes.push(pre);
+            self.suffixes.push(suf);
+        }
+        self.avoid = if self.inner.is_some() {
+            self.pre_bad.clone()
+        } else {
+            self.bad.clone()
+        };
+        self
+    }
 }
 
 /// The test lists of an affine context: strings to avoid, and lists to hit.
@@ -137,92 +183,110 @@ impl Pruner {
         self.enumerated = true;
     }
 
-    /// The lanes of `rows` (64 bit-sliced languages over `U`) that some context of cost `<= k`
-    /// makes consistent.
-    pub fn useful(&mut self, u: &Universe, rows: &[u64], lanes: u64, k: usize) -> u64 {
-        let mut unknown = lanes;
-        let mut useful = 0;
-        let n = u.len();
-        self.batch += 1;
-        let Pruner {
-            ctxs,
-            inners,
-            inner_rows,
-            inner_batch,
-            batch,
-            cur,
-            next,
-            star_evals,
-            ..
-        } = self;
-        for ctx in ctxs.iter() {
-            if ctx.cost > k || unknown == 0 {
+    /// The contexts of cost `<= k` (indices, cheapest first) that a candidate built with the
+    /// fixed language `fixed` (a bit vector over `U`) on side `side` could fit: the others are
+    /// ruled out by the fixed part alone.
+    pub fn alive(&self, fixed: &[u64], side: Fixed, k: usize, out: &mut Vec<u32>) {
+        out.clear();
+        let meets = |a: &[u64]| a.iter().zip(fixed).any(|(x, y)| x & y != 0);
+        for (i, ctx) in self.ctxs.iter().enumerate() {
+            if ctx.cost > k {
                 break;
             }
-            let mut cand = unknown;
-            let t: &[u64] = match ctx.inner {
-                None => rows,
-                Some(i) => {
-                    for &w in &ctx.pre_bad {
-                        cand &= !rows[w as usize];
-                        if cand == 0 {
-                            break;
-                        }
-                    }
-                    if cand == 0 {
-                        continue;
-                    }
-                    for need in &ctx.pre_need {
-                        let mut hit = 0;
-                        for &w in need {
-                            hit |= rows[w as usize];
-                        }
-                        cand &= hit;
-                        if cand == 0 {
-                            break;
-                        }
-                    }
-                    if cand == 0 {
-                        continue;
-                    }
-                    if inner_batch[i] != *batch {
-                        *star_evals += 1;
-                        cur[..n].copy_from_slice(&rows[..n]);
-                        for step in &inners[i] {
-                            apply(u, step, cur, next);
-                        }
-                        inner_rows[i].clear();
-                        inner_rows[i].extend_from_slice(&cur[..n]);
-                        inner_batch[i] = *batch;
-                    }
-                    &inner_rows[i]
-                }
+            let ok = match side {
+                Fixed::Left => ctx.prefixes.iter().all(|p| meets(p)),
+                Fixed::Right => ctx.suffixes.iter().all(|p| meets(p)),
+                Fixed::Union => !ctx.avoid.iter().any(|&w| crate::bits::get(fixed, w as usize)),
             };
-            for &w in &ctx.bad {
+            if ok {
+                out.push(i as u32);
+            }
+        }
+    }
+
+    /// The lanes of `rows` (64 bit-sliced languages over `U`) that some context of cost `<= k`
+    /// makes consistent; only the contexts `only` (from [`Pruner::alive`]) when given.
+    pub fn useful(&mut self, u: &Universe, rows: &[u64], lanes: u64, k: usize, only: Option<&[u32]>) -> u64 {
+        self.batch += 1;
+        let ctxs = std::mem::take(&mut self.ctxs);
+        let mut unknown = lanes;
+        let mut useful = 0;
+        let mut each = |ctx: &Ctx, this: &mut Pruner| {
+            let got = this.fits(u, ctx, rows, unknown);
+            useful |= got;
+            unknown &= !got;
+            unknown != 0
+        };
+        match only {
+            None => {
+                for ctx in ctxs.iter().take_while(|c| c.cost <= k) {
+                    if !each(ctx, self) {
+                        break;
+                    }
+                }
+            }
+            Some(list) => {
+                for &i in list {
+                    if !each(&ctxs[i as usize], self) {
+                        break;
+                    }
+                }
+            }
+        }
+        self.ctxs = ctxs;
+        self.pruned += (lanes & !useful).count_ones() as u64;
+        self.kept += useful.count_ones() as u64;
+        useful
+    }
+
+    /// The lanes of `cand` that `ctx` makes consistent.
+    fn fits(&mut self, u: &Universe, ctx: &Ctx, rows: &[u64], mut cand: u64) -> u64 {
+        let n = u.len();
+        let avoid_all = |list: &[u32], t: &[u64], mut cand: u64| {
+            for &w in list {
                 cand &= !t[w as usize];
                 if cand == 0 {
                     break;
                 }
             }
-            if cand == 0 {
-                continue;
-            }
-            for need in &ctx.need {
-                let mut hit = 0;
-                for &w in need {
-                    hit |= t[w as usize];
-                }
-                cand &= hit;
+            cand
+        };
+        let hit_each = |lists: &[Vec<u32>], t: &[u64], mut cand: u64| {
+            for list in lists {
                 if cand == 0 {
                     break;
                 }
+                let mut hit = 0;
+                for &w in list {
+                    hit |= t[w as usize];
+                }
+                cand &= hit;
             }
-            useful |= cand;
-            unknown &= !cand;
-        }
-        self.pruned += (lanes & !useful).count_ones() as u64;
-        self.kept += useful.count_ones() as u64;
-        useful
+            cand
+        };
+        let t: &[u64] = match ctx.inner {
+            None => rows,
+            Some(i) => {
+                cand = avoid_all(&ctx.pre_bad, rows, cand);
+                cand = hit_each(&ctx.pre_need, rows, cand);
+                if cand == 0 {
+                    return 0;
+                }
+                if self.inner_batch[i] != self.batch {
+                    self.star_evals += 1;
+                    self.cur[..n].copy_from_slice(&rows[..n]);
+                    for step in &self.inners[i] {
+                        apply(u, step, &mut self.cur, &mut self.next);
+                    }
+                    self.inner_rows[i].clear();
+                    self.inner_rows[i].extend_from_slice(&self.cur[..n]);
+                    self.inner_batch[i] = self.batch;
+                }
+                &self.inner_rows[i]
+            }
+        };
+        let cand = avoid_all(&ctx.bad, t, cand);
+        hit_each(&ctx.need, t, cand)
     }
 }
 
@@ -480,14 +544,20 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
             let Some((bad, need)) = tests[e].clone() else {
                 continue;
             };
-            ctxs.push(Ctx {
-                cost: c,
-                inner: None,
-                pre_bad: Vec::new(),
-                pre_need: Vec::new(),
-                bad,
-                need,
-            });
+            ctxs.push(
+                Ctx {
+                    cost: c,
+                    inner: None,
+                    pre_bad: Vec::new(),
+                    pre_need: Vec::new(),
+                    bad,
+                    need,
+                    prefixes: Vec::new(),
+                    suffixes: Vec::new(),
+                    avoid: Vec::new(),
+                }
+                .finish(u),
+            );
             let mut new = Vec::new();
             ops(src, last, k - c, |op, p| new.push((op, p)));
             for (op, p) in new {
@@ -534,14 +604,20 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
                 count -= 1;
                 continue;
             };
-            ctxs.push(Ctx {
-                cost: c,
-                inner: Some(i),
-                pre_bad,
-                pre_need,
-                bad,
-                need,
-            });
+            ctxs.push(
+                Ctx {
+                    cost: c,
+                    inner: Some(i),
+                    pre_bad,
+                    pre_need,
+                    bad,
+                    need,
+                    prefixes: Vec::new(),
+                    suffixes: Vec::new(),
+                    avoid: Vec::new(),
+                }
+                .finish(u),
+            );
             ops(src, chain.last().copied(), k - c, |op, p| {
                 let mut longer = chain.clone();
                 longer.push(op);

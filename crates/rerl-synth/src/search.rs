@@ -18,7 +18,8 @@ pub struct Limits {
     pub timeout: Option<Duration>,
     /// Maximum number of distinct stored languages.
     pub max_languages: Option<usize>,
-    /// Maximum bytes of stored languages (default 4 GiB).
+    /// Maximum bytes of stored languages (default 768 MiB, which keeps a search under about
+    /// 1 GB of memory).
     pub max_bytes: Option<usize>,
 }
 
@@ -28,7 +29,7 @@ impl Default for Limits {
             max_cost: None,
             timeout: Some(Duration::from_secs(60)),
             max_languages: None,
-            max_bytes: Some(4 << 30),
+            max_bytes: Some(768 << 20),
         }
     }
 }
