@@ -141,6 +141,8 @@ pub(crate) struct Pruner {
     pub complete: Option<usize>,
     /// Whether the contexts were enumerated (once, when the first level needs them).
     pub enumerated: bool,
+    /// Whether the cap, not the requested cost, ended the enumeration.
+    capped: bool,
     /// Candidates rejected.
     pub pruned: u64,
     /// Candidates kept.
@@ -163,6 +165,7 @@ impl Pruner {
             batch: 0,
             complete: None,
             enumerated: false,
+            capped: false,
             pruned: 0,
             kept: 0,
             star_evals: 0,
@@ -171,10 +174,32 @@ impl Pruner {
         }
     }
 
+    /// A pruner for a larger budget that takes over the contexts of `old` when the cap ended
+    /// their enumeration: they are all contexts of cost `<= complete` over the same stored
+    /// languages (levels that low are never pruned, and a search is deterministic), and a
+    /// larger budget could not enumerate further under the same cap.
+    pub fn widened(old: Pruner, budget: usize, u: &Universe) -> Pruner {
+        let mut p = Pruner::new(budget, u);
+        if old.enumerated && old.capped && old.budget <= budget {
+            p.ctxs = old.ctxs;
+            p.inners = old.inners;
+            p.inner_rows = old.inner_rows;
+            p.inner_batch = vec![u64::MAX; p.inners.len()];
+            p.complete = old.complete;
+            p.enumerated = true;
+            p.capped = true;
+        }
+        p
+    }
+
     /// Enumerates every context of cost `<= k`, or of cost `<= j` for the largest `j < k` that
     /// keeps their number within `cap`; records `j` in [`Pruner::complete`].
     pub fn enumerate(&mut self, src: &Sources, k: usize, cap: usize) {
+        self.capped = true;
         let (ctxs, inners, complete) = enumerate(src, k, cap);
+        if complete == Some(k) {
+            self.capped = false;
+        }
         self.ctxs = ctxs;
         self.inner_rows = vec![Vec::new(); inners.len()];
         self.inner_batch = vec![u64::MAX; inners.len()];
@@ -385,38 +410,48 @@ fn extend(src: &Sources, eff: &Effect, op: Op) -> Effect {
 fn lists(u: &Universe, eff: &Effect) -> Option<Lists> {
     let ew = ex_words(u);
     let n = u.len();
-    let bit = |row: &[u64], e: usize| (row[e / 64] >> (e % 64)) & 1 == 1;
+    let nex = u.example.len();
+    // Word masks of the negatives and of the positives among the example bits.
+    let mut negs = vec![0u64; ew];
+    for e in u.positives..nex {
+        negs[e / 64] |= 1 << (e % 64);
+    }
     let k = &eff[..ew];
-    if (u.positives..u.example.len()).any(|e| bit(k, e)) {
+    if k.iter().zip(&negs).any(|(a, b)| a & b != 0) {
         return None;
     }
     let row = |w: usize| &eff[(1 + w) * ew..(2 + w) * ew];
-    let bad: Vec<u32> = (0..n)
-        .filter(|&w| (u.positives..u.example.len()).any(|e| bit(row(w), e)))
-        .map(|w| w as u32)
-        .collect();
-    let mut need = Vec::new();
-    for p in 0..u.positives {
-        if bit(k, p) {
+    let mut bad = Vec::new();
+    // Needs of positives outside K, indexed by positive; bad strings never help a need.
+    let mut need: Vec<Vec<u32>> = vec![Vec::new(); u.positives];
+    for w in 0..n {
+        let r = row(w);
+        if r.iter().zip(&negs).any(|(a, b)| a & b != 0) {
+            bad.push(w as u32);
             continue;
         }
-        let list: Vec<u32> = (0..n).filter(|&w| bit(row(w), p)).map(|w| w as u32).collect();
-        if list.is_empty() {
-            return None;
+        for (i, (&x, &kk)) in r.iter().zip(k).enumerate() {
+            let mut m = x & !kk & !negs[i];
+            while m != 0 {
+                let p = i * 64 + m.trailing_zeros() as usize;
+                need[p].push(w as u32);
+                m &= m - 1;
+            }
         }
-        need.push(list);
     }
-    // Strings that fill a need but are bad never help: drop them from the needs.
-    let bad_set: FxHashSet<u32> = bad.iter().copied().collect();
-    for list in &mut need {
-        list.retain(|w| !bad_set.contains(w));
+    let mut out = Vec::new();
+    for (p, list) in need.into_iter().enumerate() {
+        if (k[p / 64] >> (p % 64)) & 1 == 1 {
+            continue;
+        }
         if list.is_empty() {
             return None;
         }
+        out.push(list);
     }
     // Fewest alternatives first: those needs fail soonest.
-    need.sort_by_key(|l| l.len());
-    Some((bad, need))
+    out.sort_by_key(|l| l.len());
+    Some((bad, out))
 }
 
 /// The price of an op whose sibling is at `level`.

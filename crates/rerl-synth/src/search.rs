@@ -182,14 +182,18 @@ pub fn synthesize(examples: &Examples, options: &SynthOptions) -> Result<Outcome
         // Budgeted attempts: every solution of cost <= budget is found exactly; widen the
         // budget until the requested solutions fit under it.
         let checked = (end.max_level / units.gcd) as usize;
-        let mut step = (checked / 8).max(2);
+        let step = (checked / 8).max(2);
         let mut budget = checked + step;
+        let mut last: Option<Pruner> = None;
         loop {
             if let Some(m) = limits.max_cost {
                 budget = budget.min((m / units.gcd) as usize);
             }
             let mut e = new_engine(limits.max_bytes);
-            e.pruner = Some(Pruner::new(budget, &e.u));
+            e.pruner = Some(match last.take() {
+                Some(old) => Pruner::widened(old, budget, &e.u),
+                None => Pruner::new(budget, &e.u),
+            });
             let r = e.run(limits.max_cost, options.on_level);
             candidates += e.sink.candidates;
             attempts += 1;
@@ -206,8 +210,8 @@ pub fn synthesize(examples: &Examples, options: &SynthOptions) -> Result<Outcome
                 end.stop = StopReason::MaxCost;
                 break;
             }
+            last = engine.pruner.take();
             budget += step;
-            step += step / 2;
         }
     }
     let solutions = engine
