@@ -75,6 +75,24 @@
 //! no new vector appeared since a level `n` and every level up to what children of level `n`
 //! can reach has been built.
 //!
+//! **Budgeted pruning, for searches too big to store.** When the plain search holds
+//! [`SynthOptions::prune_after_bytes`] (256 MiB by default) without a solution, it restarts
+//! with a cost budget `B` (a little above the last level it checked) and drops, at the upper
+//! levels only, every new vector that no *context* of cost `<= B - h` (a regex with one hole,
+//! costed without the hole) makes consistent, `h` the vector's level. This keeps exactness
+//! below `B`: in a consistent regex `R` of cost `<= B`, each subterm `S` of cost `s` sits in the
+//! context "`R` with a hole for `S`" of cost `cost(R) - s <= B - s`, and consistency of `C[S]`
+//! depends on `S` only through its vector; so by induction on `s` every subterm's vector is still
+//! stored at its least cost, and `R`'s vector is found at a level `<= cost(R)`. The contexts are
+//! enumerated once, exactly, up to a cost `k` (as far as a cap on their number allows, over the
+//! stored languages, which at those low levels are complete) and only levels `h >= B - k` are
+//! pruned. A context without a star above the hole is affine on the examples (`C[L]` is a
+//! fixed set plus one set per string of `L`), kept as that effect and deduplicated; a star
+//! context is an affine outer part over `(I(□))*`, tested exactly after cheap necessary tests.
+//! If no solution is found within `B`, the budget grows and the search restarts; the first
+//! budget that holds the solutions gives them, minimal as before. Budgeted searches are not used
+//! with noise tolerance.
+//!
 //! Layer: above `rerl-lang` (regex trees and cost models); `rerl-reward` and the `rerl` CLI call
 //! [`synthesize`]; `cargo xtask bench synth DIR` measures it.
 //!

@@ -5,9 +5,12 @@
 //! a debug build only the problems that take well under a second there run (the rest are named
 //! in the note); `cargo test --release -p rerl-synth --test alpharegex` runs all 25.
 //!
-//! no9 (255 infixes) is beyond this search so far: it runs under a 20 s limit, and the test
-//! demands that it either stops on that limit (reported in a note) or returns a consistent
-//! regex no dearer than the published one.
+//! no9 (255 infixes) has no oracle. Under Table 4 costs it must be solved (by the budgeted
+//! search) at cost 245, `(0*1)*(0|1)(0|1)(0|1)(0|1)`: that cost was first found by this search
+//! (2026-12-13); the test also checks the answer is consistent and cheaper than the published
+//! regex (255). Under Table 2 costs the same search finds 385 (the same regex) but needs about
+//! three minutes here, so that check runs only with `RERL_NO9_TABLE2=1` (else a note says it
+//! was skipped).
 
 mod common;
 
@@ -72,26 +75,31 @@ fn alpharegex_at_oracle_cost() {
         let text = std::fs::read_to_string(dir.join(format!("{name}.txt"))).unwrap();
         let (pos, neg) = parse_benchmark(&text);
         let ex = Examples::from_strings(pos.clone(), neg.clone()).unwrap();
+        // no9: the minimal costs found by this search (see the module doc).
+        let (cost_a, cost_b) = if short == "no9" {
+            (Some(385), Some(245))
+        } else {
+            (cost_a, cost_b)
+        };
         for (model, expected) in [(CostModel::table2(), cost_a), (CostModel::table4(), cost_b)] {
             let mut opts = SynthOptions::new(model);
-            if expected.is_none() {
-                opts.limits.timeout = Some(std::time::Duration::from_secs(20));
+            if short == "no9" && model == CostModel::table2() {
+                if std::env::var_os("RERL_NO9_TABLE2").is_none() {
+                    eprintln!("note: {name} under {model} skipped (about 3 min; set RERL_NO9_TABLE2=1)");
+                    continue;
+                }
+                opts.limits.timeout = Some(std::time::Duration::from_secs(900));
             }
             let out = synthesize(&ex, &opts).unwrap();
-            if expected.is_none() && out.stop_reason == StopReason::Timeout {
-                eprintln!(
-                    "note: {name} under {model}: timeout after level {}",
-                    out.stats.max_level
-                );
-                continue;
-            }
             assert_eq!(out.stop_reason, StopReason::Found, "{name} under {model}");
             let sol = &out.solutions[0];
             assert!(consistent(&sol.regex, &pos, &neg), "{name}: {:?}", sol.regex);
             assert_eq!(model.cost(&sol.regex), sol.cost, "{name}");
-            match expected {
-                Some(c) => assert_eq!(sol.cost, c, "{name} under {model}"),
-                None => assert!(sol.cost <= model.cost(&no9_published()), "{name}"),
+            if short == "no9" {
+                assert!(sol.cost <= model.cost(&no9_published()), "{name}");
+            }
+            if let Some(c) = expected {
+                assert_eq!(sol.cost, c, "{name} under {model}");
             }
         }
     }
