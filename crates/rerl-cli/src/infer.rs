@@ -108,6 +108,8 @@ fn options(args: &Args) -> anyhow::Result<SynthOptions> {
     Ok(options)
 }
 
+/// One line per finished level; a budgeted restart (see `rerl_synth`) starts again from the
+/// cheapest level, which shows as levels counting up again.
 fn report_level(cost: Cost, languages: usize) {
     eprintln!("rerl: cost level {cost} done, {languages} languages stored");
 }
@@ -206,4 +208,10 @@ fn print_human(outcome: &Outcome, top_k: u32) {
         "stats: {} infixes, {} languages, {} ms",
         stats.infixes, stats.languages, stats.millis
     );
+    if stats.budgeted_attempts > 0 {
+        println!(
+            "budgeted: {} restarts with a cost budget after the plain search filled its memory, {} vectors pruned",
+            stats.budgeted_attempts, stats.pruned
+        );
+    }
 }
