@@ -375,6 +375,7 @@ impl Engine {
                 union: units.union,
                 star: units.star,
                 option: units.option,
+                deadline: self.sink.deadline,
             };
             p.enumerate(&src, k, self.context_cap);
         }

@@ -124,6 +124,8 @@ pub(crate) struct Sources<'a> {
     pub union: usize,
     pub star: usize,
     pub option: usize,
+    /// The search's deadline: the enumeration stops (at a complete cost) once it has passed.
+    pub deadline: Option<std::time::Instant>,
 }
 
 /// The contexts of one budget, and the statistics of their use.
@@ -569,7 +571,7 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
     let mut tests: Vec<Option<Lists>> = vec![lists(u, &effects[0])];
     for c in 0..=k {
         count += affine[c].len() + star[c].len();
-        if count > cap {
+        if count > cap || src.deadline.is_some_and(|d| std::time::Instant::now() >= d) {
             break;
         }
         complete = Some(c);
