@@ -126,12 +126,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     );
     let mut slow: Vec<&Row> = rows.iter().collect();
     slow.sort_by_key(|r| std::cmp::Reverse(r.millis));
-    let slowest: Vec<String> = slow
-        .iter()
-        .take(10)
-        .map(|r| format!("{} {} ms", r.name, r.millis))
-        .collect();
-    println!("slowest: {}", slowest.join(", "));
+    let list = |rows: &mut dyn Iterator<Item = &&Row>| -> String {
+        rows.take(10)
+            .map(|r| format!("{} {} ms", r.name, r.millis))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    println!("slowest: {}", list(&mut slow.iter()));
+    if solved < rows.len() {
+        println!("slowest solved: {}", list(&mut slow.iter().filter(|r| r.cost.is_some())));
+    }
     if let Some(path) = args.json {
         std::fs::write(&path, serde_json::to_string_pretty(&rows)?)
             .with_context(|| format!("writing {}", path.display()))?;
