@@ -134,7 +134,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     println!("slowest: {}", list(&mut slow.iter()));
     if solved < rows.len() {
-        println!("slowest solved: {}", list(&mut slow.iter().filter(|r| r.cost.is_some())));
+        println!(
+            "slowest solved: {}",
+            list(&mut slow.iter().filter(|r| r.cost.is_some()))
+        );
     }
     if let Some(path) = args.json {
         std::fs::write(&path, serde_json::to_string_pretty(&rows)?)
