@@ -104,14 +104,21 @@ fn options(args: &Args) -> anyhow::Result<SynthOptions> {
     };
     if args.verbose {
         options.on_level = Some(report_level);
+        options.on_budget = Some(report_budget);
     }
     Ok(options)
 }
 
-/// One line per finished level; a budgeted restart (see `rerl_synth`) starts again from the
-/// cheapest level, which shows as levels counting up again.
+/// One line per finished level (a budgeted restart, announced by [`report_budget`], starts
+/// again from the cheapest level).
 fn report_level(cost: Cost, languages: usize) {
     eprintln!("rerl: cost level {cost} done, {languages} languages stored");
+}
+
+fn report_budget(budget: Cost) {
+    eprintln!(
+        "rerl: no solution within the plain search's memory; searching again with cost budget {budget}"
+    );
 }
 
 /// 0 when every requested solution was found (or all that exist), 1 when a limit came first.

@@ -49,6 +49,9 @@ pub struct SynthOptions {
     pub noise_lambda: Option<Cost>,
     /// Called once per finished cost level with (cost, languages stored so far).
     pub on_level: Option<fn(Cost, usize)>,
+    /// Called when a budgeted search starts, with its cost budget (levels then count up again
+    /// from the cheapest).
+    pub on_budget: Option<fn(Cost)>,
     /// Switch to budgeted pruning once the plain search holds this many bytes without a
     /// solution (default 256 MiB; None: never). The answer is the same either way (see the
     /// crate doc); only time and memory differ. Not used with noise tolerance.
@@ -65,6 +68,7 @@ impl SynthOptions {
             universe: Vec::new(),
             noise_lambda: None,
             on_level: None,
+            on_budget: None,
             prune_after_bytes: Some(256 << 20),
         }
     }
@@ -188,6 +192,9 @@ pub fn synthesize(examples: &Examples, options: &SynthOptions) -> Result<Outcome
         loop {
             if let Some(m) = limits.max_cost {
                 budget = budget.min((m / units.gcd) as usize);
+            }
+            if let Some(f) = options.on_budget {
+                f(budget as Cost * units.gcd);
             }
             let mut e = new_engine(limits.max_bytes);
             e.pruner = Some(match last.take() {
