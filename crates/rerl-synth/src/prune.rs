@@ -12,6 +12,14 @@
 //! candidates at once: a candidate fits iff it holds no string whose `W` row has a negative and,
 //! for every positive outside `K`, some string whose row has it. A context with a star is an
 //! affine *outer* part over `(I)*`, `I` a chain of steps evaluated exactly on the universe.
+//!
+//! The enumeration leaves out only contexts equal to cheaper enumerated ones: `A(B□) = (AB)□`,
+//! `(□B)C = □(BC)` and `A|(B|□) = (A|B)|□` (the merged sibling is stored no dearer: those low
+//! levels are complete), `(A□)B` is enumerated as `A(□B)`, and `□**`, `□?*`, `□*?`, `□??`
+//! reduce. A dead context (a negative accepted whatever the hole, or a positive no hole can
+//! reach) is dropped with its extensions, which stay dead. While a level is built, the fixed
+//! operand of a product or union rules out the contexts whose lists it cannot meet
+//! ([`Pruner::alive`]); that is a necessary condition only, the exact test follows.
 
 use rustc_hash::FxHashSet;
 
@@ -147,10 +155,6 @@ pub(crate) struct Pruner {
     capped: bool,
     /// Candidates rejected.
     pub pruned: u64,
-    /// Candidates kept.
-    pub kept: u64,
-    /// Exact evaluations of star contexts (64 lanes each).
-    pub star_evals: u64,
     cur: Vec<u64>,
     next: Vec<u64>,
 }
@@ -169,8 +173,6 @@ impl Pruner {
             enumerated: false,
             capped: false,
             pruned: 0,
-            kept: 0,
-            star_evals: 0,
             cur: vec![0; rows],
             next: vec![0; rows],
         }
@@ -262,7 +264,6 @@ impl Pruner {
         }
         self.ctxs = ctxs;
         self.pruned += (lanes & !useful).count_ones() as u64;
-        self.kept += useful.count_ones() as u64;
         useful
     }
 
@@ -300,7 +301,6 @@ impl Pruner {
                     return 0;
                 }
                 if self.inner_batch[i] != self.batch {
-                    self.star_evals += 1;
                     self.cur[..n].copy_from_slice(&rows[..n]);
                     for step in &self.inners[i] {
                         apply(u, step, &mut self.cur, &mut self.next);
