@@ -560,9 +560,14 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
     // Per cost: affine (effect index, last op) and star (outer effect index, chain root first).
     let mut affine: Vec<Vec<(usize, Option<Op>)>> = vec![Vec::new(); k + 1];
     let mut star: Vec<Vec<(usize, Vec<Op>)>> = vec![Vec::new(); k + 1];
-    let mut seen: FxHashSet<Effect> = FxHashSet::default();
+    // Each effect seen: its index in `effects` (None: dead) and the least cost it was reached at.
+    // A cheaper path to a known effect can turn up after a dearer one (the dearer was pushed
+    // to a higher level from a lower one); it is pushed again at its cost, and the dearer entry
+    // is skipped when its level comes.
+    let mut seen: rustc_hash::FxHashMap<Effect, (Option<usize>, usize)> = Default::default();
+    let mut best: Vec<usize> = vec![0];
     let id = identity(u);
-    seen.insert(id.clone());
+    seen.insert(id.clone(), (Some(0), 0));
     effects.push(id);
     affine[0].push((0, None));
     let mut count = 0usize;
@@ -577,6 +582,9 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
         complete = Some(c);
         let here = std::mem::take(&mut affine[c]);
         for &(e, last) in &here {
+            if best[e] < c {
+                continue;
+            }
             // Dead contexts stay dead when extended at the hole.
             let Some((bad, need)) = tests[e].clone() else {
                 continue;
@@ -605,17 +613,28 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
                     continue;
                 }
                 let eff = extend(src, &effects[e], op);
-                if seen.contains(&eff) {
+                let at = c + p;
+                if let Some(entry) = seen.get_mut(&eff) {
+                    if entry.1 <= at {
+                        continue;
+                    }
+                    entry.1 = at;
+                    if let Some(i) = entry.0 {
+                        best[i] = at;
+                        affine[at].push((i, Some(op)));
+                    }
                     continue;
                 }
                 let test = lists(u, &eff);
-                seen.insert(eff.clone());
                 if test.is_none() {
+                    seen.insert(eff, (None, at));
                     continue;
                 }
+                seen.insert(eff.clone(), (Some(effects.len()), at));
                 effects.push(eff);
                 tests.push(test);
-                affine[c + p].push((effects.len() - 1, Some(op)));
+                best.push(at);
+                affine[at].push((effects.len() - 1, Some(op)));
             }
         }
         let here = std::mem::take(&mut star[c]);
