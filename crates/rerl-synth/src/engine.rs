@@ -12,7 +12,7 @@ use rerl_lang::{Cost, Regex};
 use rustc_hash::FxHashSet;
 
 use crate::bits::{self, for_each_bit, transpose64};
-use crate::prune::{Fixed, Pruner, Sources};
+use crate::prune::{Fixed, Pruner, Sources, CONTEXT_CAP};
 use crate::store::{flag, Node, Store};
 use crate::universe::{Ext, Universe};
 use crate::StopReason;
@@ -206,8 +206,6 @@ pub(crate) struct Engine {
     buf: Buffers,
     /// Budgeted pruning (see [`crate::prune`]); None: every new vector is stored.
     pub pruner: Option<Pruner>,
-    /// Most contexts a pruner may enumerate.
-    pub context_cap: usize,
 }
 
 /// What [`Engine::run`] reports.
@@ -217,6 +215,17 @@ pub(crate) struct RunEnd {
     /// The search ended (budget reached, or nothing new under pruning) without proving that no
     /// cheaper solution exists beyond the budget: a larger budget may still find one.
     pub over_budget: bool,
+}
+
+impl RunEnd {
+    /// An end that proves what it says (not cut short by a budget).
+    fn plain(stop: StopReason, max_level: Cost) -> RunEnd {
+        RunEnd {
+            stop,
+            max_level,
+            over_budget: false,
+        }
+    }
 }
 
 impl Engine {
@@ -240,7 +249,6 @@ impl Engine {
             sink,
             buf,
             pruner: None,
-            context_cap: 4096,
         }
     }
 
@@ -253,20 +261,12 @@ impl Engine {
         let mut c = self.units.min_leaf();
         let mut max_level: Cost = 0;
         if self.sink.top_k == 0 {
-            return RunEnd {
-                stop: StopReason::Found,
-                max_level,
-                over_budget: false,
-            };
+            return RunEnd::plain(StopReason::Found, max_level);
         }
         loop {
             let cost = c as Cost * g;
             if max_cost.is_some_and(|m| cost > m) {
-                return RunEnd {
-                    stop: StopReason::MaxCost,
-                    max_level,
-                    over_budget: false,
-                };
+                return RunEnd::plain(StopReason::MaxCost, max_level);
             }
             if self.pruner.as_ref().is_some_and(|p| c > p.budget) {
                 return RunEnd {
@@ -277,11 +277,7 @@ impl Engine {
             }
             while built + d <= c {
                 if let Err(Halt::Limit(stop)) = self.build_level(built) {
-                    return RunEnd {
-                        stop,
-                        max_level,
-                        over_budget: false,
-                    };
+                    return RunEnd::plain(stop, max_level);
                 }
                 if self.levels[built].as_ref().is_some_and(|l| l.len() > 0) {
                     last_new = Some(built);
@@ -313,11 +309,7 @@ impl Engine {
                 Some(l) => {
                     let kth = self.sink.kth_objective();
                     if cost as u64 >= kth {
-                        return RunEnd {
-                            stop: StopReason::Found,
-                            max_level,
-                            over_budget: false,
-                        };
+                        return RunEnd::plain(StopReason::Found, max_level);
                     }
                     if l == 0 {
                         usize::MAX
@@ -328,20 +320,8 @@ impl Engine {
             };
             match self.check_level(c) {
                 Ok(()) => {}
-                Err(Halt::Done) => {
-                    return RunEnd {
-                        stop: StopReason::Found,
-                        max_level: cost,
-                        over_budget: false,
-                    }
-                }
-                Err(Halt::Limit(stop)) => {
-                    return RunEnd {
-                        stop,
-                        max_level,
-                        over_budget: false,
-                    }
-                }
+                Err(Halt::Done) => return RunEnd::plain(StopReason::Found, cost),
+                Err(Halt::Limit(stop)) => return RunEnd::plain(stop, max_level),
             }
             max_level = cost;
             if let Some(f) = on_level {
@@ -377,7 +357,7 @@ impl Engine {
                 option: units.option,
                 deadline: self.sink.deadline,
             };
-            p.enumerate(&src, k, self.context_cap);
+            p.enumerate(&src, k, CONTEXT_CAP);
         }
         match p.complete {
             Some(kc) if k <= kc => Some(k),

@@ -58,8 +58,6 @@ struct Ctx {
     /// only hit the list if `A` meets the prefixes (and `B` the suffixes).
     prefixes: Vec<Vec<u64>>,
     suffixes: Vec<Vec<u64>>,
-    /// Strings a union operand must avoid (`bad`, or `pre_bad` for star contexts).
-    avoid: Vec<u32>,
 }
 
 /// Which part of a candidate is a fixed language, for [`Pruner::alive`].
@@ -74,14 +72,20 @@ pub(crate) enum Fixed {
 }
 
 impl Ctx {
+    /// The lists the hole itself must avoid and hit: `bad`, `need` for an affine context,
+    /// `pre_bad`, `pre_need` for a star one.
+    fn hole_lists(&self) -> (&[u32], &[Vec<u32>]) {
+        if self.inner.is_some() {
+            (&self.pre_bad, &self.pre_need)
+        } else {
+            (&self.bad, &self.need)
+        }
+    }
+
     fn finish(mut self, u: &Universe) -> Ctx {
         let words = u.words.max(1);
-        let lists = if self.inner.is_some() {
-            &self.pre_need
-        } else {
-            &self.need
-        };
-        for list in lists {
+        let (mut prefixes, mut suffixes) = (Vec::new(), Vec::new());
+        for list in self.hole_lists().1 {
             let (mut pre, mut suf) = (vec![0u64; words], vec![0u64; words]);
             for &z in list {
                 for &(x, y) in u.splits(z as usize) {
@@ -89,14 +93,11 @@ impl Ctx {
                     crate::bits::set(&mut suf, y as usize);
                 }
             }
-            self.prefixes.push(pre);
-            self.suffixes.push(suf);
+            prefixes.push(pre);
+            suffixes.push(suf);
         }
-        self.avoid = if self.inner.is_some() {
-            self.pre_bad.clone()
-        } else {
-            self.bad.clone()
-        };
+        self.prefixes = prefixes;
+        self.suffixes = suffixes;
         self
     }
 }
@@ -135,6 +136,10 @@ pub(crate) struct Sources<'a> {
     /// The search's deadline: the enumeration stops (at a complete cost) once it has passed.
     pub deadline: Option<std::time::Instant>,
 }
+
+/// Most contexts one enumeration keeps (4096 measured fastest on no9: 2048 equal, 8192 and
+/// 16384 slower).
+pub(crate) const CONTEXT_CAP: usize = 4096;
 
 /// The contexts of one budget, and the statistics of their use.
 pub(crate) struct Pruner {
@@ -225,7 +230,11 @@ impl Pruner {
             let ok = match side {
                 Fixed::Left => ctx.prefixes.iter().all(|p| meets(p)),
                 Fixed::Right => ctx.suffixes.iter().all(|p| meets(p)),
-                Fixed::Union => !ctx.avoid.iter().any(|&w| crate::bits::get(fixed, w as usize)),
+                Fixed::Union => !ctx
+                    .hole_lists()
+                    .0
+                    .iter()
+                    .any(|&w| crate::bits::get(fixed, w as usize)),
             };
             if ok {
                 out.push(i as u32);
@@ -514,20 +523,17 @@ fn ops(src: &Sources, under: Option<Op>, budget: usize, mut f: impl FnMut(Op, us
 fn step(src: &Sources, op: Op) -> Step {
     let u = src.u;
     match op {
-        Op::Left(a) => {
+        Op::Left(a) | Op::Right(a) => {
+            // `A □` extends each hole string on the left by a string of `A`, `□ A` on the right.
+            let table = if matches!(op, Op::Left(_)) {
+                &u.ext_left
+            } else {
+                &u.ext_right
+            };
             let mut pairs = Vec::new();
             crate::bits::for_each_bit((src.row)(a), |x| {
                 if x < u.len() {
-                    pairs.extend(u.ext_left.row(x).iter().copied());
-                }
-            });
-            Step::Map(pairs)
-        }
-        Op::Right(b) => {
-            let mut pairs = Vec::new();
-            crate::bits::for_each_bit((src.row)(b), |y| {
-                if y < u.len() {
-                    pairs.extend(u.ext_right.row(y).iter().copied());
+                    pairs.extend(table.row(x).iter().copied());
                 }
             });
             Step::Map(pairs)
@@ -599,7 +605,6 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
                     need,
                     prefixes: Vec::new(),
                     suffixes: Vec::new(),
-                    avoid: Vec::new(),
                 }
                 .finish(u),
             );
@@ -670,7 +675,6 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
                     need,
                     prefixes: Vec::new(),
                     suffixes: Vec::new(),
-                    avoid: Vec::new(),
                 }
                 .finish(u),
             );
