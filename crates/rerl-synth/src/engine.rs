@@ -6,7 +6,6 @@
 //! built only once a check needs it as a child, `d` levels later (`d` = the least a parent can
 //! cost over its child), so the top levels of a search are never stored.
 
-use std::time::Instant;
 
 use rerl_lang::{Cost, Regex};
 use rustc_hash::FxHashSet;
@@ -15,6 +14,7 @@ use crate::bits::{self, for_each_bit, transpose64};
 use crate::prune::{Fixed, Pruner, Sources, CONTEXT_CAP};
 use crate::store::{flag, Node, Store};
 use crate::universe::{Ext, Universe};
+use crate::search::Deadline;
 use crate::StopReason;
 
 /// Node prices divided by their gcd.
@@ -134,7 +134,7 @@ pub(crate) struct Sink {
     seen: FxHashSet<Vec<u64>>,
     /// Largest number of misclassified examples a candidate of the current level may have.
     max_err: usize,
-    pub deadline: Option<Instant>,
+    pub deadline: Deadline,
     pub max_languages: Option<usize>,
     pub max_bytes: Option<usize>,
     trans_bytes: usize,
@@ -151,7 +151,7 @@ impl Sink {
             found: Vec::new(),
             seen: FxHashSet::default(),
             max_err: 0,
-            deadline: None,
+            deadline: Deadline::default(),
             max_languages: None,
             max_bytes: None,
             trans_bytes: 0,
@@ -172,10 +172,8 @@ impl Sink {
     fn tick(&mut self) -> Result<(), Halt> {
         self.ticks = self.ticks.wrapping_add(1);
         if self.ticks & 1023 == 0 {
-            if let Some(d) = self.deadline {
-                if Instant::now() >= d {
-                    return Err(Halt::Limit(StopReason::Timeout));
-                }
+            if let Some(stop) = self.deadline.reached() {
+                return Err(Halt::Limit(stop));
             }
         }
         Ok(())
@@ -355,7 +353,7 @@ impl Engine {
                 union: units.union,
                 star: units.star,
                 option: units.option,
-                deadline: self.sink.deadline,
+                deadline: &self.sink.deadline,
             };
             p.enumerate(&src, k, CONTEXT_CAP);
         }

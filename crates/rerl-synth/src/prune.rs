@@ -133,8 +133,9 @@ pub(crate) struct Sources<'a> {
     pub union: usize,
     pub star: usize,
     pub option: usize,
-    /// The search's deadline: the enumeration stops (at a complete cost) once it has passed.
-    pub deadline: Option<std::time::Instant>,
+    /// The search's deadline and cancel flag: the enumeration stops (at a complete cost) once
+    /// either is reached.
+    pub deadline: &'a crate::search::Deadline,
 }
 
 /// Most contexts one enumeration keeps (4096 measured fastest on no9: 2048 equal, 8192 and
@@ -582,7 +583,7 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
     let mut tests: Vec<Option<Lists>> = vec![lists(u, &effects[0])];
     for c in 0..=k {
         count += affine[c].len() + star[c].len();
-        if count > cap || src.deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+        if count > cap || src.deadline.reached().is_some() {
             break;
         }
         complete = Some(c);

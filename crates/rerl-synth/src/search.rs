@@ -1,5 +1,7 @@
 //! The public face of the search: options, limits, outcome, and [`synthesize`].
 
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use rerl_lang::{Cost, CostModel, Regex};
@@ -56,6 +58,10 @@ pub struct SynthOptions {
     /// solution (default 256 MiB; None: never). The answer is the same either way (see the
     /// crate doc); only time and memory differ. Not used with noise tolerance.
     pub prune_after_bytes: Option<usize>,
+    /// A caller's cancel flag: once it is set (from any thread, for example a Ctrl-C handler),
+    /// the search ends at its next check with [`StopReason::Cancelled`], keeping the solutions
+    /// found so far. Checked as often as the deadline.
+    pub cancel: Option<Arc<AtomicBool>>,
 }
 
 impl SynthOptions {
@@ -70,6 +76,7 @@ impl SynthOptions {
             on_level: None,
             on_budget: None,
             prune_after_bytes: Some(256 << 20),
+            cancel: None,
         }
     }
 }
@@ -88,6 +95,29 @@ pub enum StopReason {
     Timeout,
     /// A memory limit was reached first.
     Memory,
+    /// The caller's cancel flag ([`SynthOptions::cancel`]) was set first.
+    Cancelled,
+}
+
+/// When a search must end early: the wall-clock deadline and the caller's cancel flag, checked
+/// together everywhere a long phase polls (enumeration, pruning contexts).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Deadline {
+    pub at: Option<Instant>,
+    pub cancel: Option<Arc<AtomicBool>>,
+}
+
+impl Deadline {
+    /// The stop reason if the search must end now.
+    pub fn reached(&self) -> Option<StopReason> {
+        if self.cancel.as_ref().is_some_and(|c| c.load(Ordering::Relaxed)) {
+            return Some(StopReason::Cancelled);
+        }
+        match self.at {
+            Some(d) if Instant::now() >= d => Some(StopReason::Timeout),
+            _ => None,
+        }
+    }
 }
 
 /// One solution.
@@ -159,12 +189,15 @@ pub fn synthesize(examples: &Examples, options: &SynthOptions) -> Result<Outcome
     for s in &options.universe {
         examples.alphabet().check(s)?;
     }
-    let deadline = options.limits.timeout.map(|t| started + t);
+    let deadline = Deadline {
+        at: options.limits.timeout.map(|t| started + t),
+        cancel: options.cancel.clone(),
+    };
     let limits = &options.limits;
     let new_engine = |max_bytes: Option<usize>| {
         let universe = Universe::new(examples.positive(), examples.negative(), &options.universe);
         let mut sink = Sink::new(options.top_k, options.noise_lambda);
-        sink.deadline = deadline;
+        sink.deadline = deadline.clone();
         sink.max_languages = limits.max_languages;
         sink.max_bytes = max_bytes;
         Engine::new(universe, units, examples.alphabet().symbols().to_vec(), sink)
