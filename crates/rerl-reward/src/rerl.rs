@@ -1,7 +1,7 @@
 //! RERL: the reward of equation 1.
 
 use rerl_lang::{Alphabet, Cost, CostModel, Dfa, Regex};
-use rerl_synth::{synthesize, Examples, Limits, StopReason, SynthError, SynthOptions};
+use rerl_synth::{synthesize, Examples, Limits, Solution, StopReason, SynthError, SynthOptions};
 
 use crate::{Labelled, RewardError, RewardModel, ScoreKind};
 
@@ -128,6 +128,57 @@ impl Rerl {
         self.last_stop
     }
 
+    /// The alphabet of the fitted model (`None` before a fit).
+    pub fn alphabet(&self) -> Option<&Alphabet> {
+        self.alphabet.as_ref()
+    }
+
+    /// A fitted model from solutions found elsewhere (a search the caller ran itself, for example
+    /// with a cancel flag, or regexes read back from a file), over `alphabet`; cheapest first.
+    ///
+    /// ```
+    /// use rerl_lang::{Alphabet, CostModel, Regex};
+    /// use rerl_reward::{Rerl, RerlConfig, RewardModel};
+    /// use rerl_synth::Solution;
+    /// let alphabet = Alphabet::new("WISG")?;
+    /// let regex = Regex::parse("(WI|IW)SGG*", &alphabet)?;
+    /// let cost = CostModel::table4().cost(&regex);
+    /// let model = Rerl::from_solutions(RerlConfig::default(), alphabet, vec![Solution { regex, cost, errors: 0 }])?;
+    /// assert_eq!(model.score("IWSG")?, 1.0);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn from_solutions(config: RerlConfig, alphabet: Alphabet, solutions: Vec<Solution>) -> Result<Rerl, RewardError> {
+        let mut model = Rerl::new(config);
+        model.install(alphabet, solutions)?;
+        Ok(model)
+    }
+
+    /// Makes `solutions` (cheapest first) the posterior, compiled over `alphabet`.
+    fn install(&mut self, alphabet: Alphabet, solutions: Vec<Solution>) -> Result<(), RewardError> {
+        if solutions.is_empty() {
+            return Err(self.fit_error("no regex given".into()));
+        }
+        let costs: Vec<Cost> = solutions.iter().map(|s| s.cost).collect();
+        let weights = posterior_weights(&costs);
+        let mut members = Vec::with_capacity(costs.len());
+        for (solution, weight) in solutions.into_iter().zip(weights) {
+            let dfa = solution
+                .regex
+                .compile(&alphabet)
+                .map_err(|e| self.fit_error(e.to_string()))?;
+            members.push(Member {
+                regex: solution.regex,
+                cost: solution.cost,
+                weight,
+                errors: solution.errors,
+                dfa,
+            });
+        }
+        self.members = members;
+        self.alphabet = Some(alphabet);
+        Ok(())
+    }
+
     /// The dense "degree of match" of `trajectory`: the weighted average over the posterior of
     /// [`degree_of_match`] for each regex. Equals [`RewardModel::score`] on accepted and on
     /// dead-ended trajectories; in between it rewards progress towards acceptance.
@@ -235,25 +286,7 @@ impl RewardModel for Rerl {
                 outcome.stop_reason, outcome.stats.infixes, outcome.stats.languages, outcome.stats.millis
             )));
         }
-        let costs: Vec<Cost> = outcome.solutions.iter().map(|s| s.cost).collect();
-        let weights = posterior_weights(&costs);
-        let mut members = Vec::with_capacity(costs.len());
-        for (solution, weight) in outcome.solutions.into_iter().zip(weights) {
-            let dfa = solution
-                .regex
-                .compile(&alphabet)
-                .map_err(|e| self.fit_error(e.to_string()))?;
-            members.push(Member {
-                regex: solution.regex,
-                cost: solution.cost,
-                weight,
-                errors: solution.errors,
-                dfa,
-            });
-        }
-        self.members = members;
-        self.alphabet = Some(alphabet);
-        Ok(())
+        self.install(alphabet, outcome.solutions)
     }
 
     fn score(&self, trajectory: &str) -> Result<f64, RewardError> {

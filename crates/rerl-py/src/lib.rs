@@ -1,0 +1,61 @@
+//! # rerl-py: rerl for Python
+//!
+//! The extension module `rerl._rerl` behind the Python package `rerl` (its Python half lives in
+//! `rerl/` beside this crate: `rerl/__init__.py` re-exports this module and registers the
+//! gymnasium environments, `rerl/gym.py` holds the environments and the `RegexReward` wrapper).
+//! Built by maturin: `pip install ./crates/rerl-py`.
+//!
+//! ```text
+//! >>> import rerl
+//! >>> res = rerl.infer(["WISG", "IWSGG"], ["WSG", "GIW"], cost="table4", top_k=3)
+//! >>> res.found, res.regex, res.cost
+//! >>> rerl.Regex("(W|I)G*").matches("WGG")
+//! True
+//! ```
+//!
+//! What lives where:
+//!
+//! - [`search`]: `infer` and `infer_file`, building [`rerl_synth::SynthOptions`] the way the CLI's
+//!   `rerl infer` does, with its error messages (an example's index in its list stands where the
+//!   CLI names a line).
+//! - [`regex`]: the `Regex` and `Dfa` classes over `rerl-lang`.
+//! - [`model`]: the `Rerl` reward model of `rerl-reward` (equation 1), saved as JSON.
+//! - [`world`]: one running episode of a crafting or collection gridworld of `rerl-envs`, the
+//!   engine under `rerl.gym`'s environments, and the tasks and demonstrations of the paper.
+//! - [`guard`]: the rules at the border: no Rust panic reaches Python (it becomes a
+//!   `RuntimeError`), and a search runs on a worker thread without the GIL while the calling
+//!   thread polls for Ctrl-C and cancels the search through its cancel flag.
+//!
+//! Layer: a top layer like `rerl-cli`, a thin binding with no algorithm of its own; pyo3 lives
+//! here and nowhere else.
+//!
+//! **Architecture Invariant:** no algorithm here: every result comes from `rerl-lang`,
+//! `rerl-synth`, `rerl-reward` or `rerl-envs`; this crate converts, validates and reports.
+
+// pyo3's macros expand to `unsafe` FFI glue; this crate's own code has none.
+#![allow(unsafe_code)]
+
+pub mod guard;
+pub mod model;
+pub mod regex;
+pub mod search;
+pub mod world;
+
+use pyo3::prelude::*;
+
+/// The extension module `rerl._rerl`.
+#[pymodule]
+fn _rerl(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(search::infer, m)?)?;
+    m.add_function(wrap_pyfunction!(search::infer_file, m)?)?;
+    m.add_class::<search::InferResult>()?;
+    m.add_class::<regex::Regex>()?;
+    m.add_class::<regex::Dfa>()?;
+    m.add_class::<model::Rerl>()?;
+    m.add_class::<world::GridEpisode>()?;
+    m.add_function(wrap_pyfunction!(world::tasks, m)?)?;
+    m.add_function(wrap_pyfunction!(world::sample_demos, m)?)?;
+    m.add_function(wrap_pyfunction!(guard::_panic_for_test, m)?)?;
+    m.add_function(wrap_pyfunction!(guard::_panic_in_worker_for_test, m)?)?;
+    Ok(())
+}
