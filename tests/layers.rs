@@ -13,6 +13,7 @@ const LAYERS: &[(&str, u32)] = &[
     ("rerl-reward", 2),
     ("rerl-baselines", 3),
     ("rerl-cli", 4),
+    ("rerl-py", 4),
     ("xtask", 4),
     ("tests", 5),
 ];

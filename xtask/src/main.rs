@@ -10,6 +10,7 @@ mod bench_synth;
 mod data;
 mod plot;
 mod reproduce;
+mod test_cmd;
 
 /// Project automation for rerl.
 #[derive(Parser)]
@@ -34,6 +35,8 @@ enum Command {
     Reproduce(reproduce::Args),
     /// Redraw a figure's table and plots from its saved records.
     Plot(plot::Args),
+    /// Run every test, Rust and Python (`cargo test --workspace`, then pytest on the package).
+    Test(test_cmd::Args),
 }
 
 #[derive(Subcommand)]
@@ -60,5 +63,6 @@ fn main() -> anyhow::Result<()> {
         Command::Data(Data::Overcooked(args)) => data::overcooked(args),
         Command::Reproduce(args) => reproduce::run(args),
         Command::Plot(args) => plot::run(args),
+        Command::Test(args) => test_cmd::run_tests(args),
     }
 }

@@ -1,0 +1,22 @@
+"""The Q-learning example runs and prints its table (a short run; the README has the full one)."""
+
+import pathlib
+import subprocess
+import sys
+
+EXAMPLE = pathlib.Path(__file__).resolve().parent.parent / "examples" / "q_learning_crafting.py"
+
+
+def test_q_learning_example_runs():
+    out = subprocess.run(
+        [sys.executable, str(EXAMPLE), "--tasks", "c5", "--envs", "2", "--episodes", "60"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=True,
+    ).stdout
+    lines = out.splitlines()
+    assert lines[0].startswith("| task | intent |")
+    row = lines[2].split("|")
+    assert row[1].strip() == "c5" and row[2].strip() == "`(WI|IW)SGG*`"
+    assert "within 5 points" in out

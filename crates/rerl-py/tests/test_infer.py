@@ -1,0 +1,190 @@
+"""rerl.infer, rerl.infer_file and rerl.Regex: results, errors, limits, Ctrl-C, panics."""
+
+import _thread
+import threading
+import time
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import rerl
+from rerl import _rerl
+
+
+def test_the_readme_snippet():
+    res = rerl.infer(["WISG", "IWSGG"], ["WSG", "GIW"], cost="table4", top_k=3, timeout=60.0)
+    assert res.found and res.stop_reason == "found"
+    assert (res.regex, res.cost) == res.solutions[0]
+    assert len(res.solutions) == 3
+    costs = [c for _, c in res.solutions]
+    assert costs == sorted(costs)
+    assert set(res.stats) == {"infixes", "languages", "millis"}
+    for regex, cost in res.solutions:
+        r = rerl.Regex(regex)
+        assert all(r.matches(s) for s in ["WISG", "IWSGG"])
+        assert not any(r.matches(s) for s in ["WSG", "GIW"])
+        assert r.cost("table4") == cost
+
+
+def test_the_cli_example_file_gives_the_cli_answer(tmp_path):
+    # crates/rerl-cli/tests/fixtures/lines.txt, whose answer the README shows: 00? at cost 65.
+    path = tmp_path / "lines.txt"
+    path.write_text("# One or more 0s.\n+ 0\n+ 00\n-\n- 1\n")
+    res = rerl.infer_file(str(path))
+    assert (res.regex, res.cost, res.found) == ("00?", 65, True)
+    assert rerl.infer(["0", "00"], ["", "1"]).regex == "00?"
+
+
+@pytest.mark.parametrize(
+    "text,fmt",
+    [
+        ("+ WISG\n+ IWSG\n- WIG\n- SG\n", "lines"),
+        ("some words\n++\nWISG\nIWSG\n--\nWIG\nSG\n", "sections"),
+        (
+            '{"trajectory": "WISG", "label": true}\n{"trajectory": "IWSG", "label": true}\n'
+            '{"trajectory": "WIG", "label": false}\n{"trajectory": "SG", "label": false}\n',
+            "jsonl",
+        ),
+    ],
+)
+def test_the_three_file_formats_agree_with_lists(tmp_path, text, fmt):
+    path = tmp_path / f"demos.{fmt}"
+    path.write_text(text)
+    expected = rerl.infer(["WISG", "IWSG"], ["WIG", "SG"], cost="table2")
+    for given_format in (None, fmt):
+        res = rerl.infer_file(str(path), format=given_format, cost="table2")
+        assert (res.regex, res.cost) == (expected.regex, expected.cost)
+
+
+small = st.lists(st.text(alphabet="ab", max_size=4), max_size=4, unique=True)
+
+
+@settings(max_examples=40, deadline=None)
+@given(small, small)
+def test_a_found_regex_is_consistent_and_costs_what_regex_says(positive, negative):
+    negative = [s for s in negative if s not in positive]
+    res = rerl.infer(positive, negative, cost="table4", alphabet="ab", top_k=2)
+    assert res.found or res.stop_reason == "exhausted"
+    for regex, cost in res.solutions:
+        r = rerl.Regex(regex, alphabet="ab")
+        assert all(r.matches(s) for s in positive), (regex, positive)
+        assert not any(r.matches(s) for s in negative), (regex, negative)
+        assert r.cost("table4") == cost
+
+
+def test_bad_input_names_the_example_by_index():
+    with pytest.raises(ValueError, match=r"both a positive example \(positive\[1\]\) and a negative example \(negative\[0\]\)"):
+        rerl.infer(["W", "IS"], ["IS"])
+    with pytest.raises(ValueError, match=r"^negative\[1\]: symbol 'x' of \"Wx\" is not in the alphabet \"WISG\""):
+        rerl.infer(["W"], ["I", "Wx"], alphabet="WISG")
+    with pytest.raises(ValueError, match=r"^positive\[0\]: example \"W\*\""):
+        rerl.infer(["W*"], ["I"])
+    with pytest.raises(ValueError, match=r"^cost: bad cost model \"table9\""):
+        rerl.infer(["W"], ["I"], cost="table9")
+    with pytest.raises(ValueError, match="top_k"):
+        rerl.infer(["W"], ["I"], top_k=0)
+    with pytest.raises(ValueError, match="alphabet"):
+        rerl.infer(["W"], ["I"], alphabet="WW")
+    with pytest.raises(TypeError):
+        rerl.infer("WISG", ["I"])
+
+
+def test_file_errors_name_the_file_and_line(tmp_path):
+    path = tmp_path / "bad.txt"
+    path.write_text("+ WS\n- I\n+ I\n")
+    with pytest.raises(ValueError, match=r"bad\.txt: the string \"I\" is both a positive example \(line 3\)"):
+        rerl.infer_file(str(path))
+    with pytest.raises(OSError, match="cannot read"):
+        rerl.infer_file(str(tmp_path / "missing.txt"))
+    with pytest.raises(ValueError, match="unknown format"):
+        rerl.infer_file(str(path), format="csv")
+
+
+def test_a_limit_is_an_outcome_not_an_error():
+    res = rerl.infer(["WISG", "IWSGG"], ["WSG", "GIW"], cost="table4", max_cost=30)
+    assert not res.found
+    assert res.stop_reason == "max_cost"
+    assert res.regex is None and res.solutions == []
+
+
+def test_noise_tolerates_a_mislabelled_example():
+    positive = ["aa", "aaaa", "aaaaaa", "aab"]
+    res = rerl.infer(positive, ["a", "aaa", "b"], cost="table2", noise=1)
+    assert res.found
+    assert rerl.Regex(res.regex).matches("aaaaaaaa")
+
+
+def test_regex_parse_errors_name_the_position():
+    with pytest.raises(ValueError, match="position 0"):
+        rerl.Regex(")W")
+    with pytest.raises(ValueError, match="position"):
+        rerl.Regex("W|")
+    with pytest.raises(ValueError, match="not in the alphabet"):
+        rerl.Regex("WX", alphabet="WISG")
+    r = rerl.Regex("(W|I)G*")
+    assert str(r) == "(W|I)G*" and r.matches("WGG") and not r.matches("GW")
+    assert r.cost("table4") == 75
+    assert not r.matches("WZ")
+    dot = r.to_dot()
+    assert dot.startswith("digraph") and "doublecircle" in dot
+
+
+def hard_problem():
+    """A search that takes far longer than a second here (random strings, uniform costs)."""
+    import random
+
+    rng = random.Random(7)
+    seen, positive, negative = set(), [], []
+    while len(positive) + len(negative) < 40:
+        s = "".join(rng.choice("abcd") for _ in range(rng.randint(3, 9)))
+        if s not in seen:
+            seen.add(s)
+            (positive if len(positive) < 20 else negative).append(s)
+    return positive, negative
+
+
+def test_ctrl_c_stops_a_long_search_within_a_second():
+    positive, negative = hard_problem()
+    fired = {}
+
+    def interrupt():
+        fired["at"] = time.monotonic()
+        _thread.interrupt_main()
+
+    timer = threading.Timer(1.0, interrupt)
+    start = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        rerl.infer(positive, negative, cost="uniform", timeout=120.0)
+    ended = time.monotonic()
+    timer.join()
+    assert "at" in fired, "the search ended before the interrupt"
+    assert ended - fired["at"] < 1.0, f"stopped {ended - fired['at']:.2f} s after Ctrl-C"
+    assert ended - start < 5.0
+
+
+def test_the_gil_is_released_during_a_search():
+    positive, negative = hard_problem()
+    ticks = []
+    stop = threading.Event()
+
+    def tick():
+        while not stop.is_set():
+            ticks.append(time.monotonic())
+            time.sleep(0.01)
+
+    thread = threading.Thread(target=tick)
+    thread.start()
+    res = rerl.infer(positive, negative, cost="uniform", timeout=1.0)
+    stop.set()
+    thread.join()
+    assert res.stop_reason == "timeout" and not res.found
+    assert len(ticks) > 20, "a Python thread could not run while the search ran"
+
+
+def test_no_panic_crosses_into_python():
+    with pytest.raises(RuntimeError, match="internal error in rerl.*deliberate panic"):
+        _rerl._panic_for_test()
+    with pytest.raises(RuntimeError, match="internal error in rerl.*deliberate panic on the search thread"):
+        _rerl._panic_in_worker_for_test()
