@@ -4,7 +4,10 @@
 //! 2. a Python virtual environment (`target/py-venv`, or `$CARGO_TARGET_DIR/py-venv`; made with
 //!    `python3 -m venv` when missing, reused otherwise), into which the README's
 //!    `pip install ./crates/rerl-py` installs the package afresh (maturin, fetched from PyPI,
-//!    builds it), with pytest, hypothesis, gymnasium and numpy;
+//!    builds it), with pytest, hypothesis, gymnasium and numpy; the build uses cargo's `dev`
+//!    profile (`MATURIN_PEP517_ARGS=--profile dev`), so that it reuses what `cargo test` just
+//!    compiled instead of compiling every dependency again for release (minutes on a cold
+//!    machine; the README's plain install is a release build);
 //! 3. pytest on `crates/rerl-py/tests`, from the repository root so that `import rerl` finds the
 //!    installed package and not its source folder.
 
@@ -65,7 +68,11 @@ pub fn run_tests(args: Args) -> Result<()> {
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
         let mut cmd = Command::new(cargo);
         cmd.current_dir(&root).args(["test", "--workspace"]);
-        for (on, flag) in [(args.locked, "--locked"), (args.offline, "--offline"), (args.frozen, "--frozen")] {
+        for (on, flag) in [
+            (args.locked, "--locked"),
+            (args.offline, "--offline"),
+            (args.frozen, "--frozen"),
+        ] {
             if on {
                 cmd.arg(flag);
             }
@@ -87,7 +94,14 @@ pub fn run_tests(args: Args) -> Result<()> {
     }
     run(Command::new(&python)
         .current_dir(&root)
-        .args(["-m", "pip", "install", "--disable-pip-version-check", "./crates/rerl-py"])
+        .env("MATURIN_PEP517_ARGS", "--profile dev")
+        .args([
+            "-m",
+            "pip",
+            "install",
+            "--disable-pip-version-check",
+            "./crates/rerl-py",
+        ])
         .args(TEST_PACKAGES))?;
     run(Command::new(&python)
         .current_dir(&root)

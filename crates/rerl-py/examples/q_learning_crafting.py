@@ -112,6 +112,7 @@ def main() -> None:
     print("| --- | --- | --- | --- | --- | --- |")
     for task_id, intent, regex, ok_inferred, ok_true in rows:
         gap = 100 * (ok_true - ok_inferred)
+        intent, regex = (r.replace("|", "\\|") for r in (intent, regex))  # a table cell
         print(f"| {task_id} | `{intent}` | `{regex}` | {100 * ok_inferred:.0f}% | {100 * ok_true:.0f}% | {gap:+.0f} |")
     within = sum(1 for *_, a, b in rows if 100 * (b - a) <= 5)
     print(f"\nwithin 5 points of the true-reward agent on {within} of {len(rows)} tasks; "

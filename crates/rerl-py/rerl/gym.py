@@ -158,7 +158,7 @@ def default_events(obs, info) -> str:
     return info["events"]
 
 
-class RegexReward(gymnasium.Wrapper):
+class RegexReward(gymnasium.Wrapper, gymnasium.utils.RecordConstructorArgs):
     """A reward from a fitted ``rerl.Rerl`` model, reward-machine style.
 
     ``events(obs, info)`` labels each step with the symbols it adds to the trajectory; one DFA
@@ -178,7 +178,8 @@ class RegexReward(gymnasium.Wrapper):
         events: Callable[[Any, dict], str] = default_events,
         mode: str = "terminal",
     ):
-        super().__init__(env)
+        gymnasium.utils.RecordConstructorArgs.__init__(self, model=model, events=events, mode=mode)
+        gymnasium.Wrapper.__init__(self, env)
         if mode not in ("terminal", "dense"):
             raise ValueError(f"mode: {mode!r} is neither 'terminal' nor 'dense'")
         self.model = model

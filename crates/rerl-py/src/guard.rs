@@ -57,7 +57,9 @@ where
             }
             Err(RecvTimeoutError::Timeout) => {}
             Err(RecvTimeoutError::Disconnected) => {
-                return Err(PyRuntimeError::new_err("internal error in rerl: the search thread vanished"))
+                return Err(PyRuntimeError::new_err(
+                    "internal error in rerl: the search thread vanished",
+                ))
             }
         }
         if let Err(interrupt) = py.check_signals() {

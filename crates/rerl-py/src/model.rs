@@ -62,7 +62,7 @@ impl Rerl {
     fn fitted(&self) -> PyResult<&Model> {
         self.fitted
             .as_ref()
-            .ok_or_else(|| PyRuntimeError::new_err("Rerl: score called before fit (or load)"))
+            .ok_or_else(|| PyRuntimeError::new_err("Rerl: the model is not fitted (call fit or load first)"))
     }
 
     fn saved(&self) -> PyResult<Saved> {
@@ -86,6 +86,52 @@ impl Rerl {
                 })
                 .collect(),
         })
+    }
+
+    /// Reads a saved model from `text`; errors start with `name` (the file).
+    fn read(text: &str, name: &str) -> PyResult<Rerl> {
+        let saved: Saved = serde_json::from_str(text)
+            .map_err(|e| PyValueError::new_err(format!("{name}: not a saved Rerl model: {e}")))?;
+        if saved.format != FORMAT {
+            return Err(PyValueError::new_err(format!(
+                "{name}: format {:?} is not {FORMAT:?}",
+                saved.format
+            )));
+        }
+        let alphabet = Alphabet::new(&saved.alphabet)
+            .map_err(|e| PyValueError::new_err(format!("{name}: alphabet: {e}")))?;
+        let mut config = config(
+            "table4",
+            saved.k,
+            None,
+            saved.timeout,
+            saved.max_cost,
+            saved.noise,
+        )
+        .map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?;
+        config.cost = saved.cost;
+        config.alphabet = Some(alphabet.clone());
+        let regexes: Vec<(String, usize)> = saved
+            .regexes
+            .iter()
+            .map(|r| (r.regex.clone(), r.errors))
+            .collect();
+        let model = Rerl::with_regexes(
+            config,
+            saved.timeout,
+            &alphabet,
+            &regexes,
+            &format!("{name}: regexes"),
+        )?;
+        for (i, (r, m)) in saved.regexes.iter().zip(model.fitted()?.explain()).enumerate() {
+            if r.cost != m.cost {
+                return Err(PyValueError::new_err(format!(
+                    "{name}: regexes[{i}]: {} costs {} under the saved prices, not {}",
+                    r.regex, m.cost, r.cost
+                )));
+            }
+        }
+        Ok(model)
     }
 
     /// A fitted model from regexes (costed under `cost`), as `load` and `from_regexes` build it.
@@ -141,9 +187,7 @@ fn config(
 }
 
 fn numpy<'py>(py: Python<'py>, values: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
-    py.import("numpy")?
-        .getattr("asarray")?
-        .call1((values, "float64"))
+    py.import("numpy")?.getattr("asarray")?.call1((values, "float64"))
 }
 
 #[pymethods]
@@ -196,7 +240,8 @@ impl Rerl {
                 })
                 .collect();
             let config = slf.borrow().config.clone();
-            let examples = search::examples(&named, config.alphabet.as_ref()).map_err(PyValueError::new_err)?;
+            let examples =
+                search::examples(&named, config.alphabet.as_ref()).map_err(PyValueError::new_err)?;
             let alphabet = examples.alphabet().clone();
             let mut options = rerl_synth::SynthOptions::new(config.cost);
             options.top_k = config.k;
@@ -235,7 +280,11 @@ impl Rerl {
 
     /// The dense degree of match of `trajectories` (`numpy.ndarray` of float64): 1 when
     /// accepted, 0 when no continuation is, in between closer to 1 the fewer events are missing.
-    fn degree_of_match<'py>(&self, py: Python<'py>, trajectories: Vec<String>) -> PyResult<Bound<'py, PyAny>> {
+    fn degree_of_match<'py>(
+        &self,
+        py: Python<'py>,
+        trajectories: Vec<String>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let values = guard(|| {
             let model = self.fitted()?;
             trajectories
@@ -259,7 +308,11 @@ impl Rerl {
     /// The fitted alphabet.
     #[getter]
     fn alphabet(&self) -> PyResult<String> {
-        Ok(self.fitted()?.alphabet().map(|a| a.to_string()).unwrap_or_default())
+        Ok(self
+            .fitted()?
+            .alphabet()
+            .map(|a| a.to_string())
+            .unwrap_or_default())
     }
 
     /// One dict per regex: `regex`, `cost`, `weight`, `errors`.
@@ -280,7 +333,10 @@ impl Rerl {
     fn dfas(&self) -> PyResult<Vec<Dfa>> {
         guard(|| {
             let model = self.fitted()?;
-            let alphabet = model.alphabet().cloned().unwrap_or_else(|| Alphabet::new("").expect("empty"));
+            let alphabet = model
+                .alphabet()
+                .cloned()
+                .unwrap_or_else(|| Alphabet::new("").expect("empty"));
             model
                 .regexes()
                 .into_iter()
@@ -293,14 +349,30 @@ impl Rerl {
         })
     }
 
+    /// The model as JSON text (what `save` writes).
+    fn to_json(&self) -> PyResult<String> {
+        guard(|| {
+            serde_json::to_string_pretty(&self.saved()?).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+        })
+    }
+
+    /// A model from `to_json`'s text.
+    #[staticmethod]
+    fn from_json(text: &str) -> PyResult<Rerl> {
+        guard(|| Rerl::read(text, "<json>"))
+    }
+
+    /// Pickling (and `copy.deepcopy`) go through the JSON form.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let from_json = slf.get_type().getattr("from_json")?;
+        Ok((from_json, (slf.borrow().to_json()?,)))
+    }
+
     /// Writes the model as JSON to `path`.
     fn save(&self, path: std::path::PathBuf) -> PyResult<()> {
-        guard(|| {
-            let text = serde_json::to_string_pretty(&self.saved()?)
-                .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-            std::fs::write(&path, text + "\n")
-                .map_err(|e| PyOSError::new_err(format!("cannot write {}: {e}", path.display())))
-        })
+        let text = self.to_json()?;
+        std::fs::write(&path, text + "\n")
+            .map_err(|e| PyOSError::new_err(format!("cannot write {}: {e}", path.display())))
     }
 
     /// Reads a model written by `save`; errors name the file and the field.
@@ -310,35 +382,7 @@ impl Rerl {
             let name = path.display().to_string();
             let text = std::fs::read_to_string(&path)
                 .map_err(|e| PyOSError::new_err(format!("cannot read {name}: {e}")))?;
-            let saved: Saved = serde_json::from_str(&text)
-                .map_err(|e| PyValueError::new_err(format!("{name}: not a saved Rerl model: {e}")))?;
-            if saved.format != FORMAT {
-                return Err(PyValueError::new_err(format!(
-                    "{name}: format {:?} is not {FORMAT:?}",
-                    saved.format
-                )));
-            }
-            let alphabet = Alphabet::new(&saved.alphabet)
-                .map_err(|e| PyValueError::new_err(format!("{name}: alphabet: {e}")))?;
-            let mut config = config("table4", saved.k, None, saved.timeout, saved.max_cost, saved.noise)
-                .map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?;
-            config.cost = saved.cost;
-            config.alphabet = Some(alphabet.clone());
-            let regexes: Vec<(String, usize)> = saved
-                .regexes
-                .iter()
-                .map(|r| (r.regex.clone(), r.errors))
-                .collect();
-            let model = Rerl::with_regexes(config, saved.timeout, &alphabet, &regexes, &format!("{name}: regexes"))?;
-            for (i, (r, m)) in saved.regexes.iter().zip(model.fitted()?.explain()).enumerate() {
-                if r.cost != m.cost {
-                    return Err(PyValueError::new_err(format!(
-                        "{name}: regexes[{i}]: {} costs {} under the saved prices, not {}",
-                        r.regex, m.cost, r.cost
-                    )));
-                }
-            }
-            Ok(model)
+            Rerl::read(&text, &name)
         })
     }
 
@@ -356,7 +400,12 @@ impl Rerl {
                     for (i, text) in regexes.iter().enumerate() {
                         let r = rerl_lang::Regex::parse_any(text)
                             .map_err(|e| PyValueError::new_err(format!("regexes[{i}]: {e}")))?;
-                        symbols.extend(r.symbols().into_iter().filter(|c| !symbols.contains(c)).collect::<Vec<_>>());
+                        symbols.extend(
+                            r.symbols()
+                                .into_iter()
+                                .filter(|c| !symbols.contains(c))
+                                .collect::<Vec<_>>(),
+                        );
                     }
                     symbols.sort_unstable();
                     Alphabet::new(&symbols.into_iter().collect::<String>())

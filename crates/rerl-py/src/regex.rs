@@ -104,7 +104,11 @@ pub fn dot(dfa: &rerl_lang::Dfa, label: &str) -> String {
     let _ = writeln!(out, "  start -> {};", dfa.start());
     let symbols = dfa.alphabet().symbols();
     for state in (0..dfa.num_states()).filter(|&s| !dfa.is_dead(s) || s == dfa.start()) {
-        let shape = if dfa.is_accepting(state) { "doublecircle" } else { "circle" };
+        let shape = if dfa.is_accepting(state) {
+            "doublecircle"
+        } else {
+            "circle"
+        };
         let _ = writeln!(out, "  {state} [shape={shape}];");
         let mut edges: BTreeMap<usize, String> = BTreeMap::new();
         for (i, &c) in symbols.iter().enumerate() {

@@ -111,9 +111,10 @@ pub fn options(
     options.noise_lambda = noise;
     options.limits.timeout = match timeout.filter(|&t| t != 0.0) {
         None => None,
-        Some(t) => Some(Duration::try_from_secs_f64(t).map_err(|_| {
-            PyValueError::new_err(format!("timeout: {t} is not a number of seconds"))
-        })?),
+        Some(t) => Some(
+            Duration::try_from_secs_f64(t)
+                .map_err(|_| PyValueError::new_err(format!("timeout: {t} is not a number of seconds")))?,
+        ),
     };
     Ok(options)
 }
@@ -193,11 +194,14 @@ impl InferResult {
     }
 
     fn __repr__(&self) -> String {
+        let regex = self
+            .regex
+            .as_ref()
+            .map_or("None".to_string(), |r| format!("{r:?}"));
+        let cost = self.cost.map_or("None".to_string(), |c| c.to_string());
         format!(
-            "InferResult(found={}, regex={:?}, cost={:?}, stop_reason={:?}, solutions={})",
+            "InferResult(found={}, regex={regex}, cost={cost}, stop_reason={:?}, solutions={})",
             if self.found { "True" } else { "False" },
-            self.regex,
-            self.cost,
             self.stop_reason,
             self.solutions.len()
         )
@@ -280,7 +284,10 @@ mod tests {
         let wisg = Alphabet::new("WISG").unwrap();
         let named = from_lists(vec!["WG".into()], vec!["Wx".into()]);
         let e = examples(&named, Some(&wisg)).unwrap_err();
-        assert_eq!(e, "negative[0]: symbol 'x' of \"Wx\" is not in the alphabet \"WISG\"");
+        assert_eq!(
+            e,
+            "negative[0]: symbol 'x' of \"Wx\" is not in the alphabet \"WISG\""
+        );
 
         let named = from_lists(vec!["WG".into(), "IG".into()], vec!["S".into(), "IG".into()]);
         let e = examples(&named, None).unwrap_err();

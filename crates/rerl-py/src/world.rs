@@ -92,7 +92,8 @@ impl GridEpisode {
             let kind: WorldKind = world.parse().map_err(env_error)?;
             let world = match (kind, counts, objects) {
                 (WorldKind::Crafting, Some(text), None) => {
-                    let c = rerl_envs::Counts::parse(text).map_err(|e| PyValueError::new_err(format!("counts: {e}")))?;
+                    let c = rerl_envs::Counts::parse(text)
+                        .map_err(|e| PyValueError::new_err(format!("counts: {e}")))?;
                     World::Crafting(Crafting::with_counts(c.wood, c.iron, c.gem, seed).map_err(env_error)?)
                 }
                 (WorldKind::Collection, None, Some(codes)) => World::Collection(
@@ -101,10 +102,14 @@ impl GridEpisode {
                 ),
                 (_, None, None) => World::sample(kind, seed).map_err(env_error)?,
                 (WorldKind::Crafting, _, Some(_)) => {
-                    return Err(PyValueError::new_err("objects: a crafting world takes counts, not objects"))
+                    return Err(PyValueError::new_err(
+                        "objects: a crafting world takes counts, not objects",
+                    ))
                 }
                 (WorldKind::Collection, Some(_), _) => {
-                    return Err(PyValueError::new_err("counts: a collection world takes objects, not counts"))
+                    return Err(PyValueError::new_err(
+                        "counts: a collection world takes objects, not counts",
+                    ))
                 }
             };
             let grid = world.grid().clone();
@@ -161,7 +166,8 @@ impl GridEpisode {
                     pos: o.pos,
                 })
                 .collect();
-            let scratch = Grid::new(remaining, self.grid.agent()).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+            let scratch = Grid::new(remaining, self.grid.agent())
+                .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
             let Ok(route) = plan(&scratch, &[target.kind]) else {
                 return Ok((String::new(), 0));
             };
@@ -201,7 +207,10 @@ impl GridEpisode {
                 ObjectKind::Iron => (code::IRON, 0),
                 ObjectKind::Station => (code::STATION, 0),
                 ObjectKind::Gem => (code::GEM, 0),
-                ObjectKind::Item(f) => (code::ITEM, u8::from(f.small) * 4 + u8::from(f.blue) * 2 + u8::from(f.cube)),
+                ObjectKind::Item(f) => (
+                    code::ITEM,
+                    u8::from(f.small) * 4 + u8::from(f.blue) * 2 + u8::from(f.cube),
+                ),
             };
             obs[at(o.pos.x, o.pos.y, 0)] = kind;
             obs[at(o.pos.x, o.pos.y, 1)] = features;
@@ -267,7 +276,8 @@ impl GridEpisode {
         guard(|| {
             let (w, h) = rerl_envs::render::image_size();
             let title = format!("{} {}", self.world.kind(), self.trajectory);
-            let rgb = rerl_envs::render::rgb(&self.grid, None, &title).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+            let rgb = rerl_envs::render::rgb(&self.grid, None, &title)
+                .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
             Ok((rgb, h, w))
         })
     }
@@ -304,8 +314,18 @@ pub fn sample_demos<'py>(py: Python<'py>, task: &str, n: usize, seed: u64) -> Py
         rerl_envs::sample_demos(task, n, seed).map_err(env_error)
     })?;
     let d = PyDict::new(py);
-    d.set_item("trajectories", demos.demos.iter().map(|x| x.trajectory.clone()).collect::<Vec<_>>())?;
-    d.set_item("labels", demos.demos.iter().map(|x| x.positive).collect::<Vec<_>>())?;
+    d.set_item(
+        "trajectories",
+        demos
+            .demos
+            .iter()
+            .map(|x| x.trajectory.clone())
+            .collect::<Vec<_>>(),
+    )?;
+    d.set_item(
+        "labels",
+        demos.demos.iter().map(|x| x.positive).collect::<Vec<_>>(),
+    )?;
     d.set_item("env_seed", demos.env_seed)?;
     Ok(d)
 }

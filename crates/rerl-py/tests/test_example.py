@@ -17,6 +17,5 @@ def test_q_learning_example_runs():
     ).stdout
     lines = out.splitlines()
     assert lines[0].startswith("| task | intent |")
-    row = lines[2].split("|")
-    assert row[1].strip() == "c5" and row[2].strip() == "`(WI|IW)SGG*`"
+    assert lines[2].startswith("| c5 | `(WI\\|IW)SGG*` | `")
     assert "within 5 points" in out

@@ -15,7 +15,6 @@ from rerl.gym import RegexReward
 def test_check_env(env_id, actions):
     env = gymnasium.make(env_id, actions=actions)
     check_env(env.unwrapped, skip_render_check=True)
-    check_env(env, skip_render_check=True)
 
 
 def test_reset_is_the_rerl_envs_environment_of_the_seed():
@@ -152,8 +151,9 @@ def test_dense_rewards_telescope_to_the_degree_of_match():
 
 def test_the_wrapper_adds_dfa_states_to_the_observation():
     m = rerl.Rerl.from_regexes(["(WI|IW)SGG*"], cost="table4", alphabet="WISG")
-    env = RegexReward(gymnasium.make("rerl/Crafting-v0", actions="objects", counts=(1, 1, 1)), m)
-    check_env(env, skip_render_check=True)
+    env = RegexReward(rerl.gym.CraftingEnv(actions="objects", counts=(1, 1, 1)), m)
+    with pytest.warns(UserWarning, match="different from the unwrapped"):
+        check_env(env, skip_render_check=True)
     obs, info = env.reset(seed=5)
     assert set(obs) == {"obs", "dfa"} and obs["dfa"].tolist() == [0]
     total = 0.0

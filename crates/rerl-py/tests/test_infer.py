@@ -109,10 +109,11 @@ def test_a_limit_is_an_outcome_not_an_error():
 
 
 def test_noise_tolerates_a_mislabelled_example():
-    positive = ["aa", "aaaa", "aaaaaa", "aab"]
-    res = rerl.infer(positive, ["a", "aaa", "b"], cost="table2", noise=1)
-    assert res.found
-    assert rerl.Regex(res.regex).matches("aaaaaaaa")
+    positive, negative = ["aa", "aaaa", "aaaaaa", "aab"], ["a", "aaa", "b", "aaaaa"]
+    assert rerl.infer(positive, negative).regex == "(aab?)*"  # cost 110, consistent
+    # (aa)* costs 65 and misses one example: 65 + 40 < 110.
+    res = rerl.infer(positive, negative, noise=40)
+    assert (res.regex, res.cost, res.found) == ("(aa)*", 65, True)
 
 
 def test_regex_parse_errors_name_the_position():

@@ -21,7 +21,7 @@ def model():
 def test_fit_returns_the_model_and_scores_are_numpy(model):
     scores = model.score(["WISG", "GG"])
     assert isinstance(scores, np.ndarray) and scores.dtype == np.float64
-    assert scores[0] == 1.0 and scores[1] < 1.0
+    assert scores[0] == pytest.approx(1.0) and scores[1] < 0.5
     assert len(model.regexes) == 3
     assert model.alphabet == "GISW"
     weights = [e["weight"] for e in model.explain()]
@@ -71,7 +71,7 @@ def test_fit_errors():
         rerl.Rerl().fit(["WS", "I", "WS"], [True, False, False])
     with pytest.raises(ValueError, match="2 trajectories but 1 labels"):
         rerl.Rerl().fit(["WS", "I"], [True])
-    with pytest.raises(RuntimeError, match="before fit"):
+    with pytest.raises(RuntimeError, match="not fitted"):
         rerl.Rerl().score(["W"])
     with pytest.raises(RuntimeError, match="no consistent regex found: the search stopped by max_cost"):
         rerl.Rerl(max_cost=10).fit(TRAJECTORIES, LABELS)
@@ -83,3 +83,12 @@ def test_from_regexes_is_the_true_reward():
     true = rerl.Rerl.from_regexes(["(WI|IW)SGG*"], cost="table4", alphabet="WISG")
     assert list(true.score(["WISG", "IWSGG", "WIS", "SG"])) == [1.0, 1.0, 0.0, 0.0]
     assert true.regexes == ["(WI|IW)SGG*"]
+
+
+def test_a_model_pickles_through_its_json(model):
+    import copy
+    import pickle
+
+    for back in (pickle.loads(pickle.dumps(model)), copy.deepcopy(model)):
+        assert back.explain() == model.explain()
+    assert rerl.Rerl.from_json(model.to_json()).regexes == model.regexes

@@ -147,7 +147,11 @@ impl Rerl {
     /// assert_eq!(model.score("IWSG")?, 1.0);
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
-    pub fn from_solutions(config: RerlConfig, alphabet: Alphabet, solutions: Vec<Solution>) -> Result<Rerl, RewardError> {
+    pub fn from_solutions(
+        config: RerlConfig,
+        alphabet: Alphabet,
+        solutions: Vec<Solution>,
+    ) -> Result<Rerl, RewardError> {
         let mut model = Rerl::new(config);
         model.install(alphabet, solutions)?;
         Ok(model)
