@@ -37,8 +37,9 @@ def key(obs) -> tuple:
 
 
 def q_learning(env: RegexReward, env_seed: int, episodes: int, rng: np.random.Generator,
-               alpha: float = 0.5, gamma: float = 0.95) -> dict:
-    """Epsilon-greedy Q-learning in the environment of ``env_seed``; returns the Q table."""
+               alpha: float = 0.5, gamma: float = 1.0) -> dict:
+    """Epsilon-greedy Q-learning in the environment of ``env_seed`` (epsilon from 1 down to
+    0.05 over the first 70% of the episodes); returns the Q table."""
     n = env.action_space.n
     q: dict = defaultdict(lambda: np.zeros(n))
     for episode in range(episodes):
@@ -81,6 +82,8 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=300, help="Q-learning episodes per environment")
     parser.add_argument("--demos", type=int, default=5, help="demonstrations per label (10 in all)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--mode", default="dense", choices=["dense", "terminal"],
+                        help="RegexReward's reward: the change in degree of match, or the score at the end")
     args = parser.parse_args()
 
     tasks = {t["id"]: t for t in rerl.tasks()}
@@ -101,7 +104,7 @@ def main() -> None:
                 continue
             tested += 1
             for name, model in (("inferred", inferred), ("true", true_model)):
-                env = RegexReward(CraftingEnv(actions="objects"), model, mode="terminal")
+                env = RegexReward(CraftingEnv(actions="objects"), model, mode=args.mode)
                 q = q_learning(env, env_seed, args.episodes, rng)
                 successes[name] += truth.matches(rollout(env, env_seed, q, rng))
         rows.append((task_id, task["regex"], inferred.regexes[0],
