@@ -114,7 +114,11 @@ pub fn dot(dfa: &rerl_lang::Dfa, label: &str) -> String {
         for (i, &c) in symbols.iter().enumerate() {
             let to = dfa.next_index(state, i);
             if !dfa.is_dead(to) {
-                edges.entry(to).or_default().push(c);
+                let label = edges.entry(to).or_default();
+                if !label.is_empty() {
+                    label.push(',');
+                }
+                label.push(c);
             }
         }
         for (to, label) in edges {

@@ -129,6 +129,7 @@ def test_regex_parse_errors_name_the_position():
     assert not r.matches("WZ")
     dot = r.to_dot()
     assert dot.startswith("digraph") and "doublecircle" in dot
+    assert '0 -> 1 [label="W,I"]' in dot and '1 -> 1 [label="G"]' in dot
 
 
 def hard_problem():

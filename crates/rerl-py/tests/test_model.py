@@ -22,6 +22,8 @@ def test_fit_returns_the_model_and_scores_are_numpy(model):
     scores = model.score(["WISG", "GG"])
     assert isinstance(scores, np.ndarray) and scores.dtype == np.float64
     assert scores[0] == pytest.approx(1.0) and scores[1] < 0.5
+    rejected = model.score(["Z"])
+    assert rejected[0] == 0.0 and not np.signbit(rejected[0])
     assert len(model.regexes) == 3
     assert model.alphabet == "GISW"
     weights = [e["weight"] for e in model.explain()]
