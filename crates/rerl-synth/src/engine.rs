@@ -6,14 +6,15 @@
 //! built only once a check needs it as a child, `d` levels later (`d` = the least a parent can
 //! cost over its child), so the top levels of a search are never stored.
 
+
 use rerl_lang::{Cost, Regex};
 use rustc_hash::FxHashSet;
 
 use crate::bits::{self, for_each_bit, transpose64};
 use crate::prune::{Fixed, Pruner, Sources, CONTEXT_CAP};
-use crate::search::Deadline;
 use crate::store::{flag, Node, Store};
 use crate::universe::{Ext, Universe};
+use crate::search::Deadline;
 use crate::StopReason;
 
 /// Node prices divided by their gcd.
