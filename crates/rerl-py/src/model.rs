@@ -273,7 +273,12 @@ impl Rerl {
             trajectories
                 .iter()
                 // `+ 0.0` turns the -0.0 of an empty f64 sum (no regex accepts) into 0.0.
-                .map(|t| model.score(t).map(|s| s + 0.0).map_err(|e| PyRuntimeError::new_err(e.to_string())))
+                .map(|t| {
+                    model
+                        .score(t)
+                        .map(|s| s + 0.0)
+                        .map_err(|e| PyRuntimeError::new_err(e.to_string()))
+                })
                 .collect::<PyResult<Vec<f64>>>()
         })?;
         numpy(py, values)
