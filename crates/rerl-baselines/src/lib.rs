@@ -71,6 +71,13 @@
 //! implements `rerl-envs`' `Policy`. The `bc_overcooked` example trains it on the human trials
 //! and reports its serve rate.
 //!
+//! ## The passive DFA learners (not in the paper)
+//!
+//! [`Rpni`] (Oncina & García 1992) and [`Edsm`] (Lang, Pearlmutter & Price 1998) learn a DFA
+//! from the labelled demonstrations by red-blue state merging of the prefix tree and score 1 where
+//! it accepts, 0 elsewhere. The [`automata`] module describes the algorithms, their merge
+//! orders, where AALpy's RPNI order differs, and the references.
+//!
 //! ## Example
 //!
 //! ```
@@ -100,6 +107,7 @@
 //!
 //! **Architecture Invariant:** candle lives here and nowhere else.
 
+pub mod automata;
 mod bandit;
 mod cloning;
 mod cls;
@@ -110,6 +118,7 @@ mod net;
 mod params;
 pub mod reference;
 
+pub use automata::{Edsm, EdsmConfig, LearnedDfa, MergeOrder, Rpni, RpniConfig};
 pub use bandit::{
     Classifier, ContextEncoder, DecisionTree, DecisionTreeModel, Learner, Logistic, LogisticRegressionModel,
     MlpConfig, MlpModel, RandomForest, RandomForestModel, RandomModel,

@@ -1,0 +1,251 @@
+//! Passive DFA learners as reward models: RPNI and EDSM.
+//!
+//! The tool a reader would reach for first to learn a non-Markovian reward from labelled traces
+//! is passive automata learning: find a small DFA that accepts the positive demonstrations and
+//! rejects the negative ones. [`Rpni`] and [`Edsm`] do that by *state merging*, and score a
+//! trajectory 1 when the learned DFA accepts it and 0 otherwise
+//! ([`ScoreKind::Probability`](rerl_reward::ScoreKind::Probability)); a trajectory that uses a
+//! symbol a state never saw in the data runs off the automaton and is rejected. Neither has a
+//! notion of cost: they generalise from the prefix tree as far as the merges allow, which with a
+//! handful of demonstrations is not far.
+//!
+//! ## The prefix tree and the red-blue framework
+//!
+//! Both start from the *augmented prefix tree acceptor* (APTA) of the sample: one state per
+//! prefix of a sample string, accepting where the prefix is a positive string, rejecting where it
+//! is a negative one, unlabelled elsewhere. Each state is named by the string that reaches it in
+//! the tree. Learning keeps the states in three kinds (Lang, Pearlmutter & Price 1998): *red*
+//! states are final; *blue* states are the targets of red states' transitions, each the root of
+//! a tree of states that hang off the red part; all others are inside those trees. At first the root is the
+//! only red state. Each step either *promotes* a blue state to red or *merges* it into a red
+//! state: the transition into the blue state is redirected to the red state and the blue subtree
+//! is *folded* into the automaton (its labels go to the states it lands on, its transitions fill
+//! those that are missing). A merge is *compatible* when no
+//! state ends up both accepting and rejecting. When no blue state is left, the red states and
+//! their transitions are the DFA; an unlabelled state rejects.
+//!
+//! Every merge keeps the automaton consistent with the sample, so both learners return a DFA
+//! that accepts every positive and rejects every negative demonstration (a test checks this on
+//! random samples).
+//!
+//! ## RPNI (Oncina & García 1992)
+//!
+//! [`Rpni`] takes the least blue state in the [`MergeOrder`] and tries the red states in that
+//! order; the first compatible merge is made, and when none is compatible the blue state is
+//! promoted. With [`MergeOrder::ShortLex`] (the default) this is the algorithm as published:
+//! the states of the tree are visited in length-lexicographic order of their strings (symbols
+//! compared as characters) and each is merged into the least earlier state that allows it, as in
+//! Oncina & García's paper and in de la Higuera's *Grammatical Inference* (2010), chapter 12.
+//! One difference in form: Oncina & García build the tree of the positive strings only and test
+//! a merge by parsing the negative ones. Here, as in Lang et al., de la Higuera's red-blue
+//! presentation and AALpy, the tree holds the negative strings too and a merge is tested by the
+//! clash of labels. The two can learn different automata: the augmented tree has states on
+//! negative-only branches (which take part in the merge order and may become red), and a negative
+//! string can no longer be rejected by running off the automaton.
+//!
+//! ## Where AALpy's order differs ([`MergeOrder::FirstSeen`])
+//!
+//! AALpy 2.0's `run_RPNI(data, automaton_type='dfa')` (its default GSM implementation, and its
+//! `'classic'` one alike) compares blue states by the *length* of their strings only, and breaks
+//! ties by the order in which it meets them: red states in the order they were promoted, and each
+//! red state's transitions in the order they were created. That order comes from the data, not
+//! from the alphabet: the sample is stably sorted by length and inserted string by string, so a
+//! child created by an earlier string comes first, and a fold appends the transitions it adds
+//! breadth first. Red states are tried in promotion order, which is by length with the same ties.
+//! So AALpy's merge order, and with it the learned DFA, depends on the order of the sample and
+//! can differ from the length-lexicographic one whenever two blue states of equal length are
+//! both mergeable. [`MergeOrder::FirstSeen`] reproduces AALpy's order exactly:
+//! `tests/rpni_aalpy.rs` checks, on 20 seeded samples produced by
+//! `scripts/golden_aalpy_rpni.py`, AALpy's sequence of merges and promotions, its number of
+//! states and its verdict on 50 probe strings each, and that the default order learns a DFA
+//! consistent with the same samples.
+//!
+//! ## EDSM (Lang, Pearlmutter & Price 1998)
+//!
+//! [`Edsm`] is the blue-fringe evidence-driven state merging that won the Abbadingo One
+//! competition. Each step evaluates every red-blue merge. If some blue state cannot be merged
+//! into any red state, the least such (in the [`MergeOrder`]; Lang et al.'s "shallowest") is
+//! promoted. Otherwise the merge with the most *evidence* is made: the number of times the fold
+//! lands a labelled tree state on a state that already carries the same label (an accepting state
+//! on an accepting one, a rejecting on a rejecting one). Ties go to the least blue state, then
+//! to the least red state.
+//!
+//! ## References
+//!
+//! - J. Oncina, P. García. Inferring regular languages in polynomial update time. *Pattern
+//!   Recognition and Image Analysis*, 1992, 49–61.
+//! - K. J. Lang, B. A. Pearlmutter, R. A. Price. Results of the Abbadingo One DFA learning
+//!   competition and a new evidence-driven state merging algorithm. *ICGI 1998*, LNCS 1433,
+//!   1–12.
+//! - C. de la Higuera. *Grammatical Inference: Learning Automata and Grammars*. Cambridge
+//!   University Press, 2010 (chapters 12 and 14).
+//! - AALpy 2.0, `aalpy.learning_algs.run_RPNI` (the golden reference of the tests).
+
+mod edsm;
+mod pta;
+mod rpni;
+
+use std::cmp::Ordering;
+
+pub use edsm::{Edsm, EdsmConfig};
+pub use rpni::{Rpni, RpniConfig};
+
+use pta::{Blue, Hypothesis};
+
+/// The finished automaton of a run: the red states, numbered in promotion order, an unlabelled
+/// state rejecting. Called when no blue state is left.
+fn finish(hypothesis: &Hypothesis<'_>) -> LearnedDfa {
+    let red = hypothesis.red();
+    let index = |node: usize| {
+        red.iter()
+            .position(|&r| r == node)
+            .expect("with no blue state left, every transition of a red state leads to a red state")
+    };
+    let states = red
+        .iter()
+        .map(|&r| DfaState {
+            prefix: hypothesis.prefix(r).iter().collect(),
+            accepting: hypothesis.label(r) == Some(true),
+            transitions: hypothesis.transitions(r).iter().map(|&(s, n)| (s, index(n))).collect(),
+        })
+        .collect();
+    LearnedDfa { states }
+}
+
+/// The order in which blue states are taken and red states tried.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MergeOrder {
+    /// Length-lexicographic order of the states' strings, symbols compared as characters: the
+    /// published algorithm.
+    #[default]
+    ShortLex,
+    /// AALpy 2.0's order: by length of the states' strings, ties in the order the states were
+    /// met (red states in promotion order, their transitions in creation order). Depends on the
+    /// order of the sample.
+    FirstSeen,
+}
+
+impl MergeOrder {
+    fn compare(self, hypothesis: &Hypothesis<'_>, a: usize, b: usize) -> Ordering {
+        let (a, b) = (hypothesis.prefix(a), hypothesis.prefix(b));
+        match self {
+            MergeOrder::ShortLex => a.len().cmp(&b.len()).then_with(|| a.cmp(b)),
+            MergeOrder::FirstSeen => a.len().cmp(&b.len()),
+        }
+    }
+
+    /// The least blue state; among equals the first (`Iterator::min_by` keeps the first).
+    fn least<'b>(self, hypothesis: &Hypothesis<'_>, blue: &'b [Blue]) -> Option<&'b Blue> {
+        blue.iter().min_by(|a, b| self.compare(hypothesis, a.node, b.node))
+    }
+
+    /// Blue states from least to greatest, equals in the order given (a stable sort).
+    fn sort(self, hypothesis: &Hypothesis<'_>, blue: &mut [Blue]) {
+        blue.sort_by(|a, b| self.compare(hypothesis, a.node, b.node));
+    }
+
+    /// The red states in the order merges are tried.
+    fn reds(self, hypothesis: &Hypothesis<'_>) -> Vec<usize> {
+        let mut red = hypothesis.red().to_vec();
+        red.sort_by(|&a, &b| self.compare(hypothesis, a, b));
+        red
+    }
+}
+
+/// One step of a state-merging run; states are named by the strings that reach them in the
+/// prefix tree.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub enum Step {
+    /// The blue state `blue` was merged into the red state `red`.
+    Merge {
+        /// The red state.
+        red: String,
+        /// The blue state.
+        blue: String,
+    },
+    /// The blue state `blue` became red.
+    Promote {
+        /// The blue state.
+        blue: String,
+    },
+}
+
+impl Step {
+    fn merge(hypothesis: &Hypothesis<'_>, red: usize, blue: usize) -> Step {
+        Step::Merge {
+            red: hypothesis.prefix(red).iter().collect(),
+            blue: hypothesis.prefix(blue).iter().collect(),
+        }
+    }
+
+    fn promote(hypothesis: &Hypothesis<'_>, blue: usize) -> Step {
+        Step::Promote {
+            blue: hypothesis.prefix(blue).iter().collect(),
+        }
+    }
+}
+
+/// One state of a [`LearnedDfa`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DfaState {
+    prefix: String,
+    accepting: bool,
+    transitions: Vec<(char, usize)>,
+}
+
+impl DfaState {
+    /// The string that reaches the state in the prefix tree it came from.
+    pub fn prefix(&self) -> &str {
+        &self.prefix
+    }
+
+    /// Whether the state accepts.
+    pub fn is_accepting(&self) -> bool {
+        self.accepting
+    }
+
+    /// The state's transitions `(symbol, target state index)`; a symbol not listed has none.
+    pub fn transitions(&self) -> &[(char, usize)] {
+        &self.transitions
+    }
+
+    fn next(&self, symbol: char) -> Option<usize> {
+        self.transitions.iter().find(|(s, _)| *s == symbol).map(|&(_, t)| t)
+    }
+}
+
+/// A DFA learned by state merging, possibly partial: a missing transition rejects. State 0 is
+/// the initial state; states are numbered in the order they became red.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LearnedDfa {
+    states: Vec<DfaState>,
+}
+
+impl LearnedDfa {
+    /// The number of states (without a sink state for the missing transitions).
+    pub fn len(&self) -> usize {
+        self.states.len()
+    }
+
+    /// Never true: a learned DFA has at least its initial state.
+    pub fn is_empty(&self) -> bool {
+        self.states.is_empty()
+    }
+
+    /// The states; index 0 is the initial one.
+    pub fn states(&self) -> &[DfaState] {
+        &self.states
+    }
+
+    /// Whether the DFA accepts `trajectory`; a missing transition rejects.
+    pub fn accepts(&self, trajectory: &str) -> bool {
+        let mut state = 0;
+        for symbol in trajectory.chars() {
+            match self.states[state].next(symbol) {
+                Some(next) => state = next,
+                None => return false,
+            }
+        }
+        self.states[state].accepting
+    }
+}
