@@ -31,10 +31,11 @@ fn shortlex(a: &str, b: &str) -> std::cmp::Ordering {
     a.chars().count().cmp(&b.chars().count()).then_with(|| a.cmp(b))
 }
 
-/// RPNI in the published order, written as directly as possible: the states of the augmented
-/// prefix tree are strings, a hypothesis is a partition of them, and a merge unites two blocks
-/// and then unites the successors of any two strings of one block on one symbol until the
-/// partition is a congruence (no fold, no transition lists).
+/// RPNI in the published order, written as directly as Oncina & García's partition form allows:
+/// the states of the augmented prefix tree are strings, a hypothesis is a partition of them, a
+/// block goes by its least string, and a merge unites two blocks and then the successors of any
+/// two strings of one block on one symbol until the partition is a congruence (no fold, no
+/// transition lists).
 struct Naive {
     prefixes: BTreeSet<String>,
     label: BTreeMap<String, bool>,
@@ -71,6 +72,8 @@ impl Naive {
             if rx == ry {
                 continue;
             }
+            // A block goes by its least string.
+            let (rx, ry) = if shortlex(&rx, &ry).is_le() { (rx, ry) } else { (ry, rx) };
             block.insert(ry.clone(), rx.clone());
             // Successors of the united block, by symbol: any two must be united too.
             let mut first: BTreeMap<char, String> = BTreeMap::new();

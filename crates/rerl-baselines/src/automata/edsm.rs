@@ -94,11 +94,11 @@ impl Edsm {
                 }
             }
             if let Some(b) = stuck {
-                steps.push(Step::promote(&hypothesis, b.node));
+                steps.push(Step::promote(order, &hypothesis, b.node));
                 hypothesis.promote(b);
             } else {
                 let (red, b, merge) = best.expect("every blue state has a compatible merge");
-                steps.push(Step::merge(&hypothesis, red, b.node));
+                steps.push(Step::merge(order, &hypothesis, red, b.node));
                 hypothesis.commit(merge);
             }
         }

@@ -35,7 +35,12 @@
 //! promoted. With [`MergeOrder::ShortLex`] (the default) this is the algorithm as published:
 //! the states of the tree are visited in length-lexicographic order of their strings (symbols
 //! compared as characters) and each is merged into the least earlier state that allows it, as in
-//! Oncina & García's paper and in de la Higuera's *Grammatical Inference* (2010), chapter 12.
+//! Oncina & García's paper and in de la Higuera's *Grammatical Inference* (2010), chapter 12. A
+//! state that several tree nodes were merged into goes by the least of their strings, as a block
+//! of Oncina & García's partition goes by its least element; with that, the run does not depend
+//! on the order in which a fold visits the tree, nor on the order of the sample. A test holds the
+//! implementation (a breadth-first fold of transition lists) to a second, naive one that
+//! computes the partitions by congruence closure: same steps, same DFA.
 //! One difference in form: Oncina & García build the tree of the positive strings only and test
 //! a merge by parsing the negative ones. Here, as in Lang et al., de la Higuera's red-blue
 //! presentation and AALpy, the tree holds the negative strings too and a merge is tested by the
@@ -46,8 +51,9 @@
 //! ## Where AALpy's order differs ([`MergeOrder::FirstSeen`])
 //!
 //! AALpy 2.0's `run_RPNI(data, automaton_type='dfa')` (its default GSM implementation, and its
-//! `'classic'` one alike) compares blue states by the *length* of their strings only, and breaks
-//! ties by the order in which it meets them: red states in the order they were promoted, and each
+//! `'classic'` one alike) names a merged state by the node the others were folded into, compares
+//! blue states by the *length* of that node's string only, and breaks ties by the order in which
+//! it meets them: red states in the order they were promoted, and each
 //! red state's transitions in the order they were created. That order comes from the data, not
 //! from the alphabet: the sample is stably sorted by length and inserted string by string, so a
 //! child created by an earlier string comes first, and a fold appends the transitions it adds
@@ -90,7 +96,7 @@ use std::cmp::Ordering;
 pub use edsm::{Edsm, EdsmConfig};
 pub use rpni::{Rpni, RpniConfig};
 
-use pta::{Blue, Hypothesis};
+use pta::{shortlex, Blue, Hypothesis};
 
 /// The finished automaton of a run: the red states, numbered in promotion order, an unlabelled
 /// state rejecting. Called when no blue state is left.
@@ -104,7 +110,7 @@ fn finish(hypothesis: &Hypothesis<'_>) -> LearnedDfa {
     let states = red
         .iter()
         .map(|&r| DfaState {
-            prefix: hypothesis.prefix(r).iter().collect(),
+            prefix: hypothesis.least_member(r).iter().collect(),
             accepting: hypothesis.label(r) == Some(true),
             transitions: hypothesis.transitions(r).iter().map(|&(s, n)| (s, index(n))).collect(),
         })
@@ -126,10 +132,19 @@ pub enum MergeOrder {
 }
 
 impl MergeOrder {
-    fn compare(self, hypothesis: &Hypothesis<'_>, a: usize, b: usize) -> Ordering {
-        let (a, b) = (hypothesis.prefix(a), hypothesis.prefix(b));
+    /// The string a state goes by: the least of its members for the published order, the node
+    /// that stands for it (the one the others were folded into) for AALpy's.
+    fn name<'h>(self, hypothesis: &'h Hypothesis<'_>, state: usize) -> &'h [char] {
         match self {
-            MergeOrder::ShortLex => a.len().cmp(&b.len()).then_with(|| a.cmp(b)),
+            MergeOrder::ShortLex => hypothesis.least_member(state),
+            MergeOrder::FirstSeen => hypothesis.prefix(state),
+        }
+    }
+
+    fn compare(self, hypothesis: &Hypothesis<'_>, a: usize, b: usize) -> Ordering {
+        let (a, b) = (self.name(hypothesis, a), self.name(hypothesis, b));
+        match self {
+            MergeOrder::ShortLex => shortlex(a, b),
             MergeOrder::FirstSeen => a.len().cmp(&b.len()),
         }
     }
@@ -152,8 +167,9 @@ impl MergeOrder {
     }
 }
 
-/// One step of a state-merging run; states are named by the strings that reach them in the
-/// prefix tree.
+/// One step of a state-merging run. A state is named by a string of the prefix tree: in the
+/// published order the least string of the tree nodes merged into it, in AALpy's the string of
+/// the node that stands for it.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub enum Step {
     /// The blue state `blue` was merged into the red state `red`.
@@ -171,16 +187,16 @@ pub enum Step {
 }
 
 impl Step {
-    fn merge(hypothesis: &Hypothesis<'_>, red: usize, blue: usize) -> Step {
+    fn merge(order: MergeOrder, hypothesis: &Hypothesis<'_>, red: usize, blue: usize) -> Step {
         Step::Merge {
-            red: hypothesis.prefix(red).iter().collect(),
-            blue: hypothesis.prefix(blue).iter().collect(),
+            red: order.name(hypothesis, red).iter().collect(),
+            blue: order.name(hypothesis, blue).iter().collect(),
         }
     }
 
-    fn promote(hypothesis: &Hypothesis<'_>, blue: usize) -> Step {
+    fn promote(order: MergeOrder, hypothesis: &Hypothesis<'_>, blue: usize) -> Step {
         Step::Promote {
-            blue: hypothesis.prefix(blue).iter().collect(),
+            blue: order.name(hypothesis, blue).iter().collect(),
         }
     }
 }
@@ -194,7 +210,7 @@ pub struct DfaState {
 }
 
 impl DfaState {
-    /// The string that reaches the state in the prefix tree it came from.
+    /// The length-lexicographically least string of the prefix tree that leads to the state.
     pub fn prefix(&self) -> &str {
         &self.prefix
     }

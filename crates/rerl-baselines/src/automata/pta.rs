@@ -95,6 +95,11 @@ impl Tree {
     }
 }
 
+/// Length-lexicographic order: shorter first, then symbol by symbol.
+pub(crate) fn shortlex(a: &[char], b: &[char]) -> std::cmp::Ordering {
+    a.len().cmp(&b.len()).then_with(|| a.cmp(b))
+}
+
 fn find(children: &[(char, usize)], symbol: char) -> Option<usize> {
     children.iter().find(|(s, _)| *s == symbol).map(|&(_, n)| n)
 }
@@ -128,6 +133,9 @@ pub(crate) struct Hypothesis<'t> {
     tree: &'t Tree,
     label: Vec<Option<bool>>,
     children: Vec<Vec<(char, usize)>>,
+    /// For each state, the tree node whose string is the length-lexicographically least of all
+    /// the nodes merged into it.
+    least: Vec<usize>,
     red: Vec<usize>,
     is_red: Vec<bool>,
 }
@@ -140,6 +148,7 @@ pub(crate) struct Merge {
     pub(crate) evidence: usize,
     label: Vec<Option<bool>>,
     children: Vec<Vec<(char, usize)>>,
+    least: Vec<usize>,
 }
 
 impl<'t> Hypothesis<'t> {
@@ -151,6 +160,7 @@ impl<'t> Hypothesis<'t> {
             tree,
             label: tree.nodes.iter().map(|n| n.label).collect(),
             children: tree.children.clone(),
+            least: (0..tree.len()).collect(),
             red: vec![0],
             is_red,
         }
@@ -183,6 +193,11 @@ impl<'t> Hypothesis<'t> {
         self.tree.prefix(node)
     }
 
+    /// The length-lexicographically least string of the tree nodes merged into `state`.
+    pub(crate) fn least_member(&self, state: usize) -> &[char] {
+        self.tree.prefix(self.least[state])
+    }
+
     /// Makes a blue state red.
     pub(crate) fn promote(&mut self, blue: Blue) {
         self.is_red[blue.node] = true;
@@ -194,6 +209,7 @@ impl<'t> Hypothesis<'t> {
     pub(crate) fn try_merge(&self, red: usize, blue: Blue) -> Option<Merge> {
         let mut label = self.label.clone();
         let mut children = self.children.clone();
+        let mut least = self.least.clone();
         let edge = children[blue.parent]
             .iter_mut()
             .find(|(s, _)| *s == blue.symbol)
@@ -208,6 +224,9 @@ impl<'t> Hypothesis<'t> {
                 (None, Some(b)) => label[state] = Some(b),
                 (_, None) => {}
             }
+            if shortlex(self.tree.prefix(least[node]), self.tree.prefix(least[state])).is_lt() {
+                least[state] = least[node];
+            }
             // `node` lies in the blue tree, which this fold reads but never edits (it edits the
             // states the tree lands on), so its transitions are those before the merge.
             for &(symbol, child) in &self.children[node] {
@@ -221,6 +240,7 @@ impl<'t> Hypothesis<'t> {
             evidence,
             label,
             children,
+            least,
         })
     }
 
@@ -228,6 +248,7 @@ impl<'t> Hypothesis<'t> {
     pub(crate) fn commit(&mut self, merge: Merge) {
         self.label = merge.label;
         self.children = merge.children;
+        self.least = merge.least;
     }
 
     /// The label of state `node`, `None` when no sample string ends there.

@@ -76,11 +76,11 @@ impl Rpni {
                 .find_map(|red| hypothesis.try_merge(red, next).map(|merge| (red, merge)));
             match merge {
                 Some((red, merge)) => {
-                    steps.push(Step::merge(&hypothesis, red, next.node));
+                    steps.push(Step::merge(order, &hypothesis, red, next.node));
                     hypothesis.commit(merge);
                 }
                 None => {
-                    steps.push(Step::promote(&hypothesis, next.node));
+                    steps.push(Step::promote(order, &hypothesis, next.node));
                     hypothesis.promote(next);
                 }
             }
