@@ -73,7 +73,11 @@ impl Naive {
                 continue;
             }
             // A block goes by its least string.
-            let (rx, ry) = if shortlex(&rx, &ry).is_le() { (rx, ry) } else { (ry, rx) };
+            let (rx, ry) = if shortlex(&rx, &ry).is_le() {
+                (rx, ry)
+            } else {
+                (ry, rx)
+            };
             block.insert(ry.clone(), rx.clone());
             // Successors of the united block, by symbol: any two must be united too.
             let mut first: BTreeMap<char, String> = BTreeMap::new();
@@ -115,7 +119,8 @@ impl Naive {
 
     /// The steps, the red states, and the final partition.
     fn run(&self) -> (Vec<Step>, Vec<String>, BTreeMap<String, String>) {
-        let mut block: BTreeMap<String, String> = self.prefixes.iter().map(|p| (p.clone(), p.clone())).collect();
+        let mut block: BTreeMap<String, String> =
+            self.prefixes.iter().map(|p| (p.clone(), p.clone())).collect();
         let mut red = vec![String::new()];
         let mut steps = Vec::new();
         loop {
@@ -138,7 +143,10 @@ impl Naive {
             let Some(b) = blue.first().cloned() else { break };
             let mut reds = red.clone();
             reds.sort_by(|a, b| shortlex(a, b));
-            match reds.iter().find_map(|r| self.merge(&block, r, &b).map(|m| (r.clone(), m))) {
+            match reds
+                .iter()
+                .find_map(|r| self.merge(&block, r, &b).map(|m| (r.clone(), m)))
+            {
                 Some((r, merged)) => {
                     steps.push(Step::Merge { red: r, blue: b });
                     block = merged;
@@ -161,7 +169,9 @@ impl Naive {
             }
         }
         let state = Self::find(block, &state);
-        self.label.iter().any(|(p, &l)| l && Self::find(block, p) == state)
+        self.label
+            .iter()
+            .any(|(p, &l)| l && Self::find(block, p) == state)
     }
 }
 
@@ -227,12 +237,18 @@ fn errors_name_the_culprit() {
     let err = rpni.fit(&[]).unwrap_err();
     assert!(err.to_string().contains("no training data"), "{err}");
     let err = rpni
-        .fit(&[Labelled::new("ab", true), Labelled::new("b", false), Labelled::new("ab", false)])
+        .fit(&[
+            Labelled::new("ab", true),
+            Labelled::new("b", false),
+            Labelled::new("ab", false),
+        ])
         .unwrap_err();
     assert!(err.to_string().contains("\"ab\""), "{err}");
     let mut edsm = Edsm::default();
     assert!(matches!(edsm.score("a"), Err(RewardError::NotFitted { .. })));
-    assert!(edsm.fit(&[Labelled::new("", true), Labelled::new("", false)]).is_err());
+    assert!(edsm
+        .fit(&[Labelled::new("", true), Labelled::new("", false)])
+        .is_err());
 }
 
 /// A run worked by hand, in the published order. Sample: + "", "aa", "b"; - "a", "ab".
@@ -257,11 +273,23 @@ fn hand_worked_run() {
     };
     assert_eq!(
         rpni.steps(),
-        &[Step::Promote { blue: "a".into() }, m("", "b"), m("", "aa"), m("a", "ab")]
+        &[
+            Step::Promote { blue: "a".into() },
+            m("", "b"),
+            m("", "aa"),
+            m("a", "ab")
+        ]
     );
     let dfa = rpni.dfa().unwrap();
     assert_eq!(dfa.len(), 2);
-    for (s, want) in [("", true), ("a", false), ("aba", true), ("bab", false), ("aabba", false), ("baab", true)] {
+    for (s, want) in [
+        ("", true),
+        ("a", false),
+        ("aba", true),
+        ("bab", false),
+        ("aabba", false),
+        ("baab", true),
+    ] {
         assert_eq!(dfa.accepts(s), want, "{s:?}");
     }
 }

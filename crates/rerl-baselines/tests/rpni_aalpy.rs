@@ -34,7 +34,9 @@ fn parse_step(token: &str) -> Step {
             red: red.to_string(),
             blue: blue.to_string(),
         },
-        (Some("p"), Some(blue), None, None) => Step::Promote { blue: blue.to_string() },
+        (Some("p"), Some(blue), None, None) => Step::Promote {
+            blue: blue.to_string(),
+        },
         _ => panic!("bad step {token:?}"),
     }
 }
@@ -89,12 +91,22 @@ fn first_seen_order_reproduces_aalpy() {
             order: MergeOrder::FirstSeen,
         });
         rpni.fit(&sample.data).unwrap();
-        assert_eq!(rpni.steps(), &sample.steps[..], "sample {}: merge order", sample.seed);
+        assert_eq!(
+            rpni.steps(),
+            &sample.steps[..],
+            "sample {}: merge order",
+            sample.seed
+        );
         let dfa = rpni.dfa().unwrap();
         assert_eq!(dfa.len(), sample.states, "sample {}: states", sample.seed);
         assert_eq!(sample.probes.len(), 50);
         for (probe, verdict) in &sample.probes {
-            assert_eq!(dfa.accepts(probe), *verdict, "sample {}: probe {probe:?}", sample.seed);
+            assert_eq!(
+                dfa.accepts(probe),
+                *verdict,
+                "sample {}: probe {probe:?}",
+                sample.seed
+            );
             assert_eq!(rpni.score(probe).unwrap(), if *verdict { 1.0 } else { 0.0 });
         }
     }
@@ -110,7 +122,12 @@ fn shortlex_order_is_consistent_and_differs_from_aalpy_somewhere() {
         rpni.fit(&sample.data).unwrap();
         let dfa = rpni.dfa().unwrap();
         for datum in &sample.data {
-            assert_eq!(dfa.accepts(&datum.trajectory), datum.label, "sample {}: {datum:?}", sample.seed);
+            assert_eq!(
+                dfa.accepts(&datum.trajectory),
+                datum.label,
+                "sample {}: {datum:?}",
+                sample.seed
+            );
         }
         if rpni.steps() != &sample.steps[..] {
             differ += 1;

@@ -49,7 +49,10 @@ pub struct Edsm {
 impl Edsm {
     /// An unfitted learner.
     pub fn new(config: EdsmConfig) -> Self {
-        Edsm { config, learned: None }
+        Edsm {
+            config,
+            learned: None,
+        }
     }
 
     /// The DFA of the last fit.
@@ -117,7 +120,9 @@ impl RewardModel for Edsm {
     }
 
     fn score(&self, trajectory: &str) -> Result<f64, RewardError> {
-        let dfa = self.dfa().ok_or_else(|| RewardError::NotFitted { model: self.name() })?;
+        let dfa = self
+            .dfa()
+            .ok_or_else(|| RewardError::NotFitted { model: self.name() })?;
         Ok(if dfa.accepts(trajectory) { 1.0 } else { 0.0 })
     }
 

@@ -112,7 +112,11 @@ fn finish(hypothesis: &Hypothesis<'_>) -> LearnedDfa {
         .map(|&r| DfaState {
             prefix: hypothesis.least_member(r).iter().collect(),
             accepting: hypothesis.label(r) == Some(true),
-            transitions: hypothesis.transitions(r).iter().map(|&(s, n)| (s, index(n))).collect(),
+            transitions: hypothesis
+                .transitions(r)
+                .iter()
+                .map(|&(s, n)| (s, index(n)))
+                .collect(),
         })
         .collect();
     LearnedDfa { states }
@@ -151,7 +155,8 @@ impl MergeOrder {
 
     /// The least blue state; among equals the first (`Iterator::min_by` keeps the first).
     fn least<'b>(self, hypothesis: &Hypothesis<'_>, blue: &'b [Blue]) -> Option<&'b Blue> {
-        blue.iter().min_by(|a, b| self.compare(hypothesis, a.node, b.node))
+        blue.iter()
+            .min_by(|a, b| self.compare(hypothesis, a.node, b.node))
     }
 
     /// Blue states from least to greatest, equals in the order given (a stable sort).
@@ -226,7 +231,10 @@ impl DfaState {
     }
 
     fn next(&self, symbol: char) -> Option<usize> {
-        self.transitions.iter().find(|(s, _)| *s == symbol).map(|&(_, t)| t)
+        self.transitions
+            .iter()
+            .find(|(s, _)| *s == symbol)
+            .map(|&(_, t)| t)
     }
 }
 

@@ -46,7 +46,10 @@ pub struct Rpni {
 impl Rpni {
     /// An unfitted learner.
     pub fn new(config: RpniConfig) -> Self {
-        Rpni { config, learned: None }
+        Rpni {
+            config,
+            learned: None,
+        }
     }
 
     /// The DFA of the last fit.
@@ -100,7 +103,9 @@ impl RewardModel for Rpni {
     }
 
     fn score(&self, trajectory: &str) -> Result<f64, RewardError> {
-        let dfa = self.dfa().ok_or_else(|| RewardError::NotFitted { model: self.name() })?;
+        let dfa = self
+            .dfa()
+            .ok_or_else(|| RewardError::NotFitted { model: self.name() })?;
         Ok(if dfa.accepts(trajectory) { 1.0 } else { 0.0 })
     }
 
