@@ -488,14 +488,15 @@ fn ops(src: &Sources, under: Option<Op>, budget: usize, mut f: impl FnMut(Op, us
         }
         for id in start..end {
             let row = (src.row)(id);
-            // ∅ makes the context constant, {ε} is no context at all.
-            let trivial = row.iter().all(|&x| x == 0) || (row[0] == 1 && row[1..].iter().all(|&x| x == 0));
-            if trivial {
+            // ∅ makes a product constant and a union no context at all; {ε} makes a product no
+            // context, but `ε|□` is a context (`□?`, perhaps cheaper than the option).
+            if row.iter().all(|&x| x == 0) {
                 continue;
             }
+            let epsilon = row[0] == 1 && row[1..].iter().all(|&x| x == 0);
             for op in [Op::Left(id), Op::Right(id), Op::Union(id)] {
                 let p = price(src, op, level);
-                if p > budget {
+                if p > budget || (epsilon && op != Op::Union(id)) {
                     continue;
                 }
                 let skip = matches!(
