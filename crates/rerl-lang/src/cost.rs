@@ -137,7 +137,8 @@ impl CostModel {
         })
     }
 
-    /// The cost of `regex` under this model.
+    /// The cost of `regex` under this model, saturating at `Cost::MAX` (huge prices would
+    /// otherwise overflow).
     ///
     /// ```
     /// use rerl_lang::{CostModel, Regex};
@@ -153,17 +154,22 @@ impl CostModel {
             Regex::Empty => self.empty,
             Regex::Epsilon => self.epsilon,
             Regex::Symbol(_) => self.symbol,
-            Regex::Concat(v) => {
-                v.iter().map(|e| self.cost(e)).sum::<Cost>()
-                    + self.concat * (v.len().saturating_sub(1) as Cost)
-            }
-            Regex::Union(v) => {
-                v.iter().map(|e| self.cost(e)).sum::<Cost>()
-                    + self.union * (v.len().saturating_sub(1) as Cost)
-            }
-            Regex::Star(e) => self.cost(e) + self.star,
-            Regex::Option(e) => self.cost(e) + self.option,
+            Regex::Concat(v) => self.nary(v, self.concat),
+            Regex::Union(v) => self.nary(v, self.union),
+            Regex::Star(e) => self.cost(e).saturating_add(self.star),
+            Regex::Option(e) => self.cost(e).saturating_add(self.option),
         }
+    }
+}
+
+impl CostModel {
+    /// The children's costs plus `price` per binary node, saturating.
+    fn nary(&self, children: &[Regex], price: Cost) -> Cost {
+        let nodes = Cost::try_from(children.len().saturating_sub(1)).unwrap_or(Cost::MAX);
+        let own = price.saturating_mul(nodes);
+        children
+            .iter()
+            .fold(own, |sum, e| sum.saturating_add(self.cost(e)))
     }
 }
 

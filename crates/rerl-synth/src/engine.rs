@@ -6,15 +6,14 @@
 //! built only once a check needs it as a child, `d` levels later (`d` = the least a parent can
 //! cost over its child), so the top levels of a search are never stored.
 
-
 use rerl_lang::{Cost, Regex};
 use rustc_hash::FxHashSet;
 
 use crate::bits::{self, for_each_bit, transpose64};
 use crate::prune::{Fixed, Pruner, Sources, CONTEXT_CAP};
+use crate::search::Deadline;
 use crate::store::{flag, Node, Store};
 use crate::universe::{Ext, Universe};
-use crate::search::Deadline;
 use crate::StopReason;
 
 /// Node prices divided by their gcd.
@@ -262,7 +261,14 @@ impl Engine {
             return RunEnd::plain(StopReason::Found, max_level);
         }
         loop {
-            let cost = c as Cost * g;
+            // A level whose cost a `Cost` cannot hold is past every `max_cost`.
+            let Some(cost) = Cost::try_from(c).ok().and_then(|c| c.checked_mul(g)) else {
+                return RunEnd::plain(StopReason::MaxCost, max_level);
+            };
+            // With noise tolerance the K-th objective may be proven before `max_cost` is passed.
+            if self.sink.lambda.is_some() && self.sink.full() && cost as u64 >= self.sink.kth_objective() {
+                return RunEnd::plain(StopReason::Found, max_level);
+            }
             if max_cost.is_some_and(|m| cost > m) {
                 return RunEnd::plain(StopReason::MaxCost, max_level);
             }
@@ -305,10 +311,8 @@ impl Engine {
                 None => 0,
                 Some(_) if !self.sink.full() => usize::MAX,
                 Some(l) => {
+                    // Below the K-th objective (checked at the top of the loop).
                     let kth = self.sink.kth_objective();
-                    if cost as u64 >= kth {
-                        return RunEnd::plain(StopReason::Found, max_level);
-                    }
                     if l == 0 {
                         usize::MAX
                     } else {

@@ -227,7 +227,7 @@ pub fn synthesize(examples: &Examples, options: &SynthOptions) -> Result<Outcome
                 budget = budget.min((m / units.gcd) as usize);
             }
             if let Some(f) = options.on_budget {
-                f(budget as Cost * units.gcd);
+                f((budget as Cost).saturating_mul(units.gcd));
             }
             let mut e = new_engine(limits.max_bytes);
             e.pruner = Some(match last.take() {
@@ -240,9 +240,11 @@ pub fn synthesize(examples: &Examples, options: &SynthOptions) -> Result<Outcome
             pruned += e.pruner.as_ref().map_or(0, |p| p.pruned);
             engine = e;
             end = r;
-            let at_max = limits
-                .max_cost
-                .is_some_and(|m| ((budget + 1) as Cost) * units.gcd > m);
+            let at_max = limits.max_cost.is_some_and(|m| {
+                ((budget + 1) as Cost)
+                    .checked_mul(units.gcd)
+                    .is_none_or(|c| c > m)
+            });
             if !end.over_budget {
                 break;
             }
