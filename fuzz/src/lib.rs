@@ -61,7 +61,11 @@ fn check_regex(r: &Regex, alphabet: Option<&Alphabet>) {
     }
     let flat = r.flatten();
     for model in [CostModel::table2(), CostModel::table4(), CostModel::uniform()] {
-        assert_eq!(model.cost(&flat), model.cost(r), "flatten changed the cost of {r}");
+        assert_eq!(
+            model.cost(&flat),
+            model.cost(r),
+            "flatten changed the cost of {r}"
+        );
     }
     if r.size() > MAX_COMPILED_NODES {
         return;
@@ -77,7 +81,10 @@ fn check_regex(r: &Regex, alphabet: Option<&Alphabet>) {
         .unwrap_or_else(|e| panic!("{r} does not compile over {alphabet}: {e}"));
     for other in [r.simplify(), flat] {
         let d = other.compile(&alphabet).expect("same symbols");
-        assert!(dfa.equivalent(&d).expect("same alphabet"), "{r} and {other} differ");
+        assert!(
+            dfa.equivalent(&d).expect("same alphabet"),
+            "{r} and {other} differ"
+        );
     }
     for s in short_strings(alphabet.symbols(), 4) {
         assert_eq!(dfa.is_match(&s), r.matches_naive(&s), "{r} on {s:?}");
@@ -87,7 +94,10 @@ fn check_regex(r: &Regex, alphabet: Option<&Alphabet>) {
         let fewer = Alphabet::new(&fewer).expect("a subset of an alphabet");
         match r.compile(&fewer) {
             Err(LangError::SymbolNotInAlphabet { symbol, .. }) => {
-                assert!(symbols.contains(&symbol) && !fewer.contains(symbol), "{r}: {symbol:?}")
+                assert!(
+                    symbols.contains(&symbol) && !fewer.contains(symbol),
+                    "{r}: {symbol:?}"
+                )
             }
             other => panic!("{r} over {fewer}: {other:?}"),
         }
@@ -117,7 +127,8 @@ fn check_parse_error(e: &LangError, text: &str) {
         assert!(shown.contains(&format!("position {position}")), "{shown}");
     };
     match e {
-        LangError::UnknownSymbol { symbol, position, .. } | LangError::ReservedChar { symbol, position, .. } => {
+        LangError::UnknownSymbol { symbol, position, .. }
+        | LangError::ReservedChar { symbol, position, .. } => {
             assert_eq!(at(*position), Some(*symbol), "{shown}");
             assert!(shown.contains(&format!("{symbol:?}")), "{shown}");
             states_position(*position);
@@ -154,7 +165,11 @@ pub fn cost_model(data: &[u8]) {
     match CostModel::parse(&text) {
         Ok(m) => {
             let printed = m.to_string();
-            assert_eq!(CostModel::parse(&printed), Ok(m), "{text:?} printed as {printed:?}");
+            assert_eq!(
+                CostModel::parse(&printed),
+                Ok(m),
+                "{text:?} printed as {printed:?}"
+            );
             if ["table2", "table4", "uniform"].contains(&text.trim()) {
                 return;
             }
@@ -173,6 +188,11 @@ pub fn cost_model(data: &[u8]) {
                 };
                 assert_eq!(field, value, "{text:?}: {key}");
             }
+            for r in ["a", "ab", "abc|b", "(a|b)*c?", "(ε|∅)**"] {
+                let r = Regex::parse_any(r).expect("valid");
+                let expected = reference_cost(&m, &r).min(u64::from(Cost::MAX));
+                assert_eq!(u64::from(m.cost(&r)), expected, "{r} under {m:?}");
+            }
         }
         Err(LangError::BadCostModel { reason, .. }) => {
             assert!(!reason.is_empty());
@@ -180,6 +200,23 @@ pub fn cost_model(data: &[u8]) {
             assert!(shown.contains(&reason), "{shown}");
         }
         Err(other) => panic!("{text:?}: unexpected error {other:?}"),
+    }
+}
+
+/// The cost of `r` under `m` without overflow: the sum over its nodes, an n-ary node priced as
+/// `n - 1` binary ones.
+fn reference_cost(m: &CostModel, r: &Regex) -> u64 {
+    let sum = |v: &[Regex], price: Cost| {
+        v.iter().map(|e| reference_cost(m, e)).sum::<u64>() + u64::from(price) * (v.len().max(1) - 1) as u64
+    };
+    match r {
+        Regex::Empty => m.empty.into(),
+        Regex::Epsilon => m.epsilon.into(),
+        Regex::Symbol(_) => m.symbol.into(),
+        Regex::Concat(v) => sum(v, m.concat),
+        Regex::Union(v) => sum(v, m.union),
+        Regex::Star(e) => reference_cost(m, e) + u64::from(m.star),
+        Regex::Option(e) => reference_cost(m, e) + u64::from(m.option),
     }
 }
 
@@ -196,8 +233,12 @@ pub fn example_formats(data: &[u8]) {
         return;
     };
     let text = String::from_utf8_lossy(rest);
-    let format = [None, Some(Format::Lines), Some(Format::Sections), Some(Format::JsonLines)]
-        [usize::from(selector % 4)];
+    let format = [
+        None,
+        Some(Format::Lines),
+        Some(Format::Sections),
+        Some(Format::JsonLines),
+    ][usize::from(selector % 4)];
     let alphabet = match (selector / 4) % 3 {
         0 => None,
         1 => Some(Alphabet::new("01").expect("valid")),
@@ -209,7 +250,10 @@ pub fn example_formats(data: &[u8]) {
         match used {
             Some(f) => assert_eq!(result, parse_examples(&text, Some(f), alphabet.as_ref()), "{f}"),
             None => assert!(
-                matches!(result, Err(FormatError::Undetected { .. } | FormatError::NoExamples)),
+                matches!(
+                    result,
+                    Err(FormatError::Undetected { .. } | FormatError::NoExamples)
+                ),
                 "{result:?}"
             ),
         }
@@ -231,7 +275,13 @@ fn check_examples(ex: &Examples, alphabet: Option<&Alphabet>) {
     assert!(ex.positive().iter().all(|s| !ex.negative().contains(s)));
     for format in Format::ALL {
         // A lines-format string cannot start with `#` (it would start a comment).
-        if format == Format::Lines && ex.positive().iter().chain(ex.negative()).any(|s| s.starts_with('#')) {
+        if format == Format::Lines
+            && ex
+                .positive()
+                .iter()
+                .chain(ex.negative())
+                .any(|s| s.starts_with('#'))
+        {
             continue;
         }
         let written = write_examples(ex, format);
@@ -254,7 +304,11 @@ fn write_examples(ex: &Examples, format: Format) -> String {
             .collect(),
         Format::Sections => {
             let quoted = |v: &[String]| v.iter().map(|s| format!("\"{s}\"\n")).collect::<String>();
-            format!("written back\n++\n{}--\n{}", quoted(ex.positive()), quoted(ex.negative()))
+            format!(
+                "written back\n++\n{}--\n{}",
+                quoted(ex.positive()),
+                quoted(ex.negative())
+            )
         }
         Format::JsonLines => labelled()
             .map(|(p, s)| {
@@ -266,13 +320,14 @@ fn write_examples(ex: &Examples, format: Format) -> String {
 }
 
 fn check_format_error(e: &FormatError, text: &str, format: Option<Format>) {
-    let lines: Vec<&str> = text
-        .lines()
-        .map(|l| l.strip_suffix('\r').unwrap_or(l))
-        .collect();
+    let lines: Vec<&str> = text.lines().map(|l| l.strip_suffix('\r').unwrap_or(l)).collect();
     let shown = e.to_string();
     let names_line = |line: usize| {
-        assert!((1..=lines.len()).contains(&line), "line {line} of {}: {shown}", lines.len());
+        assert!(
+            (1..=lines.len()).contains(&line),
+            "line {line} of {}: {shown}",
+            lines.len()
+        );
         assert!(shown.contains(&format!("line {line}")), "{shown}");
     };
     if let Some(line) = e.line() {
@@ -352,6 +407,15 @@ fn decode_problem(u: &mut Unstructured<'_>) -> arbitrary::Result<Option<Problem>
                     _ => u.arbitrary()?,
                 })
             };
+            // A common factor, now and then a huge one, moves the gcd of the prices.
+            let factor: Cost = match u.arbitrary::<u8>()? {
+                0..=191 => 1,
+                b @ 192..=247 => Cost::from(b - 190),
+                _ => u.arbitrary::<Cost>()?.max(1),
+            };
+            let price = |u: &mut Unstructured<'_>| -> arbitrary::Result<Cost> {
+                Ok(price(u)?.saturating_mul(factor))
+            };
             CostModel {
                 symbol: price(u)?,
                 epsilon: price(u)?,
@@ -414,7 +478,10 @@ pub fn synth_small(data: &[u8]) {
     let mut dfas: Vec<Dfa> = Vec::new();
     let mut last_objective = 0u64;
     for sol in &outcome.solutions {
-        let dfa = sol.regex.compile(alphabet).expect("a solution uses the examples' symbols");
+        let dfa = sol
+            .regex
+            .compile(alphabet)
+            .expect("a solution uses the examples' symbols");
         let errors = examples.positive().iter().filter(|s| !dfa.is_match(s)).count()
             + examples.negative().iter().filter(|s| dfa.is_match(s)).count();
         match options.noise_lambda {
@@ -426,7 +493,11 @@ pub fn synth_small(data: &[u8]) {
             assert!(sol.cost <= max, "{} costs {} > {max}", sol.regex, sol.cost);
         }
         let objective = u64::from(sol.cost) + u64::from(options.noise_lambda.unwrap_or(0)) * errors as u64;
-        assert!(objective >= last_objective, "solutions out of order: {:?}", outcome.solutions);
+        assert!(
+            objective >= last_objective,
+            "solutions out of order: {:?}",
+            outcome.solutions
+        );
         last_objective = objective;
         for (other, d) in outcome.solutions.iter().zip(&dfas) {
             assert!(
@@ -449,7 +520,8 @@ pub fn synth_small(data: &[u8]) {
             outcome.solutions
         ),
     }
-    let finished = |o: &rerl_synth::Outcome| matches!(o.stop_reason, StopReason::Found | StopReason::Exhausted);
+    let finished =
+        |o: &rerl_synth::Outcome| matches!(o.stop_reason, StopReason::Found | StopReason::Exhausted);
     if !finished(&outcome) {
         return;
     }
@@ -459,7 +531,13 @@ pub fn synth_small(data: &[u8]) {
         pruned.prune_after_bytes = Some(0);
         let other = synthesize(&examples, &pruned).expect("same input");
         if finished(&other) {
-            assert_eq!(costs(&other), costs(&outcome), "forced pruning changed the costs");
+            assert_eq!(
+                costs(&other),
+                costs(&outcome),
+                "forced pruning changed the costs of {examples:?} under {options:?}:\n{:?}\n{:?}",
+                other.solutions,
+                outcome.solutions
+            );
         }
     }
     let triple = |c: Cost| c.checked_mul(3);
@@ -482,7 +560,11 @@ pub fn synth_small(data: &[u8]) {
         let other = synthesize(&examples, &scaled).expect("same input, prices >= 1");
         if finished(&other) {
             let expected: Vec<u64> = costs(&outcome).iter().map(|c| c * 3).collect();
-            assert_eq!(costs(&other), expected, "tripling every price did not triple the costs");
+            assert_eq!(
+                costs(&other),
+                expected,
+                "tripling every price did not triple the costs of {examples:?} under {options:?}"
+            );
         }
     }
 }
