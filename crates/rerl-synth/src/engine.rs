@@ -261,6 +261,10 @@ impl Engine {
             return RunEnd::plain(StopReason::Found, max_level);
         }
         loop {
+            // Levels with nothing to construct (prices far apart) poll no batch: poll here too.
+            if let Some(stop) = self.sink.deadline.reached() {
+                return RunEnd::plain(stop, max_level);
+            }
             // A level whose cost a `Cost` cannot hold is past every `max_cost`.
             let Some(cost) = Cost::try_from(c).ok().and_then(|c| c.checked_mul(g)) else {
                 return RunEnd::plain(StopReason::MaxCost, max_level);

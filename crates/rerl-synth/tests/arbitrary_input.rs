@@ -248,3 +248,29 @@ fn pruning_keeps_the_epsilon_union_context() {
     let out = synthesize(&ex, &pruned).unwrap();
     assert_eq!(out.solutions[0].cost, 90);
 }
+
+/// Found by the `synth_small` fuzz target (a 250 ms search still running after 10 s): with every
+/// operator priced far above the leaves, the levels in between construct nothing, so no batch
+/// polled the deadline and the search walked billions of empty levels. Each level polls it now.
+#[test]
+fn deadline_holds_across_empty_levels() {
+    let far = 3_000_000_000;
+    let m = CostModel {
+        symbol: 1,
+        epsilon: 1,
+        empty: 1,
+        concat: far,
+        union: far,
+        star: far,
+        option: far,
+    };
+    let ex = Examples::from_strings(vec!["aa".into()], vec!["a".into(), "".into()]).unwrap();
+    let mut opts = SynthOptions::new(m);
+    let deadline = Duration::from_millis(100);
+    opts.limits.timeout = Some(deadline);
+    let started = std::time::Instant::now();
+    let out = synthesize(&ex, &opts).unwrap();
+    assert_eq!(out.stop_reason, StopReason::Timeout);
+    // A generous bound (the search itself takes microseconds per level).
+    assert!(started.elapsed() < 20 * deadline, "{:?}", started.elapsed());
+}
