@@ -174,7 +174,8 @@ proptest! {
                 }
             }
             Err(SynthError::ZeroCost { node }) => {
-                prop_assert!(SynthError::ZeroCost { node }.to_string().contains(node));
+                let shown = SynthError::ZeroCost { node }.to_string();
+                prop_assert!(shown.contains(node), "{}", shown);
             }
             Err(e) => prop_assert!(false, "{}", e),
         }
