@@ -265,14 +265,15 @@ impl Engine {
             if let Some(stop) = self.sink.deadline.reached() {
                 return RunEnd::plain(stop, max_level);
             }
-            // A level whose cost a `Cost` cannot hold is past every `max_cost`.
-            let Some(cost) = Cost::try_from(c).ok().and_then(|c| c.checked_mul(g)) else {
-                return RunEnd::plain(StopReason::MaxCost, max_level);
-            };
+            let wide = c as u64 * u64::from(g);
             // With noise tolerance the K-th objective may be proven before `max_cost` is passed.
-            if self.sink.lambda.is_some() && self.sink.full() && cost as u64 >= self.sink.kth_objective() {
+            if self.sink.lambda.is_some() && self.sink.full() && wide >= self.sink.kth_objective() {
                 return RunEnd::plain(StopReason::Found, max_level);
             }
+            // A level whose cost a `Cost` cannot hold is past every `max_cost`.
+            let Ok(cost) = Cost::try_from(wide) else {
+                return RunEnd::plain(StopReason::MaxCost, max_level);
+            };
             if max_cost.is_some_and(|m| cost > m) {
                 return RunEnd::plain(StopReason::MaxCost, max_level);
             }

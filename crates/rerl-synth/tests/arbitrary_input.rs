@@ -222,6 +222,25 @@ fn levels_past_the_largest_cost_stop_with_max_cost() {
     let out = synthesize(&ex, &SynthOptions::new(m)).unwrap();
     assert_eq!(out.stop_reason, StopReason::Found);
     assert_eq!(out.solutions[0].cost, big);
+    // With noise tolerance, K answers at the largest cost are proven by the level past it,
+    // which no `Cost` holds (found by `synth_small` once the overflow was fixed).
+    let top = u32::MAX;
+    let m = CostModel {
+        symbol: top,
+        epsilon: top,
+        empty: top,
+        concat: top,
+        union: top,
+        star: top,
+        option: top,
+    };
+    let ex = Examples::new(Alphabet::new("a").unwrap(), vec![], vec![]).unwrap();
+    let mut opts = SynthOptions::new(m);
+    opts.top_k = 2;
+    opts.noise_lambda = Some(1);
+    let out = synthesize(&ex, &opts).unwrap();
+    assert_eq!(out.stop_reason, StopReason::Found);
+    assert_eq!(out.solutions.len(), 2);
 }
 
 /// Found by the `synth_small` fuzz target: the context enumeration of budgeted pruning skipped
