@@ -457,6 +457,9 @@ pub fn synth_small(data: &[u8]) {
     let Ok(Some(Problem { examples, options })) = decode_problem(&mut u) else {
         return;
     };
+    if std::env::var_os("RERL_FUZZ_SHOW").is_some() {
+        eprintln!("{examples:?} under {options:?}");
+    }
     let outcome = match synthesize(&examples, &options) {
         Ok(o) => o,
         Err(rerl_synth::SynthError::ZeroCost { node }) => {
@@ -512,6 +515,17 @@ pub fn synth_small(data: &[u8]) {
     match outcome.stop_reason {
         StopReason::Found => assert_eq!(outcome.solutions.len(), options.top_k),
         StopReason::Cancelled => panic!("cancelled without a cancel flag"),
+        // With noise tolerance a limit may stop a search holding K answers not yet proven best;
+        // a cost limit only when the K-th objective lies beyond it (else the level past the
+        // limit proves them).
+        StopReason::MaxCost if options.noise_lambda.is_some() && outcome.solutions.len() == options.top_k => {
+            assert!(
+                last_objective > u64::from(options.limits.max_cost.unwrap_or(Cost::MAX)),
+                "MaxCost with K answers proven by the limit: {examples:?} under {options:?}: {:?}",
+                outcome.solutions
+            )
+        }
+        _ if options.noise_lambda.is_some() => {}
         _ => assert!(
             outcome.solutions.len() < options.top_k,
             "{:?} with {} solutions: {examples:?} under {options:?}: {:?}",
