@@ -285,6 +285,10 @@ impl Engine {
                 };
             }
             while built + d <= c {
+                // Empty levels poll no batch either (the same far-apart prices).
+                if let Some(stop) = self.sink.deadline.reached() {
+                    return RunEnd::plain(stop, max_level);
+                }
                 if let Err(Halt::Limit(stop)) = self.build_level(built) {
                     return RunEnd::plain(stop, max_level);
                 }

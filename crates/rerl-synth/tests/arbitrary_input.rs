@@ -293,4 +293,24 @@ fn deadline_holds_across_empty_levels() {
     assert_eq!(out.stop_reason, StopReason::Timeout);
     // A generous bound (the search itself takes microseconds per level).
     assert!(started.elapsed() < 20 * deadline, "{:?}", started.elapsed());
+    // Leaves priced far above the cheapest operator: billions of empty levels to build before
+    // the first leaf level (also found by `synth_small`).
+    let top = u32::MAX;
+    let m = CostModel {
+        symbol: top,
+        epsilon: top,
+        empty: top,
+        concat: top,
+        union: top,
+        star: 1_650_574_847,
+        option: top,
+    };
+    let ex = Examples::new(Alphabet::new("a").unwrap(), vec![], vec![]).unwrap();
+    let mut opts = SynthOptions::new(m);
+    opts.top_k = 2;
+    opts.limits.timeout = Some(deadline);
+    let started = std::time::Instant::now();
+    let out = synthesize(&ex, &opts).unwrap();
+    assert_eq!(out.stop_reason, StopReason::Timeout);
+    assert!(started.elapsed() < 20 * deadline, "{:?}", started.elapsed());
 }
