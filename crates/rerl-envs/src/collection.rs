@@ -6,22 +6,62 @@
 //! a non-empty sequence of distinct objects (each picked up at most once), written as the
 //! concatenation of their codes; two objects of one kind give the same code, so trajectories are
 //! distinct *strings* (appendix B.4: five copies of one object give exactly five trajectories).
+//! [`CollectionOptions`] offers the other reading (every visiting order of the object instances,
+//! a string counted once per order) and other numbers of objects.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rerl_lang::Alphabet;
+use serde::{Deserialize, Serialize};
 
-use crate::crafting::{count_bounded, enumerate_bounded};
-use crate::grid::{Features, Grid, GridWorld, ObjectKind};
-use crate::EnvError;
+use crate::bounded::{count_bounded, count_instance_orders, enumerate_bounded, for_each_bounded, instance_orders};
+use crate::error::EnvError;
+use crate::grid::{Features, Grid, ObjectKind};
+use crate::gridworld::GridWorld;
 
 /// Objects in a sampled environment (appendix B.2).
 pub const OBJECTS: usize = 5;
+
+/// What the trajectories of a collection environment are.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrajectoryRule {
+    /// Each distinct string of distinct objects once (NOTES.md section 3, and appendix B.4's
+    /// check: five copies of one object give exactly five trajectories). The default, and what
+    /// the committed experiment records used.
+    #[default]
+    DistinctStrings,
+    /// Every visiting order of the object instances: a string is listed once per order of
+    /// instances that writes it (two `01C`s picked in either order give `01C01C` twice), so
+    /// rankings and demonstration sampling weigh strings by their multiplicity.
+    Orderings,
+}
+
+/// The choices a reader of section 3.1 can make about the collection world; `Default` is what
+/// this crate always did (and the committed experiment records used).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CollectionOptions {
+    /// Objects drawn per sampled environment ([`OBJECTS`], appendix B.2); at least 1.
+    pub objects: usize,
+    /// What a trajectory is ([`TrajectoryRule::DistinctStrings`]).
+    pub trajectories: TrajectoryRule,
+}
+
+impl Default for CollectionOptions {
+    fn default() -> Self {
+        CollectionOptions {
+            objects: OBJECTS,
+            trajectories: TrajectoryRule::DistinctStrings,
+        }
+    }
+}
 
 /// A featured object collection environment.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Collection {
     items: Vec<Features>,
+    rule: TrajectoryRule,
     grid: Grid,
 }
 
@@ -37,11 +77,32 @@ impl Collection {
     /// # Ok::<(), rerl_envs::EnvError>(())
     /// ```
     pub fn sample(seed: u64) -> Result<Collection, EnvError> {
+        Collection::sample_with(seed, &CollectionOptions::default())
+    }
+
+    /// The environment of `seed` under `options`: `options.objects` kinds drawn uniformly with
+    /// replacement, then a random layout (with the default options, [`Collection::sample`]).
+    ///
+    /// ```
+    /// use rerl_envs::{Collection, CollectionOptions, GridWorld, TrajectoryRule};
+    /// let orders = CollectionOptions { objects: 3, trajectories: TrajectoryRule::Orderings };
+    /// let env = Collection::sample_with(1, &orders)?;
+    /// assert_eq!(env.items().len(), 3);
+    /// assert_eq!(env.trajectories().len(), 3 + 6 + 6); // every order of distinct instances
+    /// # Ok::<(), rerl_envs::EnvError>(())
+    /// ```
+    pub fn sample_with(seed: u64, options: &CollectionOptions) -> Result<Collection, EnvError> {
+        if options.objects == 0 {
+            return Err(EnvError::BadOption {
+                option: "collection.objects".into(),
+                reason: "an environment holds at least one object".into(),
+            });
+        }
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let items: Vec<Features> = (0..OBJECTS)
+        let items: Vec<Features> = (0..options.objects)
             .map(|_| Features::ALL[rng.random_range(0..Features::ALL.len())])
             .collect();
-        Collection::layout(items, &mut rng)
+        Ok(Collection::layout(items, &mut rng)?.with_rule(options.trajectories))
     }
 
     /// An environment holding the objects `codes` (any number, each a code like `01C`) at the
@@ -84,15 +145,31 @@ impl Collection {
                 }),
             })
             .collect::<Result<Vec<_>, _>>()?;
-        Ok(Collection { items, grid })
+        Ok(Collection {
+            items,
+            rule: TrajectoryRule::default(),
+            grid,
+        })
     }
 
     fn layout(items: Vec<Features>, rng: &mut ChaCha8Rng) -> Result<Collection, EnvError> {
         let kinds: Vec<ObjectKind> = items.iter().map(|&f| ObjectKind::Item(f)).collect();
         Ok(Collection {
             grid: Grid::random(&kinds, rng)?,
+            rule: TrajectoryRule::default(),
             items,
         })
+    }
+
+    /// The same environment with trajectories defined by `rule` (same objects, same layout).
+    pub fn with_rule(mut self, rule: TrajectoryRule) -> Collection {
+        self.rule = rule;
+        self
+    }
+
+    /// What a trajectory is in this environment.
+    pub fn rule(&self) -> TrajectoryRule {
+        self.rule
     }
 
     /// The objects' features, in object-index order.
@@ -157,17 +234,33 @@ impl GridWorld for Collection {
         Ok(out)
     }
 
-    /// Every distinct string of distinct objects, fewest objects first, then in code order.
+    /// Every distinct string of distinct objects, fewest objects first, then in code order;
+    /// under [`TrajectoryRule::Orderings`] each string is repeated (consecutively) once per
+    /// order of object instances that writes it.
     fn trajectories(&self) -> Vec<String> {
         let multiset = self.multiset();
         let codes: Vec<String> = multiset.iter().map(|(f, _)| f.code()).collect();
         let caps: Vec<usize> = multiset.iter().map(|&(_, n)| n).collect();
-        enumerate_bounded(&codes, &caps)
+        match self.rule {
+            TrajectoryRule::DistinctStrings => enumerate_bounded(&codes, &caps),
+            TrajectoryRule::Orderings => {
+                let mut out = Vec::new();
+                for_each_bounded(&caps, |sequence, used| {
+                    let s: String = sequence.iter().map(|&i| codes[i].as_str()).collect();
+                    let copies = instance_orders(&caps, used);
+                    out.extend(std::iter::repeat_n(s, copies as usize));
+                });
+                out
+            }
+        }
     }
 
     fn trajectory_count(&self) -> u128 {
         let caps: Vec<usize> = self.multiset().iter().map(|&(_, n)| n).collect();
-        count_bounded(&caps)
+        match self.rule {
+            TrajectoryRule::DistinctStrings => count_bounded(&caps),
+            TrajectoryRule::Orderings => count_instance_orders(&caps),
+        }
     }
 }
 
@@ -197,6 +290,44 @@ mod tests {
         let env = Collection::with_objects(&["00B", "00B", "10C", "10C", "11C"], 2).unwrap();
         assert_eq!(env.trajectories().len(), 89);
         assert_eq!(env.trajectory_count(), 89);
+    }
+
+    #[test]
+    fn orderings_count_instances() {
+        let env = Collection::with_objects(&["01C", "01C", "10B"], 0).unwrap();
+        let distinct = env.trajectories();
+        let orders = env.clone().with_rule(TrajectoryRule::Orderings);
+        let t = orders.trajectories();
+        // 3 objects: 3 + 6 + 6 orders of distinct instances.
+        assert_eq!(t.len(), 15);
+        assert_eq!(orders.trajectory_count(), 15);
+        assert_eq!(t.iter().filter(|s| *s == "01C01C").count(), 2);
+        assert_eq!(t.iter().filter(|s| *s == "01C10B01C").count(), 2);
+        assert_eq!(t.iter().filter(|s| *s == "10B").count(), 1);
+        let mut once = t.clone();
+        once.dedup();
+        assert_eq!(once, distinct, "the distinct strings, in the same order");
+        let five = Collection::with_objects(&["01C"; 5], 4)
+            .unwrap()
+            .with_rule(TrajectoryRule::Orderings);
+        assert_eq!(five.trajectories().len(), 325);
+    }
+
+    #[test]
+    fn options_set_the_number_of_objects() {
+        let o = |objects| CollectionOptions {
+            objects,
+            ..CollectionOptions::default()
+        };
+        assert_eq!(Collection::sample_with(3, &o(OBJECTS)).unwrap(), Collection::sample(3).unwrap());
+        assert_eq!(Collection::sample_with(3, &o(8)).unwrap().items().len(), 8);
+        assert!(matches!(
+            Collection::sample_with(3, &o(0)),
+            Err(EnvError::BadOption { ref option, .. }) if option == "collection.objects"
+        ));
+        let json: CollectionOptions = serde_json::from_str(r#"{"trajectories": "orderings"}"#).unwrap();
+        assert_eq!(json, CollectionOptions { trajectories: TrajectoryRule::Orderings, ..o(OBJECTS) });
+        assert!(serde_json::from_str::<CollectionOptions>(r#"{"object": 3}"#).is_err());
     }
 
     #[test]

@@ -9,19 +9,88 @@
 //!
 //! Two consecutive station visits (`SS`) count: the agent toggles the station, and toggles it
 //! again (or turns away and comes back); nothing in the dynamics merges them, and a demonstrator
-//! can do it. Gems need no tool: the paper's crafting story (a tool before gems) is the *intent*
-//! of some tasks (c3, c5), not a rule of the world, and tasks such as c2 (`(W|I)G*(W|S)`) accept
-//! gems before the station.
+//! can do it. By default gems need no tool: the paper's crafting story (a tool before gems) is
+//! read as the *intent* of some tasks (c3, c5), not a rule of the world, and tasks such as c2
+//! (`(W|I)G*(W|S)`) accept gems before the station. [`GemRule`] makes the other readings of
+//! section 3.1 available: a gem only after a tool was crafted.
+
+use std::collections::HashMap;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rerl_lang::Alphabet;
+use serde::{Deserialize, Serialize};
 
-use crate::grid::{Grid, GridWorld, ObjectKind};
-use crate::EnvError;
+use crate::bounded::{count_bounded, enumerate_bounded};
+use crate::error::EnvError;
+use crate::grid::{Grid, ObjectKind};
+use crate::gridworld::GridWorld;
 
 /// Station visits allowed in a trajectory unless configured otherwise.
 pub const DEFAULT_STATION_VISITS: usize = 2;
+
+/// When a gem may be collected. Section 3.1: "To collect any gem (G), the agent needs to craft
+/// either a hammer or a pickaxe as the tool. [...] If there are wood (W) and iron (I), the agent
+/// can make a pickaxe. If there are only irons, the agent makes a hammer. The agent collects the
+/// raw materials (wood or iron), goes to the crafting station (S) to make the tool, and then
+/// collects the gems." Figure 1's intent `(WI|II)SGG*` spells the two recipes out.
+///
+/// A tool is crafted at a station visit when the materials collected before it make one;
+/// materials are not used up by crafting (once a tool exists, every later gem may be taken).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GemRule {
+    /// Gems may be collected at any time: the tool story is the intent of tasks c3 and c5, not
+    /// a rule of the world. The default, and what the committed experiment records used.
+    #[default]
+    Anytime,
+    /// A gem only after a tool: a station visit after collecting wood and iron (a pickaxe) or
+    /// two irons (a hammer), the recipes of Figure 1.
+    AfterTool,
+    /// A gem only after a station visit after collecting at least one iron ("if there are only
+    /// irons, the agent makes a hammer", read as: iron alone makes a hammer).
+    AfterIron,
+}
+
+impl GemRule {
+    /// True when a station visit with `wood` and `iron` collected before it crafts a tool.
+    pub fn crafts(self, wood: usize, iron: usize) -> bool {
+        match self {
+            GemRule::Anytime => true,
+            GemRule::AfterTool => (wood >= 1 && iron >= 1) || iron >= 2,
+            GemRule::AfterIron => iron >= 1,
+        }
+    }
+
+    /// Why a gem before a tool is refused, for error messages.
+    fn requirement(self) -> &'static str {
+        match self {
+            GemRule::Anytime => "",
+            GemRule::AfterTool => "a gem needs a tool first: wood and iron, or two irons, then the station",
+            GemRule::AfterIron => "a gem needs a tool first: an iron, then the station",
+        }
+    }
+}
+
+/// The choices a reader of section 3.1 can make about the crafting world; `Default` is what
+/// this crate always did (and the committed experiment records used).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CraftingOptions {
+    /// Most station visits in one trajectory ([`DEFAULT_STATION_VISITS`]).
+    pub station_visits: usize,
+    /// When gems may be collected ([`GemRule::Anytime`]).
+    pub gems: GemRule,
+}
+
+impl Default for CraftingOptions {
+    fn default() -> Self {
+        CraftingOptions {
+            station_visits: DEFAULT_STATION_VISITS,
+            gems: GemRule::Anytime,
+        }
+    }
+}
 
 /// The crafting symbols, in alphabet order.
 const SYMBOLS: [(char, ObjectKind); 4] = [
@@ -98,11 +167,11 @@ impl std::fmt::Display for Counts {
     }
 }
 
-/// A crafting environment: the counts, the station-visit cap and the layout.
+/// A crafting environment: the counts, the world's options and the layout.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Crafting {
     counts: Counts,
-    station_visits: usize,
+    options: CraftingOptions,
     grid: Grid,
 }
 
@@ -120,13 +189,28 @@ impl Crafting {
     /// # Ok::<(), rerl_envs::EnvError>(())
     /// ```
     pub fn sample(seed: u64) -> Result<Crafting, EnvError> {
+        Crafting::sample_with(seed, &CraftingOptions::default())
+    }
+
+    /// The environment of `seed` (the same counts and layout as [`Crafting::sample`]) with the
+    /// given options.
+    ///
+    /// ```
+    /// use rerl_envs::{Crafting, CraftingOptions, GemRule, GridWorld};
+    /// let options = CraftingOptions { gems: GemRule::AfterTool, ..CraftingOptions::default() };
+    /// let env = Crafting::sample_with(3, &options)?;
+    /// assert_eq!(env.grid(), Crafting::sample(3)?.grid());
+    /// assert!(!env.is_feasible("G") && env.trajectories().iter().all(|t| !t.starts_with('G')));
+    /// # Ok::<(), rerl_envs::EnvError>(())
+    /// ```
+    pub fn sample_with(seed: u64, options: &CraftingOptions) -> Result<Crafting, EnvError> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let counts = Counts {
             wood: rng.random_range(1..=2),
             iron: rng.random_range(1..=2),
             gem: rng.random_range(1..=2),
         };
-        Crafting::layout(counts, &mut rng)
+        Ok(Crafting::layout(counts, &mut rng)?.with_options(*options))
     }
 
     /// An environment with fixed counts and the random layout of `seed`.
@@ -169,7 +253,7 @@ impl Crafting {
         }
         Ok(Crafting {
             counts,
-            station_visits: DEFAULT_STATION_VISITS,
+            options: CraftingOptions::default(),
             grid,
         })
     }
@@ -181,15 +265,26 @@ impl Crafting {
         kinds.extend(std::iter::repeat_n(ObjectKind::Gem, counts.gem));
         Ok(Crafting {
             counts,
-            station_visits: DEFAULT_STATION_VISITS,
+            options: CraftingOptions::default(),
             grid: Grid::random(&kinds, rng)?,
         })
     }
 
     /// The same environment with at most `visits` station visits per trajectory.
     pub fn with_station_visits(mut self, visits: usize) -> Crafting {
-        self.station_visits = visits;
+        self.options.station_visits = visits;
         self
+    }
+
+    /// The same environment under other options (same counts, same layout).
+    pub fn with_options(mut self, options: CraftingOptions) -> Crafting {
+        self.options = options;
+        self
+    }
+
+    /// The world's options.
+    pub fn options(&self) -> CraftingOptions {
+        self.options
     }
 
     /// The object counts.
@@ -199,7 +294,7 @@ impl Crafting {
 
     /// Most station visits in one trajectory.
     pub fn station_visits(&self) -> usize {
-        self.station_visits
+        self.options.station_visits
     }
 
     /// How often each symbol of `W I S G` may appear.
@@ -207,11 +302,47 @@ impl Crafting {
         [
             self.counts.wood,
             self.counts.iron,
-            self.station_visits,
+            self.options.station_visits,
             self.counts.gem,
         ]
     }
+
+    /// The number of trajectories under a gem rule other than [`GemRule::Anytime`]: sequences
+    /// counted from each state `(W, I, S, G used; tool made)` by memoised recursion. Saturates.
+    fn count_with_tools(&self) -> u128 {
+        fn extensions(
+            caps: &[usize; 4],
+            rule: GemRule,
+            state: ([usize; 4], bool),
+            memo: &mut HashMap<([usize; 4], bool), u128>,
+        ) -> u128 {
+            if let Some(&n) = memo.get(&state) {
+                return n;
+            }
+            let (used, tool) = state;
+            let mut total: u128 = 0;
+            for slot in 0..4 {
+                if used[slot] == caps[slot] || (slot == GEM && !tool) {
+                    continue;
+                }
+                let mut next = used;
+                next[slot] += 1;
+                let tool = tool || (slot == STATION && rule.crafts(used[WOOD], used[IRON]));
+                let more = extensions(caps, rule, (next, tool), memo);
+                total = total.saturating_add(1).saturating_add(more);
+            }
+            memo.insert(state, total);
+            total
+        }
+        extensions(&self.caps(), self.options.gems, ([0; 4], false), &mut HashMap::new())
+    }
 }
+
+/// Slots of [`SYMBOLS`].
+const WOOD: usize = 0;
+const IRON: usize = 1;
+const STATION: usize = 2;
+const GEM: usize = 3;
 
 impl GridWorld for Crafting {
     fn alphabet(&self) -> Alphabet {
@@ -232,15 +363,23 @@ impl GridWorld for Crafting {
             return Err(fail(0, "a trajectory is not empty".into()));
         }
         let caps = self.caps();
+        let rule = self.options.gems;
         let mut used = [0usize; 4];
+        let mut tool = false;
         let mut out = Vec::with_capacity(trajectory.len());
         for (position, c) in trajectory.chars().enumerate() {
             let Some(slot) = SYMBOLS.iter().position(|&(s, _)| s == c) else {
                 return Err(fail(position, format!("{c:?} is not one of W I S G")));
             };
+            if slot == GEM && rule != GemRule::Anytime && !tool {
+                return Err(fail(position, rule.requirement().to_string()));
+            }
+            if slot == STATION && rule.crafts(used[WOOD], used[IRON]) {
+                tool = true;
+            }
             used[slot] += 1;
             if used[slot] > caps[slot] {
-                let what = if slot == 2 {
+                let what = if slot == STATION {
                     format!("more than {} station visits", caps[slot])
                 } else {
                     format!("the environment holds {} {c}", caps[slot])
@@ -253,79 +392,28 @@ impl GridWorld for Crafting {
     }
 
     /// Every distinct non-empty string over `W I S G` whose counts stay within the environment's
-    /// (station: the visit cap), shortest first, then in alphabet order `W < I < S < G`.
+    /// (station: the visit cap) and whose gems follow the [`GemRule`], shortest first, then in
+    /// alphabet order `W < I < S < G`.
     fn trajectories(&self) -> Vec<String> {
         let symbols: Vec<String> = SYMBOLS.iter().map(|(c, _)| c.to_string()).collect();
-        enumerate_bounded(&symbols, &self.caps())
+        let all = enumerate_bounded(&symbols, &self.caps());
+        match self.options.gems {
+            GemRule::Anytime => all,
+            _ => all.into_iter().filter(|t| self.tokens(t).is_ok()).collect(),
+        }
     }
 
     fn trajectory_count(&self) -> u128 {
-        count_bounded(&self.caps())
+        match self.options.gems {
+            GemRule::Anytime => count_bounded(&self.caps()),
+            _ => self.count_with_tools(),
+        }
     }
 }
 
 /// The crafting alphabet `WISG`.
 pub fn crafting_alphabet() -> Alphabet {
     Alphabet::new("WISG").expect("W, I, S, G are valid distinct task symbols")
-}
-
-/// The number of non-empty sequences that use symbol `i` at most `caps[i]` times: the sum over
-/// count vectors of multinomial coefficients, built up one symbol at a time (adding `c` copies
-/// of a new symbol to a sequence of length `n` can be done in `C(n + c, c)` ways). Saturates.
-pub(crate) fn count_bounded(caps: &[usize]) -> u128 {
-    // ways[n]: sequences of length n over the symbols seen so far.
-    let mut ways: Vec<u128> = vec![1];
-    for &cap in caps {
-        let mut next = vec![0u128; ways.len() + cap];
-        for (n, &w) in ways.iter().enumerate() {
-            let mut binomial: u128 = 1; // C(n + c, c)
-            for c in 0..=cap {
-                if c > 0 {
-                    binomial = binomial.saturating_mul((n + c) as u128) / c as u128;
-                }
-                next[n + c] = next[n + c].saturating_add(w.saturating_mul(binomial));
-            }
-        }
-        ways = next;
-    }
-    ways.iter().fold(0u128, |a, &w| a.saturating_add(w)) - 1
-}
-
-/// Every distinct non-empty concatenation of `symbols` that uses symbol `i` at most `caps[i]`
-/// times, ordered by number of symbols, then lexicographically by symbol index. Distinct symbol
-/// sequences give distinct strings when the symbols have one common length (a prefix code).
-pub(crate) fn enumerate_bounded(symbols: &[String], caps: &[usize]) -> Vec<String> {
-    let max_len: usize = caps.iter().sum();
-    let mut out = Vec::new();
-    let mut used = vec![0usize; symbols.len()];
-    let mut current: Vec<usize> = Vec::new();
-    for len in 1..=max_len {
-        fill(symbols, caps, len, &mut used, &mut current, &mut out);
-    }
-    out
-}
-
-fn fill(
-    symbols: &[String],
-    caps: &[usize],
-    len: usize,
-    used: &mut [usize],
-    current: &mut Vec<usize>,
-    out: &mut Vec<String>,
-) {
-    if current.len() == len {
-        out.push(current.iter().map(|&i| symbols[i].as_str()).collect());
-        return;
-    }
-    for i in 0..symbols.len() {
-        if used[i] < caps[i] {
-            used[i] += 1;
-            current.push(i);
-            fill(symbols, caps, len, used, current, out);
-            current.pop();
-            used[i] -= 1;
-        }
-    }
 }
 
 #[cfg(test)]
@@ -404,9 +492,64 @@ mod tests {
         let env = Crafting::with_counts(9, 9, 9, 0).unwrap().with_station_visits(30);
         // The longest strings alone: 57! / (9!^3 30!) = 3.2e27 (Python `math.factorial`).
         assert!(env.trajectory_count() > 3_197_381_000_000_000_000_000_000_000);
-        assert_eq!(count_bounded(&[200, 200, 200]), u128::MAX - 1);
-        assert_eq!(count_bounded(&[]), 0);
-        assert_eq!(count_bounded(&[3]), 3);
+        let tools = env.with_options(CraftingOptions {
+            station_visits: 30,
+            gems: GemRule::AfterTool,
+        });
+        assert!(tools.trajectory_count() > 1_000_000_000_000_000_000_000_000);
+    }
+
+    #[test]
+    fn gem_rules_follow_the_recipes() {
+        let base = Crafting::with_counts(2, 2, 2, 0).unwrap();
+        let with = |gems| {
+            base.clone().with_options(CraftingOptions {
+                station_visits: 2,
+                gems,
+            })
+        };
+        let tool = with(GemRule::AfterTool);
+        for ok in ["WISG", "IWSG", "IISGG", "WIWSG", "SWISG", "WISGWS"] {
+            assert!(tool.is_feasible(ok), "{ok}");
+        }
+        for bad in ["G", "WSG", "ISG", "GWIS", "WGIS"] {
+            assert!(!tool.is_feasible(bad), "{bad}");
+        }
+        match tool.tokens("WSG") {
+            Err(EnvError::NotATrajectory { position, reason, .. }) => {
+                assert_eq!(position, 2);
+                assert!(reason.contains("tool"), "{reason}");
+            }
+            other => panic!("{other:?}"),
+        }
+        let iron = with(GemRule::AfterIron);
+        assert!(iron.is_feasible("ISG") && !iron.is_feasible("WSG") && !iron.is_feasible("SIG"));
+        assert!(with(GemRule::Anytime).is_feasible("G"));
+        // Each rule keeps a subset of the free world's trajectories, in the same order, and
+        // counts what it lists.
+        let all = base.trajectories();
+        for rule in [GemRule::AfterTool, GemRule::AfterIron] {
+            let env = with(rule);
+            let t = env.trajectories();
+            assert_eq!(env.trajectory_count(), t.len() as u128, "{rule:?}");
+            let kept: Vec<&String> = all.iter().filter(|s| env.is_feasible(s)).collect();
+            assert_eq!(t.iter().collect::<Vec<_>>(), kept, "{rule:?}");
+            assert!(t.len() < all.len() && t.iter().any(|s| s.contains('G')));
+        }
+        assert_eq!(with(GemRule::Anytime), base);
+    }
+
+    #[test]
+    fn options_read_from_json_with_defaults() {
+        let o: CraftingOptions = serde_json::from_str(r#"{"gems": "after_tool"}"#).unwrap();
+        assert_eq!(o.gems, GemRule::AfterTool);
+        assert_eq!(o.station_visits, DEFAULT_STATION_VISITS);
+        assert_eq!(
+            serde_json::from_str::<CraftingOptions>("{}").unwrap(),
+            CraftingOptions::default()
+        );
+        let err = serde_json::from_str::<CraftingOptions>(r#"{"visits": 1}"#).unwrap_err();
+        assert!(err.to_string().contains("visits"), "{err}");
     }
 
     #[test]

@@ -8,17 +8,47 @@
 //!
 //! One case the paper leaves open, decided here the same way: with only `M < N` negatives, take
 //! all `M` and `2N - M` positives.
+//!
+//! [`sample_demos_with`] takes [`DemoOptions`]: the worlds' options, and whether an environment
+//! without a positive is redrawn ([`Resample`]; a test environment is drawn the same way, with
+//! `n = 0`).
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::grid::{GridWorld, World, WorldKind};
+use crate::error::EnvError;
+use crate::gridworld::GridWorld;
 use crate::tasks::Task;
-use crate::EnvError;
+use crate::world::{World, WorldKind, WorldOptions};
 
 /// Environments [`sample_demos`] draws before it gives up on finding a positive.
 pub const MAX_ENV_TRIES: usize = 10_000;
+
+/// Whether an environment without a positive trajectory is replaced by the next one of the
+/// seed's stream.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Resample {
+    /// Draw until an environment has a positive (appendix B.4 for training environments; the
+    /// default, and how the committed records drew test environments too).
+    #[default]
+    UntilPositive,
+    /// Keep the first environment drawn, positive or not (its demonstrations are then all
+    /// negative, and a test environment's precision-recall area is undefined).
+    Never,
+}
+
+/// How demonstrations (and test environments) are drawn: the worlds' options and the
+/// resampling rule. `Default` is [`sample_demos`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DemoOptions {
+    /// The worlds' options.
+    pub world: WorldOptions,
+    /// Whether an environment without a positive is redrawn.
+    pub resample: Resample,
+}
 
 /// A labelled demonstration.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -32,7 +62,7 @@ pub struct Demo {
 /// The demonstrations of one run and the training environment they come from.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Demos {
-    /// The seed of the training environment ([`World::sample`] rebuilds it).
+    /// The seed of the training environment ([`World::sample_with`] and the options rebuild it).
     pub env_seed: u64,
     /// How many environments were drawn (1 when the first had a positive).
     pub tries: usize,
@@ -73,7 +103,22 @@ impl Demos {
 /// # Ok::<(), rerl_envs::EnvError>(())
 /// ```
 pub fn sample_demos(task: &Task, n: usize, seed: u64) -> Result<Demos, EnvError> {
-    sample_demos_in(task.world, |t| task.label(t), n, seed, MAX_ENV_TRIES).map_err(|e| match e {
+    sample_demos_with(task, n, seed, &DemoOptions::default())
+}
+
+/// [`sample_demos`] under `options`: the same environment seeds, each environment built with
+/// `options.world`, redrawn or not as `options.resample` says.
+///
+/// ```
+/// use rerl_envs::{sample_demos_with, DemoOptions, GridWorld, Resample, Task};
+/// let f2 = Task::get("f2")?; // needs a large blue object
+/// let first = DemoOptions { resample: Resample::Never, ..DemoOptions::default() };
+/// let demos = sample_demos_with(f2, 3, 2, &first)?;
+/// assert_eq!(demos.tries, 1);
+/// # Ok::<(), rerl_envs::EnvError>(())
+/// ```
+pub fn sample_demos_with(task: &Task, n: usize, seed: u64, options: &DemoOptions) -> Result<Demos, EnvError> {
+    sample_labelled(task.world, |t| task.label(t), n, seed, options, MAX_ENV_TRIES).map_err(|e| match e {
         EnvError::NoPositive { tries, .. } => EnvError::NoPositive {
             task: task.id.to_string(),
             tries,
@@ -91,12 +136,25 @@ pub fn sample_demos_in(
     seed: u64,
     max_tries: usize,
 ) -> Result<Demos, EnvError> {
+    sample_labelled(kind, label, n, seed, &DemoOptions::default(), max_tries)
+}
+
+/// [`sample_demos_with`] for any labelling of the trajectories of world `kind`, drawing at most
+/// `max_tries` environments.
+pub fn sample_labelled(
+    kind: WorldKind,
+    label: impl Fn(&str) -> bool,
+    n: usize,
+    seed: u64,
+    options: &DemoOptions,
+    max_tries: usize,
+) -> Result<Demos, EnvError> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     for tries in 1..=max_tries {
         let env_seed: u64 = rng.random();
-        let world = World::sample(kind, env_seed)?;
+        let world = World::sample_with(kind, env_seed, &options.world)?;
         let trajectories = world.trajectories();
-        if !trajectories.iter().any(|t| label(t)) {
+        if options.resample == Resample::UntilPositive && !trajectories.iter().any(|t| label(t)) {
             continue;
         }
         let demos = select_demos(&trajectories, &label, n, &mut rng);
@@ -230,6 +288,38 @@ mod tests {
         };
         let first = World::sample(WorldKind::Collection, first_seed).unwrap();
         assert!(!first.trajectories().iter().any(|t| task.label(t)));
+    }
+
+    #[test]
+    fn never_resampling_keeps_the_first_environment() {
+        let task = Task::get("f2").unwrap();
+        let seed = (0..40)
+            .find(|&s| sample_demos(task, 3, s).unwrap().tries > 1)
+            .expect("some seed needs a second environment");
+        let first = DemoOptions {
+            resample: Resample::Never,
+            ..DemoOptions::default()
+        };
+        let kept = sample_demos_with(task, 3, seed, &first).unwrap();
+        assert_eq!(kept.tries, 1);
+        assert_eq!(kept.positives().count(), 0);
+        assert_eq!(kept.demos.len(), 6);
+        assert_eq!(kept.env_seed, ChaCha8Rng::seed_from_u64(seed).random::<u64>());
+        let e = sample_labelled(WorldKind::Collection, |_| false, 3, 0, &first, 1).unwrap();
+        assert_eq!(e.tries, 1);
+    }
+
+    #[test]
+    fn world_options_reach_the_sampled_environment() {
+        let mut options = DemoOptions::default();
+        options.world.collection.objects = 2;
+        let demos = sample_demos_with(Task::get("f1").unwrap(), 3, 7, &options).unwrap();
+        match &demos.world {
+            World::Collection(c) => assert_eq!(c.items().len(), 2),
+            other => panic!("{other:?}"),
+        }
+        let same = sample_demos_with(Task::get("f1").unwrap(), 3, 7, &DemoOptions::default()).unwrap();
+        assert_eq!(same, sample_demos(Task::get("f1").unwrap(), 3, 7).unwrap());
     }
 
     #[test]

@@ -76,6 +76,14 @@ pub enum EnvError {
         /// Row.
         y: usize,
     },
+    /// A world or sampling option is out of range.
+    #[error("bad option {option}: {reason}")]
+    BadOption {
+        /// The option, as `world.field` (`collection.objects`).
+        option: String,
+        /// What is wrong with its value.
+        reason: String,
+    },
     /// A task id is not one of the known tasks.
     #[error("unknown task {id:?}; known tasks: {known}")]
     UnknownTask {

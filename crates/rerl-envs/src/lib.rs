@@ -17,13 +17,20 @@
 //! - [`Collection`] (alphabet `01BC`): five objects drawn with replacement from the eight
 //!   [`Features`] kinds, each written as a 3-character code such as `01C`.
 //!
+//! Where the paper can be read more than one way, the reading is an option with this crate's
+//! choice as its `Default` ([`WorldOptions`]: [`CraftingOptions`] with the station visits and
+//! the [`GemRule`], [`CollectionOptions`] with the number of objects and the
+//! [`TrajectoryRule`]; [`DemoOptions`] adds whether environments without a positive are
+//! redrawn, [`Resample`]). All are serde structs that reject unknown fields, for protocol files.
+//!
 //! Both implement [`GridWorld`]: [`trajectories`](GridWorld::trajectories) enumerates every
 //! distinct interaction string (NOTES.md section 3), [`route`](GridWorld::route) plans the
 //! shortest low-level [`Route`] that carries a string out (A*, [`plan`]), and
 //! [`legs`](GridWorld::legs) exposes the interaction graph for callers that search it themselves
 //! (acting from a regex in `rerl-reward`). [`World`] holds either world, picked by [`WorldKind`].
 //! The tasks of Tables 3 and 5 are data ([`TASKS`], [`Task`]); [`sample_demos`] draws labelled
-//! demonstrations exactly as appendix B.4 says; [`render`] draws grids and routes as ASCII and PNG.
+//! demonstrations exactly as appendix B.4 says; [`render`] draws grids and routes as ASCII and,
+//! with the default cargo feature `render`, PNG.
 //!
 //! ```
 //! use rerl_envs::{sample_demos, Collection, Crafting, GridWorld, Task};
@@ -58,26 +65,34 @@
 //! except where asked to (PNG files, Overcooked trial records).
 
 pub mod bandit;
+mod bounded;
 mod collection;
 mod crafting;
 mod demos;
 mod error;
 mod grid;
+mod gridworld;
 pub mod overcooked;
 mod plan;
 mod policy;
 pub mod render;
 mod tasks;
+mod world;
 
-pub use collection::{collection_alphabet, Collection, OBJECTS};
-pub use crafting::{crafting_alphabet, Counts, Crafting, DEFAULT_STATION_VISITS};
-pub use demos::{sample_demos, sample_demos_in, select_demos, Demo, Demos, MAX_ENV_TRIES};
+pub use collection::{collection_alphabet, Collection, CollectionOptions, TrajectoryRule, OBJECTS};
+pub use crafting::{crafting_alphabet, Counts, Crafting, CraftingOptions, GemRule, DEFAULT_STATION_VISITS};
+pub use demos::{
+    sample_demos, sample_demos_in, sample_demos_with, sample_labelled, select_demos, Demo, DemoOptions, Demos,
+    Resample, MAX_ENV_TRIES,
+};
 pub use error::EnvError;
 pub use grid::{
-    Action, AgentState, Direction, Features, Grid, GridWorld, Object, ObjectKind, ObjectSet, Position,
-    StepOutcome, World, WorldKind, INTERIOR, LAYOUT_TRIES, MAX_OBJECTS, SIZE,
+    Action, AgentState, Direction, Features, Grid, Object, ObjectKind, ObjectSet, Position, StepOutcome, INTERIOR,
+    LAYOUT_TRIES, MAX_OBJECTS, SIZE,
 };
+pub use gridworld::GridWorld;
 pub use overcooked::{Overcooked, OvercookedState};
 pub use plan::{legs, plan, step_cost, Leg, Route};
 pub use policy::Policy;
 pub use tasks::{Task, TaskSet, TASKS};
+pub use world::{World, WorldKind, WorldOptions};

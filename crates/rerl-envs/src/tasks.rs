@@ -8,7 +8,7 @@ use std::sync::OnceLock;
 
 use rerl_lang::{Dfa, Regex};
 
-use crate::grid::WorldKind;
+use crate::world::WorldKind;
 use crate::EnvError;
 
 /// Which table of the paper a task comes from.

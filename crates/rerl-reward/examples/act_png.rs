@@ -1,5 +1,5 @@
-//! Acts from each Table 3 regex and draws the route: `cargo run -p rerl-reward --example act_png
-//! -- [OUT_DIR]` (default `docs/img/act`). For each task it takes the first seeded environment
+//! Acts from each Table 3 regex and draws the route: `cargo run -p rerl-reward --features render
+//! --example act_png -- [OUT_DIR]` (default `docs/img/act`). For each task it takes the first seeded environment
 //! (seeds 0, 1, ...) that has a rewarding trajectory.
 
 use std::path::PathBuf;
