@@ -14,7 +14,9 @@ use rand_chacha::ChaCha8Rng;
 use rerl_lang::Alphabet;
 use serde::{Deserialize, Serialize};
 
-use crate::bounded::{count_bounded, count_instance_orders, enumerate_bounded, for_each_bounded, instance_orders};
+use crate::bounded::{
+    count_bounded, count_instance_orders, enumerate_bounded, for_each_bounded, instance_orders,
+};
 use crate::error::EnvError;
 use crate::grid::{Features, Grid, ObjectKind};
 use crate::gridworld::GridWorld;
@@ -319,14 +321,23 @@ mod tests {
             objects,
             ..CollectionOptions::default()
         };
-        assert_eq!(Collection::sample_with(3, &o(OBJECTS)).unwrap(), Collection::sample(3).unwrap());
+        assert_eq!(
+            Collection::sample_with(3, &o(OBJECTS)).unwrap(),
+            Collection::sample(3).unwrap()
+        );
         assert_eq!(Collection::sample_with(3, &o(8)).unwrap().items().len(), 8);
         assert!(matches!(
             Collection::sample_with(3, &o(0)),
             Err(EnvError::BadOption { ref option, .. }) if option == "collection.objects"
         ));
         let json: CollectionOptions = serde_json::from_str(r#"{"trajectories": "orderings"}"#).unwrap();
-        assert_eq!(json, CollectionOptions { trajectories: TrajectoryRule::Orderings, ..o(OBJECTS) });
+        assert_eq!(
+            json,
+            CollectionOptions {
+                trajectories: TrajectoryRule::Orderings,
+                ..o(OBJECTS)
+            }
+        );
         assert!(serde_json::from_str::<CollectionOptions>(r#"{"object": 3}"#).is_err());
     }
 

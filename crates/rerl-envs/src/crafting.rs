@@ -334,7 +334,12 @@ impl Crafting {
             memo.insert(state, total);
             total
         }
-        extensions(&self.caps(), self.options.gems, ([0; 4], false), &mut HashMap::new())
+        extensions(
+            &self.caps(),
+            self.options.gems,
+            ([0; 4], false),
+            &mut HashMap::new(),
+        )
     }
 }
 

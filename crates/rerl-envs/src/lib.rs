@@ -82,13 +82,13 @@ mod world;
 pub use collection::{collection_alphabet, Collection, CollectionOptions, TrajectoryRule, OBJECTS};
 pub use crafting::{crafting_alphabet, Counts, Crafting, CraftingOptions, GemRule, DEFAULT_STATION_VISITS};
 pub use demos::{
-    sample_demos, sample_demos_in, sample_demos_with, sample_labelled, select_demos, Demo, DemoOptions, Demos,
-    Resample, MAX_ENV_TRIES,
+    sample_demos, sample_demos_in, sample_demos_with, sample_labelled, select_demos, Demo, DemoOptions,
+    Demos, Resample, MAX_ENV_TRIES,
 };
 pub use error::EnvError;
 pub use grid::{
-    Action, AgentState, Direction, Features, Grid, Object, ObjectKind, ObjectSet, Position, StepOutcome, INTERIOR,
-    LAYOUT_TRIES, MAX_OBJECTS, SIZE,
+    Action, AgentState, Direction, Features, Grid, Object, ObjectKind, ObjectSet, Position, StepOutcome,
+    INTERIOR, LAYOUT_TRIES, MAX_OBJECTS, SIZE,
 };
 pub use gridworld::GridWorld;
 pub use overcooked::{Overcooked, OvercookedState};
