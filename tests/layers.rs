@@ -1,5 +1,7 @@
 //! The layer table of ARCHITECTURE.md, enforced: a crate may depend only on crates of strictly
-//! lower layers. Reads `cargo metadata`.
+//! lower layers; and its heavy-dependency table: candle, the regex engine, plotters and pyo3
+//! appear only in the crates it names. Reads `cargo metadata` (and `cargo tree` for what a
+//! library compiles).
 
 use std::collections::BTreeMap;
 use std::process::Command;
@@ -120,4 +122,205 @@ fn architecture_md_states_the_same_layers() {
         documented, enforced,
         "ARCHITECTURE.md's layer table and LAYERS in tests/layers.rs differ"
     );
+}
+
+/// How a crate may use a heavy dependency.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Use {
+    /// Any dependency kind.
+    Any,
+    /// Only as an optional normal dependency (behind a cargo feature).
+    Optional,
+    /// Only as a dev-dependency (tests, examples).
+    Dev,
+}
+
+/// (heavy dependency, the crates that may use it and how). Keep in sync with the heavy
+/// dependency table of ARCHITECTURE.md. A crate named here need not exist (`rerl-py` is added
+/// by the Python binding); a crate not named may not use the dependency at all.
+const HOMES: &[(&str, &[(&str, Use)])] = &[
+    ("candle-core", &[("rerl-baselines", Use::Any)]),
+    ("candle-nn", &[("rerl-baselines", Use::Any)]),
+    ("regex-automata", &[("rerl-lang", Use::Any)]),
+    ("regex-syntax", &[("rerl-lang", Use::Any)]),
+    (
+        "plotters",
+        &[
+            ("rerl-envs", Use::Optional),
+            ("rerl-baselines", Use::Dev),
+            ("xtask", Use::Any),
+        ],
+    ),
+    ("pyo3", &[("rerl-py", Use::Any)]),
+];
+
+/// Libraries that must not compile plotters, even through another crate's default features.
+const WITHOUT_PLOTTERS: &[&str] = &[
+    "rerl-lang",
+    "rerl-eval",
+    "rerl-synth",
+    "rerl-reward",
+    "rerl-baselines",
+];
+
+/// Every dependency edge on a heavy dependency that [`HOMES`] does not allow.
+fn misplaced(meta: &serde_json::Value) -> Vec<String> {
+    let mut bad = Vec::new();
+    for package in meta["packages"].as_array().expect("packages") {
+        let from = package["name"].as_str().expect("name");
+        for dep in package["dependencies"].as_array().expect("dependencies") {
+            let to = dep["name"].as_str().expect("dependency name");
+            let Some((_, homes)) = HOMES.iter().find(|(name, _)| *name == to) else {
+                continue;
+            };
+            let kind = dep["kind"].as_str().unwrap_or("normal");
+            let optional = dep["optional"].as_bool().unwrap_or(false);
+            let allowed = homes.iter().find(|(name, _)| *name == from).map(|&(_, how)| how);
+            let ok = match allowed {
+                None => false,
+                Some(Use::Any) => true,
+                Some(Use::Optional) => optional && kind == "normal",
+                Some(Use::Dev) => kind == "dev",
+            };
+            if !ok {
+                let how = if optional {
+                    format!("optional {kind}")
+                } else {
+                    kind.to_string()
+                };
+                let rule = match allowed {
+                    None => "not allowed there".to_string(),
+                    Some(how) => format!("allowed there only as {how:?}"),
+                };
+                bad.push(format!("{from} -> {to} ({how} dependency; {rule})"));
+            }
+        }
+    }
+    bad
+}
+
+#[test]
+fn heavy_dependencies_live_where_the_table_says() {
+    let bad = misplaced(&metadata());
+    assert!(
+        bad.is_empty(),
+        "misplaced heavy dependencies:\n{}",
+        bad.join("\n")
+    );
+}
+
+#[test]
+fn the_check_catches_a_misplaced_heavy_dependency() {
+    let dep = |name: &str, kind: Option<&str>, optional: bool| serde_json::json!({"name": name, "kind": kind, "optional": optional});
+    let meta = serde_json::json!({"packages": [
+        {"name": "rerl-lang", "dependencies": [dep("regex-automata", None, false)]},
+        {"name": "rerl-reward", "dependencies": [dep("candle-core", None, false)]},
+        {"name": "rerl-envs", "dependencies": [dep("plotters", None, false)]},
+        {"name": "rerl-baselines", "dependencies": [dep("plotters", Some("dev"), false), dep("candle-nn", None, false)]},
+        {"name": "xtask", "dependencies": [dep("plotters", None, false), dep("pyo3", None, false)]},
+    ]});
+    assert_eq!(
+        misplaced(&meta),
+        vec![
+            "rerl-reward -> candle-core (normal dependency; not allowed there)".to_string(),
+            "rerl-envs -> plotters (normal dependency; allowed there only as Optional)".to_string(),
+            "xtask -> pyo3 (normal dependency; not allowed there)".to_string(),
+        ]
+    );
+}
+
+/// The rows of ARCHITECTURE.md's `| dependency | allowed in |` table, as (dependency, crate,
+/// use) triples; a crate marked `(optional)` or `(dev)` may use it only so.
+fn documented_homes() -> Vec<(String, String, Use)> {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../ARCHITECTURE.md");
+    let text = std::fs::read_to_string(path).expect("ARCHITECTURE.md exists");
+    let mut lines = text
+        .lines()
+        .skip_while(|l| !l.starts_with("| dependency | allowed in |"));
+    assert!(
+        lines.next().is_some(),
+        "ARCHITECTURE.md has a `| dependency | allowed in |` table"
+    );
+    let mut out = Vec::new();
+    for line in lines.skip(1).take_while(|l| l.starts_with('|')) {
+        let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+        let [_, deps, crates, _] = cells.as_slice() else {
+            panic!("ARCHITECTURE.md: a heavy-dependency row has two cells: {line}");
+        };
+        for dep in deps.split(',') {
+            for home in crates.split(',') {
+                let home = home.trim();
+                let (name, how) = match home.split_once(' ') {
+                    None => (home, Use::Any),
+                    Some((name, "(optional)")) => (name, Use::Optional),
+                    Some((name, "(dev)")) => (name, Use::Dev),
+                    Some(_) => panic!("ARCHITECTURE.md: cannot read {home:?} in {line}"),
+                };
+                out.push((
+                    dep.trim().trim_matches('`').to_string(),
+                    name.trim_matches('`').to_string(),
+                    how,
+                ));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn architecture_md_states_the_same_homes() {
+    let mut documented = documented_homes();
+    documented.sort();
+    let mut enforced: Vec<(String, String, Use)> = HOMES
+        .iter()
+        .flat_map(|&(dep, homes)| {
+            homes
+                .iter()
+                .map(move |&(c, how)| (dep.to_string(), c.to_string(), how))
+        })
+        .collect();
+    enforced.sort();
+    assert_eq!(
+        documented, enforced,
+        "ARCHITECTURE.md's heavy-dependency table and HOMES in tests/layers.rs differ"
+    );
+}
+
+#[test]
+fn libraries_below_the_binaries_do_not_compile_plotters() {
+    let meta = metadata();
+    let names: Vec<&str> = meta["packages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    for krate in WITHOUT_PLOTTERS.iter().filter(|c| names.contains(c)) {
+        // One crate at a time: features are resolved as `cargo build -p CRATE` would.
+        let out = Command::new(&cargo)
+            .args([
+                "tree",
+                "--offline",
+                "-e",
+                "normal,build",
+                "--prefix",
+                "none",
+                "-p",
+                krate,
+            ])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .expect("cargo tree runs");
+        assert!(
+            out.status.success(),
+            "cargo tree -p {krate} failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let tree = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            !tree.lines().any(|l| l.starts_with("plotters ")),
+            "{krate} compiles plotters (a rerl-envs dependency without `default-features = false`?)"
+        );
+    }
 }
