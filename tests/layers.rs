@@ -12,9 +12,10 @@ const LAYERS: &[(&str, u32)] = &[
     ("rerl-envs", 1),
     ("rerl-reward", 2),
     ("rerl-baselines", 3),
-    ("rerl-cli", 4),
-    ("xtask", 4),
-    ("tests", 5),
+    ("rerl-experiments", 4),
+    ("rerl-cli", 5),
+    ("xtask", 5),
+    ("tests", 6),
 ];
 
 fn metadata() -> serde_json::Value {

@@ -9,6 +9,7 @@ mod bench_rerl;
 mod bench_synth;
 mod data;
 mod plot;
+mod records;
 mod reproduce;
 
 /// Project automation for rerl.
@@ -30,10 +31,14 @@ enum Command {
     /// Import external data sets.
     #[command(subcommand)]
     Data(Data),
-    /// Reproduce a figure of the paper (resumable sweep, records, table, plots).
+    /// Run a protocol spec (a figure of the paper, or any spec file): resumable sweep, records,
+    /// table, plots.
     Reproduce(reproduce::Args),
-    /// Redraw a figure's table and plots from its saved records.
+    /// Redraw a spec's table and plots from its saved records.
     Plot(plot::Args),
+    /// Maintain records folders.
+    #[command(subcommand)]
+    Records(records::Command),
 }
 
 #[derive(Subcommand)]
@@ -60,5 +65,6 @@ fn main() -> anyhow::Result<()> {
         Command::Data(Data::Overcooked(args)) => data::overcooked(args),
         Command::Reproduce(args) => reproduce::run(args),
         Command::Plot(args) => plot::run(args),
+        Command::Records(command) => records::run(command),
     }
 }

@@ -87,15 +87,15 @@ impl BaselineError {
 }
 
 /// The reward-model trait has two error variants; everything but "not fitted" becomes a `Fit`
-/// error carrying this crate's message (which names the culprit).
+/// error whose source is this crate's error (which names the culprit).
 impl From<BaselineError> for RewardError {
     fn from(err: BaselineError) -> Self {
         match err {
             BaselineError::NotFitted { model } => RewardError::NotFitted { model },
-            other => RewardError::Fit {
-                model: other.model().to_string(),
-                reason: other.to_string(),
-            },
+            other => {
+                let model = other.model().to_string();
+                RewardError::fit(model, other)
+            }
         }
     }
 }

@@ -31,13 +31,24 @@ pub enum ScoreKind {
 /// Errors of reward models; each names its culprit.
 #[derive(Debug, thiserror::Error)]
 pub enum RewardError {
-    /// Fitting found no model (for example the synthesizer stopped at a limit).
-    #[error("{model}: fitting failed: {reason}")]
+    /// Fitting failed; `source` says why (a contradictory example, a foreign symbol, a failed
+    /// training step of a baseline).
+    #[error("{model}: fitting failed: {source}")]
     Fit {
         /// The model's name.
         model: String,
-        /// What happened.
-        reason: String,
+        /// What went wrong, kept whole so that callers can inspect it.
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync + 'static>,
+    },
+    /// Fitting ended at a search limit before any model was found: an outcome of the
+    /// experiment (the time limit was too short), not bad input.
+    #[error("{model}: fitting stopped by a limit ({stop:?}) before a model was found")]
+    Limit {
+        /// The model's name.
+        model: String,
+        /// Which limit ended the search.
+        stop: rerl_synth::StopReason,
     },
     /// Acting from a regex failed (the regex does not fit the environment's alphabet, or the
     /// planner found no route).
@@ -52,6 +63,19 @@ pub enum RewardError {
         /// The model's name.
         model: String,
     },
+}
+
+impl RewardError {
+    /// A [`RewardError::Fit`] of `model` caused by `source`.
+    pub fn fit(
+        model: impl Into<String>,
+        source: impl Into<Box<dyn std::error::Error + Send + Sync + 'static>>,
+    ) -> RewardError {
+        RewardError::Fit {
+            model: model.into(),
+            source: source.into(),
+        }
+    }
 }
 
 /// A learned reward function over trajectories. Object-safe: experiments hold

@@ -147,11 +147,8 @@ impl Rerl {
         Ok(())
     }
 
-    fn fit_error(&self, reason: String) -> RewardError {
-        RewardError::Fit {
-            model: self.name(),
-            reason,
-        }
+    fn fit_error(&self, source: impl Into<Box<dyn std::error::Error + Send + Sync>>) -> RewardError {
+        RewardError::fit(self.name(), source)
     }
 }
 
@@ -212,7 +209,7 @@ impl RewardModel for Rerl {
                     .chain(&negative)
                     .chain(&self.config.universe)
                     .collect();
-                Alphabet::from_examples(&all).map_err(|e| self.fit_error(e.to_string()))?
+                Alphabet::from_examples(&all).map_err(|e| self.fit_error(e))?
             }
         };
         let examples = Examples::new(alphabet.clone(), positive, negative).map_err(|e| match e {
@@ -220,16 +217,22 @@ impl RewardModel for Rerl {
                 "the trajectory {string:?} is labelled both rewarding and not; \
                  use noise tolerance (noise_lambda) for inconsistent demonstrations"
             )),
-            other => self.fit_error(other.to_string()),
+            other => self.fit_error(other),
         })?;
         let mut options = SynthOptions::new(self.config.cost);
         options.limits = self.config.limits.clone();
         options.top_k = self.config.k.max(1);
         options.universe = self.config.universe.clone();
         options.noise_lambda = self.config.noise_lambda;
-        let outcome = synthesize(&examples, &options).map_err(|e| self.fit_error(e.to_string()))?;
+        let outcome = synthesize(&examples, &options).map_err(|e| self.fit_error(e))?;
         self.last_stop = Some(outcome.stop_reason);
         if outcome.solutions.is_empty() {
+            if !matches!(outcome.stop_reason, StopReason::Found | StopReason::Exhausted) {
+                return Err(RewardError::Limit {
+                    model: self.name(),
+                    stop: outcome.stop_reason,
+                });
+            }
             return Err(self.fit_error(format!(
                 "no satisfying regex found (search stopped: {:?}, {} infixes, {} languages, {} ms)",
                 outcome.stop_reason, outcome.stats.infixes, outcome.stats.languages, outcome.stats.millis
@@ -242,7 +245,7 @@ impl RewardModel for Rerl {
             let dfa = solution
                 .regex
                 .compile(&alphabet)
-                .map_err(|e| self.fit_error(e.to_string()))?;
+                .map_err(|e| self.fit_error(e))?;
             members.push(Member {
                 regex: solution.regex,
                 cost: solution.cost,

@@ -7,10 +7,7 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, OnceLock};
-use std::time::Duration;
 
-use anyhow::{Context, Result};
 use rand::seq::{IndexedRandom, SliceRandom};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -19,96 +16,199 @@ use rerl_envs::overcooked::human::load_trials;
 use rerl_envs::overcooked::{rollout, GreedyAgent, Layout, NoisyGreedyAgent, RandomAgent, RolloutConfig};
 use rerl_envs::{Overcooked, Policy};
 use rerl_eval::{average_precision, pr_auc_trapezoid};
-use rerl_lang::{Alphabet, CostModel};
-use rerl_reward::{Labelled, Rerl, RerlConfig};
-use rerl_synth::Limits;
+use rerl_lang::Alphabet;
+use rerl_reward::Labelled;
 use serde::{Deserialize, Serialize};
-use serde_json::Value;
 
-use super::aggregate::{document, estimate, format_ci, summarise, Table};
-use super::models::{self, FitNote, Model, ModelKind, ModelSettings};
-use super::seed::derive_seed;
-use super::store::{nan, Record};
-use super::{Cell, Scale, Sweep};
-use crate::plot::{self, Layout as PlotLayout, LinePanel, LineSeries};
+use crate::aggregate::{document, estimate, format_ci, summarise, write_markdown, Table};
+use crate::cell::{nan, Keyed, Measured, RunContext};
+use crate::chart::{self, Layout as PlotLayout, LinePanel, LineSeries};
+use crate::registry::{FitNote, Model, ModelInput, ModelSpec};
+use crate::seed::derive_seed;
+use crate::check::{non_empty, positive, valid_models, Check};
+use crate::seed::hash_of;
+use crate::{ExperimentError, Result};
 
-#[path = "overcooked_human.rs"]
-mod human;
+pub mod human;
+
+use human::HumanCell;
 
 /// cramped_room of the Overcooked-AI layouts (NOTES.md section 3), used when `RERL_DATA` does not
 /// point at the layout files.
 const CRAMPED_ROOM: [&str; 4] = ["XXPXX", "O  2O", "X1  X", "XDXSX"];
 
-/// The protocol of figure 5.
-#[derive(Debug, Clone, Serialize)]
-pub struct OvercookedConfig {
+fn default_trials() -> PathBuf {
+    PathBuf::from("experiments/data/overcooked")
+}
+
+fn default_min_serve_rate() -> f64 {
+    0.05
+}
+
+/// `[overcooked]`: the protocol of figure 5.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OvercookedSpec {
     /// The layout's name.
     pub layout: String,
     /// Timesteps per rollout: 50, the label's horizon, so that a trajectory is the interaction
     /// string of the labelled window (the paper's examples, `OPOPOPDPS`, end at the serve).
     pub steps: u32,
-    /// Demonstrator rollouts (noisy greedy pair standing in for the cloned policy).
+    /// Demonstrator rollouts.
     pub demonstrator_rollouts: usize,
     /// Random-pair rollouts (more negatives).
     pub random_rollouts: usize,
-    /// Probability of a random action of the noisy greedy demonstrator: rollout i uses the
-    /// i-th step (mod 10) of a ladder from the first to the second value, a demonstrator of
-    /// varying skill that sometimes fails.
-    pub demonstrator_epsilon: (f64, f64),
+    /// Probability of a random action of the noisy greedy demonstrator (when it stands in for
+    /// the cloned policy): rollout i uses the i-th step (mod 10) of a ladder from the first to
+    /// the second value, a demonstrator of varying skill that sometimes fails.
+    pub demonstrator_epsilon: [f64; 2],
     /// Out-of-distribution heuristic rollouts added to the test set (greedy chef paired with a
     /// chef of noise `heuristic_epsilon`).
     pub heuristic_rollouts: usize,
     /// Noise of the heuristic policy's second chef (a ladder as for the demonstrator).
-    pub heuristic_epsilon: (f64, f64),
+    pub heuristic_epsilon: [f64; 2],
     /// Demonstration counts (sampled from the training half).
     pub counts: Vec<usize>,
     /// Runs per count.
     pub runs: usize,
-    /// RERL's penalty per misclassified demonstration (noise tolerance: human-like
-    /// demonstrations contradict each other).
-    pub noise_lambda: u32,
     /// Epochs of behaviour cloning (when the human trials are imported).
     pub cloning_epochs: usize,
-    /// Training settings.
-    pub settings: ModelSettings,
+    /// Folder of the imported human trials (`cargo xtask data overcooked`), relative to the
+    /// repository root. The policy cloned from them is the demonstrator when they are there and
+    /// it serves in time often enough; else the noisy greedy pair stands in.
+    #[serde(default = "default_trials")]
+    pub trials: PathBuf,
+    /// The smallest share of served-in-time rollouts for which the cloned policy is used.
+    #[serde(default = "default_min_serve_rate")]
+    pub min_serve_rate: f64,
+    /// The second experiment, on windows of the human trials themselves (absent: not run).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub human: Option<human::HumanSpec>,
+    /// The models, in legend order (RERL with noise tolerance: human-like demonstrations
+    /// contradict each other).
+    pub models: Vec<ModelSpec>,
 }
 
-impl OvercookedConfig {
-    /// The protocol at `scale`.
-    pub fn new(scale: Scale) -> Self {
-        let base = OvercookedConfig {
-            layout: "cramped_room".into(),
-            steps: 50,
-            demonstrator_rollouts: 400,
-            random_rollouts: 200,
-            demonstrator_epsilon: (0.1, 0.7),
-            heuristic_rollouts: 100,
-            heuristic_epsilon: (0.0, 0.9),
-            counts: vec![10, 20, 50, 100],
-            runs: 5,
-            noise_lambda: 200,
-            cloning_epochs: 100,
-            settings: ModelSettings {
-                lstm_iterations: 6000,
-                synth_timeout_s: 60,
-            },
-        };
-        match scale {
-            Scale::Paper => base,
-            Scale::Smoke => OvercookedConfig {
-                demonstrator_rollouts: 40,
-                random_rollouts: 20,
-                heuristic_rollouts: 10,
-                counts: vec![10],
-                runs: 1,
-                cloning_epochs: 3,
-                settings: ModelSettings {
-                    lstm_iterations: 50,
-                    synth_timeout_s: 20,
-                },
-                ..base
-            },
+/// Everything the data set of figure 5 depends on (cells with the same data share it).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RolloutData {
+    /// The layout.
+    pub layout: String,
+    /// Timesteps per rollout.
+    pub steps: u32,
+    /// Demonstrator rollouts.
+    pub demonstrator_rollouts: usize,
+    /// Random-pair rollouts.
+    pub random_rollouts: usize,
+    /// The noisy greedy demonstrator's epsilon ladder.
+    pub demonstrator_epsilon: [f64; 2],
+    /// Heuristic rollouts.
+    pub heuristic_rollouts: usize,
+    /// The heuristic partner's epsilon ladder.
+    pub heuristic_epsilon: [f64; 2],
+    /// Epochs of behaviour cloning.
+    pub cloning_epochs: usize,
+    /// The human trials' folder.
+    pub trials: PathBuf,
+    /// The cloned policy's smallest serve rate.
+    pub min_serve_rate: f64,
+    /// The data set's seed.
+    pub seed: u64,
+}
+
+/// A figure-5 cell on rollouts: `count` demonstrations drawn from the training pool.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RolloutCell {
+    /// Demonstrations.
+    pub count: usize,
+    /// The run (a demonstration sample).
+    pub run: usize,
+    /// The model.
+    pub model: ModelSpec,
+    /// The seed of the demonstration sample.
+    pub demo_seed: u64,
+    /// The data set.
+    pub data: RolloutData,
+}
+
+impl OvercookedSpec {
+    pub(crate) fn validate(&self) -> Check {
+        non_empty("counts", &self.counts)?;
+        positive("runs", self.runs)?;
+        positive("steps", self.steps as usize)?;
+        if let Some(h) = &self.human {
+            positive("human.window", h.window as usize)?;
         }
+        valid_models("models", &self.models)
+    }
+
+    /// The rollout cells: count x run x model.
+    pub fn expand(&self, figure: &str, figure_seed: u64) -> Vec<Keyed<RolloutCell>> {
+        let data = RolloutData {
+            layout: self.layout.clone(),
+            steps: self.steps,
+            demonstrator_rollouts: self.demonstrator_rollouts,
+            random_rollouts: self.random_rollouts,
+            demonstrator_epsilon: self.demonstrator_epsilon,
+            heuristic_rollouts: self.heuristic_rollouts,
+            heuristic_epsilon: self.heuristic_epsilon,
+            cloning_epochs: self.cloning_epochs,
+            trials: self.trials.clone(),
+            min_serve_rate: self.min_serve_rate,
+            seed: derive_seed(figure_seed, &format!("{figure}/data")),
+        };
+        let mut cells = Vec::new();
+        for &count in &self.counts {
+            for run in 0..self.runs {
+                let demo_seed = derive_seed(figure_seed, &format!("{figure}/m{count}/run{run}"));
+                for model in &self.models {
+                    let key = format!("{figure}/m{count}/run{run}/{}", model.name());
+                    cells.push(Keyed {
+                        seed: derive_seed(figure_seed, &key),
+                        key,
+                        cell: RolloutCell {
+                            count,
+                            run,
+                            model: model.resolve().unwrap_or_else(|_| model.clone()),
+                            demo_seed,
+                            data: data.clone(),
+                        },
+                    });
+                }
+            }
+        }
+        cells
+    }
+
+    /// The human-window cells (keys `<figure>/human/m{count}/run{run}/{model}`), when
+    /// `[overcooked.human]` is given.
+    pub fn expand_human(&self, figure: &str, figure_seed: u64) -> Vec<Keyed<HumanCell>> {
+        let Some(human) = &self.human else {
+            return Vec::new();
+        };
+        let mut cells = Vec::new();
+        for &count in &self.counts {
+            for run in 0..self.runs {
+                let demo_seed = derive_seed(figure_seed, &format!("{figure}/human/m{count}/run{run}"));
+                for model in &self.models {
+                    let key = format!("{figure}/human/m{count}/run{run}/{}", model.name());
+                    cells.push(Keyed {
+                        seed: derive_seed(figure_seed, &key),
+                        key,
+                        cell: HumanCell {
+                            count,
+                            run,
+                            model: model.resolve().unwrap_or_else(|_| model.clone()),
+                            demo_seed,
+                            layout: self.layout.clone(),
+                            window: human.window,
+                            trials: self.trials.clone(),
+                        },
+                    });
+                }
+            }
+        }
+        cells
     }
 }
 
@@ -118,10 +218,15 @@ fn layout(name: &str) -> Result<Layout> {
             .join("overcooked/layouts")
             .join(format!("{name}.layout"));
         if path.exists() {
-            return Layout::load(&path).with_context(|| format!("loading {}", path.display()));
+            return Ok(Layout::load(&path)?);
         }
     }
-    anyhow::ensure!(name == "cramped_room", "layout {name} needs RERL_DATA");
+    if name != "cramped_room" {
+        return Err(ExperimentError::Data {
+            what: format!("layout {name}"),
+            detail: "only cramped_room is built in; set RERL_DATA to the folder with overcooked/layouts/".into(),
+        });
+    }
     Ok(Layout::from_rows(name, &CRAMPED_ROOM)?)
 }
 
@@ -165,18 +270,15 @@ fn ladder(range: (f64, f64), i: usize) -> f64 {
     range.0 + (range.1 - range.0) * (i % 10) as f64 / 9.0
 }
 
-/// The smallest share of served-in-time rollouts for which the cloned policy is used.
-const MIN_SERVE_RATE: f64 = 0.05;
-
-/// The human trials imported by `cargo xtask data overcooked` (git-ignored).
-fn human_trials_path() -> PathBuf {
-    super::repo_root().join("experiments/data/overcooked/train_trials.jsonl")
-}
-
 /// The paper's demonstrator: a policy cloned from the human trials of the layout, when they are
 /// imported.
-fn cloned_policy(config: &OvercookedConfig, env: &Overcooked, seed: u64) -> Result<Option<ClonedPolicy>> {
-    let path = human_trials_path();
+fn cloned_policy(
+    config: &RolloutData,
+    context: &RunContext,
+    env: &Overcooked,
+    seed: u64,
+) -> Result<Option<ClonedPolicy>> {
+    let path = context.path(&config.trials).join("train_trials.jsonl");
     if !path.exists() {
         return Ok(None);
     }
@@ -200,10 +302,11 @@ fn cloned_policy(config: &OvercookedConfig, env: &Overcooked, seed: u64) -> Resu
     Ok(Some(policy))
 }
 
-fn data_set(config: &OvercookedConfig, seed: u64) -> Result<DataSet> {
+fn data_set(config: &RolloutData, context: &RunContext) -> Result<DataSet> {
+    let seed = config.seed;
     let env = Overcooked::new(layout(&config.layout)?);
-    let eps = config.demonstrator_epsilon;
-    let cloned = cloned_policy(config, &env, derive_seed(seed, "cloning"))?;
+    let eps = (config.demonstrator_epsilon[0], config.demonstrator_epsilon[1]);
+    let cloned = cloned_policy(config, context, &env, derive_seed(seed, "cloning"))?;
     let cloned_pool = cloned.as_ref().map(|policy| {
         rollouts(
             &env,
@@ -218,7 +321,7 @@ fn data_set(config: &OvercookedConfig, seed: u64) -> Result<DataSet> {
     // The cloned policy is the paper's demonstrator, but only if it succeeds often enough to
     // give positives; otherwise the noisy greedy pair stands in, and the note says why.
     let (mut pool, demonstrator) = match cloned_pool {
-        Some(pool) if served(&pool) as f64 >= MIN_SERVE_RATE * pool.len() as f64 => {
+        Some(pool) if served(&pool) as f64 >= config.min_serve_rate * pool.len() as f64 => {
             let note = format!(
                 "behaviour-cloned policy of the human trials ({} of {} rollouts served within 50 \
                  timesteps)",
@@ -273,7 +376,7 @@ fn data_set(config: &OvercookedConfig, seed: u64) -> Result<DataSet> {
     let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, "split"));
     pool.shuffle(&mut rng);
     let test = pool.split_off(pool.len() / 2);
-    let h = config.heuristic_epsilon;
+    let h = (config.heuristic_epsilon[0], config.heuristic_epsilon[1]);
     let heuristic = rollouts(
         &env,
         &|i| {
@@ -324,107 +427,46 @@ pub struct OvercookedMetrics {
     pub fit: FitNote,
 }
 
-fn make_model(kind: ModelKind, config: &OvercookedConfig, seed: u64) -> Result<Model> {
-    let alphabet = Alphabet::new("OPDS")?;
-    Ok(match kind {
-        ModelKind::Rerl => Model::Rerl(Rerl::new(RerlConfig {
-            cost: CostModel::table4(),
-            k: 1,
-            limits: Limits {
-                timeout: Some(Duration::from_secs(config.settings.synth_timeout_s)),
-                ..Limits::default()
-            },
-            alphabet: Some(alphabet),
-            noise_lambda: Some(config.noise_lambda),
-            ..RerlConfig::default()
-        })),
-        other => models::make(other, &config.settings, &alphabet, seed),
-    })
-}
-
-fn auc(model: &Model, fit: &FitNote, set: &[Labelled]) -> Result<(f64, f64)> {
-    let trajectories: Vec<String> = set.iter().map(|l| l.trajectory.clone()).collect();
-    let labels: Vec<bool> = set.iter().map(|l| l.label).collect();
-    let scores = models::scores(model, fit, &trajectories)?;
-    Ok((
-        average_precision(&scores, &labels),
-        pr_auc_trapezoid(&scores, &labels),
-    ))
-}
-
-/// The sweep of figure 5.
-pub fn sweep(scale: Scale, figure_seed: u64) -> Result<Sweep<'static>> {
-    let config = OvercookedConfig::new(scale);
-    let data_seed = derive_seed(figure_seed, "fig5/data");
-    // Built once (cloning and rollouts), shared by every cell; a pure function of the seed.
-    let shared: Arc<OnceLock<Result<DataSet, String>>> = Arc::new(OnceLock::new());
-    let mut cells = Vec::new();
-    for &count in &config.counts {
-        for run in 0..config.runs {
-            for kind in ModelKind::ALL {
-                let key = format!("fig5/m{count}/run{run}/{}", kind.name());
-                let config = config.clone();
-                let shared = Arc::clone(&shared);
-                let demo_seed = derive_seed(figure_seed, &format!("fig5/m{count}/run{run}"));
-                cells.push(Cell {
-                    params: BTreeMap::from([
-                        ("count".to_string(), Value::from(count)),
-                        ("run".to_string(), Value::from(run)),
-                        ("model".to_string(), Value::from(kind.name())),
-                    ]),
-                    seed: derive_seed(figure_seed, &key),
-                    key,
-                    run: Box::new(move |seed| {
-                        let data = shared
-                            .get_or_init(|| data_set(&config, data_seed).map_err(|e| format!("{e:#}")))
-                            .as_ref()
-                            .map_err(|e| anyhow::anyhow!("fig5 data set: {e}"))?;
-                        let mut rng = ChaCha8Rng::seed_from_u64(demo_seed);
-                        let demos: Vec<Labelled> =
-                            data.train.choose_multiple(&mut rng, count).cloned().collect();
-                        let mut model = make_model(kind, &config, seed)?;
-                        let fit = models::fit(&mut model, &demos, false);
-                        let mut test = data.test.clone();
-                        test.extend(data.heuristic.iter().cloned());
-                        let (ap, trapezoid) = auc(&model, &fit, &test)?;
-                        let (ap_in_distribution, _) = auc(&model, &fit, &data.test)?;
-                        let (ap_heuristic, _) = auc(&model, &fit, &data.heuristic)?;
-                        Ok(serde_json::to_value(OvercookedMetrics {
-                            ap,
-                            trapezoid,
-                            ap_in_distribution,
-                            ap_heuristic,
-                            demos: demos.len(),
-                            demo_positives: demos.iter().filter(|d| d.label).count(),
-                            test: test.len(),
-                            test_positives: test.iter().filter(|d| d.label).count(),
-                            demonstrator: data.demonstrator.clone(),
-                            fit,
-                        })?)
-                    }),
-                });
-            }
-        }
+impl RolloutCell {
+    /// Draws the demonstrations, fits, and scores the test sets.
+    pub fn run(&self, seed: u64, context: &RunContext) -> Result<OvercookedMetrics> {
+        // Built once (cloning and rollouts) and shared by every cell with the same data.
+        let data = context.cached(&format!("overcooked/{}", hash_of(&self.data)), || {
+            data_set(&self.data, context)
+        })?;
+        let mut rng = ChaCha8Rng::seed_from_u64(self.demo_seed);
+        let demos: Vec<Labelled> = data.train.choose_multiple(&mut rng, self.count).cloned().collect();
+        let alphabet = human::alphabet()?;
+        let mut model = self.model.build(&ModelInput { alphabet: &alphabet, contexts: &[] }, seed)?;
+        let fit = model.fit(&demos, false);
+        let mut test = data.test.clone();
+        test.extend(data.heuristic.iter().cloned());
+        let (ap, trapezoid) = human::auc(&model, &fit, &test)?;
+        let (ap_in_distribution, _) = human::auc(&model, &fit, &data.test)?;
+        let (ap_heuristic, _) = human::auc(&model, &fit, &data.heuristic)?;
+        Ok(OvercookedMetrics {
+            ap,
+            trapezoid,
+            ap_in_distribution,
+            ap_heuristic,
+            demos: demos.len(),
+            demo_positives: demos.iter().filter(|d| d.label).count(),
+            test: test.len(),
+            test_positives: test.iter().filter(|d| d.label).count(),
+            demonstrator: data.demonstrator.clone(),
+            fit,
+        })
     }
-    // The second experiment, on windows of the human trials, when they are imported.
-    let human_status = match human::cells(&config, figure_seed) {
-        Ok(human) => {
-            let status = format!("{} cells", human.len());
-            cells.extend(human);
-            status
-        }
-        Err(why) => {
-            eprintln!("fig5: human-window variant {why}");
-            why
-        }
-    };
-    let mut config = serde_json::to_value(&config)?;
-    config["human_windows"] = Value::from(human_status);
-    Ok(Sweep { cells, config })
 }
 
 /// Table and plots of figure 5.
-pub fn render(records: &[Record], base: &Path) -> Result<Vec<PathBuf>> {
+pub fn render(
+    spec: &OvercookedSpec,
+    title: Option<&str>,
+    records: &[Measured<'_, RolloutCell>],
+    human_records: &[Measured<'_, HumanCell>],
+    base: &Path,
+) -> Result<Vec<PathBuf>> {
     type Key = (String, usize);
     let mut ap: BTreeMap<Key, Vec<f64>> = BTreeMap::new();
     let mut trap: BTreeMap<Key, Vec<f64>> = BTreeMap::new();
@@ -433,19 +475,15 @@ pub fn render(records: &[Record], base: &Path) -> Result<Vec<PathBuf>> {
     let mut failed = 0;
     let mut demonstrator = String::new();
     let mut regexes: BTreeSet<String> = BTreeSet::new();
-    let (human_records, records): (Vec<&Record>, Vec<&Record>) =
-        records.iter().partition(|r| r.key.starts_with("fig5/human/"));
     for record in records {
         let m: OvercookedMetrics = record.metrics_as()?;
-        let key = (
-            record.param_str("model")?.to_string(),
-            record.param_u64("count")? as usize,
-        );
+        let cell = record.cell;
+        let key = (cell.model.name().to_string(), cell.count);
         ap.entry(key.clone()).or_default().push(m.ap);
         trap.entry(key.clone()).or_default().push(m.trapezoid);
         ap_in.entry(key.clone()).or_default().push(m.ap_in_distribution);
         ap_ood.entry(key).or_default().push(m.ap_heuristic);
-        if m.fit.status != "ok" {
+        if !m.fit.status.is_ok() {
             failed += 1;
         }
         demonstrator.clone_from(&m.demonstrator);
@@ -463,8 +501,8 @@ pub fn render(records: &[Record], base: &Path) -> Result<Vec<PathBuf>> {
         "n",
     ]);
     let mut series = Vec::new();
-    for (colour, kind) in ModelKind::ALL.iter().enumerate() {
-        let name = kind.name().to_string();
+    for (colour, model) in spec.models.iter().enumerate() {
+        let name = model.name().to_string();
         let mut points = Vec::new();
         for (key, values) in ap.range((name.clone(), 0)..=(name.clone(), usize::MAX)) {
             let ci = summarise(values);
@@ -489,12 +527,15 @@ pub fn render(records: &[Record], base: &Path) -> Result<Vec<PathBuf>> {
             });
         }
     }
-    let legend: Vec<(String, usize, bool)> = ModelKind::ALL
+    let legend: Vec<(String, usize, bool)> = spec
+        .models
         .iter()
         .enumerate()
-        .map(|(i, k)| (k.name().to_string(), i, false))
+        .map(|(i, m)| (m.name().to_string(), i, false))
         .collect();
-    let title = if demonstrator.starts_with("behaviour-cloned") {
+    let title = if let Some(title) = title {
+        title.to_string()
+    } else if demonstrator.starts_with("behaviour-cloned") {
         "Figure 5: Overcooked, demonstrations from the behaviour-cloned policy".to_string()
     } else {
         "Figure 5: Overcooked (noisy greedy demonstrator standing in for the cloned policy)".to_string()
@@ -508,7 +549,7 @@ pub fn render(records: &[Record], base: &Path) -> Result<Vec<PathBuf>> {
         y_range: Some((0.0, 1.05)),
         integer_x: true,
     }];
-    let human = human::summary(&human_records)?;
+    let human = human::summary(&spec.models, human_records)?;
     let mut sections = vec![("Results".to_string(), table.to_markdown())];
     if let Some(h) = &human {
         panels.push(LinePanel {
@@ -524,7 +565,7 @@ pub fn render(records: &[Record], base: &Path) -> Result<Vec<PathBuf>> {
             format!("{}\n\n{}", h.about, h.table.to_markdown()),
         ));
     }
-    let mut written = plot::lines(
+    let mut written = chart::lines(
         base,
         &PlotLayout {
             title,
@@ -546,8 +587,6 @@ pub fn render(records: &[Record], base: &Path) -> Result<Vec<PathBuf>> {
         regex_list.join(", ")
     );
     let md = document(title, &about, &sections);
-    let md_path = base.with_extension("md");
-    std::fs::write(&md_path, md).with_context(|| format!("writing {}", md_path.display()))?;
-    written.push(md_path);
+    write_markdown(base, &md, &mut written)?;
     Ok(written)
 }

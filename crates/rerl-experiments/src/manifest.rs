@@ -4,9 +4,10 @@ use std::path::Path;
 use std::process::Command;
 use std::time::{SystemTime, UNIX_EPOCH};
 
-use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
+
+use crate::{ExperimentError, Result};
 
 /// The machine a run used.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -22,10 +23,16 @@ pub struct Machine {
 /// One run's provenance.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Manifest {
-    /// The figure.
+    /// The spec's figure.
     pub figure: String,
-    /// The scale.
-    pub scale: String,
+    /// The spec's name.
+    pub name: String,
+    /// The spec file, as given.
+    pub spec_file: String,
+    /// The spec file's text, verbatim.
+    pub spec_text: String,
+    /// The hash of the parsed spec (comments and layout do not count).
+    pub spec_hash: String,
     /// The figure seed every cell seed derives from.
     pub seed: u64,
     /// `--shard I/N`, if any.
@@ -42,7 +49,7 @@ pub struct Manifest {
     pub machine: Machine,
     /// The command line.
     pub command_line: Vec<String>,
-    /// The protocol the cells were built from (the figure's configuration).
+    /// The parsed spec the cells were built from.
     pub config: Value,
     /// Start, UTC, RFC 3339.
     pub started: String,
@@ -153,6 +160,7 @@ pub fn previous_runs(path: &Path) -> Vec<Value> {
     if let Value::Object(map) = &mut value {
         map.remove("previous_runs");
         map.remove("config");
+        map.remove("spec_text");
     }
     runs.push(value);
     runs
@@ -161,9 +169,8 @@ pub fn previous_runs(path: &Path) -> Vec<Value> {
 /// Writes `manifest` to `path` atomically (temporary file, then rename).
 pub fn write(manifest: &Manifest, path: &Path) -> Result<()> {
     let tmp = path.with_extension("json.tmp");
-    std::fs::write(&tmp, serde_json::to_string_pretty(manifest)? + "\n")
-        .with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))
+    std::fs::write(&tmp, serde_json::to_string_pretty(manifest)? + "\n").map_err(ExperimentError::io(&tmp))?;
+    std::fs::rename(&tmp, path).map_err(ExperimentError::io(path))
 }
 
 #[cfg(test)]

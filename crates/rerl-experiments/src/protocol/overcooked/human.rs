@@ -4,49 +4,131 @@
 //! serve. The models train on windows of the train split and are tested on every window of the
 //! test split.
 //!
-//! The trials are git-ignored (`cargo xtask data overcooked` imports them); without them the
-//! variant has no cells, and the sweep's configuration records why.
+//! The trials are git-ignored (`cargo xtask data overcooked` imports them); a spec with
+//! `[overcooked.human]` lists these cells whether or not they are there, and running one without
+//! them is an error naming the missing file (recorded cells need no data to be redrawn).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, OnceLock};
 
-use anyhow::{Context, Result};
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rerl_envs::overcooked::human::{load_trials, windows, WindowScope};
+use rerl_eval::{average_precision, pr_auc_trapezoid};
+use rerl_lang::Alphabet;
 use rerl_reward::Labelled;
 use serde::{Deserialize, Serialize};
-use serde_json::Value;
 
-use super::super::aggregate::{estimate, format_ci, summarise, Table};
-use super::super::models::{self, FitNote, ModelKind};
-use super::super::seed::derive_seed;
-use super::super::store::{nan, Record};
-use super::super::Cell;
-use super::{auc, make_model, OvercookedConfig};
-use crate::plot::LineSeries;
+use crate::aggregate::{estimate, format_ci, summarise, Table};
+use crate::cell::{nan, Measured, RunContext};
+use crate::chart::LineSeries;
+use crate::registry::{FitNote, Model, ModelInput, ModelSpec};
+use crate::seed::derive_seed;
+use crate::{ExperimentError, Result};
 
-/// The two splits of the imported trials.
-fn trials_path(split: &str) -> PathBuf {
-    super::super::repo_root().join(format!("experiments/data/overcooked/{split}_trials.jsonl"))
+/// The alphabet of Overcooked interaction strings.
+pub(super) fn alphabet() -> Result<Alphabet> {
+    Ok(Alphabet::new("OPDS")?)
 }
 
-/// Window length: the label's horizon.
-const WINDOW: u32 = 50;
+/// AP and trapezoidal PR-AUC of a fitted model on `set`.
+pub(super) fn auc(model: &Model, fit: &FitNote, set: &[Labelled]) -> Result<(f64, f64)> {
+    let trajectories: Vec<String> = set.iter().map(|l| l.trajectory.clone()).collect();
+    let labels: Vec<bool> = set.iter().map(|l| l.label).collect();
+    let scores = model.scores(fit, &trajectories)?;
+    Ok((
+        average_precision(&scores, &labels),
+        pr_auc_trapezoid(&scores, &labels),
+    ))
+}
+
+fn default_window() -> u32 {
+    50
+}
+
+/// `[overcooked.human]`: the experiment on windows of the human trials.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HumanSpec {
+    /// Window length in timesteps (the label's horizon).
+    #[serde(default = "default_window")]
+    pub window: u32,
+}
+
+/// A human-window cell: `count` windows of the train split, tested on every window of the test
+/// split.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HumanCell {
+    /// Demonstrations.
+    pub count: usize,
+    /// The run (a demonstration sample).
+    pub run: usize,
+    /// The model.
+    pub model: ModelSpec,
+    /// The seed of the demonstration sample.
+    pub demo_seed: u64,
+    /// The layout whose trials are used.
+    pub layout: String,
+    /// Window length in timesteps.
+    pub window: u32,
+    /// The trials' folder, relative to the repository root.
+    pub trials: PathBuf,
+}
 
 /// Labelled windows of the trials of `layout` in `path`.
-fn load_windows(path: &Path, layout: &str) -> Result<Vec<Labelled>> {
-    let trials = load_trials(path).with_context(|| format!("loading {}", path.display()))?;
+fn load_windows(path: &Path, layout: &str, window: u32) -> Result<Vec<Labelled>> {
+    if !path.exists() {
+        return Err(ExperimentError::Data {
+            what: "fig5 human trials".into(),
+            detail: format!("{} is missing (run `cargo xtask data overcooked`)", path.display()),
+        });
+    }
+    let trials = load_trials(path)?;
     let out: Vec<Labelled> = trials
         .iter()
         .filter(|t| t.layout == layout)
-        .flat_map(|t| windows(t, WINDOW, WindowScope::Joint, false))
+        .flat_map(|t| windows(t, window, WindowScope::Joint, false))
         .map(|w| Labelled::new(w.string, w.label))
         .collect();
-    anyhow::ensure!(!out.is_empty(), "{}: no {layout} windows", path.display());
+    if out.is_empty() {
+        return Err(ExperimentError::Data {
+            what: "fig5 human trials".into(),
+            detail: format!("{}: no {layout} windows", path.display()),
+        });
+    }
     Ok(out)
+}
+
+impl HumanCell {
+    /// Samples the demonstrations, fits, and scores every test window.
+    pub fn run(&self, seed: u64, context: &RunContext) -> Result<HumanMetrics> {
+        let dir = context.path(&self.trials);
+        let data = context.cached(
+            &format!("human/{}/{}/{}", dir.display(), self.layout, self.window),
+            || {
+                Ok(Windows {
+                    train: load_windows(&dir.join("train_trials.jsonl"), &self.layout, self.window)?,
+                    test: load_windows(&dir.join("test_trials.jsonl"), &self.layout, self.window)?,
+                })
+            },
+        )?;
+        let demos = balanced_sample(&data.train, self.count, self.demo_seed);
+        let alphabet = alphabet()?;
+        let mut model = self.model.build(&ModelInput { alphabet: &alphabet, contexts: &[] }, seed)?;
+        let fit = model.fit(&demos, false);
+        let (ap, trapezoid) = auc(&model, &fit, &data.test)?;
+        Ok(HumanMetrics {
+            ap,
+            trapezoid,
+            demos: demos.len(),
+            demo_positives: demos.iter().filter(|d| d.label).count(),
+            train_windows: data.train.len(),
+            test: data.test.len(),
+            test_positives: data.test.iter().filter(|d| d.label).count(),
+            fit,
+        })
+    }
 }
 
 /// Train and test windows.
@@ -57,7 +139,7 @@ struct Windows {
 
 /// `count` windows of `pool`, seeded: half positive where the pool allows, the rest negative
 /// (topped up from the other class when one runs short), in random order.
-pub(super) fn balanced_sample(pool: &[Labelled], count: usize, seed: u64) -> Vec<Labelled> {
+fn balanced_sample(pool: &[Labelled], count: usize, seed: u64) -> Vec<Labelled> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (mut pos, mut neg): (Vec<&Labelled>, Vec<&Labelled>) = pool.iter().partition(|l| l.label);
     pos.shuffle(&mut rng);
@@ -96,70 +178,6 @@ pub struct HumanMetrics {
     pub fit: FitNote,
 }
 
-/// The human-window cells of figure 5 (keys `fig5/human/m{count}/run{run}/{model}`), or why
-/// there are none.
-pub(super) fn cells(config: &OvercookedConfig, figure_seed: u64) -> Result<Vec<Cell<'static>>, String> {
-    let (train, test) = (trials_path("train"), trials_path("test"));
-    if let Some(missing) = [&train, &test].into_iter().find(|p| !p.exists()) {
-        return Err(format!(
-            "skipped: {} is missing (run `cargo xtask data overcooked`)",
-            missing.display()
-        ));
-    }
-    let shared: Arc<OnceLock<Result<Windows, String>>> = Arc::new(OnceLock::new());
-    let mut cells = Vec::new();
-    for &count in &config.counts {
-        for run in 0..config.runs {
-            for kind in ModelKind::ALL {
-                let key = format!("fig5/human/m{count}/run{run}/{}", kind.name());
-                let config = config.clone();
-                let shared = Arc::clone(&shared);
-                let (train, test) = (train.clone(), test.clone());
-                let demo_seed = derive_seed(figure_seed, &format!("fig5/human/m{count}/run{run}"));
-                cells.push(Cell {
-                    params: BTreeMap::from([
-                        ("data".to_string(), Value::from("human")),
-                        ("count".to_string(), Value::from(count)),
-                        ("run".to_string(), Value::from(run)),
-                        ("model".to_string(), Value::from(kind.name())),
-                    ]),
-                    seed: derive_seed(figure_seed, &key),
-                    key,
-                    run: Box::new(move |seed| {
-                        let data = shared
-                            .get_or_init(|| {
-                                let load = || -> Result<Windows> {
-                                    Ok(Windows {
-                                        train: load_windows(&train, &config.layout)?,
-                                        test: load_windows(&test, &config.layout)?,
-                                    })
-                                };
-                                load().map_err(|e| format!("{e:#}"))
-                            })
-                            .as_ref()
-                            .map_err(|e| anyhow::anyhow!("fig5 human windows: {e}"))?;
-                        let demos = balanced_sample(&data.train, count, demo_seed);
-                        let mut model = make_model(kind, &config, seed)?;
-                        let fit = models::fit(&mut model, &demos, false);
-                        let (ap, trapezoid) = auc(&model, &fit, &data.test)?;
-                        Ok(serde_json::to_value(HumanMetrics {
-                            ap,
-                            trapezoid,
-                            demos: demos.len(),
-                            demo_positives: demos.iter().filter(|d| d.label).count(),
-                            train_windows: data.train.len(),
-                            test: data.test.len(),
-                            test_positives: data.test.iter().filter(|d| d.label).count(),
-                            fit,
-                        })?)
-                    }),
-                });
-            }
-        }
-    }
-    Ok(cells)
-}
-
 /// The human-window part of figure 5: its table, its panel's lines, and a paragraph.
 pub(super) struct Summary {
     /// AP per model and count.
@@ -171,24 +189,24 @@ pub(super) struct Summary {
 }
 
 /// Summarises the human-window records; `None` when there are none.
-pub(super) fn summary(records: &[&Record]) -> Result<Option<Summary>> {
+pub(super) fn summary(models: &[ModelSpec], records: &[Measured<'_, HumanCell>]) -> Result<Option<Summary>> {
     if records.is_empty() {
         return Ok(None);
     }
     let mut ap: BTreeMap<(String, usize), Vec<f64>> = BTreeMap::new();
     let mut trap: BTreeMap<(String, usize), Vec<f64>> = BTreeMap::new();
     let mut failed = 0;
+    let mut window = default_window();
     let mut sizes = (0, 0, 0);
     let mut regexes: BTreeSet<String> = BTreeSet::new();
     for record in records {
         let m: HumanMetrics = record.metrics_as()?;
-        let key = (
-            record.param_str("model")?.to_string(),
-            record.param_u64("count")? as usize,
-        );
+        let cell = record.cell;
+        window = cell.window;
+        let key = (cell.model.name().to_string(), cell.count);
         ap.entry(key.clone()).or_default().push(m.ap);
         trap.entry(key).or_default().push(m.trapezoid);
-        if m.fit.status != "ok" {
+        if !m.fit.status.is_ok() {
             failed += 1;
         }
         sizes = (m.train_windows, m.test, m.test_positives);
@@ -198,8 +216,8 @@ pub(super) fn summary(records: &[&Record]) -> Result<Option<Summary>> {
     }
     let mut table = Table::new(["model", "demonstrations", "AP (test windows)", "trapezoid", "n"]);
     let mut series = Vec::new();
-    for (colour, kind) in ModelKind::ALL.iter().enumerate() {
-        let name = kind.name().to_string();
+    for (colour, model) in models.iter().enumerate() {
+        let name = model.name().to_string();
         let mut points = Vec::new();
         for (key, values) in ap.range((name.clone(), 0)..=(name.clone(), usize::MAX)) {
             let ci = summarise(values);
@@ -224,7 +242,7 @@ pub(super) fn summary(records: &[&Record]) -> Result<Option<Summary>> {
     }
     let regex_list: Vec<String> = regexes.iter().take(8).map(|r| format!("`{r}`")).collect();
     let about = format!(
-        "Windows of {WINDOW} timesteps of the 2019 human trials in cramped_room (both chefs' \
+        "Windows of {window} timesteps of the 2019 human trials in cramped_room (both chefs' \
          events, counter events dropped; positive = the window holds a serve). Demonstrations \
          are drawn from the {} windows of the train split, half positive where possible; the \
          test set is all {} windows of the test split ({} positive). Same models, metric and \

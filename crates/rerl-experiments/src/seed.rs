@@ -24,6 +24,12 @@ pub fn derive_seed(figure_seed: u64, key: &str) -> u64 {
     mix(figure_seed.wrapping_add(0x9e37_79b9_7f4a_7c15) ^ fnv1a64(key))
 }
 
+/// FNV-1a of a value's JSON form, as 16 hex digits (the hashes of specs and cells).
+pub fn hash_of<T: serde::Serialize>(value: &T) -> String {
+    let json = serde_json::to_string(value).unwrap_or_default();
+    format!("{:016x}", fnv1a64(&json))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,10 +1,12 @@
 //! From records to numbers: means with 95% intervals, and markdown tables.
 
 use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
 
 use rerl_eval::{mean_ci95, MeanCi};
 
-use crate::plot::Estimate;
+use crate::chart::Estimate;
+use crate::{ExperimentError, Result};
 
 /// Mean and 95% Student t interval of `values`; NaN values (an undefined AUC, for example a test
 /// environment without positives) are left out, and the count says how many remained.
@@ -77,6 +79,14 @@ pub fn document(title: &str, about: &str, sections: &[(String, String)]) -> Stri
         let _ = write!(out, "\n## {heading}\n\n{body}");
     }
     out
+}
+
+/// Writes a figure's markdown beside its images and adds it to `written`.
+pub fn write_markdown(base: &Path, text: &str, written: &mut Vec<PathBuf>) -> Result<()> {
+    let path = base.with_extension("md");
+    std::fs::write(&path, text).map_err(ExperimentError::io(&path))?;
+    written.push(path);
+    Ok(())
 }
 
 #[cfg(test)]

@@ -1,0 +1,129 @@
+//! The crate's one error type; every variant names its culprit (file, line, key, cell).
+
+use std::path::PathBuf;
+
+/// What went wrong in reading a spec, running a cell, or reading and writing records.
+#[derive(Debug, thiserror::Error)]
+pub enum ExperimentError {
+    /// A spec file is not valid: an unknown key, a wrong type, a missing key, or a value out of
+    /// range. `key` names the key when it is known.
+    #[error("{}: {}{message}", file.display(), key.as_ref().map(|k| format!("key `{k}`: ")).unwrap_or_default())]
+    Spec {
+        /// The spec file.
+        file: PathBuf,
+        /// The offending key (dotted path), when known.
+        key: Option<String>,
+        /// What is wrong.
+        message: String,
+    },
+    /// A file could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The OS error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A complete line of a records file is not a record.
+    #[error("{}:{line}: not a record", path.display())]
+    Record {
+        /// The records file.
+        path: PathBuf,
+        /// 1-based line number.
+        line: usize,
+        /// Why it did not parse.
+        #[source]
+        source: serde_json::Error,
+    },
+    /// A record's metrics do not have the shape its protocol writes.
+    #[error("record {key}: metrics of an unexpected shape")]
+    Metrics {
+        /// The record's key.
+        key: String,
+        /// Why they did not parse.
+        #[source]
+        source: serde_json::Error,
+    },
+    /// A key already recorded in the folder now means a different cell: rerunning would mix two
+    /// protocols under one key.
+    #[error(
+        "{}: key {key} is recorded for a different cell (recorded cell hash {recorded_hash}, \
+         the spec now gives {spec_hash}).\n  recorded: {recorded}\n  now:      {now}\n\
+         Write to another folder (--out, or another `name` in the spec), or move the old records away.",
+        dir.display()
+    )]
+    Refused {
+        /// The records folder.
+        dir: PathBuf,
+        /// The key.
+        key: String,
+        /// The recorded cell's hash.
+        recorded_hash: String,
+        /// The spec's cell hash.
+        spec_hash: String,
+        /// The recorded cell, as JSON.
+        recorded: String,
+        /// The spec's cell, as JSON.
+        now: String,
+    },
+    /// Another live process holds the lock of a records file.
+    #[error("{}: locked by process {pid}, which is still running (one writer per records file)", path.display())]
+    Locked {
+        /// The lock file.
+        path: PathBuf,
+        /// The holder.
+        pid: u32,
+    },
+    /// A cell failed; `source` says how.
+    #[error("cell {key}")]
+    Cell {
+        /// The cell's key.
+        key: String,
+        /// What failed.
+        #[source]
+        source: Box<ExperimentError>,
+    },
+    /// Input data an experiment needs is missing or unusable.
+    #[error("{what}: {detail}")]
+    Data {
+        /// Which data ("fig5 human trials", "layout cramped_room").
+        what: String,
+        /// What is wrong with it.
+        detail: String,
+    },
+    /// Drawing a figure failed.
+    #[error("drawing {}: {message}", path.display())]
+    Plot {
+        /// The image file.
+        path: PathBuf,
+        /// plotters' message.
+        message: String,
+    },
+    /// An environment error (a task id, a world, sampling).
+    #[error(transparent)]
+    Env(#[from] rerl_envs::EnvError),
+    /// A reward-model error outside fitting (scoring, queries).
+    #[error(transparent)]
+    Reward(#[from] rerl_reward::RewardError),
+    /// A baseline error (behaviour cloning).
+    #[error(transparent)]
+    Baseline(#[from] rerl_baselines::BaselineError),
+    /// A language error (an alphabet, a cost model).
+    #[error(transparent)]
+    Lang(#[from] rerl_lang::LangError),
+    /// A value did not serialise.
+    #[error("serialising: {0}")]
+    Json(#[from] serde_json::Error),
+}
+
+impl ExperimentError {
+    /// An I/O error on `path`.
+    pub fn io(path: impl Into<PathBuf>) -> impl FnOnce(std::io::Error) -> ExperimentError {
+        let path = path.into();
+        move |source| ExperimentError::Io { path, source }
+    }
+}
+
+/// Results of this crate.
+pub type Result<T, E = ExperimentError> = std::result::Result<T, E>;

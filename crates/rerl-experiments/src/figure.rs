@@ -1,0 +1,82 @@
+//! From records to a figure: keep the records of the spec's current cells (the same
+//! [`expand`]), hand their typed parameters to the protocol's drawing code.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use crate::cell::Measured;
+use crate::protocol::{bandit, expand, grid, overcooked, CellSpec};
+use crate::spec::{Protocol, Spec};
+use crate::store::Record;
+use crate::{ExperimentError, Result};
+
+/// The records of `spec`'s current cells (same key and same cell hash), in file order; records
+/// of cells the spec no longer has (kept for provenance) are left out.
+pub fn current_records(spec: &Spec, records: Vec<Record>) -> Result<Vec<Record>> {
+    let hashes: HashMap<String, String> = expand(spec)?.into_iter().map(|c| (c.hash(), c.key)).map(|(h, k)| (k, h)).collect();
+    Ok(records
+        .into_iter()
+        .filter(|r| hashes.get(&r.key).is_some_and(|h| *h == r.cell_hash))
+        .collect())
+}
+
+/// The records whose cell `pick` accepts, as typed cells with their metrics.
+fn measured<'a, T>(records: &'a [Record], pick: impl Fn(&'a CellSpec) -> Option<&'a T>) -> Vec<Measured<'a, T>> {
+    records
+        .iter()
+        .filter_map(|r| {
+            pick(&r.params).map(|cell| Measured {
+                key: &r.key,
+                cell,
+                metrics: &r.metrics,
+            })
+        })
+        .collect()
+}
+
+/// Draws `<figure>.{png,svg,md}` into `figures` from `records` (already filtered by
+/// [`current_records`]); returns the paths written.
+pub fn render(spec: &Spec, records: &[Record], figures: &Path) -> Result<Vec<PathBuf>> {
+    if records.is_empty() {
+        return Err(ExperimentError::Data {
+            what: format!("figure {}", spec.figure),
+            detail: "no records of the current protocol".into(),
+        });
+    }
+    std::fs::create_dir_all(figures).map_err(ExperimentError::io(figures))?;
+    let base = figures.join(&spec.figure);
+    let title = spec.title.as_deref();
+    let fit = |c: &CellSpec| match c {
+        CellSpec::Bars(c) | CellSpec::DataEfficiency(c) => Some(c),
+        _ => None,
+    };
+    match spec.protocol() {
+        Protocol::Bars(p) => grid::render_bars(p, title, &measured(records, fit), &base),
+        Protocol::DataEfficiency(_) => grid::render_data_efficiency(title, &measured(records, fit), &base),
+        Protocol::Interactive(p) => {
+            let cells = measured(records, |c| match c {
+                CellSpec::Interactive(c) => Some(c),
+                _ => None,
+            });
+            grid::render_interactive(p, title, &cells, &base)
+        }
+        Protocol::Overcooked(p) => {
+            let rollouts = measured(records, |c| match c {
+                CellSpec::OvercookedRollouts(c) => Some(c),
+                _ => None,
+            });
+            let human = measured(records, |c| match c {
+                CellSpec::OvercookedHuman(c) => Some(c),
+                _ => None,
+            });
+            overcooked::render(p, title, &rollouts, &human, &base)
+        }
+        Protocol::Bandit(p) => {
+            let cells = measured(records, |c| match c {
+                CellSpec::Bandit(c) => Some(c),
+                _ => None,
+            });
+            bandit::render(p, title, &cells, &base)
+        }
+    }
+}

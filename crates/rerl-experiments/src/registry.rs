@@ -1,0 +1,446 @@
+//! The model registry: every reward model an experiment can name, with its settings.
+//!
+//! [`ModelSpec`] is the one table: a spec file lists models as `[[models]]` tables whose `model`
+//! key picks the variant (`"RERL"`, `"LSTM-LM"`, ...) and whose other keys are that model's
+//! settings (each with the paper's value as its default); a cell carries the resolved
+//! `ModelSpec`, so a record says exactly which model produced it. Adding a model is one variant
+//! here, its arm in [`ModelSpec::name`] and [`ModelSpec::build`] (see `experiments/README.md`).
+
+use std::time::Duration;
+
+use rerl_baselines::{
+    ContextEncoder, DecisionTreeModel, LogisticRegressionModel, LstmCls, LstmClsConfig, LstmLm,
+    LstmLmConfig, MlpConfig, MlpModel, MomentumSgdConfig, RandomForestModel, RandomModel,
+};
+use rerl_lang::{Alphabet, CostModel};
+use rerl_reward::{Labelled, Rerl, RerlConfig, RewardError, RewardModel};
+use rerl_synth::{Limits, StopReason};
+use serde::{Deserialize, Serialize};
+
+use crate::Result;
+
+/// A model and its settings. Serialised with the model's name under `model`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "model")]
+pub enum ModelSpec {
+    /// RERL: the K cheapest consistent regexes (equation 1 of the paper).
+    #[serde(rename = "RERL")]
+    Rerl(RerlSpec),
+    /// The reward-conditioned LSTM language model.
+    #[serde(rename = "LSTM-LM")]
+    LstmLm(LstmSpec),
+    /// The bidirectional LSTM classifier.
+    #[serde(rename = "LSTM-CLS")]
+    LstmCls(LstmSpec),
+    /// Logistic regression on the bandit's context encoding.
+    #[serde(rename = "Logistic regression")]
+    LogisticRegression(LogisticSpec),
+    /// A decision tree on the bandit's context encoding.
+    #[serde(rename = "Decision tree")]
+    DecisionTree(NoSettings),
+    /// A random forest on the bandit's context encoding.
+    #[serde(rename = "Random forest")]
+    RandomForest(ForestSpec),
+    /// A multi-layer perceptron on the bandit's context encoding.
+    #[serde(rename = "MLP")]
+    Mlp(MlpSpec),
+    /// Uniformly random scores.
+    #[serde(rename = "Random")]
+    Random(NoSettings),
+}
+
+/// RERL's settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RerlSpec {
+    /// The cost model: a preset (`table2`, `table4`, `uniform`) or the textual form
+    /// `symbol=10,concat=5,...`; a cell holds the textual form.
+    pub cost: String,
+    /// K, the regexes of the posterior.
+    pub k: usize,
+    /// Penalty per misclassified demonstration (noise tolerance); none: every demonstration
+    /// must be classified correctly.
+    pub noise_lambda: Option<u32>,
+    /// Wall-clock limit of one synthesis, seconds.
+    pub time_limit_s: u64,
+}
+
+impl Default for RerlSpec {
+    fn default() -> Self {
+        RerlSpec {
+            cost: "table4".to_string(),
+            k: 1,
+            noise_lambda: None,
+            time_limit_s: 60,
+        }
+    }
+}
+
+/// The settings of LSTM-LM and LSTM-CLS (defaults: the paper's, appendix B.3; the learning rate's
+/// default differs per model and is filled in by [`ModelSpec::resolve`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LstmSpec {
+    /// Hidden units.
+    pub hidden: usize,
+    /// SGD learning rate (paper: 0.01 for LSTM-LM, 0.001 for LSTM-CLS).
+    pub learning_rate: Option<f64>,
+    /// SGD momentum.
+    pub momentum: f64,
+    /// Full-batch iterations per fit, and per refit in the interactive setting.
+    pub iterations: usize,
+}
+
+impl Default for LstmSpec {
+    fn default() -> Self {
+        LstmSpec {
+            hidden: 8,
+            learning_rate: None,
+            momentum: 0.9,
+            iterations: 6000,
+        }
+    }
+}
+
+/// Logistic regression's settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LogisticSpec {
+    /// L2 regularisation strength.
+    pub alpha: f64,
+}
+
+impl Default for LogisticSpec {
+    fn default() -> Self {
+        LogisticSpec { alpha: 1.0 }
+    }
+}
+
+/// The random forest's settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ForestSpec {
+    /// Trees.
+    pub trees: u16,
+}
+
+impl Default for ForestSpec {
+    fn default() -> Self {
+        ForestSpec { trees: 100 }
+    }
+}
+
+/// The MLP's settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MlpSpec {
+    /// Hidden units.
+    pub hidden: usize,
+    /// Adam iterations per fit.
+    pub iterations: usize,
+    /// Adam learning rate.
+    pub learning_rate: f64,
+}
+
+impl Default for MlpSpec {
+    fn default() -> Self {
+        let d = MlpConfig::default();
+        MlpSpec {
+            hidden: d.hidden,
+            iterations: d.iterations,
+            learning_rate: d.learning_rate,
+        }
+    }
+}
+
+/// A model without settings.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoSettings {}
+
+/// What a model is built for: the alphabet of its trajectories and, for the bandit's
+/// classifiers, the contexts their encoding must cover.
+pub struct ModelInput<'a> {
+    /// The alphabet.
+    pub alphabet: &'a Alphabet,
+    /// Every context of the bandit (empty elsewhere).
+    pub contexts: &'a [String],
+}
+
+impl ModelSpec {
+    /// The name in keys, records, tables and legends.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ModelSpec::Rerl(_) => "RERL",
+            ModelSpec::LstmLm(_) => "LSTM-LM",
+            ModelSpec::LstmCls(_) => "LSTM-CLS",
+            ModelSpec::LogisticRegression(_) => "Logistic regression",
+            ModelSpec::DecisionTree(_) => "Decision tree",
+            ModelSpec::RandomForest(_) => "Random forest",
+            ModelSpec::Mlp(_) => "MLP",
+            ModelSpec::Random(_) => "Random",
+        }
+    }
+
+    /// The settings with every default made explicit (presets as their textual form, the
+    /// LSTMs' learning rates), so that a cell's hash does not depend on how the spec spelt them.
+    pub fn resolve(&self) -> Result<ModelSpec, String> {
+        Ok(match self {
+            ModelSpec::Rerl(r) => {
+                let cost = CostModel::parse(&r.cost).map_err(|e| format!("cost {:?}: {e}", r.cost))?;
+                if r.k == 0 {
+                    return Err("k must be at least 1".into());
+                }
+                ModelSpec::Rerl(RerlSpec {
+                    cost: cost.to_string(),
+                    ..r.clone()
+                })
+            }
+            ModelSpec::LstmLm(l) => ModelSpec::LstmLm(LstmSpec {
+                learning_rate: Some(l.learning_rate.unwrap_or(LstmLmConfig::default().sgd.learning_rate)),
+                ..l.clone()
+            }),
+            ModelSpec::LstmCls(l) => ModelSpec::LstmCls(LstmSpec {
+                learning_rate: Some(l.learning_rate.unwrap_or(LstmClsConfig::default().sgd.learning_rate)),
+                ..l.clone()
+            }),
+            other => other.clone(),
+        })
+    }
+
+    /// A fresh, unfitted model seeded with `seed`.
+    pub fn build(&self, input: &ModelInput<'_>, seed: u64) -> Result<Model> {
+        let alphabet = input.alphabet.clone();
+        let encoder = || ContextEncoder::for_contexts(alphabet.clone(), input.contexts);
+        let sgd = |l: &LstmSpec, default: MomentumSgdConfig| MomentumSgdConfig {
+            learning_rate: l.learning_rate.unwrap_or(default.learning_rate),
+            momentum: l.momentum,
+        };
+        Ok(match self {
+            ModelSpec::Rerl(r) => Model::Rerl(Rerl::new(RerlConfig {
+                cost: CostModel::parse(&r.cost)?,
+                k: r.k,
+                limits: Limits {
+                    timeout: Some(Duration::from_secs(r.time_limit_s)),
+                    ..Limits::default()
+                },
+                alphabet: Some(alphabet.clone()),
+                noise_lambda: r.noise_lambda,
+                ..RerlConfig::default()
+            })),
+            ModelSpec::LstmLm(l) => Model::Other(Box::new(LstmLm::with_alphabet(
+                LstmLmConfig {
+                    hidden: l.hidden,
+                    iterations: l.iterations,
+                    refit_iterations: l.iterations,
+                    sgd: sgd(l, LstmLmConfig::default().sgd),
+                    seed,
+                },
+                alphabet.clone(),
+            ))),
+            ModelSpec::LstmCls(l) => Model::Other(Box::new(LstmCls::with_alphabet(
+                LstmClsConfig {
+                    hidden: l.hidden,
+                    iterations: l.iterations,
+                    refit_iterations: l.iterations,
+                    sgd: sgd(l, LstmClsConfig::default().sgd),
+                    seed,
+                },
+                alphabet.clone(),
+            ))),
+            ModelSpec::LogisticRegression(s) => {
+                Model::Other(Box::new(LogisticRegressionModel::new(encoder(), s.alpha)))
+            }
+            ModelSpec::DecisionTree(_) => Model::Other(Box::new(DecisionTreeModel::new(encoder(), seed))),
+            ModelSpec::RandomForest(s) => {
+                Model::Other(Box::new(RandomForestModel::new(encoder(), s.trees, seed)))
+            }
+            ModelSpec::Mlp(s) => Model::Other(Box::new(MlpModel::new(
+                encoder(),
+                MlpConfig {
+                    hidden: s.hidden,
+                    iterations: s.iterations,
+                    learning_rate: s.learning_rate,
+                    seed,
+                },
+            ))),
+            ModelSpec::Random(_) => Model::Other(Box::new(RandomModel::new(seed))),
+        })
+    }
+}
+
+/// A model; RERL kept typed so that its regex can be recorded.
+pub enum Model {
+    /// RERL.
+    Rerl(Rerl),
+    /// Any other reward model.
+    Other(Box<dyn RewardModel>),
+}
+
+impl Model {
+    /// The model behind the common trait.
+    pub fn as_dyn(&self) -> &dyn RewardModel {
+        match self {
+            Model::Rerl(m) => m,
+            Model::Other(m) => m.as_ref(),
+        }
+    }
+
+    fn as_dyn_mut(&mut self) -> &mut dyn RewardModel {
+        match self {
+            Model::Rerl(m) => m,
+            Model::Other(m) => m.as_mut(),
+        }
+    }
+
+    /// Whether this is RERL.
+    pub fn is_rerl(&self) -> bool {
+        matches!(self, Model::Rerl(_))
+    }
+
+    /// RERL's cheapest regex after a fit (empty for other models).
+    pub fn regex(&self) -> String {
+        match self {
+            Model::Rerl(m) => m.explain().first().map(|e| e.regex.clone()).unwrap_or_default(),
+            Model::Other(_) => String::new(),
+        }
+    }
+
+    /// Fits (or, with `refit`, continues training on the whole of `data`) and says how it went:
+    /// a synthesis that hits its time limit is an outcome of the experiment, not a crash.
+    pub fn fit(&mut self, data: &[Labelled], refit: bool) -> FitNote {
+        let inner = self.as_dyn_mut();
+        let outcome = if refit { inner.refit(data) } else { inner.fit(data) };
+        let status = FitStatus::from(outcome);
+        let regex = if status.is_ok() { self.regex() } else { String::new() };
+        FitNote { status, regex }
+    }
+
+    /// Scores of `trajectories` under a fitted model, or all zeros after a failed fit (a
+    /// constant ranking, whose AP is the positive rate).
+    pub fn scores(&self, note: &FitNote, trajectories: &[String]) -> Result<Vec<f64>> {
+        if !note.status.is_ok() {
+            return Ok(vec![0.0; trajectories.len()]);
+        }
+        let refs: Vec<&str> = trajectories.iter().map(String::as_str).collect();
+        Ok(self.as_dyn().score_all(&refs)?)
+    }
+}
+
+/// How a fit ended. Serialised under `status`: `"ok"`, `"limit"` (with `stop`) or `"failed"`
+/// (with `error`, the error and its sources).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+pub enum FitStatus {
+    /// The model is fitted.
+    Ok,
+    /// A search limit ended the fit before a model was found.
+    Limit {
+        /// Which limit.
+        stop: StopReason,
+    },
+    /// Fitting failed.
+    Failed {
+        /// The error with its chain of sources, `: `-separated.
+        error: String,
+    },
+}
+
+impl FitStatus {
+    /// Whether the model is fitted.
+    pub fn is_ok(&self) -> bool {
+        matches!(self, FitStatus::Ok)
+    }
+}
+
+impl From<Result<(), RewardError>> for FitStatus {
+    fn from(outcome: Result<(), RewardError>) -> FitStatus {
+        match outcome {
+            Ok(()) => FitStatus::Ok,
+            Err(RewardError::Limit { stop, .. }) => FitStatus::Limit { stop },
+            Err(e) => {
+                let mut error = e.to_string();
+                let mut source = std::error::Error::source(&e);
+                while let Some(s) = source {
+                    let text = s.to_string();
+                    // `Fit`'s message already ends with its source's.
+                    if !error.ends_with(&text) {
+                        error.push_str(": ");
+                        error.push_str(&text);
+                    }
+                    source = s.source();
+                }
+                FitStatus::Failed { error }
+            }
+        }
+    }
+}
+
+/// What a fit produced, for the record.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FitNote {
+    /// How the fit ended (a failed fit scores every trajectory 0).
+    #[serde(flatten)]
+    pub status: FitStatus,
+    /// RERL's regex (empty for the others and after a failed fit).
+    pub regex: String,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_round_trip_through_serde() {
+        for spec in [
+            ModelSpec::Rerl(RerlSpec::default()),
+            ModelSpec::LstmLm(LstmSpec::default()),
+            ModelSpec::LstmCls(LstmSpec::default()),
+            ModelSpec::LogisticRegression(LogisticSpec::default()),
+            ModelSpec::DecisionTree(NoSettings {}),
+            ModelSpec::RandomForest(ForestSpec::default()),
+            ModelSpec::Mlp(MlpSpec::default()),
+            ModelSpec::Random(NoSettings {}),
+        ] {
+            let json = serde_json::to_value(&spec).unwrap();
+            assert_eq!(json["model"], spec.name());
+            assert_eq!(serde_json::from_value::<ModelSpec>(json).unwrap(), spec);
+        }
+    }
+
+    #[test]
+    fn fit_status_keeps_the_old_record_shape() {
+        let ok = FitNote {
+            status: FitStatus::Ok,
+            regex: "I(W|S)*".into(),
+        };
+        let text = r#"{"regex":"I(W|S)*","status":"ok"}"#;
+        assert_eq!(serde_json::from_str::<FitNote>(text).unwrap(), ok);
+        let limit: FitStatus = Err(RewardError::Limit {
+            model: "RERL".into(),
+            stop: StopReason::Timeout,
+        })
+        .into();
+        assert_eq!(limit, FitStatus::Limit { stop: StopReason::Timeout });
+        let json = serde_json::to_string(&FitNote { status: limit, regex: String::new() }).unwrap();
+        assert!(json.contains(r#""status":"limit""#) && json.contains(r#""stop":"timeout""#));
+        let failed: FitStatus = Err(RewardError::fit("RERL", "a contradiction")).into();
+        assert_eq!(
+            failed,
+            FitStatus::Failed {
+                error: "RERL: fitting failed: a contradiction".into()
+            }
+        );
+    }
+
+    #[test]
+    fn resolve_spells_presets_out() {
+        let r = ModelSpec::Rerl(RerlSpec::default()).resolve().unwrap();
+        let ModelSpec::Rerl(r) = r else { panic!() };
+        assert_eq!(CostModel::parse(&r.cost).unwrap(), CostModel::table4());
+        assert!(r.cost.contains("symbol=10"));
+        let l = ModelSpec::LstmCls(LstmSpec::default()).resolve().unwrap();
+        assert_eq!(l, ModelSpec::LstmCls(LstmSpec { learning_rate: Some(0.001), ..LstmSpec::default() }));
+        assert!(ModelSpec::Rerl(RerlSpec { k: 0, ..RerlSpec::default() }).resolve().is_err());
+    }
+}

@@ -1,0 +1,231 @@
+//! `cargo xtask reproduce`: runs protocol specs (`experiments/<fig>/<name>.toml`) with
+//! `rerl-experiments`.
+//!
+//! `cargo xtask reproduce fig2` means `--spec experiments/fig2/paper.toml`, `--scale smoke`
+//! picks `smoke.toml`; `--spec FILE` runs any spec. Records go to
+//! `experiments/records/<figure>/<name>/` (both fields of the spec) or `OUT/<figure>/<name>/`
+//! with `--out OUT`.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use rerl_experiments::SpecFile;
+
+/// The figures of the paper, in the order `all` runs them.
+pub const FIGURES: [&str; 6] = ["fig2", "fig7", "fig3", "fig4", "fig6", "fig5"];
+
+/// What `reproduce` runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Target {
+    /// Figure 2.
+    Fig2,
+    /// Figure 3.
+    Fig3,
+    /// Figure 4.
+    Fig4,
+    /// Figure 5.
+    Fig5,
+    /// Figure 6.
+    Fig6,
+    /// Figure 7.
+    Fig7,
+    /// Every figure.
+    All,
+}
+
+impl Target {
+    /// The figure names.
+    pub fn figures(self) -> Vec<&'static str> {
+        match self {
+            Target::Fig2 => vec!["fig2"],
+            Target::Fig3 => vec!["fig3"],
+            Target::Fig4 => vec!["fig4"],
+            Target::Fig5 => vec!["fig5"],
+            Target::Fig6 => vec!["fig6"],
+            Target::Fig7 => vec!["fig7"],
+            Target::All => FIGURES.to_vec(),
+        }
+    }
+}
+
+/// Which of a figure's specs a figure name stands for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Scale {
+    /// `smoke.toml`: a few cells with short training, seconds end to end.
+    Smoke,
+    /// `paper.toml`: the paper's protocol.
+    Paper,
+}
+
+impl Scale {
+    /// "smoke" or "paper".
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Scale::Smoke => "smoke",
+            Scale::Paper => "paper",
+        }
+    }
+}
+
+/// Options of `cargo xtask reproduce`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Args {
+    /// A figure (its `paper.toml`, or `smoke.toml` with `--scale smoke`), or `all`.
+    #[arg(value_enum, required_unless_present = "spec", conflicts_with = "spec")]
+    pub target: Option<Target>,
+    /// A spec file to run.
+    #[arg(long)]
+    pub spec: Option<PathBuf>,
+    /// Which spec a figure name stands for.
+    #[arg(long, value_enum, default_value_t = Scale::Paper)]
+    pub scale: Scale,
+    /// Root folder of the records (default: experiments/records); a spec's records go to
+    /// OUT/<figure>/<name>/, and with OUT given its table and plots too.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Cells run in parallel (threads).
+    #[arg(long, default_value_t = 1)]
+    pub jobs: usize,
+    /// Run only the cells whose index modulo N is I (`I/N`), for array jobs; the shards write
+    /// their own files into one folder, and the last to finish draws the figure.
+    #[arg(long, value_parser = parse_shard)]
+    pub shard: Option<(usize, usize)>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+pub(crate) fn parse_shard(text: &str) -> Result<(usize, usize), String> {
+    let (i, n) = text
+        .split_once('/')
+        .ok_or_else(|| format!("{text:?}: expected I/N, for example 0/4"))?;
+    let i: usize = i
+        .trim()
+        .parse()
+        .map_err(|_| format!("{text:?}: I is not a number"))?;
+    let n: usize = n
+        .trim()
+        .parse()
+        .map_err(|_| format!("{text:?}: N is not a number"))?;
+    if n == 0 || i >= n {
+        return Err(format!("{text:?}: need 0 <= I < N"));
+    }
+    Ok((i, n))
+}
+
+/// The workspace root (xtask lives one level below it).
+pub fn repo_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
+}
+
+/// The spec file a figure name stands for.
+pub fn figure_spec(figure: &str, scale: Scale) -> PathBuf {
+    repo_root()
+        .join("experiments")
+        .join(figure)
+        .join(format!("{}.toml", scale.as_str()))
+}
+
+/// The spec files `args` names.
+pub fn spec_paths(target: Option<Target>, spec: Option<&Path>, scale: Scale) -> Vec<PathBuf> {
+    match (spec, target) {
+        (Some(path), _) => vec![path.to_path_buf()],
+        (None, Some(target)) => target.figures().into_iter().map(|f| figure_spec(f, scale)).collect(),
+        (None, None) => Vec::new(),
+    }
+}
+
+/// Where a spec's records and figures go: with `out`, `out/<figure>/<name>` for both; else the
+/// committed records folder and the spec's `figures` folder (default: the records folder).
+pub fn locations(spec: &SpecFile, out: Option<&Path>) -> (PathBuf, PathBuf) {
+    let root = repo_root();
+    match out {
+        Some(out) => {
+            let dir = spec.spec.records_dir(out);
+            (dir.clone(), dir)
+        }
+        None => {
+            let dir = spec.spec.records_dir(&root.join("experiments/records"));
+            let figures = spec.spec.figures.as_ref().map_or_else(|| dir.clone(), |f| root.join(f));
+            (dir, figures)
+        }
+    }
+}
+
+/// Reads a spec file; a bad spec is reported and exits with status 2.
+pub fn read_spec(path: &Path) -> SpecFile {
+    match SpecFile::read(path) {
+        Ok(spec) => spec,
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::exit(2);
+        }
+    }
+}
+
+/// Runs `cargo xtask reproduce`.
+pub fn run(args: Args) -> Result<()> {
+    for outcome in reproduce(&args)? {
+        println!(
+            "{}: {} cells ({} already recorded, {} run) in {:.1} s",
+            outcome.figure, outcome.summary.total, outcome.summary.skipped, outcome.summary.run, outcome.seconds
+        );
+        for path in outcome.written {
+            println!("  wrote {}", path.display());
+        }
+    }
+    Ok(())
+}
+
+/// Runs the specs of `args`; the library form of [`run`] (the tests call it).
+pub fn reproduce(args: &Args) -> Result<Vec<rerl_experiments::Outcome>> {
+    // Cells run on our own threads; candle's thread pool would only compete with them, and unset
+    // it re-reads /proc/cpuinfo on every matrix product (NOTES.md section 4).
+    if std::env::var_os("RAYON_NUM_THREADS").is_none() {
+        std::env::set_var("RAYON_NUM_THREADS", "1");
+    }
+    let mut outcomes = Vec::new();
+    for path in spec_paths(args.target, args.spec.as_deref(), args.scale) {
+        let spec = read_spec(&path);
+        let (records, figures) = locations(&spec, args.out.as_deref());
+        let outcome = rerl_experiments::reproduce(&rerl_experiments::Request {
+            spec: &spec,
+            records,
+            figures,
+            root: repo_root(),
+            jobs: args.jobs,
+            shard: args.shard,
+            quiet: args.quiet,
+        })
+        .with_context(|| format!("running {}", path.display()))?;
+        outcomes.push(outcome);
+    }
+    Ok(outcomes)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shard_syntax() {
+        assert_eq!(parse_shard("1/4"), Ok((1, 4)));
+        assert!(parse_shard("4/4").is_err());
+        assert!(parse_shard("0/0").is_err());
+        assert!(parse_shard("x").is_err());
+    }
+
+    #[test]
+    fn every_figure_has_a_paper_and_a_smoke_spec() {
+        for figure in FIGURES {
+            for scale in [Scale::Paper, Scale::Smoke] {
+                let path = figure_spec(figure, scale);
+                let spec = SpecFile::read(&path).unwrap_or_else(|e| panic!("{e}"));
+                assert_eq!(spec.spec.figure, figure, "{}", path.display());
+                assert_eq!(spec.spec.name, scale.as_str(), "{}", path.display());
+            }
+        }
+    }
+}
