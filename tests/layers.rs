@@ -14,10 +14,11 @@ const LAYERS: &[(&str, u32)] = &[
     ("rerl-envs", 1),
     ("rerl-reward", 2),
     ("rerl-baselines", 3),
-    ("rerl-cli", 4),
-    ("rerl-py", 4),
-    ("xtask", 4),
-    ("tests", 5),
+    ("rerl-experiments", 4),
+    ("rerl-cli", 5),
+    ("rerl-py", 5),
+    ("xtask", 5),
+    ("tests", 6),
 ];
 
 fn metadata() -> serde_json::Value {
@@ -149,6 +150,7 @@ const HOMES: &[(&str, &[(&str, Use)])] = &[
         &[
             ("rerl-envs", Use::Optional),
             ("rerl-baselines", Use::Dev),
+            ("rerl-experiments", Use::Any),
             ("xtask", Use::Any),
         ],
     ),

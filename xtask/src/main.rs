@@ -9,6 +9,7 @@ mod bench_rerl;
 mod bench_synth;
 mod data;
 mod plot;
+mod records;
 mod reproduce;
 mod test_cmd;
 
@@ -31,12 +32,16 @@ enum Command {
     /// Import external data sets.
     #[command(subcommand)]
     Data(Data),
-    /// Reproduce a figure of the paper (resumable sweep, records, table, plots).
+    /// Run a protocol spec (a figure of the paper, or any spec file): resumable sweep, records,
+    /// table, plots.
     Reproduce(reproduce::Args),
-    /// Redraw a figure's table and plots from its saved records.
+    /// Redraw a spec's table and plots from its saved records.
     Plot(plot::Args),
     /// Run every test, Rust and Python (`cargo test --workspace`, then pytest on the package).
     Test(test_cmd::Args),
+    /// Maintain records folders.
+    #[command(subcommand)]
+    Records(records::Command),
 }
 
 #[derive(Subcommand)]
@@ -64,5 +69,6 @@ fn main() -> anyhow::Result<()> {
         Command::Reproduce(args) => reproduce::run(args),
         Command::Plot(args) => plot::run(args),
         Command::Test(args) => test_cmd::run_tests(args),
+        Command::Records(command) => records::run(command),
     }
 }
