@@ -46,10 +46,12 @@ pub fn render(spec: &Spec, records: &[Record], figures: &Path) -> Result<Vec<Pat
     std::fs::create_dir_all(figures).map_err(ExperimentError::io(figures))?;
     let base = figures.join(&spec.figure);
     let title = spec.title.as_deref();
-    let fit = |c: &CellSpec| match c {
-        CellSpec::Bars(c) | CellSpec::DataEfficiency(c) => Some(c),
-        _ => None,
-    };
+    fn fit(c: &CellSpec) -> Option<&grid::FitCell> {
+        match c {
+            CellSpec::Bars(c) | CellSpec::DataEfficiency(c) => Some(c),
+            _ => None,
+        }
+    }
     match spec.protocol() {
         Protocol::Bars(p) => grid::render_bars(p, title, &measured(records, fit), &base),
         Protocol::DataEfficiency(_) => grid::render_data_efficiency(title, &measured(records, fit), &base),

@@ -8,7 +8,8 @@ use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::protocol::{Cell, RunContext};
+use crate::cell::RunContext;
+use crate::protocol::Cell;
 use crate::store::{Record, Store};
 use crate::{ExperimentError, Result};
 

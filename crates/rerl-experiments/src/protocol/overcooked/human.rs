@@ -24,7 +24,6 @@ use crate::aggregate::{estimate, format_ci, summarise, Table};
 use crate::cell::{nan, Measured, RunContext};
 use crate::chart::LineSeries;
 use crate::registry::{FitNote, Model, ModelInput, ModelSpec};
-use crate::seed::derive_seed;
 use crate::{ExperimentError, Result};
 
 /// The alphabet of Overcooked interaction strings.

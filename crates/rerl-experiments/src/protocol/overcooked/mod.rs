@@ -15,15 +15,13 @@ use rerl_baselines::{ClonedPolicy, CloningConfig};
 use rerl_envs::overcooked::human::load_trials;
 use rerl_envs::overcooked::{rollout, GreedyAgent, Layout, NoisyGreedyAgent, RandomAgent, RolloutConfig};
 use rerl_envs::{Overcooked, Policy};
-use rerl_eval::{average_precision, pr_auc_trapezoid};
-use rerl_lang::Alphabet;
 use rerl_reward::Labelled;
 use serde::{Deserialize, Serialize};
 
 use crate::aggregate::{document, estimate, format_ci, summarise, write_markdown, Table};
 use crate::cell::{nan, Keyed, Measured, RunContext};
 use crate::chart::{self, Layout as PlotLayout, LinePanel, LineSeries};
-use crate::registry::{FitNote, Model, ModelInput, ModelSpec};
+use crate::registry::{FitNote, ModelInput, ModelSpec};
 use crate::seed::derive_seed;
 use crate::check::{non_empty, positive, valid_models, Check};
 use crate::seed::hash_of;
