@@ -52,7 +52,11 @@ fn all_specs() -> Result<Vec<PathBuf>> {
 /// Runs `cargo xtask records`.
 pub fn run(command: Command) -> Result<()> {
     let Command::Migrate(args) = command;
-    let paths = if args.spec.is_empty() { all_specs()? } else { args.spec };
+    let paths = if args.spec.is_empty() {
+        all_specs()?
+    } else {
+        args.spec
+    };
     let root = args
         .records
         .unwrap_or_else(|| repo_root().join("experiments/records"));

@@ -132,7 +132,11 @@ pub fn figure_spec(figure: &str, scale: Scale) -> PathBuf {
 pub fn spec_paths(target: Option<Target>, spec: Option<&Path>, scale: Scale) -> Vec<PathBuf> {
     match (spec, target) {
         (Some(path), _) => vec![path.to_path_buf()],
-        (None, Some(target)) => target.figures().into_iter().map(|f| figure_spec(f, scale)).collect(),
+        (None, Some(target)) => target
+            .figures()
+            .into_iter()
+            .map(|f| figure_spec(f, scale))
+            .collect(),
         (None, None) => Vec::new(),
     }
 }
@@ -148,7 +152,11 @@ pub fn locations(spec: &SpecFile, out: Option<&Path>) -> (PathBuf, PathBuf) {
         }
         None => {
             let dir = spec.spec.records_dir(&root.join("experiments/records"));
-            let figures = spec.spec.figures.as_ref().map_or_else(|| dir.clone(), |f| root.join(f));
+            let figures = spec
+                .spec
+                .figures
+                .as_ref()
+                .map_or_else(|| dir.clone(), |f| root.join(f));
             (dir, figures)
         }
     }
@@ -170,7 +178,11 @@ pub fn run(args: Args) -> Result<()> {
     for outcome in reproduce(&args)? {
         println!(
             "{}: {} cells ({} already recorded, {} run) in {:.1} s",
-            outcome.figure, outcome.summary.total, outcome.summary.skipped, outcome.summary.run, outcome.seconds
+            outcome.figure,
+            outcome.summary.total,
+            outcome.summary.skipped,
+            outcome.summary.run,
+            outcome.seconds
         );
         for path in outcome.written {
             println!("  wrote {}", path.display());

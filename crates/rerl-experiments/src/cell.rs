@@ -84,7 +84,11 @@ impl RunContext {
     }
 
     /// The value cached under `key`, built by `make` the first time (one build at a time).
-    pub fn cached<T: Any + Send + Sync>(&self, key: &str, make: impl FnOnce() -> Result<T>) -> Result<Arc<T>> {
+    pub fn cached<T: Any + Send + Sync>(
+        &self,
+        key: &str,
+        make: impl FnOnce() -> Result<T>,
+    ) -> Result<Arc<T>> {
         let mut cache = self.cache.lock().map_err(|_| ExperimentError::Data {
             what: "the data-set cache".into(),
             detail: "a cell panicked while building a data set".into(),

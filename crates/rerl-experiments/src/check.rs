@@ -39,7 +39,10 @@ pub fn valid_models(key: &str, models: &[ModelSpec]) -> Check {
     for (i, model) in models.iter().enumerate() {
         model.resolve().map_err(|m| (format!("{key}[{i}]"), m))?;
         if !seen.insert(model.name()) {
-            return Err((format!("{key}[{i}]"), format!("model {} is listed twice", model.name())));
+            return Err((
+                format!("{key}[{i}]"),
+                format!("model {} is listed twice", model.name()),
+            ));
         }
     }
     Ok(())

@@ -13,7 +13,11 @@ use crate::{ExperimentError, Result};
 /// The records of `spec`'s current cells (same key and same cell hash), in file order; records
 /// of cells the spec no longer has (kept for provenance) are left out.
 pub fn current_records(spec: &Spec, records: Vec<Record>) -> Result<Vec<Record>> {
-    let hashes: HashMap<String, String> = expand(spec)?.into_iter().map(|c| (c.hash(), c.key)).map(|(h, k)| (k, h)).collect();
+    let hashes: HashMap<String, String> = expand(spec)?
+        .into_iter()
+        .map(|c| (c.hash(), c.key))
+        .map(|(h, k)| (k, h))
+        .collect();
     Ok(records
         .into_iter()
         .filter(|r| hashes.get(&r.key).is_some_and(|h| *h == r.cell_hash))
@@ -21,7 +25,10 @@ pub fn current_records(spec: &Spec, records: Vec<Record>) -> Result<Vec<Record>>
 }
 
 /// The records whose cell `pick` accepts, as typed cells with their metrics.
-fn measured<'a, T>(records: &'a [Record], pick: impl Fn(&'a CellSpec) -> Option<&'a T>) -> Vec<Measured<'a, T>> {
+fn measured<'a, T>(
+    records: &'a [Record],
+    pick: impl Fn(&'a CellSpec) -> Option<&'a T>,
+) -> Vec<Measured<'a, T>> {
     records
         .iter()
         .filter_map(|r| {

@@ -66,8 +66,8 @@ pub mod spec;
 pub mod store;
 pub mod world;
 
-pub use error::{ExperimentError, Result};
 pub use cell::RunContext;
+pub use error::{ExperimentError, Result};
 pub use figure::{current_records, render};
 pub use protocol::{expand, Cell, CellSpec, Metrics};
 pub use registry::{FitNote, FitStatus, ModelSpec};

@@ -169,7 +169,8 @@ pub fn previous_runs(path: &Path) -> Vec<Value> {
 /// Writes `manifest` to `path` atomically (temporary file, then rename).
 pub fn write(manifest: &Manifest, path: &Path) -> Result<()> {
     let tmp = path.with_extension("json.tmp");
-    std::fs::write(&tmp, serde_json::to_string_pretty(manifest)? + "\n").map_err(ExperimentError::io(&tmp))?;
+    std::fs::write(&tmp, serde_json::to_string_pretty(manifest)? + "\n")
+        .map_err(ExperimentError::io(&tmp))?;
     std::fs::rename(&tmp, path).map_err(ExperimentError::io(path))
 }
 

@@ -84,14 +84,28 @@ fn bad(path: &Path, line: usize, detail: String) -> ExperimentError {
 }
 
 /// Migrates one earlier record (as parsed JSON) to `cell`.
-fn migrate_record(old: &Map<String, Value>, cell: &Cell, spec: &Spec, path: &Path, line: usize) -> Result<Record> {
-    let field = |k: &str| old.get(k).ok_or_else(|| bad(path, line, format!("no field {k:?}")));
-    let seed = field("seed")?.as_u64().ok_or_else(|| bad(path, line, "seed is not a u64".into()))?;
+fn migrate_record(
+    old: &Map<String, Value>,
+    cell: &Cell,
+    spec: &Spec,
+    path: &Path,
+    line: usize,
+) -> Result<Record> {
+    let field = |k: &str| {
+        old.get(k)
+            .ok_or_else(|| bad(path, line, format!("no field {k:?}")))
+    };
+    let seed = field("seed")?
+        .as_u64()
+        .ok_or_else(|| bad(path, line, "seed is not a u64".into()))?;
     if seed != cell.seed {
         return Err(bad(
             path,
             line,
-            format!("key {}: recorded seed {seed}, the spec gives {}", cell.key, cell.seed),
+            format!(
+                "key {}: recorded seed {seed}, the spec gives {}",
+                cell.key, cell.seed
+            ),
         ));
     }
     let params: BTreeMap<String, Value> = serde_json::from_value(field("params")?.clone())
@@ -168,7 +182,11 @@ pub fn migrate_dir(dir: &Path, specs: &[Spec]) -> Result<Report> {
             let text = serde_json::to_string(&record)?;
             let back: Record = serde_json::from_str(&text)?;
             if Some(&back.metrics) != old.get("metrics") {
-                return Err(bad(&path, line, format!("key {key}: metrics changed in migration")));
+                return Err(bad(
+                    &path,
+                    line,
+                    format!("key {key}: metrics changed in migration"),
+                ));
             }
             out.push_str(&text);
             out.push('\n');

@@ -9,8 +9,8 @@
 use std::time::Duration;
 
 use rerl_baselines::{
-    ContextEncoder, DecisionTreeModel, LogisticRegressionModel, LstmCls, LstmClsConfig, LstmLm,
-    LstmLmConfig, MlpConfig, MlpModel, MomentumSgdConfig, RandomForestModel, RandomModel,
+    ContextEncoder, DecisionTreeModel, LogisticRegressionModel, LstmCls, LstmClsConfig, LstmLm, LstmLmConfig,
+    MlpConfig, MlpModel, MomentumSgdConfig, RandomForestModel, RandomModel,
 };
 use rerl_lang::{Alphabet, CostModel};
 use rerl_reward::{Labelled, Rerl, RerlConfig, RewardError, RewardModel};
@@ -197,11 +197,17 @@ impl ModelSpec {
                 })
             }
             ModelSpec::LstmLm(l) => ModelSpec::LstmLm(LstmSpec {
-                learning_rate: Some(l.learning_rate.unwrap_or(LstmLmConfig::default().sgd.learning_rate)),
+                learning_rate: Some(
+                    l.learning_rate
+                        .unwrap_or(LstmLmConfig::default().sgd.learning_rate),
+                ),
                 ..l.clone()
             }),
             ModelSpec::LstmCls(l) => ModelSpec::LstmCls(LstmSpec {
-                learning_rate: Some(l.learning_rate.unwrap_or(LstmClsConfig::default().sgd.learning_rate)),
+                learning_rate: Some(
+                    l.learning_rate
+                        .unwrap_or(LstmClsConfig::default().sgd.learning_rate),
+                ),
                 ..l.clone()
             }),
             other => other.clone(),
@@ -312,7 +318,11 @@ impl Model {
         let inner = self.as_dyn_mut();
         let outcome = if refit { inner.refit(data) } else { inner.fit(data) };
         let status = FitStatus::from(outcome);
-        let regex = if status.is_ok() { self.regex() } else { String::new() };
+        let regex = if status.is_ok() {
+            self.regex()
+        } else {
+            String::new()
+        };
         FitNote { status, regex }
     }
 
@@ -421,8 +431,17 @@ mod tests {
             stop: StopReason::Timeout,
         })
         .into();
-        assert_eq!(limit, FitStatus::Limit { stop: StopReason::Timeout });
-        let json = serde_json::to_string(&FitNote { status: limit, regex: String::new() }).unwrap();
+        assert_eq!(
+            limit,
+            FitStatus::Limit {
+                stop: StopReason::Timeout
+            }
+        );
+        let json = serde_json::to_string(&FitNote {
+            status: limit,
+            regex: String::new(),
+        })
+        .unwrap();
         assert!(json.contains(r#""status":"limit""#) && json.contains(r#""stop":"timeout""#));
         let failed: FitStatus = Err(RewardError::fit("RERL", "a contradiction")).into();
         assert_eq!(
@@ -440,7 +459,18 @@ mod tests {
         assert_eq!(CostModel::parse(&r.cost).unwrap(), CostModel::table4());
         assert!(r.cost.contains("symbol=10"));
         let l = ModelSpec::LstmCls(LstmSpec::default()).resolve().unwrap();
-        assert_eq!(l, ModelSpec::LstmCls(LstmSpec { learning_rate: Some(0.001), ..LstmSpec::default() }));
-        assert!(ModelSpec::Rerl(RerlSpec { k: 0, ..RerlSpec::default() }).resolve().is_err());
+        assert_eq!(
+            l,
+            ModelSpec::LstmCls(LstmSpec {
+                learning_rate: Some(0.001),
+                ..LstmSpec::default()
+            })
+        );
+        assert!(ModelSpec::Rerl(RerlSpec {
+            k: 0,
+            ..RerlSpec::default()
+        })
+        .resolve()
+        .is_err());
     }
 }

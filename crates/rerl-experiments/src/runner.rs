@@ -50,7 +50,12 @@ pub fn shard_slice(cells: &[Cell], shard: Option<(usize, usize)>) -> Vec<&Cell> 
 
 /// Runs every cell of this shard that `store` lacks. The first failing cell stops the run (cells
 /// already running finish and are recorded); its error names the cell.
-pub fn run_cells(cells: &[Cell], store: &Store, context: &RunContext, options: &RunOptions) -> Result<RunSummary> {
+pub fn run_cells(
+    cells: &[Cell],
+    store: &Store,
+    context: &RunContext,
+    options: &RunOptions,
+) -> Result<RunSummary> {
     let slice = shard_slice(cells, options.shard);
     let total = slice.len();
     let pending: Vec<&Cell> = slice.into_iter().filter(|c| !store.is_done(&c.key)).collect();
@@ -60,9 +65,9 @@ pub fn run_cells(cells: &[Cell], store: &Store, context: &RunContext, options: &
     if options.quiet || !std::io::stderr().is_terminal() {
         bar.set_draw_target(ProgressDrawTarget::hidden());
     }
-    if let Ok(style) =
-        ProgressStyle::with_template("{prefix} [{elapsed_precise}] {wide_bar} {pos}/{len} cells (ETA {eta}) {msg}")
-    {
+    if let Ok(style) = ProgressStyle::with_template(
+        "{prefix} [{elapsed_precise}] {wide_bar} {pos}/{len} cells (ETA {eta}) {msg}",
+    ) {
         bar.set_style(style);
     }
     bar.set_prefix(format!("{} {}", options.figure, options.name));

@@ -132,12 +132,11 @@ impl Spec {
                 },
             }
         })?;
-        spec.validate()
-            .map_err(|(key, message)| ExperimentError::Spec {
-                file: file.to_path_buf(),
-                key: Some(key),
-                message,
-            })?;
+        spec.validate().map_err(|(key, message)| ExperimentError::Spec {
+            file: file.to_path_buf(),
+            key: Some(key),
+            message,
+        })?;
         Ok(spec)
     }
 

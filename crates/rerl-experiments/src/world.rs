@@ -210,15 +210,21 @@ mod tests {
             station_visits: 1,
             ..WorldOptions::default()
         };
-        let (trajectories, _) = c1.test_environment(5, &WorldOptions {
-            test_environments: TestEnvironments::First,
-            ..one.clone()
-        })?;
+        let (trajectories, _) = c1.test_environment(
+            5,
+            &WorldOptions {
+                test_environments: TestEnvironments::First,
+                ..one.clone()
+            },
+        )?;
         assert!(trajectories.iter().all(|t| t.matches('S').count() <= 1));
-        let (two, _) = c1.test_environment(5, &WorldOptions {
-            test_environments: TestEnvironments::First,
-            ..WorldOptions::default()
-        })?;
+        let (two, _) = c1.test_environment(
+            5,
+            &WorldOptions {
+                test_environments: TestEnvironments::First,
+                ..WorldOptions::default()
+            },
+        )?;
         assert!(two.iter().any(|t| t.matches('S').count() == 2));
         Ok(())
     }

@@ -15,7 +15,12 @@ fn smoke(figure: &str) -> SpecFile {
 }
 
 /// Runs `spec` into `out/<figure>/<name>`, figures beside the records.
-fn run(spec: &SpecFile, out: &Path, jobs: usize, shard: Option<(usize, usize)>) -> rerl_experiments::Result<Outcome> {
+fn run(
+    spec: &SpecFile,
+    out: &Path,
+    jobs: usize,
+    shard: Option<(usize, usize)>,
+) -> rerl_experiments::Result<Outcome> {
     std::env::set_var("RAYON_NUM_THREADS", "1");
     let dir = spec.spec.records_dir(out);
     reproduce(&Request {
@@ -102,7 +107,9 @@ fn a_changed_spec_runs_and_records_the_change() {
         .collect();
     assert!(!rerl.is_empty());
     for record in rerl {
-        let rerl_experiments::CellSpec::Bars(cell) = &record.params else { panic!() };
+        let rerl_experiments::CellSpec::Bars(cell) = &record.params else {
+            panic!()
+        };
         let ModelSpec::Rerl(r) = &cell.model else { panic!() };
         assert_eq!(r.k, 3);
     }
@@ -118,20 +125,34 @@ fn a_changed_cell_under_a_recorded_key_is_refused() {
     let dir = spec.spec.records_dir(out.path());
     let before = std::fs::read_to_string(dir.join("records.jsonl")).unwrap();
     let path = out.path().join("changed.toml");
-    std::fs::write(&path, spec.text.replacen("time_limit_s = 60", "time_limit_s = 30", 1)).unwrap();
+    std::fs::write(
+        &path,
+        spec.text.replacen("time_limit_s = 60", "time_limit_s = 30", 1),
+    )
+    .unwrap();
     let changed = SpecFile::read(&path).unwrap();
     match run(&changed, out.path(), 1, None) {
         Err(e @ ExperimentError::Refused { .. }) => {
             let message = e.to_string();
             assert!(message.contains("fig7/n1/n3/train0/RERL"), "{message}");
-            assert!(message.contains("\"time_limit_s\":60") && message.contains("\"time_limit_s\":30"), "{message}");
+            assert!(
+                message.contains("\"time_limit_s\":60") && message.contains("\"time_limit_s\":30"),
+                "{message}"
+            );
         }
         other => panic!("expected a refusal, got {other:?}"),
     }
-    assert_eq!(std::fs::read_to_string(dir.join("records.jsonl")).unwrap(), before);
+    assert_eq!(
+        std::fs::read_to_string(dir.join("records.jsonl")).unwrap(),
+        before
+    );
     // Adding a model reuses the recorded cells and runs only the new ones.
     let path = out.path().join("more.toml");
-    std::fs::write(&path, format!("{}\n[[bars.models]]\nmodel = \"Random\"\n", spec.text)).unwrap();
+    std::fs::write(
+        &path,
+        format!("{}\n[[bars.models]]\nmodel = \"Random\"\n", spec.text),
+    )
+    .unwrap();
     let more = run(&SpecFile::read(&path).unwrap(), out.path(), 1, None).unwrap();
     assert_eq!((more.summary.skipped, more.summary.run), (3, 1));
 }
@@ -172,5 +193,8 @@ fn two_shards_merge_into_the_unsharded_figure() {
     assert_eq!(first.summary.run + second.summary.run, 3);
     let md = |dir: &Path| std::fs::read_to_string(spec.spec.records_dir(dir).join("fig7.md")).unwrap();
     assert_eq!(md(sharded.path()), md(whole.path()));
-    assert_eq!(comparable(&spec.spec.records_dir(sharded.path())), comparable(&spec.spec.records_dir(whole.path())));
+    assert_eq!(
+        comparable(&spec.spec.records_dir(sharded.path())),
+        comparable(&spec.spec.records_dir(whole.path()))
+    );
 }

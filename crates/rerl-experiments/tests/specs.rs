@@ -28,7 +28,11 @@ fn the_committed_records_hold_every_paper_cell() {
         let records = load_records(&dir).unwrap_or_else(|e| panic!("{e}"));
         let cells = expand(&spec).unwrap();
         let current = current_records(&spec, records.clone()).unwrap();
-        assert_eq!(current.len(), cells.len(), "{figure}: cells without a current record");
+        assert_eq!(
+            current.len(),
+            cells.len(),
+            "{figure}: cells without a current record"
+        );
         for cell in &cells {
             let record = records.iter().find(|r| r.key == cell.key).unwrap();
             assert_eq!(record.seed, cell.seed, "{}", cell.key);
@@ -63,7 +67,10 @@ fn migration_keeps_every_metric() {
             assert_eq!(o["millis"], n.millis);
             let params: serde_json::Map<String, serde_json::Value> =
                 serde_json::from_value(o["params"].clone()).unwrap();
-            assert_eq!(params.into_iter().collect::<std::collections::BTreeMap<_, _>>(), legacy_params(&n.params));
+            assert_eq!(
+                params.into_iter().collect::<std::collections::BTreeMap<_, _>>(),
+                legacy_params(&n.params)
+            );
             let cell = cells.iter().find(|c| c.key == n.key).unwrap();
             assert_eq!(n.cell_hash, cell.hash());
         }
@@ -79,8 +86,14 @@ fn migration_refuses_a_mismatch() {
     let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/legacy");
     let text = std::fs::read_to_string(fixtures.join("fig2.jsonl")).unwrap();
     let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("records.jsonl"), text.replacen("\"n\":3", "\"n\":5", 1)).unwrap();
-    let err = migrate_dir(dir.path(), &[spec("fig2", "paper")]).unwrap_err().to_string();
+    std::fs::write(
+        dir.path().join("records.jsonl"),
+        text.replacen("\"n\":3", "\"n\":5", 1),
+    )
+    .unwrap();
+    let err = migrate_dir(dir.path(), &[spec("fig2", "paper")])
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("records.jsonl:1") && err.contains("differ"), "{err}");
 }
 
@@ -88,7 +101,9 @@ fn parse_error(text: &str) -> (Option<String>, String) {
     match Spec::parse(text, Path::new("experiments/x/bad.toml")) {
         Err(e @ ExperimentError::Spec { .. }) => {
             let message = e.to_string();
-            let ExperimentError::Spec { key, file, .. } = e else { unreachable!() };
+            let ExperimentError::Spec { key, file, .. } = e else {
+                unreachable!()
+            };
             assert_eq!(file, Path::new("experiments/x/bad.toml"));
             assert!(message.starts_with("experiments/x/bad.toml: "), "{message}");
             (key, message)
@@ -140,8 +155,16 @@ fn bad_specs_name_the_key_and_the_file() {
 #[test]
 fn the_spec_hash_ignores_comments_and_layout() {
     let a = Spec::parse(GOOD, Path::new("a.toml")).unwrap();
-    let b = Spec::parse(&format!("# a comment\n{}", GOOD.replace("runs = 1", "runs   =   1 # one")), Path::new("b.toml")).unwrap();
+    let b = Spec::parse(
+        &format!("# a comment\n{}", GOOD.replace("runs = 1", "runs   =   1 # one")),
+        Path::new("b.toml"),
+    )
+    .unwrap();
     assert_eq!(a.hash(), b.hash());
-    let c = Spec::parse(&GOOD.replace("epsilon = 0.1", "epsilon = 0.2"), Path::new("c.toml")).unwrap();
+    let c = Spec::parse(
+        &GOOD.replace("epsilon = 0.1", "epsilon = 0.2"),
+        Path::new("c.toml"),
+    )
+    .unwrap();
     assert_ne!(a.hash(), c.hash());
 }

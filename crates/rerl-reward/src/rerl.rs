@@ -160,16 +160,13 @@ impl Rerl {
     /// Makes `solutions` (cheapest first) the posterior, compiled over `alphabet`.
     fn install(&mut self, alphabet: Alphabet, solutions: Vec<Solution>) -> Result<(), RewardError> {
         if solutions.is_empty() {
-            return Err(self.fit_error("no regex given".into()));
+            return Err(self.fit_error("no regex given"));
         }
         let costs: Vec<Cost> = solutions.iter().map(|s| s.cost).collect();
         let weights = posterior_weights(&costs);
         let mut members = Vec::with_capacity(costs.len());
         for (solution, weight) in solutions.into_iter().zip(weights) {
-            let dfa = solution
-                .regex
-                .compile(&alphabet)
-                .map_err(|e| self.fit_error(e.to_string()))?;
+            let dfa = solution.regex.compile(&alphabet).map_err(|e| self.fit_error(e))?;
             members.push(Member {
                 regex: solution.regex,
                 cost: solution.cost,

@@ -31,10 +31,7 @@ impl Tree {
     /// The tree of `data`; a string labelled both ways is an error naming it.
     pub(crate) fn build(model: &str, data: &[Labelled]) -> Result<Tree, RewardError> {
         if data.is_empty() {
-            return Err(RewardError::Fit {
-                model: model.to_string(),
-                reason: "no training data".into(),
-            });
+            return Err(RewardError::fit(model, "no training data"));
         }
         let mut order: Vec<&Labelled> = data.iter().collect();
         order.sort_by_key(|l| l.trajectory.chars().count());
@@ -56,13 +53,13 @@ impl Tree {
             match tree.nodes[at].label {
                 None => tree.nodes[at].label = Some(sample.label),
                 Some(label) if label != sample.label => {
-                    return Err(RewardError::Fit {
-                        model: model.to_string(),
-                        reason: format!(
+                    return Err(RewardError::fit(
+                        model,
+                        format!(
                             "trajectory {:?} is labelled both positive and negative",
                             sample.trajectory
                         ),
-                    })
+                    ))
                 }
                 Some(_) => {}
             }

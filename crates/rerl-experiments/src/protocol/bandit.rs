@@ -16,9 +16,9 @@ use serde::{Deserialize, Serialize};
 use crate::aggregate::{document, estimate, write_markdown, Table};
 use crate::cell::{Keyed, Measured};
 use crate::chart::{self, Layout, LinePanel, LineSeries};
+use crate::check::{non_empty, positive, valid_models, Check};
 use crate::registry::{Model, ModelInput, ModelSpec};
 use crate::seed::derive_seed;
-use crate::check::{non_empty, positive, valid_models, Check};
 use crate::{ExperimentError, Result};
 
 /// `[bandit]`: the protocol of figure 6.
@@ -65,7 +65,10 @@ impl BanditSpec {
         non_empty("ks", &self.ks)?;
         for &k in &self.ks {
             if !(1..=ARMS.len()).contains(&k) {
-                return Err(("ks".into(), format!("{k} arms: between 1 and {} (Table 1)", ARMS.len())));
+                return Err((
+                    "ks".into(),
+                    format!("{k} arms: between 1 and {} (Table 1)", ARMS.len()),
+                ));
             }
         }
         positive("rounds_per_arm", self.rounds_per_arm)?;
@@ -136,7 +139,11 @@ impl Arm {
         self.data.push(Labelled::new(context, reward));
         if skip_consistent
             && self.fitted
-            && self.model.as_dyn().score(context).is_ok_and(|s| (s >= 0.5) == reward)
+            && self
+                .model
+                .as_dyn()
+                .score(context)
+                .is_ok_and(|s| (s >= 0.5) == reward)
         {
             return;
         }
@@ -296,7 +303,10 @@ pub fn render(
             });
         }
         panels.push(LinePanel {
-            title: format!("k = {k} arms, T = {}", rounds_per_arm.get(&k).copied().unwrap_or(0) * k),
+            title: format!(
+                "k = {k} arms, T = {}",
+                rounds_per_arm.get(&k).copied().unwrap_or(0) * k
+            ),
             x_label: format!("round (end of each window of m = {window})"),
             y_label: "average regret".into(),
             series,

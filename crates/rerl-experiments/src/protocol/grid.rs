@@ -12,9 +12,9 @@ use serde::{Deserialize, Serialize};
 use crate::aggregate::{document, estimate, format_ci, summarise, write_markdown, Table};
 use crate::cell::{nan, Keyed, Measured};
 use crate::chart::{self, BarPanel, Layout, LinePanel, LineSeries};
+use crate::check::{known_tasks, non_empty, positive, valid_models, Check};
 use crate::registry::{FitNote, Model, ModelInput, ModelSpec};
 use crate::seed::derive_seed;
-use crate::check::{known_tasks, non_empty, positive, valid_models, Check};
 use crate::world::{GridTask, WorldOptions, TABLE3, TABLE5};
 use crate::Result;
 
@@ -184,7 +184,16 @@ impl InteractiveSpec {
                 let base = env_key(figure, task_id, run);
                 for model in &self.models {
                     let key = format!("{figure}/{task_id}/run{run}/{}", model.name());
-                    let fit = FitCell::new(&task, self.n, run, None, model, (figure_seed, &base), self.rounds, &self.world);
+                    let fit = FitCell::new(
+                        &task,
+                        self.n,
+                        run,
+                        None,
+                        model,
+                        (figure_seed, &base),
+                        self.rounds,
+                        &self.world,
+                    );
                     cells.push(Keyed {
                         seed: derive_seed(figure_seed, &key),
                         key,
@@ -261,7 +270,13 @@ impl FitCell {
         let task = GridTask::get(&self.task)?;
         let demos = task.demonstrations(self.n, self.env_seed, &self.world_options)?;
         let alphabet = task.alphabet();
-        let model = self.model.build(&ModelInput { alphabet: &alphabet, contexts: &[] }, seed)?;
+        let model = self.model.build(
+            &ModelInput {
+                alphabet: &alphabet,
+                contexts: &[],
+            },
+            seed,
+        )?;
         Ok((task, demos, model))
     }
 
@@ -574,6 +589,7 @@ pub fn render_bars(
 
 // ---------------------------------------------------------------- figure 3
 
+/// Draws the data-efficiency figure (AP against the number of demonstrations) of `records` under `base`.
 pub fn render_data_efficiency(
     title: Option<&str>,
     records: &[Measured<'_, FitCell>],

@@ -80,7 +80,10 @@ fn load_windows(path: &Path, layout: &str, window: u32) -> Result<Vec<Labelled>>
     if !path.exists() {
         return Err(ExperimentError::Data {
             what: "fig5 human trials".into(),
-            detail: format!("{} is missing (run `cargo xtask data overcooked`)", path.display()),
+            detail: format!(
+                "{} is missing (run `cargo xtask data overcooked`)",
+                path.display()
+            ),
         });
     }
     let trials = load_trials(path)?;
@@ -114,7 +117,13 @@ impl HumanCell {
         )?;
         let demos = balanced_sample(&data.train, self.count, self.demo_seed);
         let alphabet = alphabet()?;
-        let mut model = self.model.build(&ModelInput { alphabet: &alphabet, contexts: &[] }, seed)?;
+        let mut model = self.model.build(
+            &ModelInput {
+                alphabet: &alphabet,
+                contexts: &[],
+            },
+            seed,
+        )?;
         let fit = model.fit(&demos, false);
         let (ap, trapezoid) = auc(&model, &fit, &data.test)?;
         Ok(HumanMetrics {

@@ -21,9 +21,9 @@ use serde::{Deserialize, Serialize};
 use crate::aggregate::{document, estimate, format_ci, summarise, write_markdown, Table};
 use crate::cell::{nan, Keyed, Measured, RunContext};
 use crate::chart::{self, Layout as PlotLayout, LinePanel, LineSeries};
+use crate::check::{non_empty, positive, valid_models, Check};
 use crate::registry::{FitNote, ModelInput, ModelSpec};
 use crate::seed::derive_seed;
-use crate::check::{non_empty, positive, valid_models, Check};
 use crate::seed::hash_of;
 use crate::{ExperimentError, Result};
 
@@ -222,7 +222,8 @@ fn layout(name: &str) -> Result<Layout> {
     if name != "cramped_room" {
         return Err(ExperimentError::Data {
             what: format!("layout {name}"),
-            detail: "only cramped_room is built in; set RERL_DATA to the folder with overcooked/layouts/".into(),
+            detail: "only cramped_room is built in; set RERL_DATA to the folder with overcooked/layouts/"
+                .into(),
         });
     }
     Ok(Layout::from_rows(name, &CRAMPED_ROOM)?)
@@ -433,9 +434,19 @@ impl RolloutCell {
             data_set(&self.data, context)
         })?;
         let mut rng = ChaCha8Rng::seed_from_u64(self.demo_seed);
-        let demos: Vec<Labelled> = data.train.choose_multiple(&mut rng, self.count).cloned().collect();
+        let demos: Vec<Labelled> = data
+            .train
+            .choose_multiple(&mut rng, self.count)
+            .cloned()
+            .collect();
         let alphabet = human::alphabet()?;
-        let mut model = self.model.build(&ModelInput { alphabet: &alphabet, contexts: &[] }, seed)?;
+        let mut model = self.model.build(
+            &ModelInput {
+                alphabet: &alphabet,
+                contexts: &[],
+            },
+            seed,
+        )?;
         let fit = model.fit(&demos, false);
         let mut test = data.test.clone();
         test.extend(data.heuristic.iter().cloned());
