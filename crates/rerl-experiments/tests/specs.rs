@@ -57,6 +57,13 @@ fn migration_keeps_every_metric() {
         let report = migrate_dir(dir.path(), &specs).unwrap_or_else(|e| panic!("{figure}: {e}"));
         let old: Vec<serde_json::Value> = text.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
         assert_eq!(report.migrated, old.len());
+        // A key recorded twice (a cell rerun before the store skipped recorded keys) is read
+        // back once, from its first line.
+        let mut keys = std::collections::BTreeSet::new();
+        let old: Vec<serde_json::Value> = old
+            .into_iter()
+            .filter(|o| keys.insert(o["key"].as_str().unwrap().to_string()))
+            .collect();
         let new = load_records(dir.path()).unwrap();
         assert_eq!(new.len(), old.len());
         let cells: Vec<_> = specs.iter().flat_map(|s| expand(s).unwrap()).collect();
@@ -76,7 +83,7 @@ fn migration_keeps_every_metric() {
         }
         // A second migration changes nothing.
         let again = migrate_dir(dir.path(), &specs).unwrap();
-        assert_eq!((again.migrated, again.current), (0, old.len()));
+        assert_eq!((again.migrated, again.current), (0, text.lines().count()));
     }
 }
 
