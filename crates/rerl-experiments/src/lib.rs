@@ -47,6 +47,9 @@
 //! Layer: above `rerl-baselines`, `rerl-reward`, `rerl-eval` and `rerl-envs`; `xtask` is its
 //! command line (`cargo xtask reproduce`, `cargo xtask plot`, `cargo xtask records migrate`).
 
+// ExperimentError carries whole cells and paths for its messages; it is returned only on the
+// cold path of a failed run, so its size does not matter.
+#![allow(clippy::result_large_err)]
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 

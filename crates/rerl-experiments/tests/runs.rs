@@ -1,5 +1,7 @@
 //! Running specs end to end: smoke specs, resuming, the refusal to mix cells, the lock, shards.
 
+#![allow(clippy::result_large_err)] // ExperimentError: see the crate's lib.rs
+
 use std::path::{Path, PathBuf};
 
 use rerl_experiments::protocol::grid::BarsMetrics;
