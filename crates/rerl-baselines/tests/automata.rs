@@ -109,7 +109,7 @@ impl Naive {
         self.prefixes
             .iter()
             .find(|p| {
-                p.chars().last() == Some(symbol) && {
+                p.ends_with(symbol) && {
                     let parent: String = p.chars().take(p.chars().count() - 1).collect();
                     Self::find(block, &parent) == Self::find(block, state)
                 }
@@ -217,7 +217,8 @@ proptest! {
         let mut shuffled = data.clone();
         shuffled.rotate_left((seed as usize) % data.len());
         shuffled.reverse();
-        for order in [MergeOrder::ShortLex] {
+        {
+            let order = MergeOrder::ShortLex;
             let (a, sa) = Rpni::new(RpniConfig { order }).learn(&data).unwrap();
             let (b, sb) = Rpni::new(RpniConfig { order }).learn(&shuffled).unwrap();
             prop_assert_eq!(sa, sb);
