@@ -9,8 +9,9 @@
 use std::time::Duration;
 
 use rerl_baselines::{
-    ContextEncoder, DecisionTreeModel, LogisticRegressionModel, LstmCls, LstmClsConfig, LstmLm, LstmLmConfig,
-    MlpConfig, MlpModel, MomentumSgdConfig, RandomForestModel, RandomModel,
+    ContextEncoder, DecisionTreeModel, Edsm, EdsmConfig, LogisticRegressionModel, LstmCls, LstmClsConfig,
+    LstmLm, LstmLmConfig, MergeOrder, MlpConfig, MlpModel, MomentumSgdConfig, RandomForestModel,
+    RandomModel, Rpni, RpniConfig,
 };
 use rerl_lang::{Alphabet, CostModel};
 use rerl_reward::{Labelled, Rerl, RerlConfig, RewardError, RewardModel};
@@ -47,6 +48,12 @@ pub enum ModelSpec {
     /// Uniformly random scores.
     #[serde(rename = "Random")]
     Random(NoSettings),
+    /// RPNI: a DFA learned by red-blue state merging (scores 1 where it accepts, else 0).
+    #[serde(rename = "RPNI")]
+    Rpni(AutomatonSpec),
+    /// EDSM: a DFA learned by evidence-driven state merging (scores 1 where it accepts, else 0).
+    #[serde(rename = "EDSM")]
+    Edsm(AutomatonSpec),
 }
 
 /// RERL's settings.
@@ -153,6 +160,34 @@ impl Default for MlpSpec {
     }
 }
 
+/// The settings of the state-merging DFA learners (RPNI, EDSM).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AutomatonSpec {
+    /// The merge order: `shortlex` (the published algorithm) or `first_seen` (AALpy 2.0's).
+    pub order: MergeOrderSpec,
+}
+
+/// [`MergeOrder`] as a spec file spells it.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MergeOrderSpec {
+    /// Length-lexicographic order of the states' strings (the published algorithm).
+    #[default]
+    Shortlex,
+    /// AALpy 2.0's order: by length, ties in the order the states were met.
+    FirstSeen,
+}
+
+impl From<MergeOrderSpec> for MergeOrder {
+    fn from(order: MergeOrderSpec) -> MergeOrder {
+        match order {
+            MergeOrderSpec::Shortlex => MergeOrder::ShortLex,
+            MergeOrderSpec::FirstSeen => MergeOrder::FirstSeen,
+        }
+    }
+}
+
 /// A model without settings.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -179,6 +214,8 @@ impl ModelSpec {
             ModelSpec::RandomForest(_) => "Random forest",
             ModelSpec::Mlp(_) => "MLP",
             ModelSpec::Random(_) => "Random",
+            ModelSpec::Rpni(_) => "RPNI",
+            ModelSpec::Edsm(_) => "EDSM",
         }
     }
 
@@ -271,6 +308,12 @@ impl ModelSpec {
                 },
             ))),
             ModelSpec::Random(_) => Model::Other(Box::new(RandomModel::new(seed))),
+            ModelSpec::Rpni(a) => Model::Other(Box::new(Rpni::new(RpniConfig {
+                order: a.order.into(),
+            }))),
+            ModelSpec::Edsm(a) => Model::Other(Box::new(Edsm::new(EdsmConfig {
+                order: a.order.into(),
+            }))),
         })
     }
 }
@@ -411,6 +454,10 @@ mod tests {
             ModelSpec::RandomForest(ForestSpec::default()),
             ModelSpec::Mlp(MlpSpec::default()),
             ModelSpec::Random(NoSettings {}),
+            ModelSpec::Rpni(AutomatonSpec::default()),
+            ModelSpec::Edsm(AutomatonSpec {
+                order: MergeOrderSpec::FirstSeen,
+            }),
         ] {
             let json = serde_json::to_value(&spec).unwrap();
             assert_eq!(json["model"], spec.name());

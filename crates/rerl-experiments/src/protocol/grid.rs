@@ -556,6 +556,14 @@ pub fn render_bars(
             values,
         });
     }
+    let mut worlds: Vec<&String> = panel_keys.iter().map(|(w, _)| w).collect();
+    worlds.dedup();
+    for world in worlds {
+        sections.push((
+            format!("{}, every 2N pooled", world_title(world)),
+            world_summary(&buckets, world, &models, &tasks),
+        ));
+    }
     let title = title.unwrap_or("AUC per task, 2N training demonstrations");
     let columns = 3;
     let legend: Vec<(String, usize, bool)> = models
@@ -587,10 +595,63 @@ pub fn render_bars(
     Ok(written)
 }
 
+/// One world's models over every task, N and run: mean AP with its 95% interval, and the tasks
+/// each model wins (highest mean AP over the task's runs of every N; a tie counts for each).
+fn world_summary(buckets: &Buckets, world: &str, models: &[String], tasks: &[String]) -> String {
+    let pooled = |model: &str, task: Option<&str>| -> Vec<f64> {
+        buckets
+            .ap
+            .iter()
+            .filter(|((w, _, t, m), _)| w == world && m == model && task.is_none_or(|task| t == task))
+            .flat_map(|(_, v)| v.iter().copied())
+            .collect()
+    };
+    let world_tasks: Vec<&String> = tasks
+        .iter()
+        .filter(|t| buckets.ap.keys().any(|(w, _, bt, _)| w == world && &bt == t))
+        .collect();
+    let mut wins = vec![0usize; models.len()];
+    for task in &world_tasks {
+        let means: Vec<f64> = models
+            .iter()
+            .map(|m| summarise(&pooled(m, Some(task))).mean)
+            .collect();
+        let best = means.iter().copied().filter(|v| v.is_finite()).fold(f64::NEG_INFINITY, f64::max);
+        for (w, mean) in wins.iter_mut().zip(&means) {
+            if best.is_finite() && *mean == best {
+                *w += 1;
+            }
+        }
+    }
+    let mut table = Table::new(["model", "mean AP", "95% interval", "tasks won", "n"]);
+    for (model, won) in models.iter().zip(&wins) {
+        let ci = summarise(&pooled(model, None));
+        let interval = if ci.half_width.is_finite() {
+            format!("[{:.3}, {:.3}]", ci.mean - ci.half_width, ci.mean + ci.half_width)
+        } else {
+            "–".to_string()
+        };
+        let mean = if ci.mean.is_finite() {
+            format!("{:.3}", ci.mean)
+        } else {
+            "–".to_string()
+        };
+        table.row([
+            model.clone(),
+            mean,
+            interval,
+            format!("{won} of {}", world_tasks.len()),
+            ci.n.to_string(),
+        ]);
+    }
+    table.to_markdown()
+}
+
 // ---------------------------------------------------------------- figure 3
 
 /// Draws the data-efficiency figure (AP against the number of demonstrations) of `records` under `base`.
 pub fn render_data_efficiency(
+    spec: &DataEfficiencySpec,
     title: Option<&str>,
     records: &[Measured<'_, FitCell>],
     base: &Path,
@@ -611,6 +672,12 @@ pub fn render_data_efficiency(
         demos.entry(key).or_default().push(m.demos as f64);
     }
     let tasks = ordered_tasks(records.iter().map(|r| r.cell));
+    let models = ordered_models(&spec.models, records.iter().map(|r| r.cell));
+    // Colours: RERL 1x keeps the palette's first, RERL 2x its fourth (as before the registry
+    // grew); the curves take the others in legend order.
+    let curve_colours = [1, 2, 4, 5, 6, 7];
+    let colour_of = |i: usize| curve_colours[i % curve_colours.len()];
+    let curves: Vec<&String> = models.iter().filter(|m| *m != "RERL").collect();
     let mut panels = Vec::new();
     let mut table = Table::new([
         "task",
@@ -632,7 +699,9 @@ pub fn render_data_efficiency(
             xs.first().copied().unwrap_or(1) as f64,
             xs.last().copied().unwrap_or(1) as f64,
         );
-        for (colour, model) in ["RERL", "LSTM-LM", "LSTM-CLS"].iter().enumerate() {
+        for model in &models {
+            let model = model.as_str();
+            let colour = curves.iter().position(|c| *c == model).map_or(0, colour_of);
             let ks: Vec<usize> = ap
                 .keys()
                 .filter(|(t, m, _)| t == task && m == model)
@@ -650,7 +719,7 @@ pub fn render_data_efficiency(
                     format_ci(&summarise(&trap[&key])),
                     ci.n.to_string(),
                 ]);
-                if *model == "RERL" {
+                if model == "RERL" {
                     // A horizontal reference line across the LSTMs' range.
                     if let Some(e) = estimate(&ci) {
                         series.push(LineSeries {
@@ -661,7 +730,7 @@ pub fn render_data_efficiency(
                     }
                 }
             }
-            if *model != "RERL" {
+            if model != "RERL" {
                 let points = ks
                     .iter()
                     .filter_map(|&k| {
@@ -685,12 +754,17 @@ pub fn render_data_efficiency(
             integer_x: true,
         });
     }
-    let legend = vec![
-        ("RERL 1x".to_string(), 0, true),
-        ("RERL 2x".to_string(), 3, true),
-        ("LSTM-LM".to_string(), 1, false),
-        ("LSTM-CLS".to_string(), 2, false),
-    ];
+    let mut legend = Vec::new();
+    if models.iter().any(|m| m == "RERL") {
+        legend.push(("RERL 1x".to_string(), 0, true));
+        legend.push(("RERL 2x".to_string(), 3, true));
+    }
+    legend.extend(
+        curves
+            .iter()
+            .enumerate()
+            .map(|(i, m)| (m.to_string(), colour_of(i), false)),
+    );
     let title = title.unwrap_or("The LSTMs with more demonstrations (10 K) against RERL with 10 and 20");
     let mut written = chart::lines(
         base,
