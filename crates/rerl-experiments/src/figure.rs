@@ -61,9 +61,7 @@ pub fn render(spec: &Spec, records: &[Record], figures: &Path) -> Result<Vec<Pat
     }
     match spec.protocol() {
         Protocol::Bars(p) => grid::render_bars(p, title, &measured(records, fit), &base),
-        Protocol::DataEfficiency(p) => {
-            grid::render_data_efficiency(p, title, &measured(records, fit), &base)
-        }
+        Protocol::DataEfficiency(p) => grid::render_data_efficiency(p, title, &measured(records, fit), &base),
         Protocol::Interactive(p) => {
             let cells = measured(records, |c| match c {
                 CellSpec::Interactive(c) => Some(c),

@@ -118,10 +118,18 @@ pub fn reproduce(request: &Request<'_>) -> Result<Outcome> {
     store.check(&cells)?;
     let manifest_path = dir.join(manifest::manifest_file_name(request.shard));
     let (git_revision, git_dirty) = manifest::git_state(&request.root);
+    // A run that finds every cell recorded only redraws: it leaves the manifest as it was.
+    let earlier = std::fs::read_to_string(&manifest_path).ok();
+    // The spec file relative to the checkout when it lies inside it (records stay portable).
+    let spec_file = request
+        .spec
+        .path
+        .strip_prefix(&request.root)
+        .unwrap_or(&request.spec.path);
     let mut record = manifest::Manifest {
         figure: spec.figure.clone(),
         name: spec.name.clone(),
-        spec_file: request.spec.path.display().to_string(),
+        spec_file: spec_file.display().to_string(),
         spec_text: request.spec.text.clone(),
         spec_hash: spec.hash(),
         seed: spec.seed,
@@ -162,7 +170,12 @@ pub fn reproduce(request: &Request<'_>) -> Result<Outcome> {
     record.cells_skipped = summary.skipped;
     record.cells_run = summary.run;
     record.wall_seconds = seconds;
-    manifest::write(&record, &manifest_path)?;
+    match earlier {
+        Some(text) if summary.run == 0 => {
+            std::fs::write(&manifest_path, text).map_err(ExperimentError::io(&manifest_path))?
+        }
+        _ => manifest::write(&record, &manifest_path)?,
+    }
 
     // Draw only when every cell of the spec (all shards) is recorded.
     let records = current_records(spec, store::load_records(dir)?)?;

@@ -10,8 +10,8 @@ use std::time::Duration;
 
 use rerl_baselines::{
     ContextEncoder, DecisionTreeModel, Edsm, EdsmConfig, LogisticRegressionModel, LstmCls, LstmClsConfig,
-    LstmLm, LstmLmConfig, MergeOrder, MlpConfig, MlpModel, MomentumSgdConfig, RandomForestModel,
-    RandomModel, Rpni, RpniConfig,
+    LstmLm, LstmLmConfig, MergeOrder, MlpConfig, MlpModel, MomentumSgdConfig, RandomForestModel, RandomModel,
+    Rpni, RpniConfig,
 };
 use rerl_lang::{Alphabet, CostModel};
 use rerl_reward::{Labelled, Rerl, RerlConfig, RewardError, RewardModel};

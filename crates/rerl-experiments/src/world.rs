@@ -1,9 +1,10 @@
 //! The gridworld side of the figures: tasks, world options, training demonstrations and test
 //! environments, over `rerl-envs`' environments.
 
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-use rerl_envs::{sample_demos, select_demos, GridWorld, Task, World, DEFAULT_STATION_VISITS, MAX_ENV_TRIES};
+use rerl_envs::{
+    sample_demos_with, CollectionOptions, CraftingOptions, DemoOptions, GemRule, GridWorld, Resample, Task,
+    TrajectoryRule, DEFAULT_STATION_VISITS, OBJECTS,
+};
 use rerl_lang::Alphabet;
 use rerl_reward::Labelled;
 use serde::{Deserialize, Serialize};
@@ -28,14 +29,26 @@ pub enum TestEnvironments {
     First,
 }
 
-/// Choices about the worlds that the paper leaves open. A choice at its default is left out of
+/// Choices about the worlds that the paper leaves open (the `[<protocol>.world]` table of a
+/// spec), each implemented by `rerl-envs`' world options. A choice at its default is left out of
 /// a cell's serialised form, so that adding a choice keeps the hashes of recorded cells.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct WorldOptions {
-    /// Most station visits in one crafting trajectory.
+    /// Crafting: most station visits in one trajectory.
     #[serde(skip_serializing_if = "is_default_visits")]
     pub station_visits: usize,
+    /// Crafting: when a gem may be collected (`anytime`, `after_tool`: after a station visit
+    /// that crafts a pickaxe or a hammer, `after_iron`: after a station visit with an iron).
+    #[serde(skip_serializing_if = "is_default")]
+    pub gems: GemRule,
+    /// Collection: objects drawn per environment (appendix B.2: 5).
+    #[serde(skip_serializing_if = "is_default_objects")]
+    pub objects: usize,
+    /// Collection: what a trajectory is (`distinct_strings`: each string of distinct objects
+    /// once; `orderings`: once per visiting order of the object instances).
+    #[serde(skip_serializing_if = "is_default")]
+    pub trajectories: TrajectoryRule,
     /// How test environments are drawn.
     #[serde(skip_serializing_if = "is_default")]
     pub test_environments: TestEnvironments,
@@ -45,6 +58,9 @@ impl Default for WorldOptions {
     fn default() -> Self {
         WorldOptions {
             station_visits: DEFAULT_STATION_VISITS,
+            gems: GemRule::default(),
+            objects: OBJECTS,
+            trajectories: TrajectoryRule::default(),
             test_environments: TestEnvironments::default(),
         }
     }
@@ -54,22 +70,30 @@ fn is_default_visits(v: &usize) -> bool {
     *v == DEFAULT_STATION_VISITS
 }
 
+fn is_default_objects(v: &usize) -> bool {
+    *v == OBJECTS
+}
+
 fn is_default<T: Default + PartialEq>(v: &T) -> bool {
     *v == T::default()
 }
 
 impl WorldOptions {
-    /// `world` with these options applied.
-    fn apply(&self, world: World) -> World {
-        match world {
-            World::Crafting(c) => World::Crafting(c.with_station_visits(self.station_visits)),
-            other => other,
+    /// `rerl-envs`' options for drawing environments under these choices.
+    fn demo_options(&self, resample: Resample) -> DemoOptions {
+        DemoOptions {
+            world: rerl_envs::WorldOptions {
+                crafting: CraftingOptions {
+                    station_visits: self.station_visits,
+                    gems: self.gems,
+                },
+                collection: CollectionOptions {
+                    objects: self.objects,
+                    trajectories: self.trajectories,
+                },
+            },
+            resample,
         }
-    }
-
-    /// Whether these are `rerl-envs`' own defaults (then its samplers are used unchanged).
-    fn is_env_default(&self) -> bool {
-        self.station_visits == DEFAULT_STATION_VISITS
     }
 }
 
@@ -116,46 +140,31 @@ impl GridTask {
     }
 
     /// Appendix B.4's sampling under `options`: `n` demonstrations per label from the first
-    /// environment of the seed's stream with a positive trajectory, and that environment.
-    fn sample(&self, n: usize, seed: u64, options: &WorldOptions) -> Result<(World, Vec<Labelled>)> {
-        let to_labelled = |demos: Vec<rerl_envs::Demo>| {
-            demos
-                .into_iter()
-                .map(|d| Labelled::new(d.trajectory, d.positive))
-                .collect()
-        };
-        if options.is_env_default() {
-            let demos = sample_demos(self.task, n, seed)?;
-            return Ok((demos.world, to_labelled(demos.demos)));
-        }
-        // The same stream as `rerl_envs::sample_demos_in`, with the options applied to each
-        // environment drawn.
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        for _ in 0..MAX_ENV_TRIES {
-            let world = options.apply(World::sample(self.task.world, rng.random())?);
-            let trajectories = world.trajectories();
-            if trajectories.iter().any(|t| self.label(t)) {
-                let demos = select_demos(&trajectories, |t| self.label(t), n, &mut rng);
-                return Ok((world, to_labelled(demos)));
-            }
-        }
-        Err(rerl_envs::EnvError::NoPositive {
-            task: self.id().to_string(),
-            tries: MAX_ENV_TRIES,
-        }
-        .into())
+    /// environment of the seed's stream with a positive trajectory (with `resample`), and that
+    /// environment's trajectories.
+    fn sample(
+        &self,
+        n: usize,
+        seed: u64,
+        options: &WorldOptions,
+        resample: Resample,
+    ) -> Result<(Vec<String>, Vec<Labelled>)> {
+        let demos = sample_demos_with(self.task, n, seed, &options.demo_options(resample))?;
+        let labelled = demos
+            .demos
+            .into_iter()
+            .map(|d| Labelled::new(d.trajectory, d.positive))
+            .collect();
+        Ok((demos.world.trajectories(), labelled))
     }
 
     /// A test environment's trajectories with their labels.
     pub fn test_environment(&self, seed: u64, options: &WorldOptions) -> Result<(Vec<String>, Vec<bool>)> {
-        let world = match options.test_environments {
-            TestEnvironments::ResampleUntilPositive => self.sample(0, seed, options)?.0,
-            TestEnvironments::First => {
-                let env_seed: u64 = ChaCha8Rng::seed_from_u64(seed).random();
-                options.apply(World::sample(self.task.world, env_seed)?)
-            }
+        let resample = match options.test_environments {
+            TestEnvironments::ResampleUntilPositive => Resample::UntilPositive,
+            TestEnvironments::First => Resample::Never,
         };
-        let trajectories = world.trajectories();
+        let (trajectories, _) = self.sample(0, seed, options, resample)?;
         let labels = trajectories.iter().map(|t| self.label(t)).collect();
         Ok((trajectories, labels))
     }
@@ -163,7 +172,7 @@ impl GridTask {
     /// 2N demonstrations from the training environment of `env_seed`. The environment depends on
     /// the seed only, not on N, so the Ns of one training environment share it.
     pub fn demonstrations(&self, n: usize, env_seed: u64, options: &WorldOptions) -> Result<Vec<Labelled>> {
-        Ok(self.sample(n, env_seed, options)?.1)
+        Ok(self.sample(n, env_seed, options, Resample::UntilPositive)?.1)
     }
 }
 
@@ -201,6 +210,80 @@ mod tests {
         }
         assert_eq!(demos, c5.demonstrations(3, 1, &options)?);
         Ok(())
+    }
+
+    fn first(options: WorldOptions) -> WorldOptions {
+        WorldOptions {
+            test_environments: TestEnvironments::First,
+            ..options
+        }
+    }
+
+    #[test]
+    fn gem_rules_reach_the_crafting_world() -> Result<()> {
+        let c3 = GridTask::get("c3")?;
+        let anytime = c3.test_environment(11, &first(WorldOptions::default()))?.0;
+        let after_iron = first(WorldOptions {
+            gems: GemRule::AfterIron,
+            ..WorldOptions::default()
+        });
+        let gated = c3.test_environment(11, &after_iron)?.0;
+        // A gem only after a station visit that follows an iron.
+        for t in &gated {
+            if let Some(g) = t.find('G') {
+                let before = &t[..g];
+                let s = before.rfind('S').expect("a station visit before the gem");
+                assert!(before[..s].contains('I'), "{t}");
+            }
+        }
+        assert!(anytime.len() > gated.len());
+        assert!(gated.iter().all(|t| anytime.contains(t)));
+        Ok(())
+    }
+
+    #[test]
+    fn collection_options_reach_the_collection_world() -> Result<()> {
+        let f1 = GridTask::get("f1")?;
+        let default = f1.test_environment(3, &first(WorldOptions::default()))?.0;
+        let one = f1
+            .test_environment(
+                3,
+                &first(WorldOptions {
+                    objects: 1,
+                    ..WorldOptions::default()
+                }),
+            )?
+            .0;
+        assert!(one.len() <= 2 && default.len() > one.len(), "{one:?}");
+        let orderings = f1
+            .test_environment(
+                3,
+                &first(WorldOptions {
+                    trajectories: TrajectoryRule::Orderings,
+                    ..WorldOptions::default()
+                }),
+            )?
+            .0;
+        assert!(orderings.len() >= default.len());
+        assert!(default.iter().all(|t| orderings.contains(t)));
+        let zero = WorldOptions {
+            objects: 0,
+            ..WorldOptions::default()
+        };
+        assert!(f1.demonstrations(3, 3, &zero).is_err());
+        Ok(())
+    }
+
+    #[test]
+    fn default_options_are_left_out_of_cells() {
+        assert_eq!(serde_json::to_string(&WorldOptions::default()).unwrap(), "{}");
+        let json = serde_json::to_string(&WorldOptions {
+            gems: GemRule::AfterTool,
+            objects: 4,
+            ..WorldOptions::default()
+        })
+        .unwrap();
+        assert_eq!(json, r#"{"gems":"after_tool","objects":4}"#);
     }
 
     #[test]

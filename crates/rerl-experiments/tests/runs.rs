@@ -65,10 +65,15 @@ fn fig2_smoke_runs_resumes_and_repairs() {
         assert!(m.ap.iter().all(|ap| (0.0..=1.0).contains(ap)), "{}", record.key);
     }
 
-    // A finished sweep rerun adds nothing.
+    // A finished sweep rerun adds nothing, and leaves the manifest as it was (a redraw).
+    let manifest_before = std::fs::read_to_string(dir.join("manifest.json")).unwrap();
     let second = run(&spec, out.path(), 1, None).unwrap();
     assert_eq!((second.summary.skipped, second.summary.run), (cells, 0));
     assert_eq!(comparable(&dir), reference);
+    assert_eq!(
+        std::fs::read_to_string(dir.join("manifest.json")).unwrap(),
+        manifest_before
+    );
 
     // A kill mid-line: keep the first record and half of the second.
     let path = dir.join("records.jsonl");
@@ -81,7 +86,7 @@ fn fig2_smoke_runs_resumes_and_repairs() {
     assert_eq!(comparable(&dir), reference);
     let manifest: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
-    assert_eq!(manifest["previous_runs"].as_array().map(Vec::len), Some(2));
+    assert_eq!(manifest["previous_runs"].as_array().map(Vec::len), Some(1));
     assert_eq!(manifest["cells_run"], serde_json::json!(cells - 1));
     assert_eq!(manifest["spec_text"], serde_json::json!(spec.text));
     assert_eq!(manifest["spec_hash"], serde_json::json!(spec.spec.hash()));
@@ -156,7 +161,8 @@ fn a_changed_cell_under_a_recorded_key_is_refused() {
     )
     .unwrap();
     let more = run(&SpecFile::read(&path).unwrap(), out.path(), 1, None).unwrap();
-    assert_eq!((more.summary.skipped, more.summary.run), (3, 1));
+    let recorded = rerl_experiments::expand(&spec.spec).unwrap().len();
+    assert_eq!((more.summary.skipped, more.summary.run), (recorded, 1));
 }
 
 /// One writer per records file: a live holder refuses a second, a dead one's lock is taken over.
@@ -192,7 +198,8 @@ fn two_shards_merge_into_the_unsharded_figure() {
     let first = run(&spec, sharded.path(), 1, Some((0, 2))).unwrap();
     assert!(first.written.is_empty(), "a figure needs every shard");
     let second = run(&spec, sharded.path(), 1, Some((1, 2))).unwrap();
-    assert_eq!(first.summary.run + second.summary.run, 3);
+    let cells = rerl_experiments::expand(&spec.spec).unwrap().len();
+    assert_eq!(first.summary.run + second.summary.run, cells);
     let md = |dir: &Path| std::fs::read_to_string(spec.spec.records_dir(dir).join("fig7.md")).unwrap();
     assert_eq!(md(sharded.path()), md(whole.path()));
     assert_eq!(

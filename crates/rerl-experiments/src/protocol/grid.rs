@@ -616,7 +616,11 @@ fn world_summary(buckets: &Buckets, world: &str, models: &[String], tasks: &[Str
             .iter()
             .map(|m| summarise(&pooled(m, Some(task))).mean)
             .collect();
-        let best = means.iter().copied().filter(|v| v.is_finite()).fold(f64::NEG_INFINITY, f64::max);
+        let best = means
+            .iter()
+            .copied()
+            .filter(|v| v.is_finite())
+            .fold(f64::NEG_INFINITY, f64::max);
         for (w, mean) in wins.iter_mut().zip(&means) {
             if best.is_finite() && *mean == best {
                 *w += 1;
