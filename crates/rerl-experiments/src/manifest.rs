@@ -97,9 +97,25 @@ pub fn machine() -> Machine {
 }
 
 /// `(revision, dirty)` of the git checkout at `root`.
+///
+/// "Dirty" is about the code and the specs: the outputs of runs (records folders, their lock
+/// files, the drawn figures) do not count, so that the second of two figures reproduced in a
+/// row is not marked dirty by the first one's records.
 pub fn git_state(root: &Path) -> (String, bool) {
     let revision = command_output("git", &["rev-parse", "HEAD"], root).unwrap_or_else(|| "unknown".into());
-    let dirty = command_output("git", &["status", "--porcelain"], root).is_some_and(|s| !s.is_empty());
+    let dirty = command_output(
+        "git",
+        &[
+            "status",
+            "--porcelain",
+            "--",
+            ".",
+            ":(exclude)experiments/records",
+            ":(exclude)docs/figures",
+        ],
+        root,
+    )
+    .is_some_and(|s| !s.is_empty());
     (revision, dirty)
 }
 
