@@ -15,7 +15,9 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
+
+use crate::process::{run, workspace_root};
 use rerl_envs::overcooked::human::{load_trials, windows, TrialRecord, WindowScope};
 use rerl_envs::overcooked::LABEL_HORIZON;
 use rerl_envs::overcooked::{Event, Overcooked};
@@ -42,22 +44,6 @@ pub struct OvercookedArgs {
     /// [default: $RERL_DATA/overcooked/human_events when RERL_DATA is set].
     #[arg(long)]
     reference: Option<PathBuf>,
-}
-
-fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| PathBuf::from("."))
-}
-
-fn run(cmd: &mut Command) -> Result<()> {
-    eprintln!("$ {cmd:?}");
-    let status = cmd.status().with_context(|| format!("starting {cmd:?}"))?;
-    if !status.success() {
-        bail!("{cmd:?} failed with {status}");
-    }
-    Ok(())
 }
 
 /// Runs the command.

@@ -9,6 +9,7 @@ mod bench_rerl;
 mod bench_synth;
 mod data;
 mod plot;
+mod process;
 mod records;
 mod reproduce;
 mod test_cmd;

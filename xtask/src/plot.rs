@@ -3,21 +3,25 @@
 
 use std::path::PathBuf;
 
-use anyhow::Result;
+use anyhow::{anyhow, bail, Context, Result};
+use clap::ValueEnum;
 
 use crate::reproduce::{self, Scale, Target};
 
-/// Options of `cargo xtask plot`.
+/// Options of `cargo xtask plot`: `plot FIGURE [DIR]` or `plot --spec FILE [DIR]`.
 #[derive(clap::Args)]
+#[command(
+    override_usage = "cargo xtask plot <FIGURE> [DIR] [OPTIONS]\n       cargo xtask plot --spec <FILE> [DIR] [OPTIONS]"
+)]
 pub struct Args {
-    /// The figure to redraw (its `paper.toml`, or `smoke.toml` with `--scale smoke`).
-    #[arg(value_enum, required_unless_present = "spec", conflicts_with = "spec")]
-    pub figure: Option<Target>,
+    /// The figure to redraw (fig2 ... fig7, all: its `paper.toml`, or `smoke.toml` with
+    /// `--scale smoke`), then the folder of the records (default: the spec's records folder).
+    /// With `--spec`, the only positional argument is the records folder.
+    #[arg(value_name = "FIGURE|DIR", num_args = 0..=2, required_unless_present = "spec")]
+    pub positional: Vec<String>,
     /// The spec whose figure to redraw.
     #[arg(long)]
     pub spec: Option<PathBuf>,
-    /// Folder of the records (default: the spec's records folder).
-    pub dir: Option<PathBuf>,
     /// Which spec a figure name stands for.
     #[arg(long, value_enum, default_value_t = Scale::Paper)]
     pub scale: Scale,
@@ -27,12 +31,34 @@ pub struct Args {
     pub figures: Option<PathBuf>,
 }
 
+impl Args {
+    /// The figure and the records folder the positional arguments name.
+    fn figure_and_dir(&self) -> Result<(Option<Target>, Option<PathBuf>)> {
+        let mut rest = self.positional.iter();
+        let figure =
+            if self.spec.is_some() {
+                None
+            } else {
+                let name = rest.next().context("a FIGURE or --spec FILE is required")?;
+                Some(Target::from_str(name, true).map_err(|_| {
+                    anyhow!("unknown figure {name:?} (fig2 ... fig7, all), or give --spec FILE")
+                })?)
+            };
+        let dir = rest.next().map(PathBuf::from);
+        if let Some(extra) = rest.next() {
+            bail!("unexpected argument {extra:?} (one records folder at most)");
+        }
+        Ok((figure, dir))
+    }
+}
+
 /// Runs `cargo xtask plot`.
 pub fn run(args: Args) -> Result<()> {
-    for path in reproduce::spec_paths(args.figure, args.spec.as_deref(), args.scale) {
+    let (figure, dir) = args.figure_and_dir()?;
+    for path in reproduce::spec_paths(figure, args.spec.as_deref(), args.scale) {
         let spec = reproduce::read_spec(&path);
         let (default_dir, default_figures) = reproduce::locations(&spec, None);
-        let dir = args.dir.clone().unwrap_or_else(|| default_dir.clone());
+        let dir = dir.clone().unwrap_or_else(|| default_dir.clone());
         let figures = args.figures.clone().unwrap_or_else(|| {
             if dir == default_dir {
                 default_figures

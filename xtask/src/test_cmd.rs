@@ -11,10 +11,12 @@
 //! 3. pytest on `crates/rerl-py/tests`, from the repository root so that `import rerl` finds the
 //!    installed package and not its source folder.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
+
+use crate::process::{run, workspace_root};
 
 /// Options of `cargo xtask test`.
 #[derive(clap::Args)]
@@ -44,22 +46,6 @@ pub struct Args {
 
 /// The packages the tests need beside `rerl`.
 const TEST_PACKAGES: [&str; 4] = ["pytest", "hypothesis", "gymnasium", "numpy"];
-
-fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| PathBuf::from("."))
-}
-
-fn run(cmd: &mut Command) -> Result<()> {
-    eprintln!("$ {cmd:?}");
-    let status = cmd.status().with_context(|| format!("starting {cmd:?}"))?;
-    if !status.success() {
-        bail!("{cmd:?} failed with {status}");
-    }
-    Ok(())
-}
 
 /// Runs `cargo xtask test`.
 pub fn run_tests(args: Args) -> Result<()> {

@@ -6,9 +6,9 @@
 //! ```
 
 use plotters::prelude::*;
-use plotters::style::FontStyle;
 use rerl_baselines::reference::{benchmark_batch, ReferenceTrainer};
 use rerl_baselines::{LstmLm, LstmLmConfig};
+use rerl_envs::render::FONT;
 
 const REFERENCE_ITERATIONS: usize = 300;
 
@@ -16,8 +16,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let out = std::env::args()
         .nth(1)
         .unwrap_or_else(|| "docs/img/lstm_loss.png".to_string());
-    plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular())
-        .map_err(|_| "cannot register the DejaVu font")?;
+    if !rerl_envs::render::register_fonts() {
+        return Err("cannot register the DejaVu font".into());
+    }
 
     let (alphabet, data) = benchmark_batch(0);
     let config = LstmLmConfig::default();
@@ -46,7 +47,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut chart = ChartBuilder::on(&root)
         .caption(
             "LSTM-LM training loss (14 sequences over 4 symbols, full batch)",
-            ("sans-serif", 22),
+            (FONT, 22),
         )
         .margin(16)
         .x_label_area_size(44)
@@ -56,7 +57,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .configure_mesh()
         .x_desc("iteration (SGD, lr 0.01, momentum 0.9)")
         .y_desc("mean NLL per token (nats)")
-        .label_style(("sans-serif", 15))
+        .label_style((FONT, 15))
         .draw()?;
     chart
         .draw_series(LineSeries::new(
@@ -81,7 +82,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .configure_series_labels()
         .border_style(BLACK)
         .background_style(WHITE.mix(0.9))
-        .label_font(("sans-serif", 15))
+        .label_font((FONT, 15))
         .draw()?;
     root.present()?;
     println!("wrote {out}");

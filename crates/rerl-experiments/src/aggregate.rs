@@ -1,11 +1,12 @@
 //! From records to numbers: means with 95% intervals, and markdown tables.
 
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use rerl_eval::{mean_ci95, MeanCi};
 
-use crate::chart::Estimate;
+use crate::chart::{Estimate, LineSeries};
 use crate::{ExperimentError, Result};
 
 /// Mean and 95% Student t interval of `values`; NaN values (an undefined AUC, for example a test
@@ -87,6 +88,33 @@ pub fn write_markdown(base: &Path, text: &str, written: &mut Vec<PathBuf>) -> Re
     std::fs::write(&path, text).map_err(ExperimentError::io(&path))?;
     written.push(path);
     Ok(())
+}
+
+/// One model's curve over demonstration counts: a row of `table` per count (model, count, AP,
+/// then the columns `extra` gives for the count's key, then n) and the line of its mean APs.
+pub fn count_curve(
+    name: &str,
+    ap: &BTreeMap<(String, usize), Vec<f64>>,
+    colour: usize,
+    table: &mut Table,
+    extra: impl Fn(&(String, usize)) -> Vec<String>,
+) -> Option<LineSeries> {
+    let mut points = Vec::new();
+    for (key, values) in ap.range((name.to_string(), 0)..=(name.to_string(), usize::MAX)) {
+        let ci = summarise(values);
+        let mut row = vec![name.to_string(), key.1.to_string(), format_ci(&ci)];
+        row.extend(extra(key));
+        row.push(ci.n.to_string());
+        table.row(row);
+        if let Some(e) = estimate(&ci) {
+            points.push((key.1 as f64, e));
+        }
+    }
+    (!points.is_empty()).then_some(LineSeries {
+        points,
+        dashed: false,
+        colour,
+    })
 }
 
 #[cfg(test)]

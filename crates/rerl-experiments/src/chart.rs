@@ -6,7 +6,6 @@
 //! records and call [`bars`] or [`lines`]; `cargo xtask plot` is the command that redraws them.
 
 use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
 
 use plotters::coord::ranged1d::{KeyPointHint, NoDefaultFormatting, Ranged, ValueFormatter};
 use plotters::coord::types::RangedCoordf64;
@@ -27,19 +26,14 @@ pub const PALETTE: [RGBColor; 8] = [
     RGBColor(127, 127, 127),
 ];
 
-const FONT: &str = "sans-serif";
+use rerl_envs::render::FONT;
 
 /// A legend entry: name, palette index, dashed.
 type LegendEntry = (String, usize, bool);
 
-/// Registers DejaVu Sans (compiled into the binary) as the figures' font, once per process.
+/// Registers the workspace's one font ([`rerl_envs::render::register_fonts`]).
 fn register_fonts() -> Result<()> {
-    static REGISTERED: OnceLock<bool> = OnceLock::new();
-    let ok = *REGISTERED.get_or_init(|| {
-        plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular()).is_ok()
-            && plotters::style::register_font(FONT, FontStyle::Bold, dejavu::sans::bold()).is_ok()
-    });
-    if !ok {
+    if !rerl_envs::render::register_fonts() {
         return Err(ExperimentError::Plot {
             path: PathBuf::new(),
             message: "the embedded DejaVu Sans font did not load".into(),

@@ -98,36 +98,58 @@ impl SpecFile {
 }
 
 /// The key a TOML error is about: the backquoted name of "unknown field `x`" or "missing field
-/// `x`", else the key at the start of the line the error points at.
-fn error_key(message: &str, line: Option<&str>) -> Option<String> {
+/// `x`", else the key at the start of the line the error points at. A model table (`model =
+/// ...` picks its type) is read as a whole, so an error in it points at its header: then the key
+/// is the table's line whose value the message quotes ("invalid type: string \"one\"").
+fn error_key(message: &str, lines: &[&str], line_no: Option<usize>) -> Option<String> {
     for marker in ["unknown field `", "missing field `", "duplicate key `"] {
         if let Some(rest) = message.split(marker).nth(1) {
             return rest.split('`').next().map(str::to_string);
         }
     }
-    let line = line?.trim();
-    let (key, _) = line.split_once('=')?;
-    let key = key.trim().trim_matches('"');
-    (!key.is_empty() && !key.starts_with('[')).then(|| key.to_string())
+    let key_of = |line: &str| -> Option<(String, String)> {
+        let line = line.split('#').next().unwrap_or("").trim();
+        let (key, value) = line.split_once('=')?;
+        let key = key.trim().trim_matches('"');
+        (!key.is_empty() && !key.starts_with('[')).then(|| (key.to_string(), value.trim().to_string()))
+    };
+    let at = line_no?;
+    let line = lines.get(at)?.trim();
+    if !line.starts_with('[') {
+        return key_of(line).map(|(k, _)| k);
+    }
+    // The value the message quotes: `string "one"`, `integer `5``, ...
+    let quoted = message.split_once("invalid type: ").map(|(_, rest)| {
+        let rest = rest.split(", expected").next().unwrap_or(rest);
+        rest.split_once(' ')
+            .map_or(rest, |(_, v)| v)
+            .trim_matches('`')
+            .to_string()
+    })?;
+    let table = line.trim_matches(|c| c == '[' || c == ']').to_string();
+    lines[at + 1..]
+        .iter()
+        .take_while(|l| !l.trim().starts_with('['))
+        .filter_map(|l| key_of(l))
+        .find(|(_, value)| *value == quoted)
+        .map(|(key, _)| format!("{table}.{key}"))
+        .or(Some(table))
 }
 
 impl Spec {
     /// Parses and validates spec `text`; errors name `file` and the key.
     pub fn parse(text: &str, file: &Path) -> Result<Spec> {
         let spec: Spec = toml::from_str(text).map_err(|e| {
-            let (line_no, line) = match e.span() {
-                Some(span) => {
-                    let line_no = text[..span.start.min(text.len())].matches('\n').count();
-                    (Some(line_no + 1), text.lines().nth(line_no))
-                }
-                None => (None, None),
-            };
+            let line_no = e
+                .span()
+                .map(|span| text[..span.start.min(text.len())].matches('\n').count());
+            let lines: Vec<&str> = text.lines().collect();
             let message = e.message().trim().to_string();
             ExperimentError::Spec {
                 file: file.to_path_buf(),
-                key: error_key(&message, line),
+                key: error_key(&message, &lines, line_no),
                 message: match line_no {
-                    Some(n) => format!("line {n}: {message}"),
+                    Some(n) => format!("line {}: {message}", n + 1),
                     None => message,
                 },
             }

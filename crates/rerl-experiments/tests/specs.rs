@@ -148,6 +148,10 @@ fn bad_specs_name_the_key_and_the_file() {
     // Unknown key inside a model's table.
     let (key, message) = parse_error(&GOOD.replace("model = \"Random\"", "model = \"MLP\"\nhiden = 3"));
     assert_eq!(key.as_deref(), Some("hiden"), "{message}");
+    // A wrong type inside a model's table (read as a whole: the error points at its header).
+    let (key, message) =
+        parse_error(&GOOD.replace("model = \"Random\"", "model = \"MLP\"\nhidden = \"many\""));
+    assert_eq!(key.as_deref(), Some("bandit.models.hidden"), "{message}");
     // An unknown model.
     let (_, message) = parse_error(&GOOD.replace("\"Random\"", "\"Rndm\""));
     assert!(message.contains("Rndm"), "{message}");

@@ -1,7 +1,7 @@
 //! PNG pictures of a grid and a route, drawn with plotters (the cargo feature `render`).
 
 use std::path::Path;
-use std::sync::Once;
+use std::sync::OnceLock;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -51,14 +51,19 @@ pub fn png(grid: &Grid, route: Option<&Route>, title: &str, path: &Path) -> Resu
     area.present().map_err(|e| io(e.to_string()))
 }
 
-static FONT: Once = Once::new();
+/// The font family every picture of the workspace uses (grids here, charts in
+/// `rerl-experiments`, the loss curve of `rerl-baselines`' example).
+pub const FONT: &str = "sans-serif";
 
-fn register_font() {
-    FONT.call_once(|| {
-        // DejaVu Sans is embedded in the `dejavu` crate, so no system font is needed. A failure
-        // here only loses the text, and `draw` then reports the missing font.
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
-    });
+/// Registers DejaVu Sans, regular and bold, as [`FONT`], once per process: the one font
+/// registration of the workspace. The font is embedded in the `dejavu` crate, so no system font
+/// is needed. Returns whether both faces loaded (a failure only loses the text of pictures).
+pub fn register_fonts() -> bool {
+    static REGISTERED: OnceLock<bool> = OnceLock::new();
+    *REGISTERED.get_or_init(|| {
+        plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular()).is_ok()
+            && plotters::style::register_font(FONT, FontStyle::Bold, dejavu::sans::bold()).is_ok()
+    })
 }
 
 const WALL: RGBColor = RGBColor(100, 100, 100);
@@ -78,7 +83,7 @@ fn draw<DB: DrawingBackend>(
     route: Option<&Route>,
     title: &str,
 ) -> Result<(), String> {
-    register_font();
+    register_fonts();
     let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     let c = CELL_PX as i32;
     let top = TITLE_PX as i32;
@@ -86,7 +91,7 @@ fn draw<DB: DrawingBackend>(
     let centre = |p: Position| (p.x as i32 * c + c / 2, top + p.y as i32 * c + c / 2);
 
     area.fill(&WHITE).map_err(e)?;
-    let title_style = ("sans-serif", 18)
+    let title_style = (FONT, 18)
         .into_font()
         .color(&BLACK)
         .pos(Pos::new(HPos::Left, VPos::Center));
@@ -130,7 +135,7 @@ fn draw<DB: DrawingBackend>(
                 continue;
             }
             let (x0, y0) = corner(o.pos);
-            let style = ("sans-serif", 12)
+            let style = (FONT, 12)
                 .into_font()
                 .color(&BLACK)
                 .pos(Pos::new(HPos::Left, VPos::Top));
@@ -205,7 +210,7 @@ fn draw_object<DB: DrawingBackend>(
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let c = CELL_PX as i32;
     let label = |text: String, size: i32, colour: RGBColor| {
-        let style = ("sans-serif", size)
+        let style = (FONT, size)
             .into_font()
             .color(&colour)
             .pos(Pos::new(HPos::Center, VPos::Center));
@@ -252,7 +257,7 @@ fn draw_item<DB: DrawingBackend>(
     } else {
         area.draw(&Circle::new((cx, cy), half, colour.filled()))?;
     }
-    let style = ("sans-serif", 11)
+    let style = (FONT, 11)
         .into_font()
         .color(&BLACK)
         .pos(Pos::new(HPos::Center, VPos::Bottom));

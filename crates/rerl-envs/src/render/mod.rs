@@ -14,7 +14,7 @@
 mod bitmap;
 
 #[cfg(feature = "render")]
-pub use bitmap::{image_size, png, rgb, CELL_PX};
+pub use bitmap::{image_size, png, register_fonts, rgb, CELL_PX, FONT};
 
 use crate::grid::{Action, Grid, ObjectKind, Position, SIZE};
 use crate::plan::Route;

@@ -20,7 +20,7 @@ use rerl_lang::Alphabet;
 use rerl_reward::Labelled;
 use serde::{Deserialize, Serialize};
 
-use crate::aggregate::{estimate, format_ci, summarise, Table};
+use crate::aggregate::{format_ci, summarise, Table};
 use crate::cell::{nan, Measured, RunContext};
 use crate::chart::LineSeries;
 use crate::registry::{FitNote, Model, ModelInput, ModelSpec};
@@ -225,28 +225,13 @@ pub(super) fn summary(models: &[ModelSpec], records: &[Measured<'_, HumanCell>])
     let mut table = Table::new(["model", "demonstrations", "AP (test windows)", "trapezoid", "n"]);
     let mut series = Vec::new();
     for (colour, model) in models.iter().enumerate() {
-        let name = model.name().to_string();
-        let mut points = Vec::new();
-        for (key, values) in ap.range((name.clone(), 0)..=(name.clone(), usize::MAX)) {
-            let ci = summarise(values);
-            table.row([
-                name.clone(),
-                key.1.to_string(),
-                format_ci(&ci),
-                format_ci(&summarise(&trap[key])),
-                ci.n.to_string(),
-            ]);
-            if let Some(e) = estimate(&ci) {
-                points.push((key.1 as f64, e));
-            }
-        }
-        if !points.is_empty() {
-            series.push(LineSeries {
-                points,
-                dashed: false,
-                colour,
-            });
-        }
+        series.extend(crate::aggregate::count_curve(
+            model.name(),
+            &ap,
+            colour,
+            &mut table,
+            |key| vec![format_ci(&summarise(&trap[key]))],
+        ));
     }
     let regex_list: Vec<String> = regexes.iter().take(8).map(|r| format!("`{r}`")).collect();
     let about = format!(

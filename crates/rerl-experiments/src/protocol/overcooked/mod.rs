@@ -18,9 +18,9 @@ use rerl_envs::{Overcooked, Policy};
 use rerl_reward::Labelled;
 use serde::{Deserialize, Serialize};
 
-use crate::aggregate::{document, estimate, format_ci, summarise, write_markdown, Table};
+use crate::aggregate::{document, format_ci, summarise, write_markdown, Table};
 use crate::cell::{nan, Keyed, Measured, RunContext};
-use crate::chart::{self, Layout as PlotLayout, LinePanel, LineSeries};
+use crate::chart::{self, Layout as PlotLayout, LinePanel};
 use crate::check::{non_empty, positive, valid_models, Check};
 use crate::registry::{FitNote, ModelInput, ModelSpec};
 use crate::seed::derive_seed;
@@ -511,30 +511,17 @@ pub fn render(
     ]);
     let mut series = Vec::new();
     for (colour, model) in spec.models.iter().enumerate() {
-        let name = model.name().to_string();
-        let mut points = Vec::new();
-        for (key, values) in ap.range((name.clone(), 0)..=(name.clone(), usize::MAX)) {
-            let ci = summarise(values);
-            table.row([
-                name.clone(),
-                key.1.to_string(),
-                format_ci(&ci),
-                format_ci(&summarise(&trap[key])),
-                format_ci(&summarise(&ap_in[key])),
-                format_ci(&summarise(&ap_ood[key])),
-                ci.n.to_string(),
-            ]);
-            if let Some(e) = estimate(&ci) {
-                points.push((key.1 as f64, e));
-            }
-        }
-        if !points.is_empty() {
-            series.push(LineSeries {
-                points,
-                dashed: false,
-                colour,
-            });
-        }
+        series.extend(crate::aggregate::count_curve(
+            model.name(),
+            &ap,
+            colour,
+            &mut table,
+            |key| {
+                [&trap, &ap_in, &ap_ood]
+                    .map(|m| format_ci(&summarise(&m[key])))
+                    .to_vec()
+            },
+        ));
     }
     let legend: Vec<(String, usize, bool)> = spec
         .models
