@@ -65,7 +65,7 @@ impl ContextEncoder {
 
     /// The one-hot features of `context`, appended to `out`.
     pub fn encode_into(&self, context: &str, model: &str, out: &mut Vec<f64>) -> Result<(), BaselineError> {
-        let symbols = crate::net::encode(&self.alphabet, context, model)?;
+        let symbols = crate::lstm::encode(&self.alphabet, context, model)?;
         if symbols.len() > self.max_len {
             return Err(BaselineError::ContextTooLong {
                 model: model.to_string(),

@@ -1,65 +1,59 @@
 //! LSTM-CLS: a bidirectional LSTM classifier of whole trajectories.
 
-use std::path::Path;
-
-use candle_nn::VarMap;
 use rerl_lang::Alphabet;
-use rerl_reward::{Labelled, RewardError, RewardModel, ScoreKind};
+use rerl_reward::{Labelled, ScoreKind};
 
 use crate::kernel::{self, Cache, LstmGrads, LstmWeights};
-use crate::net::{self, Architecture, Core, Objective, Settings, Trainer};
+use crate::lstm::{self, sealed::Kernel, Head, Lstm, LstmConfig, Net, Objective};
 use crate::params::{Layout, MomentumSgdConfig};
 use crate::BaselineError;
 
-const NAME: &str = "LSTM-CLS";
+/// The CLS head: a `2 x 2H` linear layer and a softmax over the final states of both
+/// directions of a bidirectional one-layer LSTM.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Cls;
 
-const ARCH: Architecture = Architecture {
-    name: NAME,
-    layout: cls_layout,
-    objective: |alphabet, hidden, data| Ok(Box::new(ClsObjective::new(alphabet, hidden, data)?)),
-};
+/// LSTM-CLS (section 3.1.1 of the paper): a bidirectional one-layer LSTM reads the trajectory;
+/// the final states of both directions, concatenated, go through a `16 x 2` linear layer and a
+/// softmax; the score is `p(r = 1 | tau)`.
+///
+/// The loss of an iteration is the mean cross-entropy over all demonstrations. The backward
+/// direction reads each sequence reversed within its own length (what PyTorch does on a packed
+/// batch). The empty trajectory leaves both final states at zero.
+pub type LstmCls = Lstm<Cls>;
 
-/// Hyper-parameters of [`LstmCls`]; the defaults are the paper's (appendix B.3).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LstmClsConfig {
-    /// Hidden units per direction (8; the classifier reads `2 * hidden`).
-    pub hidden: usize,
-    /// Iterations of [`RewardModel::fit`] (6000).
-    pub iterations: usize,
-    /// Further iterations of [`RewardModel::refit`] (6000).
-    pub refit_iterations: usize,
-    /// The optimizer (learning rate 0.001, momentum 0.9).
-    pub sgd: MomentumSgdConfig,
-    /// Seed of the weight initialisation.
-    pub seed: u64,
+/// Hyper-parameters of [`LstmCls`]; the defaults are the paper's (appendix B.3), learning rate
+/// 0.001 and momentum 0.9.
+pub type LstmClsConfig = LstmConfig<Cls>;
+
+impl Head for Cls {
+    const NAME: &'static str = "LSTM-CLS";
+    const SCORE_KIND: ScoreKind = ScoreKind::Probability;
+    const SGD: MomentumSgdConfig = MomentumSgdConfig {
+        learning_rate: 0.001,
+        momentum: 0.9,
+    };
 }
 
-impl LstmClsConfig {
-    fn settings(&self) -> Settings {
-        Settings {
-            hidden: self.hidden,
-            iterations: self.iterations,
-            refit_iterations: self.refit_iterations,
-            sgd: self.sgd,
-            seed: self.seed,
-        }
+impl Kernel for Cls {
+    fn layout(symbols: usize, hidden: usize) -> Layout {
+        cls_layout(symbols, hidden)
+    }
+
+    fn objective(
+        alphabet: &Alphabet,
+        hidden: usize,
+        data: &[Labelled],
+    ) -> Result<Box<dyn Objective>, BaselineError> {
+        Ok(Box::new(ClsObjective::new(alphabet, hidden, data)?))
+    }
+
+    fn score(net: &Net, hidden: usize, trajectory: &str) -> Result<f64, BaselineError> {
+        probability(net, hidden, trajectory)
     }
 }
 
-impl Default for LstmClsConfig {
-    fn default() -> Self {
-        LstmClsConfig {
-            hidden: 8,
-            iterations: 6000,
-            refit_iterations: 6000,
-            sgd: MomentumSgdConfig {
-                learning_rate: 0.001,
-                momentum: 0.9,
-            },
-            seed: 0,
-        }
-    }
-}
+const NAME: &str = Cls::NAME;
 
 /// The parameter layout of LSTM-CLS over `symbols` input symbols: `lstm.*` (forward),
 /// `lstm.*_reverse` (backward direction), `fc.weight` (`2 x 2H`), `fc.bias` (PyTorch names).
@@ -71,122 +65,25 @@ pub fn cls_layout(symbols: usize, hidden: usize) -> Layout {
     layout
 }
 
-/// LSTM-CLS (section 3.1.1 of the paper): a bidirectional one-layer LSTM reads the trajectory;
-/// the final states of both directions, concatenated, go through a `16 x 2` linear layer and a
-/// softmax; the score is `p(r = 1 | tau)`.
-///
-/// The loss of an iteration is the mean cross-entropy over all demonstrations. The backward
-/// direction reads each sequence reversed within its own length (what PyTorch does on a packed
-/// batch). The empty trajectory leaves both final states at zero.
-pub struct LstmCls {
-    config: LstmClsConfig,
-    core: Core,
-}
-
-impl LstmCls {
-    /// An untrained model whose vocabulary will be the symbols of the first training set.
-    pub fn new(config: LstmClsConfig) -> Self {
-        LstmCls {
-            core: Core::new(ARCH, config.settings(), None),
-            config,
-        }
-    }
-
-    /// An untrained model over a given alphabet (scores any string over it, seen or not).
-    pub fn with_alphabet(config: LstmClsConfig, alphabet: Alphabet) -> Self {
-        LstmCls {
-            core: Core::new(ARCH, config.settings(), Some(alphabet)),
-            config,
-        }
-    }
-
-    /// The configuration.
-    pub fn config(&self) -> &LstmClsConfig {
-        &self.config
-    }
-
-    /// A trainer over `data`: it initialises the parameters if the model has none (from
-    /// `config.seed`), else continues from the current ones and their momentum. A symbol
-    /// outside the vocabulary fixed at initialisation is an error.
-    pub fn trainer(&mut self, data: &[Labelled]) -> Result<Trainer<'_>, BaselineError> {
-        self.core.trainer(data)
-    }
-
-    /// Trains `iterations` more iterations on `data` (initialising first if needed); returns the
-    /// loss before each.
-    pub fn train(&mut self, data: &[Labelled], iterations: usize) -> Result<Vec<f32>, BaselineError> {
-        self.core.train(data, iterations)
-    }
-
+impl Lstm<Cls> {
     /// `p(r = 1 | trajectory)`.
     pub fn probability(&self, trajectory: &str) -> Result<f64, BaselineError> {
-        let net = self.core.fitted()?;
-        let tokens = net.encode(trajectory, NAME)?;
-        let reversed: Vec<u32> = tokens.iter().rev().copied().collect();
-        let dims = ClsDims {
-            hidden: self.config.hidden,
-            symbols: net.alphabet.len(),
-        };
-        let mut fwd = Cache::new(dims.hidden, tokens.len());
-        let mut bwd = Cache::new(dims.hidden, tokens.len());
-        let logits = dims.logits(&net.params, &tokens, &reversed, &mut fwd, &mut bwd);
-        Ok(f64::from(logits[1].exp()))
-    }
-
-    /// The parameters as a candle `VarMap` (PyTorch names), up to date.
-    pub fn varmap(&self) -> Result<&VarMap, BaselineError> {
-        self.core.varmap()
-    }
-
-    /// The vocabulary, once fitted.
-    pub fn alphabet(&self) -> Option<&Alphabet> {
-        self.core.alphabet()
-    }
-
-    /// Iterations trained so far.
-    pub fn iterations(&self) -> usize {
-        self.core.iterations()
-    }
-
-    /// Saves the parameters as safetensors.
-    pub fn save(&self, path: impl AsRef<Path>) -> Result<(), BaselineError> {
-        self.core.save(path.as_ref())
-    }
-
-    /// A model with parameters loaded from a safetensors file written by [`LstmCls::save`] for
-    /// the same alphabet and hidden size. The momentum buffer starts at zero.
-    pub fn load(
-        config: LstmClsConfig,
-        alphabet: Alphabet,
-        path: impl AsRef<Path>,
-    ) -> Result<Self, BaselineError> {
-        let core = Core::load(ARCH, config.settings(), alphabet, path.as_ref())?;
-        Ok(LstmCls { config, core })
+        probability(self.fitted()?, self.config().hidden, trajectory)
     }
 }
 
-impl RewardModel for LstmCls {
-    fn name(&self) -> String {
-        NAME.to_string()
-    }
-
-    fn fit(&mut self, data: &[Labelled]) -> Result<(), RewardError> {
-        Ok(self.core.fit(data)?)
-    }
-
-    /// Continues training (same parameters, same momentum buffer) for
-    /// `config.refit_iterations` on the enlarged set.
-    fn refit(&mut self, data: &[Labelled]) -> Result<(), RewardError> {
-        Ok(self.core.refit(data)?)
-    }
-
-    fn score(&self, trajectory: &str) -> Result<f64, RewardError> {
-        Ok(self.probability(trajectory)?)
-    }
-
-    fn score_kind(&self) -> ScoreKind {
-        ScoreKind::Probability
-    }
+/// `p(r = 1 | trajectory)` under the trained `net`.
+fn probability(net: &Net, hidden: usize, trajectory: &str) -> Result<f64, BaselineError> {
+    let tokens = net.encode(trajectory, NAME)?;
+    let reversed: Vec<u32> = tokens.iter().rev().copied().collect();
+    let dims = ClsDims {
+        hidden,
+        symbols: net.alphabet.len(),
+    };
+    let mut fwd = Cache::new(dims.hidden, tokens.len());
+    let mut bwd = Cache::new(dims.hidden, tokens.len());
+    let logits = dims.logits(&net.params, &tokens, &reversed, &mut fwd, &mut bwd);
+    Ok(f64::from(logits[1].exp()))
 }
 
 /// Sizes of the CLS network.
@@ -272,7 +169,7 @@ impl ClsObjective {
         let mut labels = Vec::with_capacity(data.len());
         let mut max_steps = 0;
         for l in data {
-            let symbols = net::encode(alphabet, &l.trajectory, NAME)?;
+            let symbols = lstm::encode(alphabet, &l.trajectory, NAME)?;
             max_steps = max_steps.max(symbols.len());
             tokens.extend_from_slice(&symbols);
             reversed.extend(symbols.iter().rev());
@@ -376,6 +273,8 @@ impl Objective for ClsObjective {
 
 #[cfg(test)]
 mod tests {
+    use rerl_reward::{RewardError, RewardModel};
+
     use super::*;
 
     fn toy() -> Vec<Labelled> {

@@ -114,7 +114,7 @@ mod cls;
 mod error;
 mod kernel;
 mod lm;
-mod net;
+mod lstm;
 mod params;
 pub mod reference;
 
@@ -124,9 +124,9 @@ pub use bandit::{
     MlpConfig, MlpModel, RandomForest, RandomForestModel, RandomModel,
 };
 pub use cloning::{demonstrations, ClonedPolicy, CloningConfig, Demonstration};
-pub use cls::{cls_layout, LstmCls, LstmClsConfig};
+pub use cls::{cls_layout, Cls, LstmCls, LstmClsConfig};
 pub use error::BaselineError;
-pub use lm::{LmVocabulary, LstmLm, LstmLmConfig};
-pub use net::Trainer;
+pub use lm::{Lm, LmVocabulary, LstmLm, LstmLmConfig};
+pub use lstm::{Head, Lstm, LstmConfig, Trainer};
 pub use params::{Layout, MomentumSgdConfig, Segment};
 pub use reference::MomentumSgd;

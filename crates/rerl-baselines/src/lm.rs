@@ -1,65 +1,57 @@
 //! LSTM-LM: an autoregressive LSTM over trajectory tokens, conditioned on the reward.
 
-use std::path::Path;
-
-use candle_nn::VarMap;
 use rerl_lang::Alphabet;
-use rerl_reward::{Labelled, RewardError, RewardModel, ScoreKind};
+use rerl_reward::{Labelled, ScoreKind};
 
 use crate::kernel::{self, Cache, LstmGrads, LstmWeights};
-use crate::net::{self, Architecture, Core, Objective, Settings, Trainer};
+use crate::lstm::{self, sealed::Kernel, Head, Lstm, LstmConfig, Net, Objective};
 use crate::params::{Layout, MomentumSgdConfig};
 use crate::BaselineError;
 
-const NAME: &str = "LSTM-LM";
+/// The LM head: a linear layer from the hidden state to the next token (the symbols and `EOS`),
+/// after a one-layer LSTM that reads `START_r` first.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Lm;
 
-const ARCH: Architecture = Architecture {
-    name: NAME,
-    layout: |symbols, hidden| LmVocabulary { symbols }.layout(hidden),
-    objective: |alphabet, hidden, data| Ok(Box::new(LmObjective::new(alphabet, hidden, data)?)),
-};
+/// LSTM-LM (section 3.1.1 of the paper): `log p(tau | r)` by an LSTM that reads `START_r,
+/// s_1, ..., s_m` and predicts `s_1, ..., s_m, EOS`; score `log p(tau | 1) - log p(tau | 0)`.
+///
+/// The loss of an iteration is the mean negative log-likelihood per predicted token over all
+/// demonstrations (PyTorch's `CrossEntropyLoss` over the padded batch with padding ignored).
+pub type LstmLm = Lstm<Lm>;
 
-/// Hyper-parameters of [`LstmLm`]; the defaults are the paper's (appendix B.3).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LstmLmConfig {
-    /// Hidden units of the one-layer LSTM (8).
-    pub hidden: usize,
-    /// Iterations of [`RewardModel::fit`] (6000).
-    pub iterations: usize,
-    /// Further iterations of [`RewardModel::refit`] (6000).
-    pub refit_iterations: usize,
-    /// The optimizer (learning rate 0.01, momentum 0.9).
-    pub sgd: MomentumSgdConfig,
-    /// Seed of the weight initialisation.
-    pub seed: u64,
+/// Hyper-parameters of [`LstmLm`]; the defaults are the paper's (appendix B.3), learning rate
+/// 0.01 and momentum 0.9.
+pub type LstmLmConfig = LstmConfig<Lm>;
+
+impl Head for Lm {
+    const NAME: &'static str = "LSTM-LM";
+    const SCORE_KIND: ScoreKind = ScoreKind::Unbounded;
+    const SGD: MomentumSgdConfig = MomentumSgdConfig {
+        learning_rate: 0.01,
+        momentum: 0.9,
+    };
 }
 
-impl LstmLmConfig {
-    fn settings(&self) -> Settings {
-        Settings {
-            hidden: self.hidden,
-            iterations: self.iterations,
-            refit_iterations: self.refit_iterations,
-            sgd: self.sgd,
-            seed: self.seed,
-        }
+impl Kernel for Lm {
+    fn layout(symbols: usize, hidden: usize) -> Layout {
+        LmVocabulary { symbols }.layout(hidden)
+    }
+
+    fn objective(
+        alphabet: &Alphabet,
+        hidden: usize,
+        data: &[Labelled],
+    ) -> Result<Box<dyn Objective>, BaselineError> {
+        Ok(Box::new(LmObjective::new(alphabet, hidden, data)?))
+    }
+
+    fn score(net: &Net, hidden: usize, trajectory: &str) -> Result<f64, BaselineError> {
+        Ok(log_prob(net, hidden, trajectory, true)? - log_prob(net, hidden, trajectory, false)?)
     }
 }
 
-impl Default for LstmLmConfig {
-    fn default() -> Self {
-        LstmLmConfig {
-            hidden: 8,
-            iterations: 6000,
-            refit_iterations: 6000,
-            sgd: MomentumSgdConfig {
-                learning_rate: 0.01,
-                momentum: 0.9,
-            },
-            seed: 0,
-        }
-    }
-}
+const NAME: &str = Lm::NAME;
 
 /// The token indices of LSTM-LM for an alphabet of `n` symbols: inputs are the symbols
 /// `0..n`, then `START` for reward 0 (`n`) and for reward 1 (`n + 1`); outputs are the symbols
@@ -97,127 +89,29 @@ impl LmVocabulary {
     }
 }
 
-/// LSTM-LM (section 3.1.1 of the paper): `log p(tau | r)` by an LSTM that reads `START_r,
-/// s_1, ..., s_m` and predicts `s_1, ..., s_m, EOS`; score `log p(tau | 1) - log p(tau | 0)`.
-///
-/// The loss of an iteration is the mean negative log-likelihood per predicted token over all
-/// demonstrations (PyTorch's `CrossEntropyLoss` over the padded batch with padding ignored).
-pub struct LstmLm {
-    config: LstmLmConfig,
-    core: Core,
-}
-
-impl LstmLm {
-    /// An untrained model whose vocabulary will be the symbols of the first training set.
-    pub fn new(config: LstmLmConfig) -> Self {
-        LstmLm {
-            core: Core::new(ARCH, config.settings(), None),
-            config,
-        }
-    }
-
-    /// An untrained model over a given alphabet (scores any string over it, seen or not).
-    pub fn with_alphabet(config: LstmLmConfig, alphabet: Alphabet) -> Self {
-        LstmLm {
-            core: Core::new(ARCH, config.settings(), Some(alphabet)),
-            config,
-        }
-    }
-
-    /// The configuration.
-    pub fn config(&self) -> &LstmLmConfig {
-        &self.config
-    }
-
-    /// A trainer over `data`: it initialises the parameters if the model has none (from
-    /// `config.seed`), else continues from the current ones and their momentum. A symbol
-    /// outside the vocabulary fixed at initialisation is an error.
-    pub fn trainer(&mut self, data: &[Labelled]) -> Result<Trainer<'_>, BaselineError> {
-        self.core.trainer(data)
-    }
-
-    /// Trains `iterations` more iterations on `data` (initialising first if needed); returns the
-    /// loss before each.
-    pub fn train(&mut self, data: &[Labelled], iterations: usize) -> Result<Vec<f32>, BaselineError> {
-        self.core.train(data, iterations)
-    }
-
+impl Lstm<Lm> {
     /// `log p(trajectory | reward)` under the model.
     pub fn log_prob(&self, trajectory: &str, reward: bool) -> Result<f64, BaselineError> {
-        let net = self.core.fitted()?;
-        let vocab = LmVocabulary {
-            symbols: net.alphabet.len(),
-        };
-        let symbols = net.encode(trajectory, NAME)?;
-        let mut inputs = Vec::with_capacity(symbols.len() + 1);
-        inputs.push(vocab.start(reward));
-        inputs.extend_from_slice(&symbols);
-        let mut targets = symbols;
-        targets.push(vocab.eos());
-        let dims = LmDims {
-            hidden: self.config.hidden,
-            vocab,
-        };
-        let mut cache = Cache::new(dims.hidden, inputs.len());
-        let mut logits = vec![0.0; vocab.outputs()];
-        let lp = dims.sequence_log_prob(&net.params, &inputs, &targets, &mut cache, &mut logits);
-        Ok(f64::from(lp))
-    }
-
-    /// The parameters as a candle `VarMap` (PyTorch names), up to date.
-    pub fn varmap(&self) -> Result<&VarMap, BaselineError> {
-        self.core.varmap()
-    }
-
-    /// The vocabulary, once fitted.
-    pub fn alphabet(&self) -> Option<&Alphabet> {
-        self.core.alphabet()
-    }
-
-    /// Iterations trained so far.
-    pub fn iterations(&self) -> usize {
-        self.core.iterations()
-    }
-
-    /// Saves the parameters as safetensors.
-    pub fn save(&self, path: impl AsRef<Path>) -> Result<(), BaselineError> {
-        self.core.save(path.as_ref())
-    }
-
-    /// A model with parameters loaded from a safetensors file written by [`LstmLm::save`] for
-    /// the same alphabet and hidden size. The momentum buffer starts at zero.
-    pub fn load(
-        config: LstmLmConfig,
-        alphabet: Alphabet,
-        path: impl AsRef<Path>,
-    ) -> Result<Self, BaselineError> {
-        let core = Core::load(ARCH, config.settings(), alphabet, path.as_ref())?;
-        Ok(LstmLm { config, core })
+        log_prob(self.fitted()?, self.config().hidden, trajectory, reward)
     }
 }
 
-impl RewardModel for LstmLm {
-    fn name(&self) -> String {
-        NAME.to_string()
-    }
-
-    fn fit(&mut self, data: &[Labelled]) -> Result<(), RewardError> {
-        Ok(self.core.fit(data)?)
-    }
-
-    /// Continues training (same parameters, same momentum buffer) for
-    /// `config.refit_iterations` on the enlarged set.
-    fn refit(&mut self, data: &[Labelled]) -> Result<(), RewardError> {
-        Ok(self.core.refit(data)?)
-    }
-
-    fn score(&self, trajectory: &str) -> Result<f64, RewardError> {
-        Ok(self.log_prob(trajectory, true)? - self.log_prob(trajectory, false)?)
-    }
-
-    fn score_kind(&self) -> ScoreKind {
-        ScoreKind::Unbounded
-    }
+/// `log p(trajectory | reward)` under the trained `net`.
+fn log_prob(net: &Net, hidden: usize, trajectory: &str, reward: bool) -> Result<f64, BaselineError> {
+    let vocab = LmVocabulary {
+        symbols: net.alphabet.len(),
+    };
+    let symbols = net.encode(trajectory, NAME)?;
+    let mut inputs = Vec::with_capacity(symbols.len() + 1);
+    inputs.push(vocab.start(reward));
+    inputs.extend_from_slice(&symbols);
+    let mut targets = symbols;
+    targets.push(vocab.eos());
+    let dims = LmDims { hidden, vocab };
+    let mut cache = Cache::new(dims.hidden, inputs.len());
+    let mut logits = vec![0.0; vocab.outputs()];
+    let lp = dims.sequence_log_prob(&net.params, &inputs, &targets, &mut cache, &mut logits);
+    Ok(f64::from(lp))
 }
 
 /// Sizes of the LM network.
@@ -304,7 +198,7 @@ impl LmObjective {
         let mut offsets = vec![0];
         let mut max_steps = 0;
         for l in data {
-            let symbols = net::encode(alphabet, &l.trajectory, NAME)?;
+            let symbols = lstm::encode(alphabet, &l.trajectory, NAME)?;
             inputs.push(vocab.start(l.label));
             inputs.extend_from_slice(&symbols);
             targets.extend_from_slice(&symbols);
@@ -377,6 +271,8 @@ impl Objective for LmObjective {
 
 #[cfg(test)]
 mod tests {
+    use rerl_reward::{RewardError, RewardModel};
+
     use super::*;
 
     fn toy() -> Vec<Labelled> {
@@ -485,7 +381,7 @@ mod tests {
         let varmap = lm.varmap().unwrap();
         let layout = LmVocabulary { symbols: 2 }.layout(8);
         let flat = layout.load(varmap, "test").unwrap();
-        assert_eq!(flat, lm.core.net.as_ref().unwrap().params);
+        assert_eq!(flat, lm.fitted().unwrap().params);
         let names: Vec<String> = layout.segments().iter().map(|s| s.name.clone()).collect();
         assert_eq!(
             names,

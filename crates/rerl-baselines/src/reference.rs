@@ -18,7 +18,7 @@ use rerl_lang::Alphabet;
 use rerl_reward::Labelled;
 
 use crate::lm::LmVocabulary;
-use crate::net::encode;
+use crate::lstm::encode;
 use crate::params::MomentumSgdConfig;
 use crate::BaselineError;
 

@@ -9,8 +9,8 @@
 use std::time::Duration;
 
 use rerl_baselines::{
-    ContextEncoder, DecisionTreeModel, LogisticRegressionModel, LstmCls, LstmClsConfig, LstmLm, LstmLmConfig,
-    MlpConfig, MlpModel, MomentumSgdConfig, RandomForestModel, RandomModel,
+    Cls, ContextEncoder, DecisionTreeModel, Lm, LogisticRegressionModel, LstmCls, LstmClsConfig, LstmLm,
+    LstmLmConfig, MlpConfig, MlpModel, MomentumSgdConfig, RandomForestModel, RandomModel,
 };
 use rerl_lang::{Alphabet, CostModel};
 use rerl_reward::{Labelled, Rerl, RerlConfig, RewardError, RewardModel};
@@ -241,6 +241,7 @@ impl ModelSpec {
                     refit_iterations: l.iterations,
                     sgd: sgd(l, LstmLmConfig::default().sgd),
                     seed,
+                    head: Lm,
                 },
                 alphabet.clone(),
             ))),
@@ -251,6 +252,7 @@ impl ModelSpec {
                     refit_iterations: l.iterations,
                     sgd: sgd(l, LstmClsConfig::default().sgd),
                     seed,
+                    head: Cls,
                 },
                 alphabet.clone(),
             ))),
