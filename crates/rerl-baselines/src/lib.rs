@@ -18,6 +18,13 @@
 //!   ([`ScoreKind::Probability`](rerl_reward::ScoreKind::Probability)). Momentum SGD, learning
 //!   rate 0.001, momentum 0.9.
 //!
+//! Both are one type, [`Lstm<H>`](Lstm), configured by one [`LstmConfig<H>`](LstmConfig),
+//! generic over the [`Head`] on top of the recurrent layer: [`Lm`] or [`Cls`] (as the bandit's
+//! [`Classifier<L>`](Classifier) is generic over its learner). `LstmLm` is `Lstm<Lm>`,
+//! `LstmClsConfig` is `LstmConfig<Cls>`, and so on; the head fixes the name, the score, the
+//! paper's optimizer ([`Head::SGD`], the config's default), the parameter layout and the fused
+//! loss, while fitting, refitting, saving, loading and the [`Trainer`] are written once.
+//!
 //! Inputs are one-hot over the vocabulary (the alphabet given to `with_alphabet`, else the
 //! symbols of the first training set), which is the same as an embedding lookup feeding the
 //! LSTM. Weights start from PyTorch's default initialisation, `U(-1/sqrt(fan), 1/sqrt(fan))`,

@@ -371,3 +371,52 @@ impl Trainer<'_> {
         &self.net.params
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Cls, Lm};
+
+    #[test]
+    fn the_head_fixes_the_paper_defaults_name_and_score_kind() {
+        let lm = LstmConfig::<Lm>::default();
+        let cls = LstmConfig::<Cls>::default();
+        assert_eq!((lm.sgd.learning_rate, lm.sgd.momentum), (0.01, 0.9));
+        assert_eq!((cls.sgd.learning_rate, cls.sgd.momentum), (0.001, 0.9));
+        assert_eq!(
+            (lm.hidden, lm.iterations, lm.refit_iterations, lm.seed),
+            (8, 6000, 6000, 0)
+        );
+        assert_eq!(
+            (cls.hidden, cls.iterations, cls.refit_iterations, cls.seed),
+            (8, 6000, 6000, 0)
+        );
+        assert_eq!(Lstm::new(lm).name(), "LSTM-LM");
+        assert_eq!(Lstm::new(cls).score_kind(), ScoreKind::Probability);
+    }
+
+    /// The shared half behaves the same under either head.
+    fn shared_errors<H: Head>() {
+        let data = [Labelled::new("ab", true), Labelled::new("ba", false)];
+        let mut model = Lstm::new(LstmConfig::<H> {
+            iterations: 2,
+            ..LstmConfig::default()
+        });
+        assert!(matches!(model.score("ab"), Err(RewardError::NotFitted { model }) if model == H::NAME));
+        assert!(matches!(model.trainer(&[]), Err(BaselineError::EmptyData { model }) if model == H::NAME));
+        model.fit(&data).unwrap();
+        assert_eq!(model.iterations(), 2);
+        assert_eq!(model.alphabet().map(Alphabet::len), Some(2));
+        let mut zero = Lstm::new(LstmConfig::<H> {
+            hidden: 0,
+            ..LstmConfig::default()
+        });
+        assert!(matches!(zero.trainer(&data), Err(BaselineError::Config { model, .. }) if model == H::NAME));
+    }
+
+    #[test]
+    fn the_shared_half_is_the_same_for_both_heads() {
+        shared_errors::<Lm>();
+        shared_errors::<Cls>();
+    }
+}
