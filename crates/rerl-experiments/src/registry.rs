@@ -9,9 +9,9 @@
 use std::time::Duration;
 
 use rerl_baselines::{
-    ContextEncoder, DecisionTreeModel, Edsm, EdsmConfig, LogisticRegressionModel, LstmCls, LstmClsConfig,
-    LstmLm, LstmLmConfig, MergeOrder, MlpConfig, MlpModel, MomentumSgdConfig, RandomForestModel, RandomModel,
-    Rpni, RpniConfig,
+    Cls, ContextEncoder, DecisionTreeModel, Edsm, EdsmConfig, Lm, LogisticRegressionModel, LstmCls,
+    LstmClsConfig, LstmLm, LstmLmConfig, MergeOrder, MlpConfig, MlpModel, MomentumSgdConfig,
+    RandomForestModel, RandomModel, Rpni, RpniConfig,
 };
 use rerl_lang::{Alphabet, CostModel};
 use rerl_reward::{Labelled, Rerl, RerlConfig, RewardError, RewardModel};
@@ -278,6 +278,7 @@ impl ModelSpec {
                     refit_iterations: l.iterations,
                     sgd: sgd(l, LstmLmConfig::default().sgd),
                     seed,
+                    head: Lm,
                 },
                 alphabet.clone(),
             ))),
@@ -288,6 +289,7 @@ impl ModelSpec {
                     refit_iterations: l.iterations,
                     sgd: sgd(l, LstmClsConfig::default().sgd),
                     seed,
+                    head: Cls,
                 },
                 alphabet.clone(),
             ))),
