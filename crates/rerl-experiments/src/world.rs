@@ -16,7 +16,7 @@ pub const TABLE3: [&str; 10] = ["c1", "c2", "c3", "c4", "c5", "f1", "f2", "f3", 
 /// Table 5's task ids (crafting).
 pub const TABLE5: [&str; 5] = ["n1", "n2", "n3", "n4", "n5"];
 
-/// How test environments are drawn.
+/// How training or test environments are drawn.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum TestEnvironments {
@@ -49,6 +49,10 @@ pub struct WorldOptions {
     /// once; `orderings`: once per visiting order of the object instances).
     #[serde(skip_serializing_if = "is_default")]
     pub trajectories: TrajectoryRule,
+    /// How training environments are drawn (appendix B.4: redrawn until one holds a positive;
+    /// `first`: the first drawn, whose demonstrations may then all be negative).
+    #[serde(skip_serializing_if = "is_default")]
+    pub train_environments: TestEnvironments,
     /// How test environments are drawn.
     #[serde(skip_serializing_if = "is_default")]
     pub test_environments: TestEnvironments,
@@ -61,7 +65,17 @@ impl Default for WorldOptions {
             gems: GemRule::default(),
             objects: OBJECTS,
             trajectories: TrajectoryRule::default(),
+            train_environments: TestEnvironments::default(),
             test_environments: TestEnvironments::default(),
+        }
+    }
+}
+
+impl TestEnvironments {
+    fn resample(self) -> Resample {
+        match self {
+            TestEnvironments::ResampleUntilPositive => Resample::UntilPositive,
+            TestEnvironments::First => Resample::Never,
         }
     }
 }
@@ -160,11 +174,7 @@ impl GridTask {
 
     /// A test environment's trajectories with their labels.
     pub fn test_environment(&self, seed: u64, options: &WorldOptions) -> Result<(Vec<String>, Vec<bool>)> {
-        let resample = match options.test_environments {
-            TestEnvironments::ResampleUntilPositive => Resample::UntilPositive,
-            TestEnvironments::First => Resample::Never,
-        };
-        let (trajectories, _) = self.sample(0, seed, options, resample)?;
+        let (trajectories, _) = self.sample(0, seed, options, options.test_environments.resample())?;
         let labels = trajectories.iter().map(|t| self.label(t)).collect();
         Ok((trajectories, labels))
     }
@@ -172,7 +182,9 @@ impl GridTask {
     /// 2N demonstrations from the training environment of `env_seed`. The environment depends on
     /// the seed only, not on N, so the Ns of one training environment share it.
     pub fn demonstrations(&self, n: usize, env_seed: u64, options: &WorldOptions) -> Result<Vec<Labelled>> {
-        Ok(self.sample(n, env_seed, options, Resample::UntilPositive)?.1)
+        Ok(self
+            .sample(n, env_seed, options, options.train_environments.resample())?
+            .1)
     }
 }
 
@@ -271,6 +283,26 @@ mod tests {
             ..WorldOptions::default()
         };
         assert!(f1.demonstrations(3, 3, &zero).is_err());
+        Ok(())
+    }
+
+    #[test]
+    fn training_environments_may_be_the_first_drawn() -> Result<()> {
+        // f2 needs a large blue object: some seeds' first environment has no positive.
+        let f2 = GridTask::get("f2")?;
+        let first = WorldOptions {
+            train_environments: TestEnvironments::First,
+            ..WorldOptions::default()
+        };
+        let all_negative = (0..40u64).any(|seed| {
+            f2.demonstrations(3, seed, &first)
+                .is_ok_and(|d| !d.is_empty() && d.iter().all(|d| !d.label))
+        });
+        assert!(all_negative);
+        for seed in 0..40u64 {
+            let d = f2.demonstrations(3, seed, &WorldOptions::default())?;
+            assert!(d.iter().any(|d| d.label));
+        }
         Ok(())
     }
 

@@ -53,6 +53,37 @@ pub struct HumanSpec {
     /// Window length in timesteps (the label's horizon).
     #[serde(default = "default_window")]
     pub window: u32,
+    /// What a window's trajectory is: both chefs' events (`joint`, the paper's) or one
+    /// trajectory per chef (`each_chef`; a window is positive for the chef who serves).
+    #[serde(default)]
+    pub events: WindowEvents,
+    /// Whether counter events (placing an object on a counter) are part of a trajectory.
+    #[serde(default)]
+    pub counter_events: bool,
+}
+
+/// Whose events a window's trajectory holds (`[overcooked.human] events`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WindowEvents {
+    /// Both chefs' events in time order: one trajectory per window.
+    #[default]
+    Joint,
+    /// One trajectory per chef and window.
+    EachChef,
+}
+
+impl WindowEvents {
+    fn scopes(self) -> Vec<WindowScope> {
+        match self {
+            WindowEvents::Joint => vec![WindowScope::Joint],
+            WindowEvents::EachChef => vec![WindowScope::Player(0), WindowScope::Player(1)],
+        }
+    }
+}
+
+fn is_default<T: Default + PartialEq>(v: &T) -> bool {
+    *v == T::default()
 }
 
 /// A human-window cell: `count` windows of the train split, tested on every window of the test
@@ -71,12 +102,19 @@ pub struct HumanCell {
     pub layout: String,
     /// Window length in timesteps.
     pub window: u32,
+    /// Whose events a trajectory holds (left out of the record at its default).
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub events: WindowEvents,
+    /// Whether counter events count (left out of the record at its default).
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub counter_events: bool,
     /// The trials' folder, relative to the repository root.
     pub trials: PathBuf,
 }
 
-/// Labelled windows of the trials of `layout` in `path`.
-fn load_windows(path: &Path, layout: &str, window: u32) -> Result<Vec<Labelled>> {
+/// Labelled windows of the trials of `cell.layout` in `path`.
+fn load_windows(path: &Path, cell: &HumanCell) -> Result<Vec<Labelled>> {
+    let layout = cell.layout.as_str();
     if !path.exists() {
         return Err(ExperimentError::Data {
             what: "fig5 human trials".into(),
@@ -90,7 +128,12 @@ fn load_windows(path: &Path, layout: &str, window: u32) -> Result<Vec<Labelled>>
     let out: Vec<Labelled> = trials
         .iter()
         .filter(|t| t.layout == layout)
-        .flat_map(|t| windows(t, window, WindowScope::Joint, false))
+        .flat_map(|t| {
+            cell.events
+                .scopes()
+                .into_iter()
+                .flat_map(move |scope| windows(t, cell.window, scope, cell.counter_events))
+        })
         .map(|w| Labelled::new(w.string, w.label))
         .collect();
     if out.is_empty() {
@@ -107,11 +150,18 @@ impl HumanCell {
     pub fn run(&self, seed: u64, context: &RunContext) -> Result<HumanMetrics> {
         let dir = context.path(&self.trials);
         let data = context.cached(
-            &format!("human/{}/{}/{}", dir.display(), self.layout, self.window),
+            &format!(
+                "human/{}/{}/{}/{:?}/{}",
+                dir.display(),
+                self.layout,
+                self.window,
+                self.events,
+                self.counter_events
+            ),
             || {
                 Ok(Windows {
-                    train: load_windows(&dir.join("train_trials.jsonl"), &self.layout, self.window)?,
-                    test: load_windows(&dir.join("test_trials.jsonl"), &self.layout, self.window)?,
+                    train: load_windows(&dir.join("train_trials.jsonl"), self)?,
+                    test: load_windows(&dir.join("test_trials.jsonl"), self)?,
                 })
             },
         )?;

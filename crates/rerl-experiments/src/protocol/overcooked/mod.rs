@@ -200,6 +200,8 @@ impl OvercookedSpec {
                             demo_seed,
                             layout: self.layout.clone(),
                             window: human.window,
+                            events: human.events,
+                            counter_events: human.counter_events,
                             trials: self.trials.clone(),
                         },
                     });
