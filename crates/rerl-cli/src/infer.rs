@@ -66,6 +66,9 @@ pub struct Args {
     /// Wall-clock limit in seconds (0 for none).
     #[arg(long, default_value_t = 60.0, value_name = "SECS")]
     pub timeout: f64,
+    /// Worker threads for the search (default: all cores); the result is the same for any count.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub threads: Option<u32>,
     /// Print a line per finished cost level to standard error.
     #[arg(long, short)]
     pub verbose: bool,
@@ -88,6 +91,9 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     } else {
         print_human(&outcome, args.top_k);
     }
+    if let Some(why) = too_large(&outcome, &options) {
+        eprintln!("rerl: {why}");
+    }
     Ok(exit_code(&outcome))
 }
 
@@ -102,6 +108,7 @@ fn options(args: &Args) -> anyhow::Result<SynthOptions> {
             .with_context(|| format!("--timeout {} is not a number of seconds", args.timeout))?;
         Some(limit)
     };
+    options.threads = args.threads.map(|t| t as usize);
     if args.verbose {
         options.on_level = Some(report_level);
         options.on_budget = Some(report_budget);
@@ -119,6 +126,24 @@ fn report_budget(budget: Cost) {
     eprintln!(
         "rerl: no solution within the plain search's memory; searching again with cost budget {budget}"
     );
+}
+
+/// Why a search stopped on memory before it began: its universe's split tables, estimated from
+/// the infix count, are over the memory limit.
+fn too_large(outcome: &Outcome, options: &SynthOptions) -> Option<String> {
+    let stats = &outcome.stats;
+    let limit = options.limits.max_bytes?;
+    if outcome.stop_reason != StopReason::Memory || stats.languages > 0 || stats.table_bytes <= limit as u64 {
+        return None;
+    }
+    let mib = |b: u64| b as f64 / (1u64 << 20) as f64;
+    Some(format!(
+        "the examples have {} distinct infixes; their split tables would take about {:.0} MiB, over \
+         the memory limit of {:.0} MiB (shorter or fewer examples fit)",
+        stats.infixes,
+        mib(stats.table_bytes),
+        mib(limit as u64)
+    ))
 }
 
 /// 0 when every requested solution was found (or all that exist), 1 when a limit came first.

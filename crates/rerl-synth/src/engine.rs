@@ -6,15 +6,18 @@
 //! built only once a check needs it as a child, `d` levels later (`d` = the least a parent can
 //! cost over its child), so the top levels of a search are never stored.
 
-
 use rerl_lang::{Cost, Regex};
+use std::ops::Range;
+use std::sync::{Arc, Mutex};
+
+use rayon::prelude::*;
 use rustc_hash::FxHashSet;
 
 use crate::bits::{self, for_each_bit, transpose64};
-use crate::prune::{Fixed, Pruner, Sources, CONTEXT_CAP};
+use crate::prune::{Fixed, PruneScratch, Pruner, Sources, CONTEXT_CAP};
+use crate::search::Deadline;
 use crate::store::{flag, Node, Store};
 use crate::universe::{Ext, Universe};
-use crate::search::Deadline;
 use crate::StopReason;
 
 /// Node prices divided by their gcd.
@@ -138,7 +141,6 @@ pub(crate) struct Sink {
     pub max_languages: Option<usize>,
     pub max_bytes: Option<usize>,
     trans_bytes: usize,
-    ticks: u32,
     /// Constructions evaluated (64-lane batches count their live lanes).
     pub candidates: u64,
 }
@@ -155,7 +157,6 @@ impl Sink {
             max_languages: None,
             max_bytes: None,
             trans_bytes: 0,
-            ticks: 0,
             candidates: 0,
         }
     }
@@ -166,17 +167,6 @@ impl Sink {
 
     fn kth_objective(&self) -> u64 {
         self.found.last().map_or(u64::MAX, |f| f.objective)
-    }
-
-    #[inline]
-    fn tick(&mut self) -> Result<(), Halt> {
-        self.ticks = self.ticks.wrapping_add(1);
-        if self.ticks & 1023 == 0 {
-            if let Some(stop) = self.deadline.reached() {
-                return Err(Halt::Limit(stop));
-            }
-        }
-        Ok(())
     }
 }
 
@@ -193,15 +183,33 @@ struct Buffers {
     missing: Vec<u32>,
 }
 
+impl Buffers {
+    fn new(u: &Universe) -> Buffers {
+        let words = u.words.max(1);
+        Buffers {
+            out: vec![0; words * 64],
+            out_ex: vec![0; u.example.len()],
+            scalar: vec![0; words],
+            lanes: vec![0; words * 64],
+            vector: vec![0; words],
+            active: Vec::new(),
+            missing: Vec::new(),
+        }
+    }
+}
+
 /// The whole search state.
 pub(crate) struct Engine {
-    pub u: Universe,
+    pub u: Arc<Universe>,
     pub store: Store,
     levels: Vec<Option<Level>>,
     pub units: Units,
     symbols: Vec<char>,
     pub sink: Sink,
-    buf: Buffers,
+    /// Worker threads (None: the calling thread runs every task).
+    pool: Option<Arc<rayon::ThreadPool>>,
+    /// Per-thread buffers, taken by a task and put back after it.
+    scratch: Mutex<Vec<Scratch>>,
     /// Budgeted pruning (see [`crate::prune`]); None: every new vector is stored.
     pub pruner: Option<Pruner>,
 }
@@ -227,17 +235,14 @@ impl RunEnd {
 }
 
 impl Engine {
-    pub fn new(u: Universe, units: Units, symbols: Vec<char>, sink: Sink) -> Engine {
+    pub fn new(
+        u: Arc<Universe>,
+        units: Units,
+        symbols: Vec<char>,
+        sink: Sink,
+        pool: Option<Arc<rayon::ThreadPool>>,
+    ) -> Engine {
         let words = u.words.max(1);
-        let buf = Buffers {
-            out: vec![0; words * 64],
-            out_ex: vec![0; u.example.len()],
-            scalar: vec![0; words],
-            lanes: vec![0; words * 64],
-            vector: vec![0; words],
-            active: Vec::new(),
-            missing: Vec::new(),
-        };
         Engine {
             store: Store::new(words),
             levels: Vec::new(),
@@ -245,7 +250,8 @@ impl Engine {
             units,
             symbols,
             sink,
-            buf,
+            pool,
+            scratch: Mutex::new(Vec::new()),
             pruner: None,
         }
     }
@@ -354,6 +360,10 @@ impl Engine {
                 star: units.star,
                 option: units.option,
                 deadline: &self.sink.deadline,
+                max_bytes: self
+                    .sink
+                    .max_bytes
+                    .map(|m| m.saturating_sub(self.store.bytes() + self.sink.trans_bytes)),
             };
             p.enumerate(&src, k, CONTEXT_CAP);
         }
@@ -381,62 +391,144 @@ impl Engine {
         self.generate(c, false, None)
     }
 
-    /// Every construction of cost level `c` from the built levels, in a fixed order: leaves,
-    /// options, stars, unions, concatenations.
+    /// Every construction of cost level `c` from the built levels: the level's tasks run in
+    /// waves (in parallel when there is a pool), and their logs are merged in task order.
     fn generate(&mut self, c: usize, build: bool, prune_k: Option<usize>) -> Result<(), Halt> {
-        let units = self.units;
-        let mut gen = Gen {
-            u: &self.u,
-            levels: &self.levels,
-            store: &mut self.store,
-            sink: &mut self.sink,
-            buf: &mut self.buf,
-            build,
-            cost: c as Cost * units.gcd,
-            prune: match (prune_k, self.pruner.as_mut()) {
-                (Some(k), Some(p)) => Some((p, k)),
-                _ => None,
-            },
-            alive: None,
-        };
-        let eps_row = {
-            let mut r = vec![0u64; gen.u.words.max(1)];
-            bits::set(&mut r, 0);
-            r
-        };
-        if units.symbol == c {
-            for (i, &s) in self.symbols.iter().enumerate() {
-                let mut r = vec![0u64; gen.u.words.max(1)];
-                let mut b = [0u8; 4];
-                if let Some(w) = gen.u.index_of(s.encode_utf8(&mut b).as_bytes()) {
-                    bits::set(&mut r, w);
+        let threads = self.pool.as_ref().map_or(1, |p| p.current_num_threads());
+        let tasks = self.pass(c, build, prune_k).tasks();
+        let wave = if threads > 1 { 4 * threads } else { 1 };
+        for chunk in tasks.chunks(wave) {
+            let logs: Vec<Log> = {
+                let pass = self.pass(c, build, prune_k);
+                let scratch = &self.scratch;
+                let u = &*self.u;
+                let run = |task: &Task| {
+                    let mut s = scratch
+                        .lock()
+                        .expect("no task panics")
+                        .pop()
+                        .unwrap_or_else(|| Scratch {
+                            buf: Buffers::new(u),
+                            prune: PruneScratch::default(),
+                        });
+                    let log = pass.run(task, &mut s);
+                    scratch.lock().expect("no task panics").push(s);
+                    log
+                };
+                match &self.pool {
+                    Some(pool) if chunk.len() > 1 => pool.install(|| chunk.par_iter().map(run).collect()),
+                    _ => chunk.iter().map(run).collect(),
                 }
-                gen.single(&r, Node::Symbol(i as u32))?;
-            }
-        }
-        if units.epsilon == c {
-            gen.single(&eps_row, Node::Epsilon)?;
-        }
-        if units.empty == c {
-            gen.single(&vec![0u64; gen.u.words.max(1)], Node::Empty)?;
-        }
-        if let Some(m) = c.checked_sub(units.option) {
-            gen.option(m)?;
-        }
-        if let Some(m) = c.checked_sub(units.star) {
-            gen.star(m)?;
-        }
-        if let Some(rest) = c.checked_sub(units.union) {
-            for c1 in 1..=rest / 2 {
-                gen.union(c1, rest - c1)?;
-            }
-        }
-        if let Some(rest) = c.checked_sub(units.concat) {
-            for c1 in 1..rest {
-                gen.concat(c1, rest - c1)?;
+            };
+            for log in logs {
+                self.merge(c, log)?;
             }
         }
         Ok(())
+    }
+
+    /// What the tasks of a pass over level `c` read.
+    fn pass(&self, c: usize, build: bool, prune_k: Option<usize>) -> Pass<'_> {
+        let sink = &self.sink;
+        Pass {
+            u: &self.u,
+            levels: &self.levels,
+            store: &self.store,
+            symbols: &self.symbols,
+            units: self.units,
+            build,
+            c,
+            prune: match (prune_k, self.pruner.as_ref()) {
+                (Some(k), Some(p)) => Some((p, k)),
+                _ => None,
+            },
+            top_k: sink.top_k,
+            lambda: sink.lambda,
+            max_err: sink.max_err,
+            bound: if sink.full() {
+                sink.kth_objective()
+            } else {
+                u64::MAX
+            },
+            deadline: &sink.deadline,
+        }
+    }
+
+    /// Applies one task's log: stores its vectors, takes its candidates, in order, exactly as
+    /// if the task had run alone on the current state.
+    fn merge(&mut self, c: usize, log: Log) -> Result<(), Halt> {
+        let words = self.u.words.max(1);
+        let cost = c as Cost * self.units.gcd;
+        let stop = |this: &mut Engine, candidates: u64, pruned: u64, halt: Halt| {
+            this.sink.candidates += candidates;
+            if let Some(p) = this.pruner.as_mut() {
+                p.pruned += pruned;
+            }
+            Err(halt)
+        };
+        for ev in &log.events {
+            match *ev {
+                Event::Insert {
+                    at,
+                    hash,
+                    node,
+                    flags,
+                    candidates,
+                    pruned,
+                } => {
+                    let row = &log.rows[at..at + words];
+                    if self.store.insert_hashed(row, hash, node, |_| flags) {
+                        let n = self.store.len();
+                        if self.sink.max_languages.is_some_and(|m| n > m)
+                            || self
+                                .sink
+                                .max_bytes
+                                .is_some_and(|m| self.store.bytes() + self.sink.trans_bytes > m)
+                        {
+                            return stop(self, candidates, pruned, Halt::Limit(StopReason::Memory));
+                        }
+                    }
+                }
+                Event::Found {
+                    node,
+                    errors,
+                    at,
+                    candidates,
+                    pruned,
+                } => {
+                    let sink = &mut self.sink;
+                    let objective = cost as u64 + sink.lambda.map_or(0, |l| l as u64 * errors as u64);
+                    if sink.full() && objective >= sink.kth_objective() {
+                        continue;
+                    }
+                    if let Some(at) = at {
+                        if !sink.seen.insert(log.rows[at..at + words].to_vec()) {
+                            continue;
+                        }
+                    }
+                    let found = Found {
+                        node,
+                        cost,
+                        errors,
+                        objective,
+                    };
+                    let i = sink.found.partition_point(|f| f.objective <= objective);
+                    sink.found.insert(i, found);
+                    sink.found.truncate(sink.top_k);
+                    if sink.lambda.is_none() && sink.full() {
+                        return stop(self, candidates, pruned, Halt::Done);
+                    }
+                }
+            }
+        }
+        self.sink.candidates += log.candidates;
+        if let Some(p) = self.pruner.as_mut() {
+            p.pruned += log.pruned;
+        }
+        match log.halt {
+            Some(h) => Err(Halt::Limit(h)),
+            None => Ok(()),
+        }
     }
 
     /// The regex of a solution, rebuilt from back-pointers.
@@ -540,19 +632,106 @@ fn flags_of(u: &Universe, row: &[u64], node: Node) -> u8 {
     f
 }
 
-/// One pass over one level.
-struct Gen<'e> {
+/// One piece of a level's work. A level is cut into the same tasks whatever the thread count;
+/// tasks run in parallel, each into its own [`Log`], and the logs are merged in task order, so
+/// the outcome does not depend on the number of threads.
+#[derive(Clone, Debug)]
+enum Task {
+    /// The leaves of the level (symbols, `ε`, `∅`).
+    Leaves,
+    /// `L?` for the groups `groups` of level `m`.
+    Option(usize, Range<usize>),
+    /// `L*` for the groups `groups` of level `m`.
+    Star(usize, Range<usize>),
+    /// Unions of levels `c1 <= c2`: the scalar operands `ids` (of the smaller level) against the
+    /// groups `groups` of the other.
+    Union(usize, usize, Range<u32>, Range<usize>),
+    /// Products of levels `c1`, `c2`, split the same way.
+    Concat(usize, usize, Range<u32>, Range<usize>),
+}
+
+/// Most words of vectors one task may hand to the merge (64 lanes per batch): keeps the logs
+/// of a wave of tasks small.
+const TASK_WORDS: usize = 1 << 21;
+/// Most splits one star task walks.
+const TASK_SPLITS: usize = 1 << 24;
+
+/// What a task found, in the order it found it.
+enum Event {
+    /// A vector not stored before the level began (build): `rows[at..at + words]`.
+    Insert {
+        at: usize,
+        hash: u64,
+        node: Node,
+        flags: u8,
+        candidates: u64,
+        pruned: u64,
+    },
+    /// A candidate that passed the example test (check), with its vector (`rows[at..]`) when
+    /// top-K or noise needs it.
+    Found {
+        node: Node,
+        errors: usize,
+        at: Option<usize>,
+        candidates: u64,
+        pruned: u64,
+    },
+}
+
+/// The result of one task.
+#[derive(Default)]
+struct Log {
+    events: Vec<Event>,
+    rows: Vec<u64>,
+    /// Constructions evaluated and vectors pruned by the whole task.
+    candidates: u64,
+    pruned: u64,
+    /// The deadline or the cancel flag stopped the task.
+    halt: Option<StopReason>,
+}
+
+/// Per-thread buffers, reused from task to task.
+struct Scratch {
+    buf: Buffers,
+    prune: PruneScratch,
+}
+
+/// What every task of one pass reads.
+struct Pass<'e> {
     u: &'e Universe,
     levels: &'e [Option<Level>],
-    store: &'e mut Store,
-    sink: &'e mut Sink,
-    buf: &'e mut Buffers,
+    store: &'e Store,
+    symbols: &'e [char],
+    units: Units,
     build: bool,
-    cost: Cost,
+    c: usize,
     /// Pruning of this build: the pruner and the context budget of the level.
-    prune: Option<(&'e mut Pruner, usize)>,
+    prune: Option<(&'e Pruner, usize)>,
+    top_k: usize,
+    lambda: Option<Cost>,
+    max_err: usize,
+    /// The K-th best objective when the level began (u64::MAX while fewer than K are known):
+    /// a candidate at or above it can never be taken.
+    bound: u64,
+    deadline: &'e Deadline,
+}
+
+/// One task's pass: reads the shared state, writes only its log.
+struct Gen<'e, 'p> {
+    p: &'p Pass<'e>,
+    buf: &'p mut Buffers,
+    prune: Option<(&'e Pruner, usize, &'p mut PruneScratch)>,
     /// With pruning, the contexts the current scalar operand leaves possible (None: all).
     alive: Option<Vec<u32>>,
+    cost: Cost,
+    log: Log,
+    /// Objectives of the candidates this task took, best first (at most K).
+    taken: Vec<u64>,
+    /// Vectors of the candidates this task took (top-K and noise only).
+    seen: FxHashSet<Vec<u64>>,
+    /// Hash of each vector this task logged for the store, and where.
+    pending: rustc_hash::FxHashMap<u64, usize>,
+    ticks: u32,
 }
 
 /// Built, non-empty level `m`.
@@ -560,76 +739,236 @@ fn level_of(levels: &[Option<Level>], m: usize) -> Option<&Level> {
     levels.get(m).and_then(|l| l.as_ref()).filter(|l| l.len() > 0)
 }
 
-impl Gen<'_> {
+impl<'e> Pass<'e> {
+    /// The tasks of this pass, in the order their results are merged: leaves, options, stars,
+    /// unions, concatenations.
+    fn tasks(&self) -> Vec<Task> {
+        let (units, c) = (self.units, self.c);
+        let words = self.u.words.max(1);
+        let mut tasks = Vec::new();
+        if units.symbol == c || units.epsilon == c || units.empty == c {
+            tasks.push(Task::Leaves);
+        }
+        let by_groups = |m: usize, per: usize, f: fn(usize, Range<usize>) -> Task, tasks: &mut Vec<Task>| {
+            if let Some(l) = level_of(self.levels, m) {
+                let n = l.groups.len();
+                let per = per.max(1);
+                for s in (0..n).step_by(per) {
+                    tasks.push(f(m, s..(s + per).min(n)));
+                }
+            }
+        };
+        if let Some(m) = c.checked_sub(units.option) {
+            by_groups(m, TASK_WORDS / (64 * words), Task::Option, &mut tasks);
+        }
+        if let Some(m) = c.checked_sub(units.star) {
+            let splits = self.u.splits_total().max(1);
+            by_groups(
+                m,
+                (TASK_SPLITS / splits).min(TASK_WORDS / (64 * words)),
+                Task::Star,
+                &mut tasks,
+            );
+        }
+        let pairs = |c1: usize,
+                     c2: usize,
+                     f: fn(usize, usize, Range<u32>, Range<usize>) -> Task,
+                     tasks: &mut Vec<Task>| {
+            let (Some(l1), Some(l2)) = (level_of(self.levels, c1), level_of(self.levels, c2)) else {
+                return;
+            };
+            let (scalars, groups) = if l1.len() <= l2.len() { (l1, l2) } else { (l2, l1) };
+            let g = groups.groups.len();
+            // Batches per task: bounded by the words they may log.
+            let batches = (TASK_WORDS / (64 * words)).max(1);
+            let group_step = g.min(batches).max(1);
+            let id_step = (batches / g).max(1) as u32;
+            let mut id = scalars.start;
+            while id < scalars.end {
+                let ids = id..(id + id_step).min(scalars.end);
+                for s in (0..g).step_by(group_step) {
+                    tasks.push(f(c1, c2, ids.clone(), s..(s + group_step).min(g)));
+                }
+                id = ids.end;
+            }
+        };
+        if let Some(rest) = c.checked_sub(units.union) {
+            for c1 in 1..=rest / 2 {
+                pairs(c1, rest - c1, Task::Union, &mut tasks);
+            }
+        }
+        if let Some(rest) = c.checked_sub(units.concat) {
+            for c1 in 1..rest {
+                pairs(c1, rest - c1, Task::Concat, &mut tasks);
+            }
+        }
+        tasks
+    }
+
+    /// Runs one task into its log.
+    fn run(&self, task: &Task, scratch: &mut Scratch) -> Log {
+        let mut g = Gen {
+            p: self,
+            buf: &mut scratch.buf,
+            prune: self.prune.map(|(p, k)| (p, k, &mut scratch.prune)),
+            alive: None,
+            cost: self.c as Cost * self.units.gcd,
+            log: Log::default(),
+            taken: Vec::new(),
+            seen: FxHashSet::default(),
+            pending: Default::default(),
+            ticks: 0,
+        };
+        if let Some((p, _, s)) = &mut g.prune {
+            s.pruned = 0;
+            s.fit(p);
+        }
+        let r = match task {
+            Task::Leaves => g.leaves(),
+            Task::Option(m, groups) => g.option(*m, groups.clone()),
+            Task::Star(m, groups) => g.star(*m, groups.clone()),
+            Task::Union(c1, c2, ids, groups) => g.union(*c1, *c2, ids.clone(), groups.clone()),
+            Task::Concat(c1, c2, ids, groups) => g.concat(*c1, *c2, ids.clone(), groups.clone()),
+        };
+        if let Err(Halt::Limit(stop)) = r {
+            g.log.halt = Some(stop);
+        }
+        g.log.pruned = g.prune.as_ref().map_or(0, |(_, _, s)| s.pruned);
+        g.log
+    }
+}
+
+impl Gen<'_, '_> {
+    fn pruned(&self) -> u64 {
+        self.prune.as_ref().map_or(0, |(_, _, s)| s.pruned)
+    }
+
+    #[inline]
+    fn tick(&mut self) -> Result<(), Halt> {
+        self.ticks = self.ticks.wrapping_add(1);
+        if self.ticks & 1023 == 0 {
+            if let Some(stop) = self.p.deadline.reached() {
+                return Err(Halt::Limit(stop));
+            }
+        }
+        Ok(())
+    }
+
+    fn leaves(&mut self) -> Result<(), Halt> {
+        let (u, units, c) = (self.p.u, self.p.units, self.p.c);
+        let words = u.words.max(1);
+        if units.symbol == c {
+            for (i, &s) in self.p.symbols.iter().enumerate() {
+                let mut r = vec![0u64; words];
+                let mut b = [0u8; 4];
+                if let Some(w) = u.index_of(s.encode_utf8(&mut b).as_bytes()) {
+                    bits::set(&mut r, w);
+                }
+                self.single(&r, Node::Symbol(i as u32))?;
+            }
+        }
+        if units.epsilon == c {
+            let mut r = vec![0u64; words];
+            bits::set(&mut r, 0);
+            self.single(&r, Node::Epsilon)?;
+        }
+        if units.empty == c {
+            self.single(&vec![0u64; words], Node::Empty)?;
+        }
+        Ok(())
+    }
+
     /// Checks or stores one whole vector.
     fn single(&mut self, row: &[u64], node: Node) -> Result<(), Halt> {
-        if self.build {
+        if self.p.build {
             return self.insert(row, crate::bits::hash_words(row), node);
         }
-        let u = self.u;
+        let u = self.p.u;
         let mut errors = 0;
         for (e, &w) in u.example.iter().enumerate() {
             if bits::get(row, w as usize) != (e < u.positives) {
                 errors += 1;
             }
         }
-        if errors <= self.sink.max_err {
+        if errors <= self.p.max_err {
             self.consider(node, errors, Some(row))?;
         }
         Ok(())
     }
 
+    /// Logs a vector for the store unless it was stored before the level began or this task
+    /// logged it already (the merge drops the rest of the duplicates, in task order).
     fn insert(&mut self, row: &[u64], hash: u64, node: Node) -> Result<(), Halt> {
-        let u = self.u;
-        if self
-            .store
-            .insert_hashed(row, hash, node, |r| flags_of(u, r, node))
-        {
-            let n = self.store.len();
-            if self.sink.max_languages.is_some_and(|m| n > m)
-                || self
-                    .sink
-                    .max_bytes
-                    .is_some_and(|m| self.store.bytes() + self.sink.trans_bytes > m)
-            {
-                return Err(Halt::Limit(StopReason::Memory));
+        if self.p.store.contains_hashed(row, hash) {
+            return Ok(());
+        }
+        let words = row.len();
+        if let Some(&at) = self.pending.get(&hash) {
+            if &self.log.rows[at..at + words] == row {
+                return Ok(());
             }
         }
+        let at = self.log.rows.len();
+        self.log.rows.extend_from_slice(row);
+        self.pending.entry(hash).or_insert(at);
+        let event = Event::Insert {
+            at,
+            hash,
+            node,
+            flags: flags_of(self.p.u, row, node),
+            candidates: self.log.candidates,
+            pruned: self.pruned(),
+        };
+        self.log.events.push(event);
         Ok(())
     }
 
-    /// A candidate that passed the example test with `errors` misclassified examples.
+    /// A candidate that passed the example test with `errors` misclassified examples: logged
+    /// unless it can be seen already that the merge would not take it.
     fn consider(&mut self, node: Node, errors: usize, row: Option<&[u64]>) -> Result<(), Halt> {
-        let objective = self.cost as u64 + self.sink.lambda.map_or(0, |l| l as u64 * errors as u64);
-        if self.sink.full() && objective >= self.sink.kth_objective() {
+        let p = self.p;
+        let objective = self.cost as u64 + p.lambda.map_or(0, |l| l as u64 * errors as u64);
+        let kth = if self.taken.len() >= p.top_k {
+            self.taken[p.top_k - 1]
+        } else {
+            u64::MAX
+        };
+        if objective >= p.bound.min(kth) {
             return Ok(());
         }
-        let needs_vector = self.sink.top_k > 1 || self.sink.lambda.is_some();
-        if needs_vector {
+        let mut at = None;
+        if p.top_k > 1 || p.lambda.is_some() {
             let vector = match row {
                 Some(r) => r.to_vec(),
                 None => {
                     let mut v = std::mem::take(&mut self.buf.vector);
-                    vector_of(self.u, self.store, node, &mut v);
+                    vector_of(p.u, p.store, node, &mut v);
                     let out = v.clone();
                     self.buf.vector = v;
                     out
                 }
             };
-            if !self.sink.seen.insert(vector) {
+            at = Some(self.log.rows.len());
+            self.log.rows.extend_from_slice(&vector);
+            if !self.seen.insert(vector) {
+                self.log.rows.truncate(at.expect("set above"));
                 return Ok(());
             }
         }
-        let found = Found {
+        let i = self.taken.partition_point(|&o| o <= objective);
+        self.taken.insert(i, objective);
+        self.taken.truncate(p.top_k);
+        let event = Event::Found {
             node,
-            cost: self.cost,
             errors,
-            objective,
+            at,
+            candidates: self.log.candidates,
+            pruned: self.pruned(),
         };
-        let at = self.sink.found.partition_point(|f| f.objective <= objective);
-        self.sink.found.insert(at, found);
-        self.sink.found.truncate(self.sink.top_k);
-        if self.sink.lambda.is_none() && self.sink.full() {
+        self.log.events.push(event);
+        // With one solution asked for and no noise, the first one taken here is the first one
+        // the merge takes (no earlier task found one, or the level would have ended).
+        if p.top_k == 1 && p.lambda.is_none() {
             return Err(Halt::Done);
         }
         Ok(())
@@ -637,20 +976,21 @@ impl Gen<'_> {
 
     /// Hands a computed batch (`buf.out` when building, `buf.out_ex` when checking) on.
     fn batch(&mut self, lanes: u64, prov: Prov) -> Result<(), Halt> {
-        self.sink.tick()?;
+        self.tick()?;
         if lanes == 0 {
             return Ok(());
         }
-        self.sink.candidates += lanes.count_ones() as u64;
-        if self.build {
+        self.log.candidates += lanes.count_ones() as u64;
+        let u = self.p.u;
+        if self.p.build {
             let lanes = match &mut self.prune {
-                Some((p, k)) => p.useful(self.u, &self.buf.out, lanes, *k, self.alive.as_deref()),
+                Some((p, k, s)) => p.useful(s, u, &self.buf.out, lanes, *k, self.alive.as_deref()),
                 None => lanes,
             };
             if lanes == 0 {
                 return Ok(());
             }
-            let words = self.u.words.max(1);
+            let words = u.words.max(1);
             let mut block = [0u64; 64];
             for b in 0..words {
                 block.copy_from_slice(&self.buf.out[b * 64..b * 64 + 64]);
@@ -661,7 +1001,7 @@ impl Gen<'_> {
             }
             let rows = std::mem::take(&mut self.buf.lanes);
             let mut hashes = [0u64; 64];
-            self.store.prefetch(&rows, lanes, &mut hashes);
+            self.p.store.prefetch(&rows, lanes, &mut hashes);
             let mut result = Ok(());
             for_each_bit(&[lanes], |j| {
                 if result.is_ok() {
@@ -672,9 +1012,8 @@ impl Gen<'_> {
             self.buf.lanes = rows;
             return result;
         }
-        let u = self.u;
         let ex = &self.buf.out_ex;
-        if self.sink.max_err == 0 {
+        if self.p.max_err == 0 {
             let mut m = lanes;
             for &r in &ex[..u.positives] {
                 m &= r;
@@ -707,7 +1046,7 @@ impl Gen<'_> {
         let mut result = Ok(());
         for_each_bit(&[lanes], |j| {
             let errors: usize = (0..width).map(|b| (((counter[b] >> j) & 1) as usize) << b).sum();
-            if result.is_ok() && errors <= self.sink.max_err {
+            if result.is_ok() && errors <= self.p.max_err {
                 result = self.consider(prov.node(j), errors, None);
             }
         });
@@ -717,7 +1056,7 @@ impl Gen<'_> {
     /// With pruning, restricts the contexts to those the scalar operand in `buf.scalar` leaves
     /// possible; false when none is left (the scalar's constructions are all useless).
     fn narrow(&mut self, side: Fixed) -> bool {
-        let Some((p, k)) = &self.prune else {
+        let Some((p, k, _)) = &self.prune else {
             return true;
         };
         let mut alive = self.alive.take().unwrap_or_default();
@@ -727,19 +1066,20 @@ impl Gen<'_> {
         any
     }
 
-    fn option(&mut self, m: usize) -> Result<(), Halt> {
+    fn option(&mut self, m: usize, groups: Range<usize>) -> Result<(), Halt> {
         self.alive = None;
-        let Some(level) = level_of(self.levels, m) else {
+        let Some(level) = level_of(self.p.levels, m) else {
             return Ok(());
         };
-        let u = self.u;
-        for (g, group) in level.groups.iter().enumerate() {
+        let u = self.p.u;
+        for g in groups {
+            let group = &level.groups[g];
             let lanes = group.valid & !group.eps;
             if lanes == 0 {
                 continue;
             }
             let t = level.rows(g);
-            if self.build {
+            if self.p.build {
                 self.buf.out[..u.len()].copy_from_slice(&t[..u.len()]);
                 self.buf.out[0] = !0;
             } else {
@@ -752,13 +1092,14 @@ impl Gen<'_> {
         Ok(())
     }
 
-    fn star(&mut self, m: usize) -> Result<(), Halt> {
+    fn star(&mut self, m: usize, groups: Range<usize>) -> Result<(), Halt> {
         self.alive = None;
-        let Some(level) = level_of(self.levels, m) else {
+        let Some(level) = level_of(self.p.levels, m) else {
             return Ok(());
         };
-        let u = self.u;
-        for (g, group) in level.groups.iter().enumerate() {
+        let u = self.p.u;
+        for g in groups {
+            let group = &level.groups[g];
             let lanes = group.star_ok;
             if lanes == 0 {
                 continue;
@@ -773,7 +1114,7 @@ impl Gen<'_> {
                 }
                 out[w] = acc;
             }
-            if !self.build {
+            if !self.p.build {
                 for (o, &w) in self.buf.out_ex.iter_mut().zip(&u.example) {
                     *o = self.buf.out[w as usize];
                 }
@@ -783,22 +1124,23 @@ impl Gen<'_> {
         Ok(())
     }
 
-    /// Unions of levels `c1 <= c2`.
-    fn union(&mut self, c1: usize, c2: usize) -> Result<(), Halt> {
-        let (Some(l1), Some(l2)) = (level_of(self.levels, c1), level_of(self.levels, c2)) else {
+    /// Unions of levels `c1 <= c2`: scalars `ids` against groups `range`.
+    fn union(&mut self, c1: usize, c2: usize, ids: Range<u32>, range: Range<usize>) -> Result<(), Halt> {
+        let p = self.p;
+        let (Some(l1), Some(l2)) = (level_of(p.levels, c1), level_of(p.levels, c2)) else {
             return Ok(());
         };
-        let (scalars, groups) = if l1.len() <= l2.len() { (l1, l2) } else { (l2, l1) };
+        let groups = if l1.len() <= l2.len() { l2 } else { l1 };
         let same = c1 == c2;
-        let u = self.u;
-        let fast_check = !self.build && self.sink.max_err == 0;
-        for id in scalars.start..scalars.end {
-            self.sink.tick()?;
-            let fl = self.store.flags(id);
+        let u = p.u;
+        let fast_check = !p.build && p.max_err == 0;
+        for id in ids {
+            self.tick()?;
+            let fl = p.store.flags(id);
             if fast_check && fl & flag::NEG_FREE == 0 {
                 continue;
             }
-            self.buf.scalar.copy_from_slice(self.store.row(id));
+            self.buf.scalar.copy_from_slice(p.store.row(id));
             if self.buf.scalar.iter().all(|&x| x == 0) {
                 continue;
             }
@@ -808,15 +1150,16 @@ impl Gen<'_> {
             let scalar = &self.buf.scalar;
             if fast_check {
                 self.buf.missing.clear();
-                for &p in &u.example[..u.positives] {
-                    if !bits::get(scalar, p as usize) {
-                        self.buf.missing.push(p);
+                for &w in &u.example[..u.positives] {
+                    if !bits::get(scalar, w as usize) {
+                        self.buf.missing.push(w);
                     }
                 }
             }
             // (A|B)|(C|D) = A|(B|(C|D)): one operand of a union is never itself a union.
             let not_union = if fl & flag::UNION != 0 { !0u64 } else { 0 };
-            for (g, group) in groups.groups.iter().enumerate() {
+            for g in range.clone() {
+                let group = &groups.groups[g];
                 let mut lanes = group.valid & !(group.union & not_union);
                 if same {
                     if id >= group.first + 63 {
@@ -829,12 +1172,12 @@ impl Gen<'_> {
                 let t = groups.rows(g);
                 if fast_check {
                     lanes &= group.neg_free;
-                    self.sink.candidates += lanes.count_ones() as u64;
-                    for &p in &self.buf.missing {
+                    self.log.candidates += lanes.count_ones() as u64;
+                    for &w in &self.buf.missing {
                         if lanes == 0 {
                             break;
                         }
-                        lanes &= t[p as usize];
+                        lanes &= t[w as usize];
                     }
                     let mut result = Ok(());
                     for_each_bit(&[lanes], |j| {
@@ -843,11 +1186,11 @@ impl Gen<'_> {
                         }
                     });
                     result?;
-                    self.sink.tick()?;
+                    self.tick()?;
                     continue;
                 }
                 let scalar = &self.buf.scalar;
-                if self.build {
+                if p.build {
                     let (mut sup, mut sub) = (!0u64, !0u64);
                     let out = &mut self.buf.out;
                     for w in 0..u.len() {
@@ -876,17 +1219,19 @@ impl Gen<'_> {
         Ok(())
     }
 
-    /// Concatenations `L1 · L2` with `L1` from level `c1`, `L2` from level `c2`.
-    fn concat(&mut self, c1: usize, c2: usize) -> Result<(), Halt> {
-        let (Some(l1), Some(l2)) = (level_of(self.levels, c1), level_of(self.levels, c2)) else {
+    /// Concatenations `L1 · L2` with `L1` from level `c1`, `L2` from level `c2`: scalars `ids`
+    /// (of the smaller level) against groups `range` of the other.
+    fn concat(&mut self, c1: usize, c2: usize, ids: Range<u32>, range: Range<usize>) -> Result<(), Halt> {
+        let p = self.p;
+        let (Some(l1), Some(l2)) = (level_of(p.levels, c1), level_of(p.levels, c2)) else {
             return Ok(());
         };
         // The smaller level supplies the scalar (one language), the larger the 64-lane groups.
         let scalar_left = l1.len() <= l2.len();
-        let (scalars, groups) = if scalar_left { (l1, l2) } else { (l2, l1) };
-        let u = self.u;
-        let prune = !self.build && self.sink.max_err == 0;
-        let table = match (self.build, scalar_left) {
+        let groups = if scalar_left { l2 } else { l1 };
+        let u = p.u;
+        let prune = !p.build && p.max_err == 0;
+        let table = match (p.build, scalar_left) {
             (true, true) => &u.ext_left,
             (true, false) => &u.ext_right,
             (false, true) => &u.ext_left_ex,
@@ -897,9 +1242,9 @@ impl Gen<'_> {
         } else {
             (flag::SUFFIX_COVER, flag::PREFIX_COVER)
         };
-        for id in scalars.start..scalars.end {
-            self.sink.tick()?;
-            let fl = self.store.flags(id);
+        for id in ids {
+            self.tick()?;
+            let fl = p.store.flags(id);
             if prune && fl & cover == 0 {
                 continue;
             }
@@ -907,7 +1252,7 @@ impl Gen<'_> {
             if scalar_left && fl & flag::CONCAT != 0 {
                 continue;
             }
-            let row = self.store.row(id);
+            let row = p.store.row(id);
             // ∅ and {ε} give a stored language.
             if row[0] & !1 == 0 && row[1..].iter().all(|&x| x == 0) {
                 continue;
@@ -916,14 +1261,15 @@ impl Gen<'_> {
             active.clear();
             for_each_bit(row, |x| active.extend_from_slice(table.row(x)));
             let scalar_eps = fl & flag::EPS != 0;
-            if self.build {
+            if p.build {
                 self.buf.scalar.copy_from_slice(row);
                 if !self.narrow(if scalar_left { Fixed::Left } else { Fixed::Right }) {
                     self.buf.active = active;
                     continue;
                 }
             }
-            for (g, group) in groups.groups.iter().enumerate() {
+            for g in range.clone() {
+                let group = &groups.groups[g];
                 let mut lanes = group.valid;
                 if !scalar_left {
                     lanes &= !group.concat;
@@ -946,7 +1292,7 @@ impl Gen<'_> {
                     }
                 }
                 let t = groups.rows(g);
-                let out: &mut [u64] = if self.build {
+                let out: &mut [u64] = if p.build {
                     &mut self.buf.out[..u.len()]
                 } else {
                     &mut self.buf.out_ex
@@ -955,7 +1301,7 @@ impl Gen<'_> {
                 for &(o, w) in &active {
                     out[w as usize] |= t[o as usize];
                 }
-                if self.build && (scalar_eps || group.eps != 0) {
+                if p.build && (scalar_eps || group.eps != 0) {
                     // With ε in a factor the product contains the other factor; where it is no
                     // more than that, it is a stored language.
                     let (mut same_group, mut same_scalar) = (!0u64, !0u64);

@@ -6,7 +6,7 @@ use rerl_lang::{Alphabet, LangError};
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum SynthError {
     /// A string is both a positive and a negative example.
-    #[error("the string {string:?} is both a positive and a negative example")]
+    #[error("the string {} is both a positive and a negative example", quote(string))]
     Contradiction {
         /// The contradicting string.
         string: String,
@@ -74,7 +74,36 @@ impl Examples {
     }
 }
 
+/// Most characters of an input string an error message quotes.
+const QUOTE_CHARS: usize = 80;
+
+/// `s` quoted for an error message: whole when short, else its first [`QUOTE_CHARS`] characters
+/// and its length, so that a long trajectory does not flood the terminal.
+pub(crate) fn quote(s: &str) -> String {
+    let n = s.chars().count();
+    if n <= QUOTE_CHARS {
+        return format!("{s:?}");
+    }
+    let head: String = s.chars().take(QUOTE_CHARS).collect();
+    format!("{head:?}... ({n} characters)")
+}
+
 fn dedup(v: Vec<String>) -> Vec<String> {
     let mut seen = rustc_hash::FxHashSet::default();
     v.into_iter().filter(|s| seen.insert(s.clone())).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn long_strings_are_quoted_short() {
+        assert_eq!(quote("ab"), "\"ab\"");
+        let long = "01".repeat(5000);
+        let q = quote(&long);
+        assert!(q.len() < 120 && q.ends_with("... (10000 characters)"), "{q}");
+        let e = Examples::from_strings(vec![long.clone()], vec![long]).unwrap_err();
+        assert!(e.to_string().len() < 200, "{e}");
+    }
 }

@@ -15,6 +15,7 @@ use std::collections::HashMap;
 
 use rerl_lang::Alphabet;
 
+use crate::examples::quote;
 use crate::{Examples, SynthError};
 
 /// An example-file format.
@@ -96,8 +97,9 @@ pub enum FormatError {
     NoExamples,
     /// No format was given and none could be recognised.
     #[error(
-        "line {line}: cannot tell the format from {content:?} (expected `+ s`/`- s` lines, a `++`/`--` \
-         section file, or JSON Lines); give the format explicitly"
+        "line {line}: cannot tell the format from {} (expected `+ s`/`- s` lines, a `++`/`--` \
+         section file, or JSON Lines); give the format explicitly",
+        quote(content)
     )]
     Undetected {
         /// The first significant line.
@@ -106,7 +108,7 @@ pub enum FormatError {
         content: String,
     },
     /// A line does not fit the format.
-    #[error("line {line}: malformed line {content:?}: {reason}")]
+    #[error("line {line}: malformed line {}: {reason}", quote(content))]
     Malformed {
         /// The line number.
         line: usize,
@@ -124,7 +126,10 @@ pub enum FormatError {
         reason: String,
     },
     /// An example uses a symbol outside the given alphabet.
-    #[error("line {line}: symbol {symbol:?} of {string:?} is not in the alphabet {alphabet:?}")]
+    #[error(
+        "line {line}: symbol {symbol:?} of {} is not in the alphabet {alphabet:?}",
+        quote(string)
+    )]
     UnknownSymbol {
         /// The line number.
         line: usize,
@@ -136,7 +141,7 @@ pub enum FormatError {
         alphabet: String,
     },
     /// An example uses a character that cannot be a task symbol (an operator, whitespace, ...).
-    #[error("line {line}: example {string:?}: {reason}")]
+    #[error("line {line}: example {}: {reason}", quote(string))]
     BadSymbol {
         /// The line number.
         line: usize,
@@ -149,8 +154,9 @@ pub enum FormatError {
     },
     /// A string is both a positive and a negative example.
     #[error(
-        "the string {string:?} is both a positive example (line {positive_line}) and a negative \
-         example (line {negative_line})"
+        "the string {} is both a positive example (line {positive_line}) and a negative \
+         example (line {negative_line})",
+        quote(string)
     )]
     Contradiction {
         /// The string.
@@ -294,7 +300,10 @@ fn read_lines(text: &str) -> Result<Vec<Labelled>, FormatError> {
                 return Err(malformed(
                     line,
                     content,
-                    format!("unexpected {extra:?} after the string (examples contain no whitespace)"),
+                    format!(
+                        "unexpected {} after the string (examples contain no whitespace)",
+                        quote(extra)
+                    ),
                 ));
             }
         }

@@ -136,6 +136,9 @@ pub(crate) struct Sources<'a> {
     /// The search's deadline and cancel flag: the enumeration stops (at a complete cost) once
     /// either is reached.
     pub deadline: &'a crate::search::Deadline,
+    /// Bytes the enumeration may hold (effects and preimages); like the cap, running out ends
+    /// it at the last complete cost.
+    pub max_bytes: Option<usize>,
 }
 
 /// Most contexts one enumeration keeps (4096 measured fastest on no9: 2048 equal, 8192 and
@@ -149,38 +152,55 @@ pub(crate) struct Pruner {
     ctxs: Vec<Ctx>,
     /// Inner chains (steps hole first), shared by the star contexts over them.
     inners: Vec<Vec<Step>>,
-    /// Per inner chain: its rows for the current batch, and the batch they belong to.
-    inner_rows: Vec<Vec<u64>>,
-    inner_batch: Vec<u64>,
-    batch: u64,
     /// Every context of cost `<= complete` is in `ctxs` (None: none, or not enumerated yet).
     pub complete: Option<usize>,
     /// Whether the contexts were enumerated (once, when the first level needs them).
     pub enumerated: bool,
     /// Whether the cap, not the requested cost, ended the enumeration.
     capped: bool,
-    /// Candidates rejected.
+    /// Rows of a bit-sliced batch over `U`.
+    rows: usize,
+    /// Candidates rejected (summed over the tasks' [`PruneScratch`]es).
     pub pruned: u64,
+}
+
+/// One thread's working memory for [`Pruner::useful`].
+#[derive(Default)]
+pub(crate) struct PruneScratch {
+    /// Per inner chain: its rows for the current batch, and the batch they belong to.
+    inner_rows: Vec<Vec<u64>>,
+    inner_batch: Vec<u64>,
+    batch: u64,
     cur: Vec<u64>,
     next: Vec<u64>,
+    /// Candidates rejected since the counter was last reset.
+    pub pruned: u64,
+}
+
+impl PruneScratch {
+    /// Makes room for the inner chains of `p` (cached rows stay valid: batches only count up).
+    pub fn fit(&mut self, p: &Pruner) {
+        self.inner_rows.resize_with(p.inners.len(), Vec::new);
+        self.inner_batch.resize(p.inners.len(), u64::MAX);
+        let rows = p.rows;
+        if self.cur.len() != rows {
+            self.cur = vec![0; rows];
+            self.next = vec![0; rows];
+        }
+    }
 }
 
 impl Pruner {
     pub fn new(budget: usize, u: &Universe) -> Pruner {
-        let rows = u.words.max(1) * 64;
         Pruner {
             budget,
             ctxs: Vec::new(),
             inners: Vec::new(),
-            inner_rows: Vec::new(),
-            inner_batch: Vec::new(),
-            batch: 0,
             complete: None,
             enumerated: false,
             capped: false,
             pruned: 0,
-            cur: vec![0; rows],
-            next: vec![0; rows],
+            rows: u.words.max(1) * 64,
         }
     }
 
@@ -193,8 +213,6 @@ impl Pruner {
         if old.enumerated && old.capped && old.budget <= budget {
             p.ctxs = old.ctxs;
             p.inners = old.inners;
-            p.inner_rows = old.inner_rows;
-            p.inner_batch = vec![u64::MAX; p.inners.len()];
             p.complete = old.complete;
             p.enumerated = true;
             p.capped = true;
@@ -211,8 +229,6 @@ impl Pruner {
             self.capped = false;
         }
         self.ctxs = ctxs;
-        self.inner_rows = vec![Vec::new(); inners.len()];
-        self.inner_batch = vec![u64::MAX; inners.len()];
         self.inners = inners;
         self.complete = complete;
         self.enumerated = true;
@@ -245,40 +261,47 @@ impl Pruner {
 
     /// The lanes of `rows` (64 bit-sliced languages over `U`) that some context of cost `<= k`
     /// makes consistent; only the contexts `only` (from [`Pruner::alive`]) when given.
-    pub fn useful(&mut self, u: &Universe, rows: &[u64], lanes: u64, k: usize, only: Option<&[u32]>) -> u64 {
-        self.batch += 1;
-        let ctxs = std::mem::take(&mut self.ctxs);
+    /// `s` is the calling thread's scratch ([`PruneScratch::fit`] to this pruner).
+    pub fn useful(
+        &self,
+        s: &mut PruneScratch,
+        u: &Universe,
+        rows: &[u64],
+        lanes: u64,
+        k: usize,
+        only: Option<&[u32]>,
+    ) -> u64 {
+        s.batch += 1;
         let mut unknown = lanes;
         let mut useful = 0;
-        let mut each = |ctx: &Ctx, this: &mut Pruner| {
-            let got = this.fits(u, ctx, rows, unknown);
+        let mut each = |ctx: &Ctx, s: &mut PruneScratch| {
+            let got = self.fits(s, u, ctx, rows, unknown);
             useful |= got;
             unknown &= !got;
             unknown != 0
         };
         match only {
             None => {
-                for ctx in ctxs.iter().take_while(|c| c.cost <= k) {
-                    if !each(ctx, self) {
+                for ctx in self.ctxs.iter().take_while(|c| c.cost <= k) {
+                    if !each(ctx, s) {
                         break;
                     }
                 }
             }
             Some(list) => {
                 for &i in list {
-                    if !each(&ctxs[i as usize], self) {
+                    if !each(&self.ctxs[i as usize], s) {
                         break;
                     }
                 }
             }
         }
-        self.ctxs = ctxs;
-        self.pruned += (lanes & !useful).count_ones() as u64;
+        s.pruned += (lanes & !useful).count_ones() as u64;
         useful
     }
 
     /// The lanes of `cand` that `ctx` makes consistent.
-    fn fits(&mut self, u: &Universe, ctx: &Ctx, rows: &[u64], mut cand: u64) -> u64 {
+    fn fits(&self, s: &mut PruneScratch, u: &Universe, ctx: &Ctx, rows: &[u64], mut cand: u64) -> u64 {
         let n = u.len();
         let avoid_all = |list: &[u32], t: &[u64], mut cand: u64| {
             for &w in list {
@@ -310,16 +333,16 @@ impl Pruner {
                 if cand == 0 {
                     return 0;
                 }
-                if self.inner_batch[i] != self.batch {
-                    self.cur[..n].copy_from_slice(&rows[..n]);
+                if s.inner_batch[i] != s.batch {
+                    s.cur[..n].copy_from_slice(&rows[..n]);
                     for step in &self.inners[i] {
-                        apply(u, step, &mut self.cur, &mut self.next);
+                        apply(u, step, &mut s.cur, &mut s.next);
                     }
-                    self.inner_rows[i].clear();
-                    self.inner_rows[i].extend_from_slice(&self.cur[..n]);
-                    self.inner_batch[i] = self.batch;
+                    s.inner_rows[i].clear();
+                    s.inner_rows[i].extend_from_slice(&s.cur[..n]);
+                    s.inner_batch[i] = s.batch;
                 }
-                &self.inner_rows[i]
+                &s.inner_rows[i]
             }
         };
         let cand = avoid_all(&ctx.bad, t, cand);
@@ -581,14 +604,24 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
     let mut complete = None;
     let mut ctxs = Vec::new();
     let mut tests: Vec<Option<Lists>> = vec![lists(u, &effects[0])];
-    for c in 0..=k {
+    // Bytes held: each effect twice (in `effects` and as a key of `seen`), and the preimages.
+    let effect_bytes = effects[0].len() * 8 * 2;
+    let preimage_bytes = (u.words.max(1) + 1) * u.len() * 8;
+    let mut held = effect_bytes;
+    let over = |held: usize| src.max_bytes.is_some_and(|m| held > m) || src.deadline.reached().is_some();
+    'levels: for c in 0..=k {
         count += affine[c].len() + star[c].len();
-        if count > cap || src.deadline.reached().is_some() {
+        if count > cap || over(held) {
             break;
         }
+        let before = complete;
         complete = Some(c);
         let here = std::mem::take(&mut affine[c]);
         for &(e, last) in &here {
+            if over(held) {
+                complete = before;
+                break 'levels;
+            }
             if best[e] < c {
                 continue;
             }
@@ -638,6 +671,7 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
                 }
                 seen.insert(eff.clone(), (Some(effects.len()), at));
                 effects.push(eff);
+                held += effect_bytes;
                 tests.push(test);
                 best.push(at);
                 affine[at].push((effects.len() - 1, Some(op)));
@@ -646,7 +680,7 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
         let here = std::mem::take(&mut star[c]);
         for (e, chain) in here {
             let (bad, need) = tests[e].clone().expect("live outer");
-            let (i, relaxed, body) = inner_ids.entry(chain.clone()).or_insert_with(|| {
+            if !inner_ids.contains_key(&chain) {
                 let steps: Vec<Step> = chain.iter().rev().map(|&op| step(src, op)).collect();
                 let relaxed: Vec<Step> = steps
                     .iter()
@@ -656,11 +690,30 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
                     })
                     .collect();
                 let below = &steps[..steps.len() - 1];
-                let body = (!below.iter().any(|s| matches!(s, Step::Star))).then(|| Preimage::new(u, below));
-                let relaxed = Preimage::new(u, &relaxed);
+                let with_body = !below.iter().any(|s| matches!(s, Step::Star));
+                held += preimage_bytes * (1 + with_body as usize);
+                if over(held) {
+                    complete = before;
+                    break 'levels;
+                }
+                let body = match with_body {
+                    true => match Preimage::new(u, below, src.deadline) {
+                        Some(p) => Some(p),
+                        None => {
+                            complete = before;
+                            break 'levels;
+                        }
+                    },
+                    false => None,
+                };
+                let Some(relaxed) = Preimage::new(u, &relaxed, src.deadline) else {
+                    complete = before;
+                    break 'levels;
+                };
                 inners.push(steps);
-                (inners.len() - 1, relaxed, body)
-            });
+                inner_ids.insert(chain.clone(), (inners.len() - 1, relaxed, body));
+            }
+            let (i, relaxed, body) = &inner_ids[&chain];
             let i = *i;
             let Some((pre_bad, pre_need)) = star_tests(u, relaxed, body.as_ref(), &bad, &need) else {
                 count -= 1;
@@ -705,7 +758,8 @@ struct Preimage {
 }
 
 impl Preimage {
-    fn new(u: &Universe, steps: &[Step]) -> Preimage {
+    /// None if the deadline or the cancel flag came first.
+    fn new(u: &Universe, steps: &[Step], deadline: &crate::search::Deadline) -> Option<Preimage> {
         let n = u.len();
         let rows = u.words.max(1) * 64;
         let (mut cur, mut next) = (vec![0u64; rows], vec![0u64; rows]);
@@ -715,6 +769,9 @@ impl Preimage {
         let empty = cur.clone();
         let mut single = Vec::new();
         for b in 0..u.words.max(1) {
+            if b % 8 == 7 && deadline.reached().is_some() {
+                return None;
+            }
             cur.fill(0);
             for j in 0..64 {
                 if 64 * b + j < n {
@@ -726,7 +783,7 @@ impl Preimage {
             }
             single.push(cur[..n].to_vec());
         }
-        Preimage { empty, single }
+        Some(Preimage { empty, single })
     }
 
     /// None if `steps(∅)` meets `targets`; else the `w` whose `steps({w})` meets them.

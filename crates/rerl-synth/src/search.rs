@@ -8,7 +8,7 @@ use rerl_lang::{Cost, CostModel, Regex};
 
 use crate::engine::{Engine, Sink, Units};
 use crate::prune::Pruner;
-use crate::universe::Universe;
+use crate::universe::{Size, Universe};
 use crate::{Examples, SynthError};
 
 /// Limits on one search. Hitting one ends the search with a [`StopReason`], never a crash.
@@ -62,6 +62,11 @@ pub struct SynthOptions {
     /// the search ends at its next check with [`StopReason::Cancelled`], keeping the solutions
     /// found so far. Checked as often as the deadline.
     pub cancel: Option<Arc<AtomicBool>>,
+    /// Worker threads building the candidates of a level (None: all cores; 1: the calling
+    /// thread only). The outcome (solutions, stop reason, every statistic but `millis`) is the
+    /// same for every count: work is split into the same pieces whatever the count, and their
+    /// results are merged in a fixed order.
+    pub threads: Option<usize>,
 }
 
 impl SynthOptions {
@@ -77,6 +82,7 @@ impl SynthOptions {
             on_budget: None,
             prune_after_bytes: Some(256 << 20),
             cancel: None,
+            threads: None,
         }
     }
 }
@@ -152,6 +158,11 @@ pub struct Stats {
     /// New vectors the budgeted searches left out as fitting no cheap enough context.
     #[serde(default)]
     pub pruned: u64,
+    /// Bytes of the universe's split tables, estimated from the infix count before they are
+    /// built (a search whose estimate is over [`Limits::max_bytes`] stops at once with
+    /// [`StopReason::Memory`], `languages` 0).
+    #[serde(default)]
+    pub table_bytes: u64,
 }
 
 /// The outcome of a search: the solutions found (cheapest first), why it stopped, statistics.
@@ -194,22 +205,77 @@ pub fn synthesize(examples: &Examples, options: &SynthOptions) -> Result<Outcome
         cancel: options.cancel.clone(),
     };
     let limits = &options.limits;
+    // The universe's size is known before it is built: refuse tables that cannot fit.
+    let size = Size::of(
+        examples
+            .positive()
+            .iter()
+            .chain(examples.negative())
+            .chain(&options.universe)
+            .map(|s| s.as_bytes()),
+    );
+    let table_bytes = size.table_bytes();
+    let early = |stop: StopReason| Outcome {
+        solutions: Vec::new(),
+        stop_reason: stop,
+        stats: Stats {
+            infixes: size.infixes,
+            millis: started.elapsed().as_millis() as u64,
+            table_bytes: table_bytes as u64,
+            ..Stats::default()
+        },
+    };
+    if limits.max_bytes.is_some_and(|m| table_bytes > m) {
+        return Ok(early(StopReason::Memory));
+    }
+    let universe = match Universe::new(
+        examples.positive(),
+        examples.negative(),
+        &options.universe,
+        &deadline,
+    ) {
+        Ok(u) => Arc::new(u),
+        Err(stop) => return Ok(early(stop)),
+    };
+    // What the stored languages may take: the limit less the tables.
+    let language_bytes = |m: usize| m.saturating_sub(universe.bytes());
+    let threads = options
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    let pool = if threads > 1 {
+        // A pool that cannot start leaves the search on the calling thread (same outcome).
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .ok()
+            .map(Arc::new)
+    } else {
+        None
+    };
     let new_engine = |max_bytes: Option<usize>| {
-        let universe = Universe::new(examples.positive(), examples.negative(), &options.universe);
         let mut sink = Sink::new(options.top_k, options.noise_lambda);
         sink.deadline = deadline.clone();
         sink.max_languages = limits.max_languages;
         sink.max_bytes = max_bytes;
-        Engine::new(universe, units, examples.alphabet().symbols().to_vec(), sink)
+        Engine::new(
+            universe.clone(),
+            units,
+            examples.alphabet().symbols().to_vec(),
+            sink,
+            pool.clone(),
+        )
     };
     // The plain search first, under a soft memory cap when pruning may take over.
     let soft = options
         .prune_after_bytes
         .filter(|_| options.noise_lambda.is_none())
         .filter(|&s| limits.max_bytes.is_none_or(|m| s < m));
-    let first_cap = match (soft, limits.max_bytes) {
-        (Some(s), _) => Some(s),
-        (None, m) => m,
+    let hard = limits.max_bytes.map(language_bytes);
+    let first_cap = match (soft, hard) {
+        (Some(s), Some(h)) => Some(s.min(h)),
+        (Some(s), None) => Some(s),
+        (None, h) => h,
     };
     let mut engine = new_engine(first_cap);
     let mut end = engine.run(limits.max_cost, options.on_level);
@@ -229,7 +295,7 @@ pub fn synthesize(examples: &Examples, options: &SynthOptions) -> Result<Outcome
             if let Some(f) = options.on_budget {
                 f(budget as Cost * units.gcd);
             }
-            let mut e = new_engine(limits.max_bytes);
+            let mut e = new_engine(hard);
             e.pruner = Some(match last.take() {
                 Some(old) => Pruner::widened(old, budget, &e.u),
                 None => Pruner::new(budget, &e.u),
@@ -275,6 +341,7 @@ pub fn synthesize(examples: &Examples, options: &SynthOptions) -> Result<Outcome
             candidates,
             budgeted_attempts: attempts,
             pruned,
+            table_bytes: table_bytes as u64,
         },
     })
 }

@@ -152,6 +152,23 @@ impl Store {
         std::hint::black_box(acc);
     }
 
+    /// Whether `row` (of hash `h`) is stored.
+    pub fn contains_hashed(&self, row: &[u64], h: u64) -> bool {
+        let mask = self.table.len() - 1;
+        let mut slot = (h as usize) & mask;
+        let tag = h >> 32;
+        loop {
+            let s = self.table[slot];
+            if s == 0 {
+                return false;
+            }
+            if s >> 32 == tag && self.row((s as u32) - 1) == row {
+                return true;
+            }
+            slot = (slot + 1) & mask;
+        }
+    }
+
     /// [`Store::insert`] with the row's hash already computed.
     pub fn insert_hashed(
         &mut self,

@@ -143,6 +143,35 @@ proptest! {
         }
     }
 
+    /// The thread count changes nothing but time: solutions, stop reason and every statistic
+    /// but `millis` agree for 1, 2 and 3 threads, with top-K, with pruning forced from the
+    /// start, and with noise tolerance.
+    #[test]
+    fn thread_count_does_not_change_the_outcome(
+        ex in examples(5),
+        preset in 0usize..3,
+        top_k in 1usize..=3,
+        mode in 0usize..3,
+    ) {
+        let model = [CostModel::uniform(), CostModel::table2(), CostModel::table4()][preset];
+        let mut opts = SynthOptions::new(model);
+        opts.top_k = top_k;
+        match mode {
+            0 => opts.prune_after_bytes = None,
+            1 => opts.prune_after_bytes = Some(0),
+            _ => opts.noise_lambda = Some(model.symbol),
+        }
+        let mut outcomes = Vec::new();
+        for threads in [1, 2, 3] {
+            opts.threads = Some(threads);
+            let mut out = synthesize(&ex, &opts).unwrap();
+            out.stats.millis = 0;
+            outcomes.push(out);
+        }
+        prop_assert_eq!(&outcomes[0], &outcomes[1]);
+        prop_assert_eq!(&outcomes[0], &outcomes[2]);
+    }
+
     /// Noise tolerance: the objective cost + lambda * errors is minimal over the languages of a
     /// plain enumeration, and `errors` is what the regex really misclassifies.
     #[test]
@@ -231,6 +260,55 @@ fn timeout_stops_with_reason() {
     assert_eq!(out.stop_reason, StopReason::Timeout);
     assert!(out.solutions.is_empty());
     assert!(out.stats.millis < 5_000, "{}", out.stats.millis);
+}
+
+/// A long demonstration: `(01)^5000` has 20,000 infixes and about 10^8 splits.
+fn long() -> Examples {
+    Examples::from_strings(vec!["01".repeat(5000)], vec!["1".into()]).unwrap()
+}
+
+#[test]
+fn deadline_holds_while_the_universe_is_built() {
+    // No memory limit, so the tables are really built: the deadline must cut that short.
+    let mut opts = SynthOptions::new(CostModel::table2());
+    opts.limits.max_bytes = None;
+    opts.limits.timeout = Some(Duration::from_millis(250));
+    let started = std::time::Instant::now();
+    let out = synthesize(&long(), &opts).unwrap();
+    let took = started.elapsed();
+    assert_eq!(out.stop_reason, StopReason::Timeout);
+    assert!(out.solutions.is_empty());
+    assert!(took < Duration::from_millis(20 * 250), "{took:?}");
+}
+
+#[test]
+fn cancel_holds_while_the_universe_is_built() {
+    let mut opts = SynthOptions::new(CostModel::table2());
+    opts.limits.max_bytes = None;
+    opts.limits.timeout = None;
+    let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(true));
+    opts.cancel = Some(flag);
+    let out = synthesize(&long(), &opts).unwrap();
+    assert_eq!(out.stop_reason, StopReason::Cancelled);
+}
+
+#[test]
+fn tables_over_the_memory_limit_are_refused_before_they_are_built() {
+    let opts = SynthOptions::new(CostModel::table2());
+    let out = synthesize(&long(), &opts).unwrap();
+    assert_eq!(out.stop_reason, StopReason::Memory);
+    // ε, "0...", "1..." of each length below 10,000, and the whole.
+    assert_eq!(out.stats.infixes, 20_000);
+    assert_eq!(out.stats.languages, 0);
+    let limit = opts.limits.max_bytes.unwrap() as u64;
+    assert!(
+        out.stats.table_bytes > limit,
+        "{} <= {limit}",
+        out.stats.table_bytes
+    );
+    // Three tables of 8-byte pairs, one entry per split: 1 + 2 * (2 + ... + 10000) + 10001.
+    let splits: u64 = 1 + 2 * (2..=10_000u64).sum::<u64>() + 10_001;
+    assert!(out.stats.table_bytes >= 24 * splits, "{}", out.stats.table_bytes);
 }
 
 #[test]
