@@ -184,6 +184,7 @@ struct StatsReport {
     infixes: usize,
     languages: usize,
     millis: u64,
+    table_bytes: u64,
 }
 
 fn json(outcome: &Outcome) -> String {
@@ -204,6 +205,7 @@ fn json(outcome: &Outcome) -> String {
             infixes: outcome.stats.infixes,
             languages: outcome.stats.languages,
             millis: outcome.stats.millis,
+            table_bytes: outcome.stats.table_bytes,
         },
     };
     serde_json::to_string(&report).expect("a report of strings and numbers serializes")

@@ -301,3 +301,39 @@ fn help_shows_examples() {
         assert!(stdout(&o).contains("Examples:"), "{sub}: {}", stdout(&o));
     }
 }
+
+#[test]
+fn tables_too_large_for_memory_exit_1_with_the_numbers() {
+    // (01)^5000: 20,000 infixes and about 10^8 splits, refused before any table is built.
+    let input = format!("+ {}\n- 1\n", "01".repeat(5000));
+    let o = rerl_stdin(&["infer", "--timeout", "5", "-"], &input);
+    assert_eq!(o.status.code(), Some(1), "stderr {}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("20000 distinct infixes") && err.contains("MiB") && err.contains("768 MiB"),
+        "{err}"
+    );
+    assert!(
+        stdout(&o).contains("no regex found: stopped by memory"),
+        "{}",
+        stdout(&o)
+    );
+}
+
+#[test]
+fn long_strings_in_errors_are_cut() {
+    let long = "0".repeat(3000);
+    let input = format!("+ {long}\n- {long}\n");
+    let o = rerl_stdin(&["infer", "-"], &input);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(err.contains("(3000 characters)") && err.len() < 400, "{err}");
+}
+
+#[test]
+fn threads_flag_gives_the_same_answer() {
+    let one = infer_json(&["--threads", "1", &fixture("lines.txt")], 0);
+    let two = infer_json(&["--threads", "2", &fixture("lines.txt")], 0);
+    assert_eq!(one["regex"], two["regex"]);
+    assert_eq!(one["stats"]["languages"], two["stats"]["languages"]);
+}

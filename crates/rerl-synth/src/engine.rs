@@ -472,12 +472,15 @@ impl Engine {
                     at,
                     hash,
                     node,
-                    flags,
                     candidates,
                     pruned,
                 } => {
                     let row = &log.rows[at..at + words];
-                    if self.store.insert_hashed(row, hash, node, |_| flags) {
+                    let u = &*self.u;
+                    if self
+                        .store
+                        .insert_hashed(row, hash, node, |r| flags_of(u, r, node))
+                    {
                         let n = self.store.len();
                         if self.sink.max_languages.is_some_and(|m| n > m)
                             || self
@@ -663,7 +666,6 @@ enum Event {
         at: usize,
         hash: u64,
         node: Node,
-        flags: u8,
         candidates: u64,
         pruned: u64,
     },
@@ -729,10 +731,12 @@ struct Gen<'e, 'p> {
     taken: Vec<u64>,
     /// Vectors of the candidates this task took (top-K and noise only).
     seen: FxHashSet<Vec<u64>>,
-    /// Hash of each vector this task logged for the store, and where.
-    pending: rustc_hash::FxHashMap<u64, usize>,
-    ticks: u32,
+    /// Work since the last poll of the deadline.
+    work: usize,
 }
+
+/// Work between two polls of the deadline.
+const POLL_WORK: usize = 1 << 16;
 
 /// Built, non-empty level `m`.
 fn level_of(levels: &[Option<Level>], m: usize) -> Option<&Level> {
@@ -816,8 +820,7 @@ impl<'e> Pass<'e> {
             log: Log::default(),
             taken: Vec::new(),
             seen: FxHashSet::default(),
-            pending: Default::default(),
-            ticks: 0,
+            work: 0,
         };
         if let Some((p, _, s)) = &mut g.prune {
             s.pruned = 0;
@@ -843,15 +846,25 @@ impl Gen<'_, '_> {
         self.prune.as_ref().map_or(0, |(_, _, s)| s.pruned)
     }
 
+    /// Counts `work` steps (table entries walked) and polls the deadline every [`POLL_WORK`]
+    /// of them, so that a poll comes at least every few milliseconds however large the
+    /// universe.
     #[inline]
-    fn tick(&mut self) -> Result<(), Halt> {
-        self.ticks = self.ticks.wrapping_add(1);
-        if self.ticks & 1023 == 0 {
+    fn spend(&mut self, work: usize) -> Result<(), Halt> {
+        self.work += work;
+        if self.work >= POLL_WORK {
+            self.work = 0;
             if let Some(stop) = self.p.deadline.reached() {
                 return Err(Halt::Limit(stop));
             }
         }
         Ok(())
+    }
+
+    /// One step of cheap work (a batch over the examples, a scalar skipped).
+    #[inline]
+    fn tick(&mut self) -> Result<(), Halt> {
+        self.spend(64)
     }
 
     fn leaves(&mut self) -> Result<(), Halt> {
@@ -896,26 +909,18 @@ impl Gen<'_, '_> {
         Ok(())
     }
 
-    /// Logs a vector for the store unless it was stored before the level began or this task
-    /// logged it already (the merge drops the rest of the duplicates, in task order).
+    /// Logs a vector for the store unless it was stored before the level began (the merge
+    /// drops the other duplicates, in task order).
     fn insert(&mut self, row: &[u64], hash: u64, node: Node) -> Result<(), Halt> {
         if self.p.store.contains_hashed(row, hash) {
             return Ok(());
         }
-        let words = row.len();
-        if let Some(&at) = self.pending.get(&hash) {
-            if &self.log.rows[at..at + words] == row {
-                return Ok(());
-            }
-        }
         let at = self.log.rows.len();
         self.log.rows.extend_from_slice(row);
-        self.pending.entry(hash).or_insert(at);
         let event = Event::Insert {
             at,
             hash,
             node,
-            flags: flags_of(self.p.u, row, node),
             candidates: self.log.candidates,
             pruned: self.pruned(),
         };
@@ -987,6 +992,9 @@ impl Gen<'_, '_> {
                 Some((p, k, s)) => p.useful(s, u, &self.buf.out, lanes, *k, self.alive.as_deref()),
                 None => lanes,
             };
+            if self.prune.is_some() {
+                self.spend(u.len())?;
+            }
             if lanes == 0 {
                 return Ok(());
             }
@@ -1104,6 +1112,7 @@ impl Gen<'_, '_> {
             if lanes == 0 {
                 continue;
             }
+            self.spend(u.splits_total())?;
             let t = level.rows(g);
             let out = &mut self.buf.out;
             out[0] = !0;
@@ -1188,6 +1197,9 @@ impl Gen<'_, '_> {
                     result?;
                     self.tick()?;
                     continue;
+                }
+                if p.build {
+                    self.spend(u.len())?;
                 }
                 let scalar = &self.buf.scalar;
                 if p.build {
@@ -1290,6 +1302,10 @@ impl Gen<'_, '_> {
                     if lanes == 0 {
                         continue;
                     }
+                }
+                if let Err(h) = self.spend(active.len()) {
+                    self.buf.active = active;
+                    return Err(h);
                 }
                 let t = groups.rows(g);
                 let out: &mut [u64] = if p.build {

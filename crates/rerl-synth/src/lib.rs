@@ -93,10 +93,37 @@
 //! budget that holds the solutions gives them, minimal as before. Budgeted searches are not used
 //! with noise tolerance.
 //!
+//! **The universe, and every limit in every phase.** The universe's size is known before it
+//! is built: a generalised suffix automaton of the examples (linear in their total length) has
+//! one state per class of infixes sharing their end positions, standing for the lengths
+//! `len(link) + 1 ..= len`, so it gives the infix count and the number of splits
+//! `Σ (|w| + 1)` exactly. The split tables take three 8-byte pairs per split; a search whose
+//! estimate is over [`Limits::max_bytes`] stops at once with [`StopReason::Memory`] and the
+//! estimate in [`Stats::table_bytes`] (`(01)^5000`: 20,000 infixes, 10^8 splits, 2.4 GB). The
+//! universe is then built from a trie of all suffixes (node = infix; parent = the infix less its
+//! last symbol, suffix link = less its first), ranked by (length, bytes) depth by depth; the
+//! splits of `w` pair its ancestors with its suffix-link chain, so nothing is hashed or copied
+//! per infix. That build, the context enumeration of budgeted searches and the enumeration
+//! itself poll the deadline and the cancel flag, and the contexts also stop (at the last
+//! complete cost, like their cap, so exactly) when they would pass the memory left.
+//!
+//! **Threads.** The constructions of a level are cut into tasks (an operator, a range of scalar
+//! operands, a range of 64-lane groups) that depend only on the sizes of the levels, never on
+//! the thread count. Tasks read the stored languages and write a log of what they would store
+//! or take, in order; the logs are merged in task order, each event applied exactly as the
+//! single-threaded search applies it. So the outcome is the same for every thread count, and the
+//! argument above holds unchanged: all constructions of a level have the same cost, so the first
+//! stored construction of a vector is one of least cost whatever the order within the level.
+//! A task leaves out of its log only what the merge would drop anyway: vectors stored before
+//! the level began or already in its log, candidates whose objective is at or above the K-th
+//! best known at the start of the level or found by the task itself (the merged K-th best can
+//! only be lower), and, with one exact solution asked for, everything after its first solution.
+//!
 //! Layer: above `rerl-lang` (regex trees and cost models); `rerl-reward` and the `rerl` CLI call
 //! [`synthesize`]; `cargo xtask bench synth DIR` measures it.
 //!
-//! **Architecture Invariant:** this crate does no I/O; it depends only on `rerl-lang`.
+//! **Architecture Invariant:** this crate does no I/O; among the workspace crates it depends only
+//! on `rerl-lang` (and on rayon for its worker threads).
 
 mod bits;
 mod engine;

@@ -172,23 +172,33 @@ pub(crate) struct Table {
 }
 
 impl Table {
-    /// Rows `0..rows` from `(row, entry)` pairs given twice by `entries` (once to count, once to
-    /// fill); within a row, entries keep the order they came in.
-    fn build<I: Iterator<Item = (u32, Ext)>>(rows: usize, entries: impl Fn() -> I) -> Table {
+    /// Rows `0..rows` from the `(row, entry)` pairs that `each(i, push)` pushes for each item
+    /// `i < items`, called twice (once to count, once to fill); within a row, entries keep the
+    /// order they came in.
+    fn build(
+        rows: usize,
+        items: usize,
+        each: impl Fn(usize, &mut dyn FnMut(u32, Ext)),
+        poll: &mut Poller,
+    ) -> Result<Table, StopReason> {
         let mut off = vec![0u32; rows + 1];
-        for (r, _) in entries() {
-            off[r as usize + 1] += 1;
+        for i in 0..items {
+            each(i, &mut |r, _| off[r as usize + 1] += 1);
+            poll.step(64)?;
         }
         for i in 0..rows {
             off[i + 1] += off[i];
         }
         let mut fill = off.clone();
         let mut data = vec![(0, 0); off[rows] as usize];
-        for (r, e) in entries() {
-            data[fill[r as usize] as usize] = e;
-            fill[r as usize] += 1;
+        for i in 0..items {
+            each(i, &mut |r, e| {
+                data[fill[r as usize] as usize] = e;
+                fill[r as usize] += 1;
+            });
+            poll.step(64)?;
         }
-        Table { off, data }
+        Ok(Table { off, data })
     }
 
     /// Row `i`.
@@ -309,34 +319,36 @@ impl Universe {
         let occ: Vec<(u32, u32)> = order.iter().map(|&v| occ[v as usize]).collect();
         let n = nodes;
         let of_string = |w: usize| &split[split_off[w] as usize..split_off[w + 1] as usize];
-        let ext_left = Table::build(n, || {
-            (0..n).flat_map(move |w| of_string(w).iter().map(move |&(x, y)| (x, (y, w as u32))))
-        });
-        poll.now()?;
-        let ext_right = Table::build(n, || {
-            (0..n).flat_map(move |w| of_string(w).iter().map(move |&(x, y)| (y, (x, w as u32))))
-        });
-        poll.now()?;
+        let ext_left = Table::build(
+            n,
+            n,
+            |w, push| of_string(w).iter().for_each(|&(x, y)| push(x, (y, w as u32))),
+            &mut poll,
+        )?;
+        let ext_right = Table::build(
+            n,
+            n,
+            |w, push| of_string(w).iter().for_each(|&(x, y)| push(y, (x, w as u32))),
+            &mut poll,
+        )?;
         let example: Vec<u32> = whole[..positive.len() + negative.len()]
             .iter()
             .map(|&v| rank[v as usize])
             .collect();
         let ex_pairs = |left: bool| {
             let example = &example;
-            move || {
-                example.iter().enumerate().flat_map(move |(e, &w)| {
-                    of_string(w as usize).iter().map(move |&(x, y)| {
-                        if left {
-                            (x, (y, e as u32))
-                        } else {
-                            (y, (x, e as u32))
-                        }
-                    })
-                })
+            move |e: usize, push: &mut dyn FnMut(u32, Ext)| {
+                for &(x, y) in of_string(example[e] as usize) {
+                    if left {
+                        push(x, (y, e as u32));
+                    } else {
+                        push(y, (x, e as u32));
+                    }
+                }
             }
         };
-        let ext_left_ex = Table::build(n, ex_pairs(true));
-        let ext_right_ex = Table::build(n, ex_pairs(false));
+        let ext_left_ex = Table::build(n, example.len(), ex_pairs(true), &mut poll)?;
+        let ext_right_ex = Table::build(n, example.len(), ex_pairs(false), &mut poll)?;
         let words = n.div_ceil(64);
         let mut neg_mask = vec![0u64; words];
         for &w in &example[positive.len()..] {
