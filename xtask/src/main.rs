@@ -6,7 +6,6 @@ use clap::{Parser, Subcommand};
 
 mod bench_lstm;
 mod bench_rerl;
-mod bench_scale;
 mod bench_synth;
 mod data;
 mod plot;
@@ -45,8 +44,6 @@ enum Bench {
     Lstm(bench_lstm::Args),
     /// Solve the B.4 demonstrations of every Table 3 task exactly and report times and sizes.
     Rerl(bench_rerl::Args),
-    /// Solve long demonstrations (L = 25..400) with a `rerl` binary: infixes, memory, time.
-    Scale(bench_scale::Args),
 }
 
 #[derive(Subcommand)]
@@ -60,7 +57,6 @@ fn main() -> anyhow::Result<()> {
         Command::Bench(Bench::Synth(args)) => bench_synth::run(args),
         Command::Bench(Bench::Lstm(args)) => bench_lstm::run(args),
         Command::Bench(Bench::Rerl(args)) => bench_rerl::run(args),
-        Command::Bench(Bench::Scale(args)) => bench_scale::run(args),
         Command::Data(Data::Overcooked(args)) => data::overcooked(args),
         Command::Reproduce(args) => reproduce::run(args),
         Command::Plot(args) => plot::run(args),
