@@ -19,7 +19,12 @@ use rerl_synth::{parse_examples, synthesize, SynthOptions};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let value = |flag: &str| args.iter().position(|a| a == flag).and_then(|i| args.get(i + 1)).cloned();
+    let value = |flag: &str| {
+        args.iter()
+            .position(|a| a == flag)
+            .and_then(|i| args.get(i + 1))
+            .cloned()
+    };
     let timeout: f64 = value("--timeout").map_or(Ok(60.0), |v| v.parse())?;
     let threads: Option<usize> = value("--threads").map(|v| v.parse()).transpose()?;
     if let Some(file) = value("--one") {
@@ -45,7 +50,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let path = dir.join(format!("{name}.txt"));
             std::fs::write(&path, problem(kind, len))?;
             let mut child = Command::new(&exe);
-            child.args(["--one", &path.display().to_string(), "--timeout", &timeout.to_string()]);
+            child.args([
+                "--one",
+                &path.display().to_string(),
+                "--timeout",
+                &timeout.to_string(),
+            ]);
             if let Some(t) = threads {
                 child.args(["--threads", &t.to_string()]);
             }
@@ -83,7 +93,7 @@ impl Rng {
 /// The text of one problem (`+ s` / `- s` lines).
 fn problem(kind: &str, len: usize) -> String {
     let mut rng = Rng((14 ^ ((len as u64) << 8) ^ (((kind == "random") as u64) << 40)) | 1);
-    let mut random = |rng: &mut Rng| -> String { (0..len).map(|_| b"OPDS"[rng.below(4)] as char).collect() };
+    let random = |rng: &mut Rng| -> String { (0..len).map(|_| b"OPDS"[rng.below(4)] as char).collect() };
     let intent = |s: &str| s.ends_with('S') && s.matches('D').count() == 1 && s.matches('S').count() == 1;
     let (mut pos, mut neg): (Vec<String>, Vec<String>) = (Vec::new(), Vec::new());
     while pos.len() < 5 {
@@ -117,7 +127,11 @@ fn problem(kind: &str, len: usize) -> String {
 }
 
 /// One problem in this process: its row as JSON.
-fn solve(file: &Path, timeout: f64, threads: Option<usize>) -> Result<serde_json::Value, Box<dyn std::error::Error>> {
+fn solve(
+    file: &Path,
+    timeout: f64,
+    threads: Option<usize>,
+) -> Result<serde_json::Value, Box<dyn std::error::Error>> {
     let examples = parse_examples(&std::fs::read_to_string(file)?, None, None)?;
     let mut options = SynthOptions::new(CostModel::table4());
     options.limits.timeout = Some(Duration::from_secs_f64(timeout));
@@ -139,15 +153,34 @@ fn solve(file: &Path, timeout: f64, threads: Option<usize>) -> Result<serde_json
 }
 
 /// `bin infer --json` on one file, peak memory from `/usr/bin/time` where it exists.
-fn run_binary(bin: &str, file: &Path, name: &str, timeout: f64) -> Result<serde_json::Value, Box<dyn std::error::Error>> {
+fn run_binary(
+    bin: &str,
+    file: &Path,
+    name: &str,
+    timeout: f64,
+) -> Result<serde_json::Value, Box<dyn std::error::Error>> {
     let started = Instant::now();
     let out = Command::new("/usr/bin/time")
-        .args(["-f", "%M", bin, "infer", "--cost", "table4", "--json", "--timeout", &timeout.to_string()])
+        .args([
+            "-f",
+            "%M",
+            bin,
+            "infer",
+            "--cost",
+            "table4",
+            "--json",
+            "--timeout",
+            &timeout.to_string(),
+        ])
         .arg(file)
         .output()?;
     let millis = started.elapsed().as_millis() as u64;
     let stderr = String::from_utf8_lossy(&out.stderr);
-    let peak = stderr.lines().last().and_then(|l| l.trim().parse::<f64>().ok()).map(|k| k / 1024.0);
+    let peak = stderr
+        .lines()
+        .last()
+        .and_then(|l| l.trim().parse::<f64>().ok())
+        .map(|k| k / 1024.0);
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap_or_default();
     Ok(serde_json::json!({
         "name": name,
@@ -183,7 +216,9 @@ fn print_row(r: &serde_json::Value) {
         s(&r["name"]),
         binary.rsplit('/').next().unwrap_or(""),
         s(&r["infixes"]),
-        r["table_bytes"].as_f64().map_or("-".into(), |b| format!("{:.1}", b / 1048576.0)),
+        r["table_bytes"]
+            .as_f64()
+            .map_or("-".into(), |b| format!("{:.1}", b / 1048576.0)),
         mib(&r["peak_mib"]),
         s(&r["millis"]),
         s(&r["languages"]),

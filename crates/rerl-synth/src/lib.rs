@@ -120,7 +120,8 @@
 //! only be lower), and, with one exact solution asked for, everything after its first solution.
 //!
 //! Layer: above `rerl-lang` (regex trees and cost models); `rerl-reward` and the `rerl` CLI call
-//! [`synthesize`]; `cargo xtask bench synth DIR` measures it.
+//! [`synthesize`]; `cargo xtask bench synth DIR` measures it, and
+//! `cargo run --release -p rerl-synth --example scale` its scaling with the demonstration length.
 //!
 //! **Architecture Invariant:** this crate does no I/O; among the workspace crates it depends only
 //! on `rerl-lang` (and on rayon for its worker threads).
