@@ -112,7 +112,8 @@ fn problem(kind: &str, len: usize) -> String {
     }
     while neg.len() < 5 {
         let s = random(&mut rng);
-        if !pos.contains(&s) && !neg.contains(&s) && !(kind == "intent" && intent(&s)) {
+        let taken = pos.contains(&s) || neg.contains(&s);
+        if !(taken || kind == "intent" && intent(&s)) {
             neg.push(s);
         }
     }

@@ -268,7 +268,19 @@ impl Engine {
             return RunEnd::plain(StopReason::Found, max_level);
         }
         loop {
-            let cost = c as Cost * g;
+            // Levels with nothing to construct (prices far apart) poll no batch: poll here too.
+            if let Some(stop) = self.sink.deadline.reached() {
+                return RunEnd::plain(stop, max_level);
+            }
+            let wide = c as u64 * u64::from(g);
+            // With noise tolerance the K-th objective may be proven before `max_cost` is passed.
+            if self.sink.lambda.is_some() && self.sink.full() && wide >= self.sink.kth_objective() {
+                return RunEnd::plain(StopReason::Found, max_level);
+            }
+            // A level whose cost a `Cost` cannot hold is past every `max_cost`.
+            let Ok(cost) = Cost::try_from(wide) else {
+                return RunEnd::plain(StopReason::MaxCost, max_level);
+            };
             if max_cost.is_some_and(|m| cost > m) {
                 return RunEnd::plain(StopReason::MaxCost, max_level);
             }
@@ -280,6 +292,10 @@ impl Engine {
                 };
             }
             while built + d <= c {
+                // Empty levels poll no batch either (the same far-apart prices).
+                if let Some(stop) = self.sink.deadline.reached() {
+                    return RunEnd::plain(stop, max_level);
+                }
                 if let Err(Halt::Limit(stop)) = self.build_level(built) {
                     return RunEnd::plain(stop, max_level);
                 }
@@ -311,10 +327,8 @@ impl Engine {
                 None => 0,
                 Some(_) if !self.sink.full() => usize::MAX,
                 Some(l) => {
+                    // Below the K-th objective (checked at the top of the loop).
                     let kth = self.sink.kth_objective();
-                    if cost as u64 >= kth {
-                        return RunEnd::plain(StopReason::Found, max_level);
-                    }
                     if l == 0 {
                         usize::MAX
                     } else {

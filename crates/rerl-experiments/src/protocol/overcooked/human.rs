@@ -1,0 +1,295 @@
+//! Figure 5's second experiment: "the same experiment on windows of the human trials
+//! themselves". A window is both chefs' events (O P D S, counter events dropped) in 50
+//! consecutive timesteps of a 2019 human trial in cramped_room; it is positive when it holds a
+//! serve. The models train on windows of the train split and are tested on every window of the
+//! test split.
+//!
+//! The trials are git-ignored (`cargo xtask data overcooked` imports them); a spec with
+//! `[overcooked.human]` lists these cells whether or not they are there, and running one without
+//! them is an error naming the missing file (recorded cells need no data to be redrawn).
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+use rand::seq::SliceRandom;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rerl_envs::overcooked::human::{load_trials, windows, WindowScope};
+use rerl_eval::{average_precision, pr_auc_trapezoid};
+use rerl_lang::Alphabet;
+use rerl_reward::Labelled;
+use serde::{Deserialize, Serialize};
+
+use crate::aggregate::{estimate, format_ci, summarise, Table};
+use crate::cell::{nan, Measured, RunContext};
+use crate::chart::LineSeries;
+use crate::registry::{FitNote, Model, ModelInput, ModelSpec};
+use crate::{ExperimentError, Result};
+
+/// The alphabet of Overcooked interaction strings.
+pub(super) fn alphabet() -> Result<Alphabet> {
+    Ok(Alphabet::new("OPDS")?)
+}
+
+/// AP and trapezoidal PR-AUC of a fitted model on `set`.
+pub(super) fn auc(model: &Model, fit: &FitNote, set: &[Labelled]) -> Result<(f64, f64)> {
+    let trajectories: Vec<String> = set.iter().map(|l| l.trajectory.clone()).collect();
+    let labels: Vec<bool> = set.iter().map(|l| l.label).collect();
+    let scores = model.scores(fit, &trajectories)?;
+    Ok((
+        average_precision(&scores, &labels),
+        pr_auc_trapezoid(&scores, &labels),
+    ))
+}
+
+fn default_window() -> u32 {
+    50
+}
+
+/// `[overcooked.human]`: the experiment on windows of the human trials.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HumanSpec {
+    /// Window length in timesteps (the label's horizon).
+    #[serde(default = "default_window")]
+    pub window: u32,
+}
+
+/// A human-window cell: `count` windows of the train split, tested on every window of the test
+/// split.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HumanCell {
+    /// Demonstrations.
+    pub count: usize,
+    /// The run (a demonstration sample).
+    pub run: usize,
+    /// The model.
+    pub model: ModelSpec,
+    /// The seed of the demonstration sample.
+    pub demo_seed: u64,
+    /// The layout whose trials are used.
+    pub layout: String,
+    /// Window length in timesteps.
+    pub window: u32,
+    /// The trials' folder, relative to the repository root.
+    pub trials: PathBuf,
+}
+
+/// Labelled windows of the trials of `layout` in `path`.
+fn load_windows(path: &Path, layout: &str, window: u32) -> Result<Vec<Labelled>> {
+    if !path.exists() {
+        return Err(ExperimentError::Data {
+            what: "fig5 human trials".into(),
+            detail: format!(
+                "{} is missing (run `cargo xtask data overcooked`)",
+                path.display()
+            ),
+        });
+    }
+    let trials = load_trials(path)?;
+    let out: Vec<Labelled> = trials
+        .iter()
+        .filter(|t| t.layout == layout)
+        .flat_map(|t| windows(t, window, WindowScope::Joint, false))
+        .map(|w| Labelled::new(w.string, w.label))
+        .collect();
+    if out.is_empty() {
+        return Err(ExperimentError::Data {
+            what: "fig5 human trials".into(),
+            detail: format!("{}: no {layout} windows", path.display()),
+        });
+    }
+    Ok(out)
+}
+
+impl HumanCell {
+    /// Samples the demonstrations, fits, and scores every test window.
+    pub fn run(&self, seed: u64, context: &RunContext) -> Result<HumanMetrics> {
+        let dir = context.path(&self.trials);
+        let data = context.cached(
+            &format!("human/{}/{}/{}", dir.display(), self.layout, self.window),
+            || {
+                Ok(Windows {
+                    train: load_windows(&dir.join("train_trials.jsonl"), &self.layout, self.window)?,
+                    test: load_windows(&dir.join("test_trials.jsonl"), &self.layout, self.window)?,
+                })
+            },
+        )?;
+        let demos = balanced_sample(&data.train, self.count, self.demo_seed);
+        let alphabet = alphabet()?;
+        let mut model = self.model.build(
+            &ModelInput {
+                alphabet: &alphabet,
+                contexts: &[],
+            },
+            seed,
+        )?;
+        let fit = model.fit(&demos, false);
+        let (ap, trapezoid) = auc(&model, &fit, &data.test)?;
+        Ok(HumanMetrics {
+            ap,
+            trapezoid,
+            demos: demos.len(),
+            demo_positives: demos.iter().filter(|d| d.label).count(),
+            train_windows: data.train.len(),
+            test: data.test.len(),
+            test_positives: data.test.iter().filter(|d| d.label).count(),
+            fit,
+        })
+    }
+}
+
+/// Train and test windows.
+struct Windows {
+    train: Vec<Labelled>,
+    test: Vec<Labelled>,
+}
+
+/// `count` windows of `pool`, seeded: half positive where the pool allows, the rest negative
+/// (topped up from the other class when one runs short), in random order.
+fn balanced_sample(pool: &[Labelled], count: usize, seed: u64) -> Vec<Labelled> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (mut pos, mut neg): (Vec<&Labelled>, Vec<&Labelled>) = pool.iter().partition(|l| l.label);
+    pos.shuffle(&mut rng);
+    neg.shuffle(&mut rng);
+    let count = count.min(pool.len());
+    let p = (count / 2).min(pos.len()).max(count.saturating_sub(neg.len()));
+    let mut out: Vec<Labelled> = pos[..p]
+        .iter()
+        .chain(&neg[..count - p])
+        .map(|l| (*l).clone())
+        .collect();
+    out.shuffle(&mut rng);
+    out
+}
+
+/// What a human-window cell records.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct HumanMetrics {
+    /// AP over every window of the test split (the headline AUC).
+    #[serde(deserialize_with = "nan::f64")]
+    pub ap: f64,
+    /// Trapezoidal PR-AUC on the same.
+    #[serde(deserialize_with = "nan::f64")]
+    pub trapezoid: f64,
+    /// Demonstrations.
+    pub demos: usize,
+    /// Positive demonstrations.
+    pub demo_positives: usize,
+    /// Windows of the train split (the pool the demonstrations are drawn from).
+    pub train_windows: usize,
+    /// Test windows.
+    pub test: usize,
+    /// Positive test windows.
+    pub test_positives: usize,
+    /// The fit.
+    pub fit: FitNote,
+}
+
+/// The human-window part of figure 5: its table, its panel's lines, and a paragraph.
+pub(super) struct Summary {
+    /// AP per model and count.
+    pub table: Table,
+    /// One line per model.
+    pub series: Vec<LineSeries>,
+    /// What the numbers are.
+    pub about: String,
+}
+
+/// Summarises the human-window records; `None` when there are none.
+pub(super) fn summary(models: &[ModelSpec], records: &[Measured<'_, HumanCell>]) -> Result<Option<Summary>> {
+    if records.is_empty() {
+        return Ok(None);
+    }
+    let mut ap: BTreeMap<(String, usize), Vec<f64>> = BTreeMap::new();
+    let mut trap: BTreeMap<(String, usize), Vec<f64>> = BTreeMap::new();
+    let mut failed = 0;
+    let mut window = default_window();
+    let mut sizes = (0, 0, 0);
+    let mut regexes: BTreeSet<String> = BTreeSet::new();
+    for record in records {
+        let m: HumanMetrics = record.metrics_as()?;
+        let cell = record.cell;
+        window = cell.window;
+        let key = (cell.model.name().to_string(), cell.count);
+        ap.entry(key.clone()).or_default().push(m.ap);
+        trap.entry(key).or_default().push(m.trapezoid);
+        if !m.fit.status.is_ok() {
+            failed += 1;
+        }
+        sizes = (m.train_windows, m.test, m.test_positives);
+        if !m.fit.regex.is_empty() {
+            regexes.insert(m.fit.regex.clone());
+        }
+    }
+    let mut table = Table::new(["model", "demonstrations", "AP (test windows)", "trapezoid", "n"]);
+    let mut series = Vec::new();
+    for (colour, model) in models.iter().enumerate() {
+        let name = model.name().to_string();
+        let mut points = Vec::new();
+        for (key, values) in ap.range((name.clone(), 0)..=(name.clone(), usize::MAX)) {
+            let ci = summarise(values);
+            table.row([
+                name.clone(),
+                key.1.to_string(),
+                format_ci(&ci),
+                format_ci(&summarise(&trap[key])),
+                ci.n.to_string(),
+            ]);
+            if let Some(e) = estimate(&ci) {
+                points.push((key.1 as f64, e));
+            }
+        }
+        if !points.is_empty() {
+            series.push(LineSeries {
+                points,
+                dashed: false,
+                colour,
+            });
+        }
+    }
+    let regex_list: Vec<String> = regexes.iter().take(8).map(|r| format!("`{r}`")).collect();
+    let about = format!(
+        "Windows of {window} timesteps of the 2019 human trials in cramped_room (both chefs' \
+         events, counter events dropped; positive = the window holds a serve). Demonstrations \
+         are drawn from the {} windows of the train split, half positive where possible; the \
+         test set is all {} windows of the test split ({} positive). Same models, metric and \
+         RERL noise tolerance as above. {failed} fit(s) failed and scored 0. Some RERL regexes: \
+         {}",
+        sizes.0,
+        sizes.1,
+        sizes.2,
+        regex_list.join(", ")
+    );
+    Ok(Some(Summary { table, series, about }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pool(pos: usize, neg: usize) -> Vec<Labelled> {
+        (0..pos)
+            .map(|i| Labelled::new(format!("S{i}"), true))
+            .chain((0..neg).map(|i| Labelled::new(format!("O{i}"), false)))
+            .collect()
+    }
+
+    #[test]
+    fn sample_is_half_positive_where_possible() {
+        let s = balanced_sample(&pool(30, 30), 10, 1);
+        assert_eq!((s.len(), s.iter().filter(|l| l.label).count()), (10, 5));
+        // Few positives: all of them, negatives fill up.
+        let s = balanced_sample(&pool(2, 30), 10, 1);
+        assert_eq!((s.len(), s.iter().filter(|l| l.label).count()), (10, 2));
+        // Few negatives: positives fill up.
+        let s = balanced_sample(&pool(30, 3), 10, 1);
+        assert_eq!((s.len(), s.iter().filter(|l| l.label).count()), (10, 7));
+        // No duplicates, and seeded.
+        let s = balanced_sample(&pool(30, 30), 20, 7);
+        let set: std::collections::BTreeSet<_> = s.iter().map(|l| l.trajectory.clone()).collect();
+        assert_eq!(set.len(), 20);
+        assert_eq!(s, balanced_sample(&pool(30, 30), 20, 7));
+        assert_ne!(s, balanced_sample(&pool(30, 30), 20, 8));
+    }
+}
