@@ -139,6 +139,11 @@ pub(crate) struct Sink {
     max_err: usize,
     pub deadline: Deadline,
     pub max_languages: Option<usize>,
+    /// A cap on the stored languages alone (store and transposed levels): where the plain
+    /// search hands over to budgeted pruning.
+    pub soft_bytes: Option<usize>,
+    /// The memory limit less the universe, against everything the engine holds
+    /// ([`Engine::held`]).
     pub max_bytes: Option<usize>,
     trans_bytes: usize,
     /// Constructions evaluated (64-lane batches count their live lanes).
@@ -155,6 +160,7 @@ impl Sink {
             max_err: 0,
             deadline: Deadline::default(),
             max_languages: None,
+            soft_bytes: None,
             max_bytes: None,
             trans_bytes: 0,
             candidates: 0,
@@ -184,6 +190,13 @@ struct Buffers {
 }
 
 impl Buffers {
+    /// Most bytes a thread's buffers reach: `active` may hold a whole table of extensions.
+    fn max_bytes(u: &Universe) -> usize {
+        let words = u.words.max(1);
+        let ext = u.ext_left.entries().max(u.ext_right.entries());
+        (2 * words * 64 + u.example.len() + 2 * words) * 8 + ext * std::mem::size_of::<Ext>()
+    }
+
     fn new(u: &Universe) -> Buffers {
         let words = u.words.max(1);
         Buffers {
@@ -212,6 +225,13 @@ pub(crate) struct Engine {
     scratch: Mutex<Vec<Scratch>>,
     /// Budgeted pruning (see [`crate::prune`]); None: every new vector is stored.
     pub pruner: Option<Pruner>,
+    /// Threads that may each hold a [`Scratch`] at once.
+    threads: usize,
+    /// Most bytes one [`Scratch`]'s buffers take, the pruner's part left out.
+    buffer_bytes: usize,
+    /// While a level is built: the id of its first language (its transposed copy is made
+    /// when the level ends, and counted from the start).
+    building: Option<u32>,
 }
 
 /// What [`Engine::run`] reports.
@@ -243,9 +263,11 @@ impl Engine {
         pool: Option<Arc<rayon::ThreadPool>>,
     ) -> Engine {
         let words = u.words.max(1);
+        let threads = pool.as_ref().map_or(1, |p| p.current_num_threads());
         Engine {
             store: Store::new(words),
             levels: Vec::new(),
+            buffer_bytes: Buffers::max_bytes(&u),
             u,
             units,
             symbols,
@@ -253,7 +275,31 @@ impl Engine {
             pool,
             scratch: Mutex::new(Vec::new()),
             pruner: None,
+            threads,
+            building: None,
         }
+    }
+
+    /// Bytes held beyond the universe: the stored languages, the transposed levels (the one
+    /// being built included), the pruner's contexts, every thread's working memory (at its
+    /// largest), and `logs` bytes of task logs not yet merged. The memory limit is checked
+    /// against this; the per-thread part makes the point where it is reached depend on the
+    /// thread count.
+    fn held(&self, logs: usize) -> usize {
+        let words = self.u.words.max(1);
+        let pending = self.building.map_or(0, |start| {
+            (self.store.len() - start as usize).div_ceil(64) * 64 * words * 8
+        });
+        let (contexts, prune_scratch) = self
+            .pruner
+            .as_ref()
+            .map_or((0, 0), |p| (p.bytes(), p.scratch_bytes(&self.u)));
+        self.store.bytes()
+            + self.sink.trans_bytes
+            + pending
+            + contexts
+            + self.threads * (self.buffer_bytes + prune_scratch)
+            + logs
     }
 
     /// Runs levels in increasing cost until a stop; `on_level` after each checked level.
@@ -352,6 +398,8 @@ impl Engine {
     /// The context budget for pruning level `m`, enumerating the contexts when first needed.
     fn prune_budget(&mut self, m: usize) -> Option<usize> {
         let units = self.units;
+        // Before the contexts exist the pruner holds nothing (its scratch neither).
+        let held = self.held(0);
         let p = self.pruner.as_mut()?;
         if m <= units.max_leaf() {
             return None;
@@ -374,10 +422,8 @@ impl Engine {
                 star: units.star,
                 option: units.option,
                 deadline: &self.sink.deadline,
-                max_bytes: self
-                    .sink
-                    .max_bytes
-                    .map(|m| m.saturating_sub(self.store.bytes() + self.sink.trans_bytes)),
+                max_bytes: self.sink.max_bytes.map(|m| m.saturating_sub(held)),
+                threads: self.threads,
             };
             p.enumerate(&src, k, CONTEXT_CAP);
         }
@@ -390,7 +436,9 @@ impl Engine {
     fn build_level(&mut self, m: usize) -> Result<(), Halt> {
         let prune_k = self.prune_budget(m);
         let start = self.store.len() as u32;
+        self.building = Some(start);
         let result = self.generate(m, true, prune_k);
+        self.building = None;
         let end = self.store.len() as u32;
         let level = make_level(&self.u, &self.store, start, end);
         self.sink.trans_bytes += level.trans.len() * 8;
@@ -434,8 +482,12 @@ impl Engine {
                     _ => chunk.iter().map(run).collect(),
                 }
             };
+            // The wave's logs are all held until the merge has taken each.
+            let mut in_flight: usize = logs.iter().map(Log::bytes).sum();
             for log in logs {
-                self.merge(c, log)?;
+                let bytes = log.bytes();
+                self.merge(c, log, in_flight)?;
+                in_flight -= bytes;
             }
         }
         Ok(())
@@ -470,7 +522,8 @@ impl Engine {
 
     /// Applies one task's log: stores its vectors, takes its candidates, in order, exactly as
     /// if the task had run alone on the current state.
-    fn merge(&mut self, c: usize, log: Log) -> Result<(), Halt> {
+    /// `in_flight`: bytes of the logs not yet merged, this one included.
+    fn merge(&mut self, c: usize, log: Log, in_flight: usize) -> Result<(), Halt> {
         let words = self.u.words.max(1);
         let cost = c as Cost * self.units.gcd;
         let stop = |this: &mut Engine, candidates: u64, pruned: u64, halt: Halt| {
@@ -496,11 +549,10 @@ impl Engine {
                         .insert_hashed(row, hash, node, |r| flags_of(u, r, node))
                     {
                         let n = self.store.len();
+                        let stored = self.store.bytes() + self.sink.trans_bytes;
                         if self.sink.max_languages.is_some_and(|m| n > m)
-                            || self
-                                .sink
-                                .max_bytes
-                                .is_some_and(|m| self.store.bytes() + self.sink.trans_bytes > m)
+                            || self.sink.soft_bytes.is_some_and(|m| stored > m)
+                            || self.sink.max_bytes.is_some_and(|m| self.held(in_flight) > m)
                         {
                             return stop(self, candidates, pruned, Halt::Limit(StopReason::Memory));
                         }
@@ -704,6 +756,12 @@ struct Log {
     pruned: u64,
     /// The deadline or the cancel flag stopped the task.
     halt: Option<StopReason>,
+}
+
+impl Log {
+    fn bytes(&self) -> usize {
+        self.rows.capacity() * 8 + self.events.capacity() * std::mem::size_of::<Event>()
+    }
 }
 
 /// Per-thread buffers, reused from task to task.
@@ -1002,13 +1060,15 @@ impl Gen<'_, '_> {
         self.log.candidates += lanes.count_ones() as u64;
         let u = self.p.u;
         if self.p.build {
-            let lanes = match &mut self.prune {
-                Some((p, k, s)) => p.useful(s, u, &self.buf.out, lanes, *k, self.alive.as_deref()),
-                None => lanes,
+            let (lanes, work) = match &mut self.prune {
+                Some((p, k, s)) => {
+                    let useful = p.useful(s, u, &self.buf.out, lanes, *k, self.alive.as_deref());
+                    (useful, u.len() + std::mem::take(&mut s.work))
+                }
+                None => (lanes, 0),
             };
-            if self.prune.is_some() {
-                self.spend(u.len())?;
-            }
+            // A batch's contexts may walk the universe many times over (star inner chains).
+            self.spend(work)?;
             if lanes == 0 {
                 return Ok(());
             }
@@ -1076,16 +1136,18 @@ impl Gen<'_, '_> {
     }
 
     /// With pruning, restricts the contexts to those the scalar operand in `buf.scalar` leaves
-    /// possible; false when none is left (the scalar's constructions are all useless).
-    fn narrow(&mut self, side: Fixed) -> bool {
+    /// possible; false when none is left (the scalar's constructions are all useless). Polls the
+    /// deadline by the work it did.
+    fn narrow(&mut self, side: Fixed) -> Result<bool, Halt> {
         let Some((p, k, _)) = &self.prune else {
-            return true;
+            return Ok(true);
         };
         let mut alive = self.alive.take().unwrap_or_default();
-        p.alive(&self.buf.scalar, side, *k, &mut alive);
+        let work = p.alive(&self.buf.scalar, side, *k, &mut alive);
         let any = !alive.is_empty();
         self.alive = Some(alive);
-        any
+        self.spend(work)?;
+        Ok(any)
     }
 
     fn option(&mut self, m: usize, groups: Range<usize>) -> Result<(), Halt> {
@@ -1167,7 +1229,7 @@ impl Gen<'_, '_> {
             if self.buf.scalar.iter().all(|&x| x == 0) {
                 continue;
             }
-            if !self.narrow(Fixed::Union) {
+            if !self.narrow(Fixed::Union)? {
                 continue;
             }
             let scalar = &self.buf.scalar;
@@ -1289,9 +1351,16 @@ impl Gen<'_, '_> {
             let scalar_eps = fl & flag::EPS != 0;
             if p.build {
                 self.buf.scalar.copy_from_slice(row);
-                if !self.narrow(if scalar_left { Fixed::Left } else { Fixed::Right }) {
-                    self.buf.active = active;
-                    continue;
+                match self.narrow(if scalar_left { Fixed::Left } else { Fixed::Right }) {
+                    Ok(true) => {}
+                    Ok(false) => {
+                        self.buf.active = active;
+                        continue;
+                    }
+                    Err(h) => {
+                        self.buf.active = active;
+                        return Err(h);
+                    }
                 }
             }
             for g in range.clone() {

@@ -82,6 +82,18 @@ impl Ctx {
         }
     }
 
+    /// Bytes held by this context's lists.
+    fn bytes(&self) -> usize {
+        let lists = |l: &[Vec<u32>]| l.iter().map(|x| 24 + x.capacity() * 4).sum::<usize>();
+        let rows = |l: &[Vec<u64>]| l.iter().map(|x| 24 + x.capacity() * 8).sum::<usize>();
+        std::mem::size_of::<Ctx>()
+            + (self.pre_bad.capacity() + self.bad.capacity()) * 4
+            + lists(&self.pre_need)
+            + lists(&self.need)
+            + rows(&self.prefixes)
+            + rows(&self.suffixes)
+    }
+
     fn finish(mut self, u: &Universe) -> Ctx {
         let words = u.words.max(1);
         let (mut prefixes, mut suffixes) = (Vec::new(), Vec::new());
@@ -104,6 +116,21 @@ impl Ctx {
 
 /// The test lists of an affine context: strings to avoid, and lists to hit.
 type Lists = (Vec<u32>, Vec<Vec<u32>>);
+
+fn lists_bytes((bad, need): &Lists) -> usize {
+    24 + bad.capacity() * 4 + need.iter().map(|x| 24 + x.capacity() * 4).sum::<usize>()
+}
+
+impl Step {
+    fn bytes(&self) -> usize {
+        std::mem::size_of::<Step>()
+            + match self {
+                Step::Map(pairs) => pairs.capacity() * std::mem::size_of::<Ext>(),
+                Step::Union(list) => list.capacity() * 4,
+                Step::Star | Step::Option => 0,
+            }
+    }
+}
 
 /// An affine context's effect on the examples: `K` (words `0..ew`) then `W[w]` for each `w`.
 type Effect = Vec<u64>;
@@ -139,6 +166,8 @@ pub(crate) struct Sources<'a> {
     /// Bytes the enumeration may hold (effects and preimages); like the cap, running out ends
     /// it at the last complete cost.
     pub max_bytes: Option<usize>,
+    /// Threads that will each keep the rows of every inner chain ([`PruneScratch`]).
+    pub threads: usize,
 }
 
 /// Most contexts one enumeration keeps (4096 measured fastest on no9: 2048 equal, 8192 and
@@ -160,6 +189,8 @@ pub(crate) struct Pruner {
     capped: bool,
     /// Rows of a bit-sliced batch over `U`.
     rows: usize,
+    /// Bytes of the contexts and the inner chains.
+    held: usize,
     /// Candidates rejected (summed over the tasks' [`PruneScratch`]es).
     pub pruned: u64,
 }
@@ -175,6 +206,9 @@ pub(crate) struct PruneScratch {
     next: Vec<u64>,
     /// Candidates rejected since the counter was last reset.
     pub pruned: u64,
+    /// Work done (list entries read, table entries walked) since the caller last took it: the
+    /// caller polls the deadline by it.
+    pub work: usize,
 }
 
 impl PruneScratch {
@@ -201,7 +235,18 @@ impl Pruner {
             capped: false,
             pruned: 0,
             rows: u.words.max(1) * 64,
+            held: 0,
         }
+    }
+
+    /// Bytes of the contexts and their inner chains.
+    pub fn bytes(&self) -> usize {
+        self.held
+    }
+
+    /// Most bytes one thread's [`PruneScratch`] takes for this pruner.
+    pub fn scratch_bytes(&self, u: &Universe) -> usize {
+        (self.inners.len() * u.len() + 2 * self.rows) * 8
     }
 
     /// A pruner for a larger budget that takes over the contexts of `old` when the cap ended
@@ -213,6 +258,7 @@ impl Pruner {
         if old.enumerated && old.capped && old.budget <= budget {
             p.ctxs = old.ctxs;
             p.inners = old.inners;
+            p.held = old.held;
             p.complete = old.complete;
             p.enumerated = true;
             p.capped = true;
@@ -228,6 +274,11 @@ impl Pruner {
         if complete == Some(k) {
             self.capped = false;
         }
+        self.held = ctxs.iter().map(Ctx::bytes).sum::<usize>()
+            + inners
+                .iter()
+                .map(|c| 24 + c.iter().map(Step::bytes).sum::<usize>())
+                .sum::<usize>();
         self.ctxs = ctxs;
         self.inners = inners;
         self.complete = complete;
@@ -237,26 +288,35 @@ impl Pruner {
     /// The contexts of cost `<= k` (indices, cheapest first) that a candidate built with the
     /// fixed language `fixed` (a bit vector over `U`) on side `side` could fit: the others are
     /// ruled out by the fixed part alone.
-    pub fn alive(&self, fixed: &[u64], side: Fixed, k: usize, out: &mut Vec<u32>) {
+    /// Returns the work done (words compared), for the caller's deadline polls.
+    pub fn alive(&self, fixed: &[u64], side: Fixed, k: usize, out: &mut Vec<u32>) -> usize {
         out.clear();
+        let mut work = 0;
         let meets = |a: &[u64]| a.iter().zip(fixed).any(|(x, y)| x & y != 0);
         for (i, ctx) in self.ctxs.iter().enumerate() {
             if ctx.cost > k {
                 break;
             }
             let ok = match side {
-                Fixed::Left => ctx.prefixes.iter().all(|p| meets(p)),
-                Fixed::Right => ctx.suffixes.iter().all(|p| meets(p)),
-                Fixed::Union => !ctx
-                    .hole_lists()
-                    .0
-                    .iter()
-                    .any(|&w| crate::bits::get(fixed, w as usize)),
+                Fixed::Left => {
+                    work += ctx.prefixes.len() * fixed.len();
+                    ctx.prefixes.iter().all(|p| meets(p))
+                }
+                Fixed::Right => {
+                    work += ctx.suffixes.len() * fixed.len();
+                    ctx.suffixes.iter().all(|p| meets(p))
+                }
+                Fixed::Union => {
+                    let bad = ctx.hole_lists().0;
+                    work += 1 + bad.len();
+                    !bad.iter().any(|&w| crate::bits::get(fixed, w as usize))
+                }
             };
             if ok {
                 out.push(i as u32);
             }
         }
+        work
     }
 
     /// The lanes of `rows` (64 bit-sliced languages over `U`) that some context of cost `<= k`
@@ -303,6 +363,9 @@ impl Pruner {
     /// The lanes of `cand` that `ctx` makes consistent.
     fn fits(&self, s: &mut PruneScratch, u: &Universe, ctx: &Ctx, rows: &[u64], mut cand: u64) -> u64 {
         let n = u.len();
+        // An upper bound on the list entries read below (lists stop early when `cand` empties).
+        s.work += 1 + ctx.pre_bad.len() + ctx.bad.len();
+        s.work += ctx.pre_need.iter().chain(&ctx.need).map(Vec::len).sum::<usize>();
         let avoid_all = |list: &[u32], t: &[u64], mut cand: u64| {
             for &w in list {
                 cand &= !t[w as usize];
@@ -336,6 +399,12 @@ impl Pruner {
                 if s.inner_batch[i] != s.batch {
                     s.cur[..n].copy_from_slice(&rows[..n]);
                     for step in &self.inners[i] {
+                        s.work += match step {
+                            Step::Map(pairs) => n + pairs.len(),
+                            Step::Union(list) => list.len(),
+                            Step::Star => u.splits_total(),
+                            Step::Option => 1,
+                        };
                         apply(u, step, &mut s.cur, &mut s.next);
                     }
                     s.inner_rows[i].clear();
@@ -605,7 +674,8 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
     let mut complete = None;
     let mut ctxs = Vec::new();
     let mut tests: Vec<Option<Lists>> = vec![lists(u, &effects[0])];
-    // Bytes held: each effect twice (in `effects` and as a key of `seen`), and the preimages.
+    // Bytes held: each effect twice (in `effects` and as a key of `seen`) with its test lists,
+    // the preimages, the contexts, the inner chains and each thread's rows of them.
     let effect_bytes = effects[0].len() * 8 * 2;
     let preimage_bytes = (u.words.max(1) + 1) * u.len() * 8;
     let mut held = effect_bytes;
@@ -630,19 +700,19 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
             let Some((bad, need)) = tests[e].clone() else {
                 continue;
             };
-            ctxs.push(
-                Ctx {
-                    cost: c,
-                    inner: None,
-                    pre_bad: Vec::new(),
-                    pre_need: Vec::new(),
-                    bad,
-                    need,
-                    prefixes: Vec::new(),
-                    suffixes: Vec::new(),
-                }
-                .finish(u),
-            );
+            let ctx = Ctx {
+                cost: c,
+                inner: None,
+                pre_bad: Vec::new(),
+                pre_need: Vec::new(),
+                bad,
+                need,
+                prefixes: Vec::new(),
+                suffixes: Vec::new(),
+            }
+            .finish(u);
+            held += ctx.bytes();
+            ctxs.push(ctx);
             let mut new = Vec::new();
             ops(src, last, k - c, |op, p| new.push((op, p)));
             for (op, p) in new {
@@ -672,7 +742,7 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
                 }
                 seen.insert(eff.clone(), (Some(effects.len()), at));
                 effects.push(eff);
-                held += effect_bytes;
+                held += effect_bytes + test.as_ref().map_or(0, lists_bytes);
                 tests.push(test);
                 best.push(at);
                 affine[at].push((effects.len() - 1, Some(op)));
@@ -692,7 +762,9 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
                     .collect();
                 let below = &steps[..steps.len() - 1];
                 let with_body = !below.iter().any(|s| matches!(s, Step::Star));
-                held += preimage_bytes * (1 + with_body as usize);
+                held += preimage_bytes * (1 + with_body as usize)
+                    + steps.iter().chain(&relaxed).map(Step::bytes).sum::<usize>()
+                    + src.threads * u.len() * 8;
                 if over(held) {
                     complete = before;
                     break 'levels;
@@ -720,19 +792,19 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
                 count -= 1;
                 continue;
             };
-            ctxs.push(
-                Ctx {
-                    cost: c,
-                    inner: Some(i),
-                    pre_bad,
-                    pre_need,
-                    bad,
-                    need,
-                    prefixes: Vec::new(),
-                    suffixes: Vec::new(),
-                }
-                .finish(u),
-            );
+            let ctx = Ctx {
+                cost: c,
+                inner: Some(i),
+                pre_bad,
+                pre_need,
+                bad,
+                need,
+                prefixes: Vec::new(),
+                suffixes: Vec::new(),
+            }
+            .finish(u);
+            held += ctx.bytes();
+            ctxs.push(ctx);
             ops(src, chain.last().copied(), k - c, |op, p| {
                 let mut longer = chain.clone();
                 longer.push(op);

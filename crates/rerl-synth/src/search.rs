@@ -253,10 +253,11 @@ pub fn synthesize(examples: &Examples, options: &SynthOptions) -> Result<Outcome
     } else {
         None
     };
-    let new_engine = |max_bytes: Option<usize>| {
+    let new_engine = |soft_bytes: Option<usize>, max_bytes: Option<usize>| {
         let mut sink = Sink::new(options.top_k, options.noise_lambda);
         sink.deadline = deadline.clone();
         sink.max_languages = limits.max_languages;
+        sink.soft_bytes = soft_bytes;
         sink.max_bytes = max_bytes;
         Engine::new(
             universe.clone(),
@@ -271,13 +272,10 @@ pub fn synthesize(examples: &Examples, options: &SynthOptions) -> Result<Outcome
         .prune_after_bytes
         .filter(|_| options.noise_lambda.is_none())
         .filter(|&s| limits.max_bytes.is_none_or(|m| s < m));
+    // The soft cap counts the stored languages only (it picks when pruning starts); the hard
+    // limit counts everything the engine holds (see `Engine::held`).
     let hard = limits.max_bytes.map(language_bytes);
-    let first_cap = match (soft, hard) {
-        (Some(s), Some(h)) => Some(s.min(h)),
-        (Some(s), None) => Some(s),
-        (None, h) => h,
-    };
-    let mut engine = new_engine(first_cap);
+    let mut engine = new_engine(soft, hard);
     let mut end = engine.run(limits.max_cost, options.on_level);
     let mut candidates = engine.sink.candidates;
     let (mut attempts, mut pruned) = (0u32, 0u64);
@@ -295,17 +293,17 @@ pub fn synthesize(examples: &Examples, options: &SynthOptions) -> Result<Outcome
             if let Some(f) = options.on_budget {
                 f((budget as Cost).saturating_mul(units.gcd));
             }
-            let mut e = new_engine(hard);
-            e.pruner = Some(match last.take() {
-                Some(old) => Pruner::widened(old, budget, &e.u),
-                None => Pruner::new(budget, &e.u),
+            // The last attempt's languages are dropped before this one stores its own (held
+            // together they would take up to twice the limit).
+            engine = new_engine(None, hard);
+            engine.pruner = Some(match last.take() {
+                Some(old) => Pruner::widened(old, budget, &engine.u),
+                None => Pruner::new(budget, &engine.u),
             });
-            let r = e.run(limits.max_cost, options.on_level);
-            candidates += e.sink.candidates;
+            end = engine.run(limits.max_cost, options.on_level);
+            candidates += engine.sink.candidates;
             attempts += 1;
-            pruned += e.pruner.as_ref().map_or(0, |p| p.pruned);
-            engine = e;
-            end = r;
+            pruned += engine.pruner.as_ref().map_or(0, |p| p.pruned);
             let at_max = limits.max_cost.is_some_and(|m| {
                 ((budget + 1) as Cost)
                     .checked_mul(units.gcd)

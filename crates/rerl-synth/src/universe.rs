@@ -210,6 +210,11 @@ impl Table {
     fn bytes(&self) -> usize {
         self.off.len() * 4 + self.data.len() * std::mem::size_of::<Ext>()
     }
+
+    /// Entries in all rows together.
+    pub fn entries(&self) -> usize {
+        self.data.len()
+    }
 }
 
 /// Work between two polls of the deadline (trie steps or splits).
