@@ -232,6 +232,16 @@ pub(crate) struct Engine {
     /// While a level is built: the id of its first language (its transposed copy is made
     /// when the level ends, and counted from the start).
     building: Option<u32>,
+    /// The most bytes of task logs held at once, by this engine or an earlier one of the same
+    /// search. Logs are written by worker threads, and the allocator keeps what they free in
+    /// those threads' arenas, out of reach of the calling thread: with a pool that memory
+    /// stays resident (measured), so it stays counted.
+    pub logs_peak: usize,
+    /// The most bytes a context enumeration of this search held at once, its preimage pool
+    /// left out. It frees them when it ends, but in pieces the allocator keeps and later
+    /// enumerations reuse, not the large blocks of the store (measured): counted as held from
+    /// then on.
+    pub enumeration_peak: usize,
 }
 
 /// What [`Engine::run`] reports.
@@ -277,6 +287,8 @@ impl Engine {
             pruner: None,
             threads,
             building: None,
+            logs_peak: 0,
+            enumeration_peak: 0,
         }
     }
 
@@ -286,6 +298,11 @@ impl Engine {
     /// against this; the per-thread part makes the point where it is reached depend on the
     /// thread count.
     fn held(&self, logs: usize) -> usize {
+        self.held_besides_enumeration(logs) + self.enumeration_peak
+    }
+
+    /// [`Engine::held`] without what enumerations left with the allocator.
+    fn held_besides_enumeration(&self, logs: usize) -> usize {
         let words = self.u.words.max(1);
         let pending = self.building.map_or(0, |start| {
             (self.store.len() - start as usize).div_ceil(64) * 64 * words * 8
@@ -299,7 +316,11 @@ impl Engine {
             + pending
             + contexts
             + self.threads * (self.buffer_bytes + prune_scratch)
-            + logs
+            + if self.pool.is_some() {
+                logs.max(self.logs_peak)
+            } else {
+                logs
+            }
     }
 
     /// Runs levels in increasing cost until a stop; `on_level` after each checked level.
@@ -398,8 +419,9 @@ impl Engine {
     /// The context budget for pruning level `m`, enumerating the contexts when first needed.
     fn prune_budget(&mut self, m: usize) -> Option<usize> {
         let units = self.units;
-        // Before the contexts exist the pruner holds nothing (its scratch neither).
-        let held = self.held(0);
+        // Before the contexts exist the pruner holds nothing (its scratch neither). The
+        // enumeration reuses what earlier ones left with the allocator.
+        let held = self.held_besides_enumeration(0);
         let p = self.pruner.as_mut()?;
         if m <= units.max_leaf() {
             return None;
@@ -426,6 +448,7 @@ impl Engine {
                 threads: self.threads,
             };
             p.enumerate(&src, k, CONTEXT_CAP);
+            self.enumeration_peak = self.enumeration_peak.max(p.enumeration_peak);
         }
         match p.complete {
             Some(kc) if k <= kc => Some(k),
@@ -484,6 +507,7 @@ impl Engine {
             };
             // The wave's logs are all held until the merge has taken each.
             let mut in_flight: usize = logs.iter().map(Log::bytes).sum();
+            self.logs_peak = self.logs_peak.max(in_flight);
             for log in logs {
                 let bytes = log.bytes();
                 self.merge(c, log, in_flight)?;
@@ -720,8 +744,8 @@ enum Task {
 }
 
 /// Most words of vectors one task may hand to the merge (64 lanes per batch): keeps the logs
-/// of a wave of tasks small.
-const TASK_WORDS: usize = 1 << 21;
+/// of a wave of tasks small (they count against the memory limit).
+const TASK_WORDS: usize = 1 << 19;
 /// Most splits one star task walks.
 const TASK_SPLITS: usize = 1 << 24;
 

@@ -191,6 +191,8 @@ pub(crate) struct Pruner {
     rows: usize,
     /// Bytes of the contexts and the inner chains.
     held: usize,
+    /// The most bytes the enumeration held at once, its preimages left out (0 before it ran).
+    pub enumeration_peak: usize,
     /// Candidates rejected (summed over the tasks' [`PruneScratch`]es).
     pub pruned: u64,
 }
@@ -236,6 +238,7 @@ impl Pruner {
             pruned: 0,
             rows: u.words.max(1) * 64,
             held: 0,
+            enumeration_peak: 0,
         }
     }
 
@@ -270,7 +273,8 @@ impl Pruner {
     /// keeps their number within `cap`; records `j` in [`Pruner::complete`].
     pub fn enumerate(&mut self, src: &Sources, k: usize, cap: usize) {
         self.capped = true;
-        let (ctxs, inners, complete) = enumerate(src, k, cap);
+        let (ctxs, inners, complete, peak) = enumerate(src, k, cap);
+        self.enumeration_peak = peak;
         if complete == Some(k) {
             self.capped = false;
         }
@@ -650,7 +654,8 @@ fn step(src: &Sources, op: Op) -> Step {
 /// affine effect over a star and an inner chain (root first). Returns those of cost `<= j`,
 /// cheapest first, with `j` the largest cost `<= k` whose contexts number at most `cap`
 /// (None when even cost 0 does not fit).
-fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, Option<usize>) {
+/// The last value is the most bytes the enumeration held at once besides its preimage pool.
+fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, Option<usize>, usize) {
     let u = src.u;
     let mut inners: Vec<Vec<Step>> = Vec::new();
     // Per inner chain: its id, the preimages of its relaxed form and of its body.
@@ -679,6 +684,14 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
     let effect_bytes = effects[0].len() * 8 * 2;
     let preimage_bytes = (u.words.max(1) + 1) * u.len() * 8;
     let mut held = effect_bytes;
+    // The most bytes held at once besides the pool (those stay with the allocator).
+    let mut peak = 0;
+    let mut pool = Pool::new();
+    // Queued star contexts (their chains) and affine ones, with the allocator's overhead.
+    let queued = |chain: &Vec<Op>| {
+        16 + std::mem::size_of::<(usize, Vec<Op>)>() + chain.capacity() * std::mem::size_of::<Op>()
+    };
+    let queued_affine = std::mem::size_of::<(usize, Option<Op>)>();
     let over = |held: usize| src.max_bytes.is_some_and(|m| held > m) || src.deadline.reached().is_some();
     'levels: for c in 0..=k {
         count += affine[c].len() + star[c].len();
@@ -716,9 +729,16 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
             let mut new = Vec::new();
             ops(src, last, k - c, |op, p| new.push((op, p)));
             for (op, p) in new {
+                // Each extension may add an effect: check before every one.
+                if over(held) {
+                    complete = before;
+                    break 'levels;
+                }
                 if op == Op::Star {
                     if !matches!(last, Some(Op::Option)) {
-                        star[c + p].push((e, vec![Op::Star]));
+                        let chain = vec![Op::Star];
+                        held += queued(&chain);
+                        star[c + p].push((e, chain));
                     }
                     continue;
                 }
@@ -731,6 +751,7 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
                     entry.1 = at;
                     if let Some(i) = entry.0 {
                         best[i] = at;
+                        held += queued_affine;
                         affine[at].push((i, Some(op)));
                     }
                     continue;
@@ -742,14 +763,20 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
                 }
                 seen.insert(eff.clone(), (Some(effects.len()), at));
                 effects.push(eff);
-                held += effect_bytes + test.as_ref().map_or(0, lists_bytes);
+                held += effect_bytes + test.as_ref().map_or(0, lists_bytes) + queued_affine;
                 tests.push(test);
                 best.push(at);
                 affine[at].push((effects.len() - 1, Some(op)));
             }
         }
         let here = std::mem::take(&mut star[c]);
+        // Freed once this level's star contexts are taken.
+        let here_bytes: usize = here.iter().map(|(_, chain)| queued(chain)).sum();
         for (e, chain) in here {
+            if over(held) {
+                complete = before;
+                break 'levels;
+            }
             let (bad, need) = tests[e].clone().expect("live outer");
             if !inner_ids.contains_key(&chain) {
                 let steps: Vec<Step> = chain.iter().rev().map(|&op| step(src, op)).collect();
@@ -770,7 +797,7 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
                     break 'levels;
                 }
                 let body = match with_body {
-                    true => match Preimage::new(u, below, src.deadline) {
+                    true => match Preimage::new(u, below, &mut pool, src.deadline) {
                         Some(p) => Some(p),
                         None => {
                             complete = before;
@@ -779,7 +806,7 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
                     },
                     false => None,
                 };
-                let Some(relaxed) = Preimage::new(u, &relaxed, src.deadline) else {
+                let Some(relaxed) = Preimage::new(u, &relaxed, &mut pool, src.deadline) else {
                     complete = before;
                     break 'levels;
                 };
@@ -788,7 +815,7 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
             }
             let (i, relaxed, body) = &inner_ids[&chain];
             let i = *i;
-            let Some((pre_bad, pre_need)) = star_tests(u, relaxed, body.as_ref(), &bad, &need) else {
+            let Some((pre_bad, pre_need)) = star_tests(u, &pool, relaxed, body.as_ref(), &bad, &need) else {
                 count -= 1;
                 continue;
             };
@@ -808,41 +835,60 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
             ops(src, chain.last().copied(), k - c, |op, p| {
                 let mut longer = chain.clone();
                 longer.push(op);
+                held += queued(&longer);
                 star[c + p].push((e, longer));
             });
         }
+        peak = peak.max(held - pool.len() * 8);
+        held -= here_bytes;
     }
     drop(seen);
     let Some(j) = complete else {
-        return (Vec::new(), Vec::new(), None);
+        return (Vec::new(), Vec::new(), None, peak.max(held - pool.len() * 8));
     };
     ctxs.retain(|c| c.cost <= j);
     ctxs.sort_by_key(|c| (c.cost, c.inner.is_some()));
-    (ctxs, inners, Some(j))
+    (ctxs, inners, Some(j), peak.max(held - pool.len() * 8))
 }
 
 /// A chain of steps evaluated once on `∅` and on every singleton `{w}`, to turn tests on its
-/// output into tests on its input.
+/// output into tests on its input. Its rows live in the enumeration's [`Pool`].
 struct Preimage {
-    /// Rows of `steps(∅)`.
-    empty: Vec<u64>,
-    /// Per block `b` of 64 strings: rows of `steps({64 b + j})` in lane `j`.
-    single: Vec<Vec<u64>>,
+    /// `steps(∅)`: rows `0..|U|` from this offset.
+    empty: usize,
+    /// Per block `b` of 64 strings: rows of `steps({64 b + j})` in lane `j`, `|U|` rows from
+    /// `single + b |U|`.
+    single: usize,
+    blocks: usize,
 }
+
+/// The rows of every preimage of one enumeration in one block: it is freed whole when the
+/// enumeration ends, so the memory goes back to the system instead of staying, in pieces,
+/// with the allocator (measured on long demonstrations: the store's large chunks could not
+/// reuse those pieces).
+type Pool = Vec<u64>;
 
 impl Preimage {
     /// None if the deadline or the cancel flag came first.
-    fn new(u: &Universe, steps: &[Step], deadline: &crate::search::Deadline) -> Option<Preimage> {
+    fn new(
+        u: &Universe,
+        steps: &[Step],
+        pool: &mut Pool,
+        deadline: &crate::search::Deadline,
+    ) -> Option<Preimage> {
         let n = u.len();
         let rows = u.words.max(1) * 64;
         let (mut cur, mut next) = (vec![0u64; rows], vec![0u64; rows]);
         for step in steps {
             apply(u, step, &mut cur, &mut next);
         }
-        let empty = cur.clone();
-        let mut single = Vec::new();
+        let start = pool.len();
+        let empty = pool.len();
+        pool.extend_from_slice(&cur[..n]);
+        let single = pool.len();
         for b in 0..u.words.max(1) {
             if b % 8 == 7 && deadline.reached().is_some() {
+                pool.truncate(start);
                 return None;
             }
             cur.fill(0);
@@ -854,18 +900,24 @@ impl Preimage {
             for step in steps {
                 apply(u, step, &mut cur, &mut next);
             }
-            single.push(cur[..n].to_vec());
+            pool.extend_from_slice(&cur[..n]);
         }
-        Some(Preimage { empty, single })
+        Some(Preimage {
+            empty,
+            single,
+            blocks: u.words.max(1),
+        })
     }
 
     /// None if `steps(∅)` meets `targets`; else the `w` whose `steps({w})` meets them.
-    fn of(&self, targets: &[u32]) -> Option<Vec<u32>> {
-        if targets.iter().any(|&z| self.empty[z as usize] != 0) {
+    fn of(&self, u: &Universe, pool: &Pool, targets: &[u32]) -> Option<Vec<u32>> {
+        let n = u.len();
+        if targets.iter().any(|&z| pool[self.empty + z as usize] != 0) {
             return None;
         }
         let mut out = Vec::new();
-        for (b, rows) in self.single.iter().enumerate() {
+        for b in 0..self.blocks {
+            let rows = &pool[self.single + b * n..self.single + (b + 1) * n];
             let mut hit = 0u64;
             for &z in targets {
                 hit |= rows[z as usize];
@@ -883,12 +935,13 @@ impl Preimage {
 /// only when `I` has no star of its own). None when no hole fits.
 fn star_tests(
     u: &Universe,
+    pool: &Pool,
     relaxed: &Preimage,
     body: Option<&Preimage>,
     bad: &[u32],
     need: &[Vec<u32>],
 ) -> Option<Lists> {
-    let pre_bad = relaxed.of(bad)?;
+    let pre_bad = relaxed.of(u, pool, bad)?;
     let mut pre_need = Vec::new();
     if let Some(body) = body {
         for list in need {
@@ -909,7 +962,7 @@ fn star_tests(
             }
             for set in [pre, suf] {
                 let targets: Vec<u32> = set.into_iter().collect();
-                if let Some(q) = body.of(&targets) {
+                if let Some(q) = body.of(u, pool, &targets) {
                     if q.is_empty() {
                         return None;
                     }

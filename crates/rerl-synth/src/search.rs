@@ -295,7 +295,10 @@ pub fn synthesize(examples: &Examples, options: &SynthOptions) -> Result<Outcome
             }
             // The last attempt's languages are dropped before this one stores its own (held
             // together they would take up to twice the limit).
+            let (logs_peak, enumeration_peak) = (engine.logs_peak, engine.enumeration_peak);
             engine = new_engine(None, hard);
+            engine.logs_peak = logs_peak;
+            engine.enumeration_peak = enumeration_peak;
             engine.pruner = Some(match last.take() {
                 Some(old) => Pruner::widened(old, budget, &engine.u),
                 None => Pruner::new(budget, &engine.u),
