@@ -282,6 +282,21 @@ fn deadline_holds_while_the_universe_is_built() {
 }
 
 #[test]
+fn deadline_holds_in_a_budgeted_search() {
+    // Pruning from a small store on: the contexts' work (star inner chains over the whole
+    // universe) must poll the deadline too.
+    let mut opts = SynthOptions::new(CostModel::table4());
+    opts.prune_after_bytes = Some(8 << 20);
+    opts.limits.timeout = Some(Duration::from_millis(500));
+    let started = std::time::Instant::now();
+    let out = synthesize(&common::random_l25(), &opts).unwrap();
+    let took = started.elapsed();
+    assert_eq!(out.stop_reason, StopReason::Timeout, "{:?}", out.stats);
+    assert!(out.stats.budgeted_attempts >= 1, "{:?}", out.stats);
+    assert!(took < Duration::from_millis(20 * 500), "{took:?}");
+}
+
+#[test]
 fn cancel_holds_while_the_universe_is_built() {
     let mut opts = SynthOptions::new(CostModel::table2());
     opts.limits.max_bytes = None;

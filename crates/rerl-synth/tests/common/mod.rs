@@ -277,3 +277,25 @@ pub fn parse_benchmark(text: &str) -> (Vec<String>, Vec<String>) {
     }
     (pos, neg)
 }
+
+/// Five random positives and five random negatives of length 25 over `OPDS` (seeded
+/// xorshift64), the shape of the `random-L25` row of docs/BENCHMARKS.md: no cheap regex
+/// separates them, so a search under the default limits ends on a limit.
+pub fn random_l25() -> rerl_synth::Examples {
+    let mut x: u64 = 0x5eed_0014;
+    let mut next = || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        x
+    };
+    let mut strings: Vec<String> = Vec::new();
+    while strings.len() < 10 {
+        let s: String = (0..25).map(|_| b"OPDS"[(next() % 4) as usize] as char).collect();
+        if !strings.contains(&s) {
+            strings.push(s);
+        }
+    }
+    let neg = strings.split_off(5);
+    rerl_synth::Examples::from_strings(strings, neg).expect("distinct strings")
+}
