@@ -104,8 +104,11 @@
 //! last symbol, suffix link = less its first), ranked by (length, bytes) depth by depth; the
 //! splits of `w` pair its ancestors with its suffix-link chain, so nothing is hashed or copied
 //! per infix. That build, the context enumeration of budgeted searches and the enumeration
-//! itself poll the deadline and the cancel flag, and the contexts also stop (at the last
-//! complete cost, like their cap, so exactly) when they would pass the memory left.
+//! itself poll the deadline and the cancel flag (by work done: a batch tested against many
+//! contexts counts the list entries and table walks of that test), and the contexts also stop
+//! (at the last complete cost, like their cap, so exactly) when they would pass the memory
+//! left. The memory limit counts everything a search holds, not only the stored languages
+//! (see [`Limits::max_bytes`]).
 //!
 //! **Threads.** The constructions of a level are cut into tasks (an operator, a range of scalar
 //! operands, a range of 64-lane groups) that depend only on the sizes of the levels, never on

@@ -20,8 +20,13 @@ pub struct Limits {
     pub timeout: Option<Duration>,
     /// Maximum number of distinct stored languages.
     pub max_languages: Option<usize>,
-    /// Maximum bytes of stored languages (default 768 MiB, which keeps a search under about
-    /// 1 GB of memory).
+    /// Maximum bytes the search holds (default 768 MiB): the universe's tables, the stored
+    /// languages and their transposed copies, the contexts of budgeted searches and their
+    /// enumeration, every worker thread's buffers and logs, and what the allocator keeps of
+    /// the last two after they are freed. The peak resident memory of a search stays within a
+    /// few MiB of it (measured on long demonstrations; the program itself comes on top). With a
+    /// pool the per-thread part is counted once per thread, so where this limit is reached,
+    /// and only there, the outcome depends on the thread count.
     pub max_bytes: Option<usize>,
 }
 
@@ -65,7 +70,8 @@ pub struct SynthOptions {
     /// Worker threads building the candidates of a level (None: all cores; 1: the calling
     /// thread only). The outcome (solutions, stop reason, every statistic but `millis`) is the
     /// same for every count: work is split into the same pieces whatever the count, and their
-    /// results are merged in a fixed order.
+    /// results are merged in a fixed order. (The one exception: a search ended by
+    /// [`Limits::max_bytes`], which counts each thread's working memory.)
     pub threads: Option<usize>,
 }
 
