@@ -233,14 +233,13 @@ pub(crate) struct Engine {
     /// when the level ends, and counted from the start).
     building: Option<u32>,
     /// The most bytes of task logs held at once, by this engine or an earlier one of the same
-    /// search. Logs are written by worker threads, and the allocator keeps what they free in
-    /// those threads' arenas, out of reach of the calling thread: with a pool that memory
-    /// stays resident (measured), so it stays counted.
+    /// search. The allocator keeps what logs free, in worker threads' arenas out of reach of
+    /// the calling thread, or in pieces too small for the store's chunks: that memory stays
+    /// resident (measured), so it stays counted.
     pub logs_peak: usize,
     /// The most bytes a context enumeration of this search held at once, its preimage pool
-    /// left out. It frees them when it ends, but in pieces the allocator keeps and later
-    /// enumerations reuse, not the large blocks of the store (measured): counted as held from
-    /// then on.
+    /// left out. It frees them when it ends, but in pieces the allocator keeps, which the large
+    /// blocks of the store cannot reuse (measured): counted as held from then on.
     pub enumeration_peak: usize,
 }
 
@@ -298,11 +297,6 @@ impl Engine {
     /// against this; the per-thread part makes the point where it is reached depend on the
     /// thread count.
     fn held(&self, logs: usize) -> usize {
-        self.held_besides_enumeration(logs) + self.enumeration_peak
-    }
-
-    /// [`Engine::held`] without what enumerations left with the allocator.
-    fn held_besides_enumeration(&self, logs: usize) -> usize {
         let words = self.u.words.max(1);
         let pending = self.building.map_or(0, |start| {
             (self.store.len() - start as usize).div_ceil(64) * 64 * words * 8
@@ -316,11 +310,8 @@ impl Engine {
             + pending
             + contexts
             + self.threads * (self.buffer_bytes + prune_scratch)
-            + if self.pool.is_some() {
-                logs.max(self.logs_peak)
-            } else {
-                logs
-            }
+            + logs.max(self.logs_peak)
+            + self.enumeration_peak
     }
 
     /// Runs levels in increasing cost until a stop; `on_level` after each checked level.
@@ -419,9 +410,10 @@ impl Engine {
     /// The context budget for pruning level `m`, enumerating the contexts when first needed.
     fn prune_budget(&mut self, m: usize) -> Option<usize> {
         let units = self.units;
-        // Before the contexts exist the pruner holds nothing (its scratch neither). The
-        // enumeration reuses what earlier ones left with the allocator.
-        let held = self.held_besides_enumeration(0);
+        // Before the contexts exist the pruner holds nothing (its scratch neither). What
+        // earlier enumerations left with the allocator stays counted: a new one reuses only
+        // part of it (measured).
+        let held = self.held(0);
         let p = self.pruner.as_mut()?;
         if m <= units.max_leaf() {
             return None;
