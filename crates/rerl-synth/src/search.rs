@@ -22,9 +22,9 @@ pub struct Limits {
     pub max_languages: Option<usize>,
     /// Maximum bytes the search holds (default 768 MiB): the universe's tables, the stored
     /// languages and their transposed copies, the contexts of budgeted searches and their
-    /// enumeration, every worker thread's buffers and logs, and what the allocator keeps of
-    /// the last two after they are freed. The peak resident memory of a search stays within a
-    /// few MiB of it (measured on long demonstrations; the program itself comes on top). With a
+    /// enumeration, every worker thread's buffers and task logs, and what the allocator keeps
+    /// of freed logs and enumerations. The peak resident memory of a search stays within a few
+    /// MiB of it (measured on long demonstrations; the program itself comes on top). With a
     /// pool the per-thread part is counted once per thread, so where this limit is reached,
     /// and only there, the outcome depends on the thread count.
     pub max_bytes: Option<usize>,
