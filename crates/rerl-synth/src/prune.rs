@@ -82,6 +82,18 @@ impl Ctx {
         }
     }
 
+    /// Bytes held by this context's lists.
+    fn bytes(&self) -> usize {
+        let lists = |l: &[Vec<u32>]| l.iter().map(|x| 24 + x.capacity() * 4).sum::<usize>();
+        let rows = |l: &[Vec<u64>]| l.iter().map(|x| 24 + x.capacity() * 8).sum::<usize>();
+        std::mem::size_of::<Ctx>()
+            + (self.pre_bad.capacity() + self.bad.capacity()) * 4
+            + lists(&self.pre_need)
+            + lists(&self.need)
+            + rows(&self.prefixes)
+            + rows(&self.suffixes)
+    }
+
     fn finish(mut self, u: &Universe) -> Ctx {
         let words = u.words.max(1);
         let (mut prefixes, mut suffixes) = (Vec::new(), Vec::new());
@@ -104,6 +116,21 @@ impl Ctx {
 
 /// The test lists of an affine context: strings to avoid, and lists to hit.
 type Lists = (Vec<u32>, Vec<Vec<u32>>);
+
+fn lists_bytes((bad, need): &Lists) -> usize {
+    24 + bad.capacity() * 4 + need.iter().map(|x| 24 + x.capacity() * 4).sum::<usize>()
+}
+
+impl Step {
+    fn bytes(&self) -> usize {
+        std::mem::size_of::<Step>()
+            + match self {
+                Step::Map(pairs) => pairs.capacity() * std::mem::size_of::<Ext>(),
+                Step::Union(list) => list.capacity() * 4,
+                Step::Star | Step::Option => 0,
+            }
+    }
+}
 
 /// An affine context's effect on the examples: `K` (words `0..ew`) then `W[w]` for each `w`.
 type Effect = Vec<u64>;
@@ -136,6 +163,11 @@ pub(crate) struct Sources<'a> {
     /// The search's deadline and cancel flag: the enumeration stops (at a complete cost) once
     /// either is reached.
     pub deadline: &'a crate::search::Deadline,
+    /// Bytes the enumeration may hold (effects and preimages); like the cap, running out ends
+    /// it at the last complete cost.
+    pub max_bytes: Option<usize>,
+    /// Threads that will each keep the rows of every inner chain ([`PruneScratch`]).
+    pub threads: usize,
 }
 
 /// Most contexts one enumeration keeps (4096 measured fastest on no9: 2048 equal, 8192 and
@@ -149,39 +181,75 @@ pub(crate) struct Pruner {
     ctxs: Vec<Ctx>,
     /// Inner chains (steps hole first), shared by the star contexts over them.
     inners: Vec<Vec<Step>>,
-    /// Per inner chain: its rows for the current batch, and the batch they belong to.
-    inner_rows: Vec<Vec<u64>>,
-    inner_batch: Vec<u64>,
-    batch: u64,
     /// Every context of cost `<= complete` is in `ctxs` (None: none, or not enumerated yet).
     pub complete: Option<usize>,
     /// Whether the contexts were enumerated (once, when the first level needs them).
     pub enumerated: bool,
     /// Whether the cap, not the requested cost, ended the enumeration.
     capped: bool,
-    /// Candidates rejected.
+    /// Rows of a bit-sliced batch over `U`.
+    rows: usize,
+    /// Bytes of the contexts and the inner chains.
+    held: usize,
+    /// The most bytes the enumeration held at once, its preimages left out (0 before it ran).
+    pub enumeration_peak: usize,
+    /// Candidates rejected (summed over the tasks' [`PruneScratch`]es).
     pub pruned: u64,
+}
+
+/// One thread's working memory for [`Pruner::useful`].
+#[derive(Default)]
+pub(crate) struct PruneScratch {
+    /// Per inner chain: its rows for the current batch, and the batch they belong to.
+    inner_rows: Vec<Vec<u64>>,
+    inner_batch: Vec<u64>,
+    batch: u64,
     cur: Vec<u64>,
     next: Vec<u64>,
+    /// Candidates rejected since the counter was last reset.
+    pub pruned: u64,
+    /// Work done (list entries read, table entries walked) since the caller last took it: the
+    /// caller polls the deadline by it.
+    pub work: usize,
+}
+
+impl PruneScratch {
+    /// Makes room for the inner chains of `p` (cached rows stay valid: batches only count up).
+    pub fn fit(&mut self, p: &Pruner) {
+        self.inner_rows.resize_with(p.inners.len(), Vec::new);
+        self.inner_batch.resize(p.inners.len(), u64::MAX);
+        let rows = p.rows;
+        if self.cur.len() != rows {
+            self.cur = vec![0; rows];
+            self.next = vec![0; rows];
+        }
+    }
 }
 
 impl Pruner {
     pub fn new(budget: usize, u: &Universe) -> Pruner {
-        let rows = u.words.max(1) * 64;
         Pruner {
             budget,
             ctxs: Vec::new(),
             inners: Vec::new(),
-            inner_rows: Vec::new(),
-            inner_batch: Vec::new(),
-            batch: 0,
             complete: None,
             enumerated: false,
             capped: false,
             pruned: 0,
-            cur: vec![0; rows],
-            next: vec![0; rows],
+            rows: u.words.max(1) * 64,
+            held: 0,
+            enumeration_peak: 0,
         }
+    }
+
+    /// Bytes of the contexts and their inner chains.
+    pub fn bytes(&self) -> usize {
+        self.held
+    }
+
+    /// Most bytes one thread's [`PruneScratch`] takes for this pruner.
+    pub fn scratch_bytes(&self, u: &Universe) -> usize {
+        (self.inners.len() * u.len() + 2 * self.rows) * 8
     }
 
     /// A pruner for a larger budget that takes over the contexts of `old` when the cap ended
@@ -193,8 +261,7 @@ impl Pruner {
         if old.enumerated && old.capped && old.budget <= budget {
             p.ctxs = old.ctxs;
             p.inners = old.inners;
-            p.inner_rows = old.inner_rows;
-            p.inner_batch = vec![u64::MAX; p.inners.len()];
+            p.held = old.held;
             p.complete = old.complete;
             p.enumerated = true;
             p.capped = true;
@@ -206,13 +273,17 @@ impl Pruner {
     /// keeps their number within `cap`; records `j` in [`Pruner::complete`].
     pub fn enumerate(&mut self, src: &Sources, k: usize, cap: usize) {
         self.capped = true;
-        let (ctxs, inners, complete) = enumerate(src, k, cap);
+        let (ctxs, inners, complete, peak) = enumerate(src, k, cap);
+        self.enumeration_peak = peak;
         if complete == Some(k) {
             self.capped = false;
         }
+        self.held = ctxs.iter().map(Ctx::bytes).sum::<usize>()
+            + inners
+                .iter()
+                .map(|c| 24 + c.iter().map(Step::bytes).sum::<usize>())
+                .sum::<usize>();
         self.ctxs = ctxs;
-        self.inner_rows = vec![Vec::new(); inners.len()];
-        self.inner_batch = vec![u64::MAX; inners.len()];
         self.inners = inners;
         self.complete = complete;
         self.enumerated = true;
@@ -221,65 +292,84 @@ impl Pruner {
     /// The contexts of cost `<= k` (indices, cheapest first) that a candidate built with the
     /// fixed language `fixed` (a bit vector over `U`) on side `side` could fit: the others are
     /// ruled out by the fixed part alone.
-    pub fn alive(&self, fixed: &[u64], side: Fixed, k: usize, out: &mut Vec<u32>) {
+    /// Returns the work done (words compared), for the caller's deadline polls.
+    pub fn alive(&self, fixed: &[u64], side: Fixed, k: usize, out: &mut Vec<u32>) -> usize {
         out.clear();
+        let mut work = 0;
         let meets = |a: &[u64]| a.iter().zip(fixed).any(|(x, y)| x & y != 0);
         for (i, ctx) in self.ctxs.iter().enumerate() {
             if ctx.cost > k {
                 break;
             }
             let ok = match side {
-                Fixed::Left => ctx.prefixes.iter().all(|p| meets(p)),
-                Fixed::Right => ctx.suffixes.iter().all(|p| meets(p)),
-                Fixed::Union => !ctx
-                    .hole_lists()
-                    .0
-                    .iter()
-                    .any(|&w| crate::bits::get(fixed, w as usize)),
+                Fixed::Left => {
+                    work += ctx.prefixes.len() * fixed.len();
+                    ctx.prefixes.iter().all(|p| meets(p))
+                }
+                Fixed::Right => {
+                    work += ctx.suffixes.len() * fixed.len();
+                    ctx.suffixes.iter().all(|p| meets(p))
+                }
+                Fixed::Union => {
+                    let bad = ctx.hole_lists().0;
+                    work += 1 + bad.len();
+                    !bad.iter().any(|&w| crate::bits::get(fixed, w as usize))
+                }
             };
             if ok {
                 out.push(i as u32);
             }
         }
+        work
     }
 
     /// The lanes of `rows` (64 bit-sliced languages over `U`) that some context of cost `<= k`
     /// makes consistent; only the contexts `only` (from [`Pruner::alive`]) when given.
-    pub fn useful(&mut self, u: &Universe, rows: &[u64], lanes: u64, k: usize, only: Option<&[u32]>) -> u64 {
-        self.batch += 1;
-        let ctxs = std::mem::take(&mut self.ctxs);
+    /// `s` is the calling thread's scratch ([`PruneScratch::fit`] to this pruner).
+    pub fn useful(
+        &self,
+        s: &mut PruneScratch,
+        u: &Universe,
+        rows: &[u64],
+        lanes: u64,
+        k: usize,
+        only: Option<&[u32]>,
+    ) -> u64 {
+        s.batch += 1;
         let mut unknown = lanes;
         let mut useful = 0;
-        let mut each = |ctx: &Ctx, this: &mut Pruner| {
-            let got = this.fits(u, ctx, rows, unknown);
+        let mut each = |ctx: &Ctx, s: &mut PruneScratch| {
+            let got = self.fits(s, u, ctx, rows, unknown);
             useful |= got;
             unknown &= !got;
             unknown != 0
         };
         match only {
             None => {
-                for ctx in ctxs.iter().take_while(|c| c.cost <= k) {
-                    if !each(ctx, self) {
+                for ctx in self.ctxs.iter().take_while(|c| c.cost <= k) {
+                    if !each(ctx, s) {
                         break;
                     }
                 }
             }
             Some(list) => {
                 for &i in list {
-                    if !each(&ctxs[i as usize], self) {
+                    if !each(&self.ctxs[i as usize], s) {
                         break;
                     }
                 }
             }
         }
-        self.ctxs = ctxs;
-        self.pruned += (lanes & !useful).count_ones() as u64;
+        s.pruned += (lanes & !useful).count_ones() as u64;
         useful
     }
 
     /// The lanes of `cand` that `ctx` makes consistent.
-    fn fits(&mut self, u: &Universe, ctx: &Ctx, rows: &[u64], mut cand: u64) -> u64 {
+    fn fits(&self, s: &mut PruneScratch, u: &Universe, ctx: &Ctx, rows: &[u64], mut cand: u64) -> u64 {
         let n = u.len();
+        // An upper bound on the list entries read below (lists stop early when `cand` empties).
+        s.work += 1 + ctx.pre_bad.len() + ctx.bad.len();
+        s.work += ctx.pre_need.iter().chain(&ctx.need).map(Vec::len).sum::<usize>();
         let avoid_all = |list: &[u32], t: &[u64], mut cand: u64| {
             for &w in list {
                 cand &= !t[w as usize];
@@ -310,16 +400,22 @@ impl Pruner {
                 if cand == 0 {
                     return 0;
                 }
-                if self.inner_batch[i] != self.batch {
-                    self.cur[..n].copy_from_slice(&rows[..n]);
+                if s.inner_batch[i] != s.batch {
+                    s.cur[..n].copy_from_slice(&rows[..n]);
                     for step in &self.inners[i] {
-                        apply(u, step, &mut self.cur, &mut self.next);
+                        s.work += match step {
+                            Step::Map(pairs) => n + pairs.len(),
+                            Step::Union(list) => list.len(),
+                            Step::Star => u.splits_total(),
+                            Step::Option => 1,
+                        };
+                        apply(u, step, &mut s.cur, &mut s.next);
                     }
-                    self.inner_rows[i].clear();
-                    self.inner_rows[i].extend_from_slice(&self.cur[..n]);
-                    self.inner_batch[i] = self.batch;
+                    s.inner_rows[i].clear();
+                    s.inner_rows[i].extend_from_slice(&s.cur[..n]);
+                    s.inner_batch[i] = s.batch;
                 }
-                &self.inner_rows[i]
+                &s.inner_rows[i]
             }
         };
         let cand = avoid_all(&ctx.bad, t, cand);
@@ -558,7 +654,8 @@ fn step(src: &Sources, op: Op) -> Step {
 /// affine effect over a star and an inner chain (root first). Returns those of cost `<= j`,
 /// cheapest first, with `j` the largest cost `<= k` whose contexts number at most `cap`
 /// (None when even cost 0 does not fit).
-fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, Option<usize>) {
+/// The last value is the most bytes the enumeration held at once besides its preimage pool.
+fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, Option<usize>, usize) {
     let u = src.u;
     let mut inners: Vec<Vec<Step>> = Vec::new();
     // Per inner chain: its id, the preimages of its relaxed form and of its body.
@@ -582,14 +679,33 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
     let mut complete = None;
     let mut ctxs = Vec::new();
     let mut tests: Vec<Option<Lists>> = vec![lists(u, &effects[0])];
-    for c in 0..=k {
+    // Bytes held: each effect twice (in `effects` and as a key of `seen`) with its test lists,
+    // the preimages, the contexts, the inner chains and each thread's rows of them.
+    let effect_bytes = effects[0].len() * 8 * 2;
+    let preimage_bytes = (u.words.max(1) + 1) * u.len() * 8;
+    let mut held = effect_bytes;
+    // The most bytes held at once besides the pool (those stay with the allocator).
+    let mut peak = 0;
+    let mut pool = Pool::new();
+    // Queued star contexts (their chains) and affine ones, with the allocator's overhead.
+    let queued = |chain: &Vec<Op>| {
+        16 + std::mem::size_of::<(usize, Vec<Op>)>() + chain.capacity() * std::mem::size_of::<Op>()
+    };
+    let queued_affine = std::mem::size_of::<(usize, Option<Op>)>();
+    let over = |held: usize| src.max_bytes.is_some_and(|m| held > m) || src.deadline.reached().is_some();
+    'levels: for c in 0..=k {
         count += affine[c].len() + star[c].len();
-        if count > cap || src.deadline.reached().is_some() {
+        if count > cap || over(held) {
             break;
         }
+        let before = complete;
         complete = Some(c);
         let here = std::mem::take(&mut affine[c]);
         for &(e, last) in &here {
+            if over(held) {
+                complete = before;
+                break 'levels;
+            }
             if best[e] < c {
                 continue;
             }
@@ -597,25 +713,32 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
             let Some((bad, need)) = tests[e].clone() else {
                 continue;
             };
-            ctxs.push(
-                Ctx {
-                    cost: c,
-                    inner: None,
-                    pre_bad: Vec::new(),
-                    pre_need: Vec::new(),
-                    bad,
-                    need,
-                    prefixes: Vec::new(),
-                    suffixes: Vec::new(),
-                }
-                .finish(u),
-            );
+            let ctx = Ctx {
+                cost: c,
+                inner: None,
+                pre_bad: Vec::new(),
+                pre_need: Vec::new(),
+                bad,
+                need,
+                prefixes: Vec::new(),
+                suffixes: Vec::new(),
+            }
+            .finish(u);
+            held += ctx.bytes();
+            ctxs.push(ctx);
             let mut new = Vec::new();
             ops(src, last, k - c, |op, p| new.push((op, p)));
             for (op, p) in new {
+                // Each extension may add an effect: check before every one.
+                if over(held) {
+                    complete = before;
+                    break 'levels;
+                }
                 if op == Op::Star {
                     if !matches!(last, Some(Op::Option)) {
-                        star[c + p].push((e, vec![Op::Star]));
+                        let chain = vec![Op::Star];
+                        held += queued(&chain);
+                        star[c + p].push((e, chain));
                     }
                     continue;
                 }
@@ -628,6 +751,7 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
                     entry.1 = at;
                     if let Some(i) = entry.0 {
                         best[i] = at;
+                        held += queued_affine;
                         affine[at].push((i, Some(op)));
                     }
                     continue;
@@ -639,15 +763,22 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
                 }
                 seen.insert(eff.clone(), (Some(effects.len()), at));
                 effects.push(eff);
+                held += effect_bytes + test.as_ref().map_or(0, lists_bytes) + queued_affine;
                 tests.push(test);
                 best.push(at);
                 affine[at].push((effects.len() - 1, Some(op)));
             }
         }
         let here = std::mem::take(&mut star[c]);
+        // Freed once this level's star contexts are taken.
+        let here_bytes: usize = here.iter().map(|(_, chain)| queued(chain)).sum();
         for (e, chain) in here {
+            if over(held) {
+                complete = before;
+                break 'levels;
+            }
             let (bad, need) = tests[e].clone().expect("live outer");
-            let (i, relaxed, body) = inner_ids.entry(chain.clone()).or_insert_with(|| {
+            if !inner_ids.contains_key(&chain) {
                 let steps: Vec<Step> = chain.iter().rev().map(|&op| step(src, op)).collect();
                 let relaxed: Vec<Step> = steps
                     .iter()
@@ -657,65 +788,109 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
                     })
                     .collect();
                 let below = &steps[..steps.len() - 1];
-                let body = (!below.iter().any(|s| matches!(s, Step::Star))).then(|| Preimage::new(u, below));
-                let relaxed = Preimage::new(u, &relaxed);
+                let with_body = !below.iter().any(|s| matches!(s, Step::Star));
+                held += preimage_bytes * (1 + with_body as usize)
+                    + steps.iter().chain(&relaxed).map(Step::bytes).sum::<usize>()
+                    + src.threads * u.len() * 8;
+                if over(held) {
+                    complete = before;
+                    break 'levels;
+                }
+                let body = match with_body {
+                    true => match Preimage::new(u, below, &mut pool, src.deadline) {
+                        Some(p) => Some(p),
+                        None => {
+                            complete = before;
+                            break 'levels;
+                        }
+                    },
+                    false => None,
+                };
+                let Some(relaxed) = Preimage::new(u, &relaxed, &mut pool, src.deadline) else {
+                    complete = before;
+                    break 'levels;
+                };
                 inners.push(steps);
-                (inners.len() - 1, relaxed, body)
-            });
+                inner_ids.insert(chain.clone(), (inners.len() - 1, relaxed, body));
+            }
+            let (i, relaxed, body) = &inner_ids[&chain];
             let i = *i;
-            let Some((pre_bad, pre_need)) = star_tests(u, relaxed, body.as_ref(), &bad, &need) else {
+            let Some((pre_bad, pre_need)) = star_tests(u, &pool, relaxed, body.as_ref(), &bad, &need) else {
                 count -= 1;
                 continue;
             };
-            ctxs.push(
-                Ctx {
-                    cost: c,
-                    inner: Some(i),
-                    pre_bad,
-                    pre_need,
-                    bad,
-                    need,
-                    prefixes: Vec::new(),
-                    suffixes: Vec::new(),
-                }
-                .finish(u),
-            );
+            let ctx = Ctx {
+                cost: c,
+                inner: Some(i),
+                pre_bad,
+                pre_need,
+                bad,
+                need,
+                prefixes: Vec::new(),
+                suffixes: Vec::new(),
+            }
+            .finish(u);
+            held += ctx.bytes();
+            ctxs.push(ctx);
             ops(src, chain.last().copied(), k - c, |op, p| {
                 let mut longer = chain.clone();
                 longer.push(op);
+                held += queued(&longer);
                 star[c + p].push((e, longer));
             });
         }
+        peak = peak.max(held - pool.len() * 8);
+        held -= here_bytes;
     }
     drop(seen);
     let Some(j) = complete else {
-        return (Vec::new(), Vec::new(), None);
+        return (Vec::new(), Vec::new(), None, peak.max(held - pool.len() * 8));
     };
     ctxs.retain(|c| c.cost <= j);
     ctxs.sort_by_key(|c| (c.cost, c.inner.is_some()));
-    (ctxs, inners, Some(j))
+    (ctxs, inners, Some(j), peak.max(held - pool.len() * 8))
 }
 
 /// A chain of steps evaluated once on `∅` and on every singleton `{w}`, to turn tests on its
-/// output into tests on its input.
+/// output into tests on its input. Its rows live in the enumeration's [`Pool`].
 struct Preimage {
-    /// Rows of `steps(∅)`.
-    empty: Vec<u64>,
-    /// Per block `b` of 64 strings: rows of `steps({64 b + j})` in lane `j`.
-    single: Vec<Vec<u64>>,
+    /// `steps(∅)`: rows `0..|U|` from this offset.
+    empty: usize,
+    /// Per block `b` of 64 strings: rows of `steps({64 b + j})` in lane `j`, `|U|` rows from
+    /// `single + b |U|`.
+    single: usize,
+    blocks: usize,
 }
 
+/// The rows of every preimage of one enumeration in one block: it is freed whole when the
+/// enumeration ends, so the memory goes back to the system instead of staying, in pieces,
+/// with the allocator (measured on long demonstrations: the store's large chunks could not
+/// reuse those pieces).
+type Pool = Vec<u64>;
+
 impl Preimage {
-    fn new(u: &Universe, steps: &[Step]) -> Preimage {
+    /// None if the deadline or the cancel flag came first.
+    fn new(
+        u: &Universe,
+        steps: &[Step],
+        pool: &mut Pool,
+        deadline: &crate::search::Deadline,
+    ) -> Option<Preimage> {
         let n = u.len();
         let rows = u.words.max(1) * 64;
         let (mut cur, mut next) = (vec![0u64; rows], vec![0u64; rows]);
         for step in steps {
             apply(u, step, &mut cur, &mut next);
         }
-        let empty = cur.clone();
-        let mut single = Vec::new();
+        let start = pool.len();
+        let empty = pool.len();
+        pool.extend_from_slice(&cur[..n]);
+        let single = pool.len();
         for b in 0..u.words.max(1) {
+            if b % 8 == 7 && deadline.reached().is_some() {
+                pool.truncate(start);
+                return None;
+            }
             cur.fill(0);
             for j in 0..64 {
                 if 64 * b + j < n {
@@ -725,18 +900,24 @@ impl Preimage {
             for step in steps {
                 apply(u, step, &mut cur, &mut next);
             }
-            single.push(cur[..n].to_vec());
+            pool.extend_from_slice(&cur[..n]);
         }
-        Preimage { empty, single }
+        Some(Preimage {
+            empty,
+            single,
+            blocks: u.words.max(1),
+        })
     }
 
     /// None if `steps(∅)` meets `targets`; else the `w` whose `steps({w})` meets them.
-    fn of(&self, targets: &[u32]) -> Option<Vec<u32>> {
-        if targets.iter().any(|&z| self.empty[z as usize] != 0) {
+    fn of(&self, u: &Universe, pool: &Pool, targets: &[u32]) -> Option<Vec<u32>> {
+        let n = u.len();
+        if targets.iter().any(|&z| pool[self.empty + z as usize] != 0) {
             return None;
         }
         let mut out = Vec::new();
-        for (b, rows) in self.single.iter().enumerate() {
+        for b in 0..self.blocks {
+            let rows = &pool[self.single + b * n..self.single + (b + 1) * n];
             let mut hit = 0u64;
             for &z in targets {
                 hit |= rows[z as usize];
@@ -754,12 +935,13 @@ impl Preimage {
 /// only when `I` has no star of its own). None when no hole fits.
 fn star_tests(
     u: &Universe,
+    pool: &Pool,
     relaxed: &Preimage,
     body: Option<&Preimage>,
     bad: &[u32],
     need: &[Vec<u32>],
 ) -> Option<Lists> {
-    let pre_bad = relaxed.of(bad)?;
+    let pre_bad = relaxed.of(u, pool, bad)?;
     let mut pre_need = Vec::new();
     if let Some(body) = body {
         for list in need {
@@ -780,7 +962,7 @@ fn star_tests(
             }
             for set in [pre, suf] {
                 let targets: Vec<u32> = set.into_iter().collect();
-                if let Some(q) = body.of(&targets) {
+                if let Some(q) = body.of(u, pool, &targets) {
                     if q.is_empty() {
                         return None;
                     }
