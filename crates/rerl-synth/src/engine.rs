@@ -15,10 +15,9 @@ use rustc_hash::FxHashSet;
 
 use crate::bits::{self, for_each_bit, transpose64};
 use crate::prune::{Fixed, PruneScratch, Pruner, Sources, CONTEXT_CAP};
-use crate::search::Deadline;
+use crate::stop::{Deadline, StopReason};
 use crate::store::{flag, Node, Store};
 use crate::universe::{Ext, Universe};
-use crate::StopReason;
 
 /// Node prices divided by their gcd.
 #[derive(Debug, Clone, Copy)]

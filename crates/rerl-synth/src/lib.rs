@@ -135,9 +135,11 @@ mod examples;
 mod format;
 mod prune;
 mod search;
+mod stop;
 mod store;
 mod universe;
 
 pub use examples::{Examples, SynthError};
 pub use format::{parse_examples, Format, FormatError};
-pub use search::{synthesize, Limits, Outcome, Solution, Stats, StopReason, SynthOptions};
+pub use search::{synthesize, Limits, Outcome, Solution, Stats, SynthOptions};
+pub use stop::StopReason;

@@ -162,7 +162,7 @@ pub(crate) struct Sources<'a> {
     pub option: usize,
     /// The search's deadline and cancel flag: the enumeration stops (at a complete cost) once
     /// either is reached.
-    pub deadline: &'a crate::search::Deadline,
+    pub deadline: &'a crate::stop::Deadline,
     /// Bytes the enumeration may hold (effects and preimages); like the cap, running out ends
     /// it at the last complete cost.
     pub max_bytes: Option<usize>,
@@ -874,7 +874,7 @@ impl Preimage {
         u: &Universe,
         steps: &[Step],
         pool: &mut Pool,
-        deadline: &crate::search::Deadline,
+        deadline: &crate::stop::Deadline,
     ) -> Option<Preimage> {
         let n = u.len();
         let rows = u.words.max(1) * 64;

@@ -1,6 +1,6 @@
 //! The public face of the search: options, limits, outcome, and [`synthesize`].
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -8,6 +8,7 @@ use rerl_lang::{Cost, CostModel, Regex};
 
 use crate::engine::{Engine, Sink, Units};
 use crate::prune::Pruner;
+use crate::stop::{Deadline, StopReason};
 use crate::universe::{Size, Universe};
 use crate::{Examples, SynthError};
 
@@ -89,45 +90,6 @@ impl SynthOptions {
             prune_after_bytes: Some(256 << 20),
             cancel: None,
             threads: None,
-        }
-    }
-}
-
-/// Why a search ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum StopReason {
-    /// All requested solutions were found (proven minimal).
-    Found,
-    /// Fewer than `top_k` solutions exist (all were found).
-    Exhausted,
-    /// `max_cost` reached first.
-    MaxCost,
-    /// The wall-clock limit was reached first.
-    Timeout,
-    /// A memory limit was reached first.
-    Memory,
-    /// The caller's cancel flag ([`SynthOptions::cancel`]) was set first.
-    Cancelled,
-}
-
-/// When a search must end early: the wall-clock deadline and the caller's cancel flag, checked
-/// together everywhere a long phase polls (enumeration, pruning contexts).
-#[derive(Debug, Clone, Default)]
-pub(crate) struct Deadline {
-    pub at: Option<Instant>,
-    pub cancel: Option<Arc<AtomicBool>>,
-}
-
-impl Deadline {
-    /// The stop reason if the search must end now.
-    pub fn reached(&self) -> Option<StopReason> {
-        if self.cancel.as_ref().is_some_and(|c| c.load(Ordering::Relaxed)) {
-            return Some(StopReason::Cancelled);
-        }
-        match self.at {
-            Some(d) if Instant::now() >= d => Some(StopReason::Timeout),
-            _ => None,
         }
     }
 }

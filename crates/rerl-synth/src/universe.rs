@@ -7,8 +7,7 @@
 
 use rustc_hash::FxHashMap;
 
-use crate::search::Deadline;
-use crate::StopReason;
+use crate::stop::{Deadline, StopReason};
 
 /// A `(other, target)` pair of universe indices: one way to extend a fixed string to `target`.
 pub(crate) type Ext = (u32, u32);
