@@ -6,7 +6,7 @@ use std::time::Duration;
 
 use anyhow::Context;
 use rerl_lang::{Alphabet, Cost, CostModel};
-use rerl_synth::{parse_examples, synthesize, Format, Outcome, StopReason, SynthOptions};
+use rerl_synth::{parse_examples, synthesize, Format, Incremental, Outcome, StopReason, SynthOptions};
 
 use crate::input::{self, Source, COST_HELP};
 
@@ -27,6 +27,27 @@ impl From<FormatArg> for Format {
             FormatArg::Lines => Format::Lines,
             FormatArg::Sections => Format::Sections,
             FormatArg::Jsonl => Format::JsonLines,
+        }
+    }
+}
+
+/// `--incremental`: when to search a subset of the examples first.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum IncrementalArg {
+    /// When the split tables of every example would take more than 32 MiB.
+    Auto,
+    /// Whenever it is exact (one solution, no noise tolerance).
+    Always,
+    /// Never: search the infix closure of every example at once.
+    Never,
+}
+
+impl From<IncrementalArg> for Incremental {
+    fn from(m: IncrementalArg) -> Incremental {
+        match m {
+            IncrementalArg::Auto => Incremental::Auto,
+            IncrementalArg::Always => Incremental::Always,
+            IncrementalArg::Never => Incremental::Never,
         }
     }
 }
@@ -69,6 +90,13 @@ pub struct Args {
     /// Worker threads for the search (default: all cores); the result is the same for any count.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
     pub threads: Option<u32>,
+    /// Memory limit of the search in MiB: tables, stored languages and buffers (0 for none).
+    #[arg(long, default_value_t = 768, value_name = "MIB")]
+    pub max_memory: u64,
+    /// Search a growing subset of the examples first (same cost; one solution, no noise):
+    /// auto does so when the examples' split tables would pass 32 MiB.
+    #[arg(long, value_enum, default_value_t = IncrementalArg::Auto)]
+    pub incremental: IncrementalArg,
     /// Print a line per finished cost level to standard error.
     #[arg(long, short)]
     pub verbose: bool,
@@ -109,6 +137,18 @@ fn options(args: &Args) -> anyhow::Result<SynthOptions> {
         Some(limit)
     };
     options.threads = args.threads.map(|t| t as usize);
+    options.limits.max_bytes = match args.max_memory {
+        0 => None,
+        mib => Some(
+            usize::try_from(mib)
+                .ok()
+                .and_then(|m| m.checked_mul(1 << 20))
+                .with_context(|| {
+                    format!("--max-memory {mib} MiB does not fit this machine's address space")
+                })?,
+        ),
+    };
+    options.incremental = args.incremental.into();
     if args.verbose {
         options.on_level = Some(report_level);
         options.on_budget = Some(report_budget);
@@ -139,7 +179,7 @@ fn too_large(outcome: &Outcome, options: &SynthOptions) -> Option<String> {
     let mib = |b: u64| b as f64 / (1u64 << 20) as f64;
     Some(format!(
         "the examples have {} distinct infixes; their split tables would take about {:.0} MiB, over \
-         the memory limit of {:.0} MiB (shorter or fewer examples fit)",
+         the memory limit of {:.0} MiB (shorter or fewer examples fit, or raise --max-memory)",
         stats.infixes,
         mib(stats.table_bytes),
         mib(limit as u64)
@@ -185,6 +225,8 @@ struct StatsReport {
     languages: usize,
     millis: u64,
     table_bytes: u64,
+    rounds: u32,
+    examples_searched: usize,
 }
 
 fn json(outcome: &Outcome) -> String {
@@ -206,6 +248,8 @@ fn json(outcome: &Outcome) -> String {
             languages: outcome.stats.languages,
             millis: outcome.stats.millis,
             table_bytes: outcome.stats.table_bytes,
+            rounds: outcome.stats.rounds,
+            examples_searched: outcome.stats.examples_searched,
         },
     };
     serde_json::to_string(&report).expect("a report of strings and numbers serializes")
@@ -242,6 +286,12 @@ fn print_human(outcome: &Outcome, top_k: u32) {
         "stats: {} infixes, {} languages, {} ms",
         stats.infixes, stats.languages, stats.millis
     );
+    if stats.rounds > 0 {
+        println!(
+            "incremental: {} rounds on a growing subset of the examples, the last on {} of them",
+            stats.rounds, stats.examples_searched
+        );
+    }
     if stats.budgeted_attempts > 0 {
         println!(
             "budgeted: {} restarts with a cost budget after the plain search filled its memory, {} vectors pruned",

@@ -337,3 +337,31 @@ fn threads_flag_gives_the_same_answer() {
     assert_eq!(one["regex"], two["regex"]);
     assert_eq!(one["stats"]["languages"], two["stats"]["languages"]);
 }
+
+#[test]
+fn incremental_flag_keeps_the_cost_and_says_what_was_searched() {
+    let never = infer_json(&["--incremental", "never", &fixture("lines.txt")], 0);
+    let always = infer_json(&["--incremental", "always", &fixture("lines.txt")], 0);
+    assert_eq!(never["cost"], 65);
+    assert_eq!(always["cost"], 65);
+    assert_eq!(never["stats"]["rounds"], 0);
+    assert_eq!(never["stats"]["examples_searched"], 4);
+    assert!(
+        always["stats"]["rounds"].as_u64().is_some_and(|r| r >= 1),
+        "{}",
+        always["stats"]
+    );
+    let o = rerl(&["infer", "--incremental", "always", &fixture("lines.txt")]);
+    assert!(stdout(&o).contains("incremental: "), "{}", stdout(&o));
+    let o = rerl(&["infer", "--incremental", "sometimes", &fixture("lines.txt")]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("sometimes"), "{}", stderr(&o));
+}
+
+#[test]
+fn max_memory_flag_sets_the_limit() {
+    let input = format!("+ {}\n- 1\n", "01".repeat(5000));
+    let o = rerl_stdin(&["infer", "--max-memory", "100", "-"], &input);
+    assert_eq!(o.status.code(), Some(1), "stderr {}", stderr(&o));
+    assert!(stderr(&o).contains("limit of 100 MiB"), "{}", stderr(&o));
+}

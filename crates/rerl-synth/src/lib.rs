@@ -110,6 +110,27 @@
 //! left. The memory limit counts everything a search holds, not only the stored languages
 //! (see [`Limits::max_bytes`]).
 //!
+//! **Long demonstrations: a growing subset of the examples.** The universe of a few long
+//! demonstrations is large (the infix closure of 10 strings of length 400 has about 800,000
+//! infixes and 10^8 splits), but the cheapest consistent regex is often already the cheapest
+//! one for a few of them. With one solution asked for and no noise tolerance,
+//! [`Incremental`] searches a subset `E` of the examples `F` (at first the shortest positive
+//! alone), checks the answer against every example with its DFA, adds the shortest positive
+//! and the shortest negative it gets wrong, and searches again, until the answer gets no
+//! example wrong. *Why the last answer is minimal:* every regex consistent with `F` is
+//! consistent with `E ⊆ F`, so the least cost on `E` is at most the least cost on `F`; the
+//! search on `E` is exact (the argument above, with `E`'s infix closure as the universe), so
+//! its answer `R` has the least cost on `E`; when `R` is consistent with `F` too, its cost is at
+//! most the least on `F`, hence equal. Each round adds at least one example the last answer got
+//! wrong, so that answer never comes back, and the rounds end, at the latest with `E = F`,
+//! which is the plain search. A round that stops on a limit without an answer, or finds that
+//! no regex is consistent with `E`, ends the whole search the same way (none is consistent
+//! with `F` within the limit either). The answer may differ from the plain search's among
+//! regexes of the same least cost. This is not exact for `K > 1` (two regexes equal on `E`'s
+//! infix closure may differ on `F`'s, and top-K distinctness is defined on `F`'s closure and
+//! the caller's universe), nor with noise tolerance, so those always search every example at
+//! once; [`Stats::rounds`] and [`Stats::examples_searched`] say which universe was searched.
+//!
 //! **Threads.** The constructions of a level are cut into tasks (an operator, a range of scalar
 //! operands, a range of 64-lane groups) that depend only on the sizes of the levels, never on
 //! the thread count. Tasks read the stored languages and write a log of what they would store
@@ -141,5 +162,5 @@ mod universe;
 
 pub use examples::{Examples, SynthError};
 pub use format::{parse_examples, Format, FormatError};
-pub use search::{synthesize, Limits, Outcome, Solution, Stats, SynthOptions};
+pub use search::{synthesize, Incremental, Limits, Outcome, Solution, Stats, SynthOptions};
 pub use stop::StopReason;

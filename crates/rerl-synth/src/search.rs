@@ -4,7 +4,7 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use rerl_lang::{Cost, CostModel, Regex};
+use rerl_lang::{Alphabet, Cost, CostModel, Regex};
 
 use crate::engine::{Engine, Sink, Units};
 use crate::prune::Pruner;
@@ -74,6 +74,39 @@ pub struct SynthOptions {
     /// results are merged in a fixed order. (The one exception: a search ended by
     /// [`Limits::max_bytes`], which counts each thread's working memory.)
     pub threads: Option<usize>,
+    /// Whether the search may run on a growing subset of the examples first (default
+    /// [`Incremental::Auto`]); the cost found is the same either way (see the crate doc, "Long
+    /// demonstrations").
+    pub incremental: Incremental,
+}
+
+/// When [`synthesize`] searches a growing subset of the examples instead of all of them at once:
+/// it searches the subset's universe, checks the answer against every example (with its DFA),
+/// adds the shortest positive and the shortest negative it gets wrong, and searches again until
+/// the answer is consistent with every example. That answer has the least cost (see the crate
+/// doc); a subset's universe can be far smaller than the whole infix closure, which is what
+/// makes long demonstrations fit. Exact only for one solution without noise tolerance, so
+/// used only there: with `top_k > 1` or [`SynthOptions::noise_lambda`] every mode searches
+/// all the examples at once. Searching a subset, the search leaves [`SynthOptions::universe`]
+/// out (it only decides which of several solutions are distinct).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Incremental {
+    /// When the split tables of all the examples would take more than
+    /// [`Incremental::AUTO_ABOVE_BYTES`].
+    #[default]
+    Auto,
+    /// Whenever it is exact (one solution, no noise tolerance) and there are more than two
+    /// examples.
+    Always,
+    /// Never: the universe is the infix closure of every example (and of the universe strings).
+    Never,
+}
+
+impl Incremental {
+    /// [`Incremental::Auto`] searches a subset first when the split tables of every example
+    /// together would take more than this (32 MiB; the 10 demonstrations of length 100 of
+    /// `cargo run --release -p rerl-synth --example scale` take 42 MiB).
+    pub const AUTO_ABOVE_BYTES: usize = 32 << 20;
 }
 
 impl SynthOptions {
@@ -90,6 +123,7 @@ impl SynthOptions {
             prune_after_bytes: Some(256 << 20),
             cancel: None,
             threads: None,
+            incremental: Incremental::Auto,
         }
     }
 }
@@ -131,6 +165,15 @@ pub struct Stats {
     /// [`StopReason::Memory`], `languages` 0).
     #[serde(default)]
     pub table_bytes: u64,
+    /// Searches of a growing subset of the examples ([`Incremental`]); 0 when the one search
+    /// took every example at once. The other statistics but `candidates`, `budgeted_attempts`
+    /// and `pruned` (summed over the rounds) are those of the last round.
+    #[serde(default)]
+    pub rounds: u32,
+    /// Examples (positive and negative) whose infix closure was the universe of the last
+    /// search: all of them unless `rounds > 0`.
+    #[serde(default)]
+    pub examples_searched: usize,
 }
 
 /// The outcome of a search: the solutions found (cheapest first), why it stopped, statistics.
@@ -168,21 +211,135 @@ pub fn synthesize(examples: &Examples, options: &SynthOptions) -> Result<Outcome
     for s in &options.universe {
         examples.alphabet().check(s)?;
     }
+    let examples_total = examples.positive().len() + examples.negative().len();
+    let exact = options.top_k == 1 && options.noise_lambda.is_none() && examples_total > 2;
+    let subset = exact
+        && match options.incremental {
+            Incremental::Never => false,
+            Incremental::Always => true,
+            Incremental::Auto => {
+                all_strings(examples, &options.universe).table_bytes() > Incremental::AUTO_ABOVE_BYTES
+            }
+        };
+    if subset {
+        incremental(examples, options, started, units)
+    } else {
+        search(examples, options, started, units)
+    }
+}
+
+/// The size of the universe of `examples` and `extra`.
+fn all_strings(examples: &Examples, extra: &[String]) -> Size {
+    Size::of(
+        examples
+            .positive()
+            .iter()
+            .chain(examples.negative())
+            .chain(extra)
+            .map(|s| s.as_bytes()),
+    )
+}
+
+/// [`Incremental`]: search a subset, add what its answer gets wrong, again until it gets
+/// nothing wrong.
+fn incremental(
+    examples: &Examples,
+    options: &SynthOptions,
+    started: Instant,
+    units: Units,
+) -> Result<Outcome, SynthError> {
+    let alphabet = examples.alphabet();
+    let (pos, neg) = (examples.positive(), examples.negative());
+    let (mut take_pos, mut take_neg) = (vec![false; pos.len()], vec![false; neg.len()]);
+    // The shortest string not yet taken among `indices` (the first of equal length).
+    fn shortest(strings: &[String], indices: impl Iterator<Item = usize>) -> Option<usize> {
+        indices.min_by_key(|&i| (strings[i].len(), i))
+    }
+    // Start from the shortest positive alone (the shortest negative if there is none): its
+    // answer is often right already, and a wrong one brings in what refutes it.
+    match shortest(pos, 0..pos.len()) {
+        Some(i) => take_pos[i] = true,
+        None => take_neg[shortest(neg, 0..neg.len()).expect("more than two examples")] = true,
+    }
+    let mut round_options = options.clone();
+    round_options.universe = Vec::new();
+    let (mut rounds, mut candidates, mut attempts, mut pruned) = (0u32, 0u64, 0u32, 0u64);
+    loop {
+        let taken = |strings: &[String], take: &[bool]| -> Vec<String> {
+            strings
+                .iter()
+                .zip(take)
+                .filter(|(_, &t)| t)
+                .map(|(s, _)| s.clone())
+                .collect()
+        };
+        let subset = Examples::new(alphabet.clone(), taken(pos, &take_pos), taken(neg, &take_neg))?;
+        let mut out = search(&subset, &round_options, started, units)?;
+        rounds += 1;
+        candidates += out.stats.candidates;
+        attempts += out.stats.budgeted_attempts;
+        pruned += out.stats.pruned;
+        out.stats.rounds = rounds;
+        out.stats.candidates = candidates;
+        out.stats.budgeted_attempts = attempts;
+        out.stats.pruned = pruned;
+        let Some(best) = out.solutions.first() else {
+            // No answer within a limit, or none at all, on the subset: then none on every
+            // example either (a regex consistent with all of them is consistent with the subset).
+            return Ok(out);
+        };
+        let (wrong_pos, wrong_neg) = misclassified(&best.regex, alphabet, pos, neg);
+        if wrong_pos.is_empty() && wrong_neg.is_empty() {
+            return Ok(out);
+        }
+        let all_taken = take_pos.iter().chain(&take_neg).all(|&t| t);
+        if all_taken || out.stop_reason != StopReason::Found {
+            // Neither happens (the search on every example is exact and stops at its first
+            // answer with one asked for); never return an answer some example refutes.
+            out.solutions.clear();
+            return Ok(out);
+        }
+        for (strings, take, wrong) in [(pos, &mut take_pos, wrong_pos), (neg, &mut take_neg, wrong_neg)] {
+            if let Some(i) = shortest(strings, wrong.into_iter()) {
+                take[i] = true;
+            }
+        }
+    }
+}
+
+/// The positives `regex` rejects and the negatives it accepts (indices).
+fn misclassified(
+    regex: &Regex,
+    alphabet: &Alphabet,
+    pos: &[String],
+    neg: &[String],
+) -> (Vec<usize>, Vec<usize>) {
+    let dfa = regex.compile(alphabet).ok();
+    let accepts = |s: &str| match &dfa {
+        Some(d) => d.is_match(s),
+        None => regex.matches_naive(s),
+    };
+    let wrong_pos = (0..pos.len()).filter(|&i| !accepts(&pos[i])).collect();
+    let wrong_neg = (0..neg.len()).filter(|&i| accepts(&neg[i])).collect();
+    (wrong_pos, wrong_neg)
+}
+
+/// The search of every example at once (the crate doc's algorithm).
+fn search(
+    examples: &Examples,
+    options: &SynthOptions,
+    started: Instant,
+    units: Units,
+) -> Result<Outcome, SynthError> {
     let deadline = Deadline {
         at: options.limits.timeout.map(|t| started + t),
         cancel: options.cancel.clone(),
     };
     let limits = &options.limits;
     // The universe's size is known before it is built: refuse tables that cannot fit.
-    let size = Size::of(
-        examples
-            .positive()
-            .iter()
-            .chain(examples.negative())
-            .chain(&options.universe)
-            .map(|s| s.as_bytes()),
-    );
+    let size = all_strings(examples, &options.universe);
     let table_bytes = size.table_bytes();
+    let examples_searched = examples.positive().len() + examples.negative().len();
     let early = |stop: StopReason| Outcome {
         solutions: Vec::new(),
         stop_reason: stop,
@@ -190,6 +347,7 @@ pub fn synthesize(examples: &Examples, options: &SynthOptions) -> Result<Outcome
             infixes: size.infixes,
             millis: started.elapsed().as_millis() as u64,
             table_bytes: table_bytes as u64,
+            examples_searched,
             ..Stats::default()
         },
     };
@@ -313,6 +471,8 @@ pub fn synthesize(examples: &Examples, options: &SynthOptions) -> Result<Outcome
             budgeted_attempts: attempts,
             pruned,
             table_bytes: table_bytes as u64,
+            rounds: 0,
+            examples_searched,
         },
     })
 }

@@ -8,7 +8,7 @@ use std::time::Duration;
 use common::{all_strings, all_trees, consistent, infix_closure, matches, Reference};
 use proptest::prelude::*;
 use rerl_lang::{Alphabet, CostModel};
-use rerl_synth::{synthesize, Examples, StopReason, SynthOptions};
+use rerl_synth::{synthesize, Examples, Incremental, StopReason, SynthOptions};
 
 /// A small random example set: alphabet of 2 or 3 symbols, strings of length <= `max_len`.
 fn examples(max_len: usize) -> impl Strategy<Value = Examples> {
@@ -170,6 +170,34 @@ proptest! {
         }
         prop_assert_eq!(&outcomes[0], &outcomes[1]);
         prop_assert_eq!(&outcomes[0], &outcomes[2]);
+    }
+
+    /// A growing subset of the examples finds the same least cost and stop reason as the search
+    /// of every example at once, under each preset, and its answer is consistent with every
+    /// example.
+    #[test]
+    fn incremental_search_agrees(ex in examples(5), preset in 0usize..3) {
+        let model = [CostModel::uniform(), CostModel::table2(), CostModel::table4()][preset];
+        let mut plain = SynthOptions::new(model);
+        plain.incremental = Incremental::Never;
+        let mut subset = plain.clone();
+        subset.incremental = Incremental::Always;
+        let a = synthesize(&ex, &plain).unwrap();
+        let b = synthesize(&ex, &subset).unwrap();
+        let costs = |o: &rerl_synth::Outcome| o.solutions.iter().map(|s| s.cost).collect::<Vec<_>>();
+        prop_assert_eq!(costs(&a), costs(&b));
+        prop_assert_eq!(a.stop_reason, b.stop_reason);
+        prop_assert_eq!(a.stats.rounds, 0);
+        let total = ex.positive().len() + ex.negative().len();
+        prop_assert_eq!(a.stats.examples_searched, total);
+        if total > 2 {
+            prop_assert!(b.stats.rounds >= 1);
+            prop_assert!(b.stats.examples_searched <= total);
+        }
+        for s in &b.solutions {
+            prop_assert!(consistent(&s.regex, ex.positive(), ex.negative()), "{:?}", s.regex);
+            prop_assert_eq!(model.cost(&s.regex), s.cost);
+        }
     }
 
     /// Noise tolerance: the objective cost + lambda * errors is minimal over the languages of a
@@ -358,4 +386,102 @@ fn on_level_reports_each_level() {
     opts.on_level = Some(report);
     let out = synthesize(&ex, &opts).unwrap();
     assert_eq!(out.solutions[0].cost, 65);
+}
+
+/// Five positives of length `len` from `(O|P)*D(O|P)*S` and five negatives: random strings over
+/// `OPDS` (`near`: false) or near misses, positives with a second `D`, without the `D`, or with
+/// an `S` before the end (`near`: true). Seeded.
+fn demonstrations(len: usize, near: bool) -> Examples {
+    let mut state = 0x2545_f491_4f6c_dd1d_u64 ^ len as u64;
+    let mut below = |n: usize| {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state % n as u64) as usize
+    };
+    let intent = |below: &mut dyn FnMut(usize) -> usize| -> Vec<u8> {
+        let mut s: Vec<u8> = (0..len).map(|_| b"OP"[below(2)]).collect();
+        s[below(len - 1)] = b'D';
+        s[len - 1] = b'S';
+        s
+    };
+    let pos: Vec<String> = (0..5)
+        .map(|_| String::from_utf8(intent(&mut below)).unwrap())
+        .collect();
+    let neg: Vec<String> = (0..5)
+        .map(|k| {
+            let s = if near {
+                let mut s = intent(&mut below);
+                let d = s.iter().position(|&b| b == b'D').unwrap();
+                let other = (d + 1 + below(len - 2)) % (len - 1);
+                match k % 3 {
+                    0 => s[other] = b'D',
+                    1 => s[d] = b'O',
+                    _ => s[other] = b'S',
+                }
+                s
+            } else {
+                // Two S: never in the intent.
+                let mut s: Vec<u8> = (0..len).map(|_| b"OPDS"[below(4)]).collect();
+                s[0] = b'S';
+                s[len - 1] = b'S';
+                s
+            };
+            String::from_utf8(s).unwrap()
+        })
+        .collect();
+    Examples::from_strings(pos, neg).unwrap()
+}
+
+#[test]
+fn long_demonstrations_search_a_subset_with_the_same_cost() {
+    for near in [false, true] {
+        let ex = demonstrations(24, near);
+        let mut plain = SynthOptions::new(CostModel::table4());
+        plain.incremental = Incremental::Never;
+        let mut subset = plain.clone();
+        subset.incremental = Incremental::Always;
+        let a = synthesize(&ex, &plain).unwrap();
+        let b = synthesize(&ex, &subset).unwrap();
+        assert_eq!(a.stop_reason, StopReason::Found);
+        assert_eq!(b.stop_reason, StopReason::Found);
+        assert_eq!(a.solutions[0].cost, b.solutions[0].cost, "near misses: {near}");
+        assert!(consistent(&b.solutions[0].regex, ex.positive(), ex.negative()));
+        assert!(
+            b.stats.rounds >= 1 && b.stats.examples_searched < 10,
+            "{:?}",
+            b.stats
+        );
+        assert!(
+            b.stats.infixes < a.stats.infixes,
+            "{:?} vs {:?}",
+            b.stats,
+            a.stats
+        );
+    }
+}
+
+#[test]
+fn auto_searches_a_subset_only_when_the_tables_are_large() {
+    let short = demonstrations(24, false);
+    let out = synthesize(&short, &SynthOptions::new(CostModel::table4())).unwrap();
+    assert_eq!(out.stats.rounds, 0);
+    assert_eq!(out.stats.examples_searched, 10);
+    // Ten strings of length 100: about 45,000 infixes, tables over 32 MiB.
+    let long = demonstrations(100, false);
+    let out = synthesize(&long, &SynthOptions::new(CostModel::table4())).unwrap();
+    assert_eq!(out.stop_reason, StopReason::Found);
+    assert!(out.stats.rounds >= 1, "{:?}", out.stats);
+    assert_eq!(out.solutions[0].cost, 105, "{}", out.solutions[0].regex); // (D|O|P)*S
+    assert!(consistent(
+        &out.solutions[0].regex,
+        long.positive(),
+        long.negative()
+    ));
+    // With several solutions asked for the universe stays the closure of every example.
+    let mut top = SynthOptions::new(CostModel::table4());
+    top.top_k = 2;
+    top.incremental = Incremental::Always;
+    let out = synthesize(&short, &top).unwrap();
+    assert_eq!((out.stats.rounds, out.stats.examples_searched), (0, 10));
 }
