@@ -86,6 +86,9 @@ pub struct LinePanel {
     pub series: Vec<LineSeries>,
     /// Fixed y range (AUC: 0..1); `None` fits the data.
     pub y_range: Option<(f64, f64)>,
+    /// The range the measured quantity can take (AUC: 0..1): bands are drawn clipped to it
+    /// (tables keep the computed interval); `None`: clipped to the drawing only.
+    pub clip: Option<(f64, f64)>,
     /// Label the x axis only at the points' x values (counts, rounds), formatted as integers.
     pub integer_x: bool,
 }
@@ -309,7 +312,8 @@ fn draw_bar_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Bar
             if *half_width > 0.0 {
                 let centre = (left + right) / 2.0;
                 let low = (mean - half_width).max(0.0);
-                let high = (mean + half_width).min(1.05);
+                // Bars are AUCs: the whisker stops at 1 (tables keep the computed interval).
+                let high = (mean + half_width).min(1.0);
                 let cap = slot * 0.2;
                 let style = BLACK.stroke_width(1);
                 for path in [
@@ -325,6 +329,22 @@ fn draw_bar_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Bar
         }
     }
     Ok(())
+}
+
+/// The polygon of a series' interval band: upper edge left to right, then the lower edge back,
+/// clipped to the drawn y range and to `clip` (the range of the quantity, AUC 0..1).
+fn band(series: &LineSeries, (y_min, y_max): (f64, f64), clip: Option<(f64, f64)>) -> Vec<(f64, f64)> {
+    let (lo, hi) = clip.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+    let upper = series
+        .points
+        .iter()
+        .map(|(x, e)| (*x, (e.mean + e.half_width).min(y_max).min(hi)));
+    let lower = series
+        .points
+        .iter()
+        .rev()
+        .map(|(x, e)| (*x, (e.mean - e.half_width).max(y_min).max(lo)));
+    upper.chain(lower).collect()
 }
 
 fn draw_line_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &LinePanel) -> Result<()> {
@@ -393,16 +413,7 @@ fn draw_line_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Li
         .map_err(plot_err)?;
     for series in &panel.series {
         let colour = PALETTE[series.colour % PALETTE.len()];
-        let upper = series
-            .points
-            .iter()
-            .map(|(x, e)| (*x, (e.mean + e.half_width).min(y_max)));
-        let lower = series
-            .points
-            .iter()
-            .rev()
-            .map(|(x, e)| (*x, (e.mean - e.half_width).max(y_min)));
-        let band: Vec<(f64, f64)> = upper.chain(lower).collect();
+        let band = band(series, (y_min, y_max), panel.clip);
         if series.points.iter().any(|(_, e)| e.half_width > 0.0) {
             chart
                 .draw_series(std::iter::once(Polygon::new(band, colour.mix(0.18).filled())))
@@ -514,6 +525,26 @@ mod tests {
     use super::*;
 
     #[test]
+    fn bands_are_clipped_to_the_range_of_the_quantity() {
+        let e = |mean, half_width| Estimate { mean, half_width };
+        let series = LineSeries {
+            points: vec![(1.0, e(0.95, 0.2)), (2.0, e(0.05, 0.1))],
+            dashed: false,
+            colour: 0,
+        };
+        // An AUC panel drawn up to 1.05: the band stops at 1 and at 0.
+        let clipped = band(&series, (0.0, 1.05), Some((0.0, 1.0)));
+        assert_eq!(
+            clipped,
+            [(1.0, 1.0), (2.0, 0.15000000000000002), (2.0, 0.0), (1.0, 0.75)]
+        );
+        // Without a range of its own only the drawing clips it.
+        let drawn = band(&series, (-1.0, 1.05), None);
+        assert_eq!(drawn[0], (1.0, 1.05));
+        assert!((drawn[2].1 + 0.05).abs() < 1e-12, "{drawn:?}");
+    }
+
+    #[test]
     fn draws_both_kinds_without_system_fonts() -> std::result::Result<(), Box<dyn std::error::Error>> {
         let dir = tempfile::tempdir()?;
         let legend = [("A".to_string(), 0, false), ("B".to_string(), 1, true)];
@@ -560,6 +591,7 @@ mod tests {
                 colour: 0,
             }],
             y_range: None,
+            clip: Some((0.0, 1.0)),
             integer_x: true,
         };
         let more = lines(&dir.path().join("l"), &layout, &[line_panel])?;

@@ -311,6 +311,7 @@ pub fn render(
             y_label: "average regret".into(),
             series,
             y_range: None,
+            clip: None,
             integer_x: true,
         });
     }

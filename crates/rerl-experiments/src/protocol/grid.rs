@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rerl_eval::{average_precision, pr_auc_trapezoid};
+use rerl_eval::{average_precision, pr_auc_trapezoid, roc_auc};
 use rerl_reward::Labelled;
 use serde::{Deserialize, Serialize};
 
@@ -295,6 +295,7 @@ impl FitCell {
         Ok(BarsMetrics {
             ap: eval.ap,
             trapezoid: eval.trapezoid,
+            roc_auc: eval.roc_auc,
             test_trajectories: eval.trajectories,
             test_positives: eval.positives,
             demos: demos.len(),
@@ -327,6 +328,7 @@ impl InteractiveCell {
             train_size: Vec::new(),
             ap: Vec::new(),
             trapezoid: Vec::new(),
+            roc_auc: Vec::new(),
             queried_positives: Vec::new(),
             fits: Vec::new(),
         };
@@ -336,6 +338,7 @@ impl InteractiveCell {
             metrics.train_size.push(data.len());
             metrics.ap.extend(eval.ap);
             metrics.trapezoid.extend(eval.trapezoid);
+            metrics.roc_auc.extend(eval.roc_auc);
             if round + 1 < rounds {
                 let exclude: HashSet<String> = data.iter().map(|d| d.trajectory.clone()).collect();
                 let queries = if fit.status.is_ok() {
@@ -370,6 +373,9 @@ pub struct BarsMetrics {
     /// Trapezoidal PR-AUC on each test environment.
     #[serde(deserialize_with = "nan::vec")]
     pub trapezoid: Vec<f64>,
+    /// ROC-AUC on each test environment (empty in records made before it was recorded).
+    #[serde(default, deserialize_with = "nan::vec", skip_serializing_if = "Vec::is_empty")]
+    pub roc_auc: Vec<f64>,
     /// Trajectories of each test environment.
     pub test_trajectories: Vec<usize>,
     /// Positive trajectories of each test environment.
@@ -393,6 +399,9 @@ pub struct InteractiveMetrics {
     /// Trapezoidal PR-AUC on each round's test environment.
     #[serde(deserialize_with = "nan::vec")]
     pub trapezoid: Vec<f64>,
+    /// ROC-AUC on each round's test environment (empty in records made before it was recorded).
+    #[serde(default, deserialize_with = "nan::vec", skip_serializing_if = "Vec::is_empty")]
+    pub roc_auc: Vec<f64>,
     /// Positives among the queried trajectories after each round.
     pub queried_positives: Vec<usize>,
     /// The fit of each round.
@@ -404,6 +413,7 @@ pub struct InteractiveMetrics {
 struct Evaluation {
     ap: Vec<f64>,
     trapezoid: Vec<f64>,
+    roc_auc: Vec<f64>,
     trajectories: Vec<usize>,
     positives: Vec<usize>,
 }
@@ -415,6 +425,7 @@ fn evaluate(model: &Model, note: &FitNote, tests: &[(Vec<String>, Vec<bool>)]) -
         let scores = model.scores(note, trajectories)?;
         out.ap.push(average_precision(&scores, labels));
         out.trapezoid.push(pr_auc_trapezoid(&scores, labels));
+        out.roc_auc.push(roc_auc(&scores, labels));
         out.trajectories.push(trajectories.len());
         out.positives.push(labels.iter().filter(|&&l| l).count());
     }
@@ -755,6 +766,7 @@ pub fn render_data_efficiency(
             y_label: "AUC (AP)".into(),
             series,
             y_range: Some((0.0, 1.05)),
+            clip: Some((0.0, 1.0)),
             integer_x: true,
         });
     }
@@ -886,6 +898,7 @@ pub fn render_interactive(
             y_label: "AUC (AP)".into(),
             series,
             y_range: Some((0.0, 1.05)),
+            clip: Some((0.0, 1.0)),
             integer_x: true,
         });
     }

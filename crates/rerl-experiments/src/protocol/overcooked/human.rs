@@ -15,7 +15,7 @@ use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rerl_envs::overcooked::human::{load_trials, windows, WindowScope};
-use rerl_eval::{average_precision, pr_auc_trapezoid};
+use rerl_eval::{average_precision, pr_auc_trapezoid, roc_auc};
 use rerl_lang::Alphabet;
 use rerl_reward::Labelled;
 use serde::{Deserialize, Serialize};
@@ -31,14 +31,15 @@ pub(super) fn alphabet() -> Result<Alphabet> {
     Ok(Alphabet::new("OPDS")?)
 }
 
-/// AP and trapezoidal PR-AUC of a fitted model on `set`.
-pub(super) fn auc(model: &Model, fit: &FitNote, set: &[Labelled]) -> Result<(f64, f64)> {
+/// AP, trapezoidal PR-AUC and ROC-AUC of a fitted model on `set`.
+pub(super) fn auc(model: &Model, fit: &FitNote, set: &[Labelled]) -> Result<(f64, f64, f64)> {
     let trajectories: Vec<String> = set.iter().map(|l| l.trajectory.clone()).collect();
     let labels: Vec<bool> = set.iter().map(|l| l.label).collect();
     let scores = model.scores(fit, &trajectories)?;
     Ok((
         average_precision(&scores, &labels),
         pr_auc_trapezoid(&scores, &labels),
+        roc_auc(&scores, &labels),
     ))
 }
 
@@ -175,10 +176,11 @@ impl HumanCell {
             seed,
         )?;
         let fit = model.fit(&demos, false);
-        let (ap, trapezoid) = auc(&model, &fit, &data.test)?;
+        let (ap, trapezoid, roc) = auc(&model, &fit, &data.test)?;
         Ok(HumanMetrics {
             ap,
             trapezoid,
+            roc_auc: Some(roc),
             demos: demos.len(),
             demo_positives: demos.iter().filter(|d| d.label).count(),
             train_windows: data.train.len(),
@@ -222,6 +224,10 @@ pub struct HumanMetrics {
     /// Trapezoidal PR-AUC on the same.
     #[serde(deserialize_with = "nan::f64")]
     pub trapezoid: f64,
+    /// ROC-AUC on the same (`None` in records made before it was recorded, and where it is
+    /// undefined: `null` in the file).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub roc_auc: Option<f64>,
     /// Demonstrations.
     pub demos: usize,
     /// Positive demonstrations.

@@ -408,6 +408,10 @@ pub struct OvercookedMetrics {
     /// Trapezoidal PR-AUC on the same.
     #[serde(deserialize_with = "nan::f64")]
     pub trapezoid: f64,
+    /// ROC-AUC on the same (`None` in records made before it was recorded, and where it is
+    /// undefined: `null` in the file).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub roc_auc: Option<f64>,
     /// AP on the held-out in-distribution part alone.
     #[serde(deserialize_with = "nan::f64")]
     pub ap_in_distribution: f64,
@@ -452,12 +456,13 @@ impl RolloutCell {
         let fit = model.fit(&demos, false);
         let mut test = data.test.clone();
         test.extend(data.heuristic.iter().cloned());
-        let (ap, trapezoid) = human::auc(&model, &fit, &test)?;
-        let (ap_in_distribution, _) = human::auc(&model, &fit, &data.test)?;
-        let (ap_heuristic, _) = human::auc(&model, &fit, &data.heuristic)?;
+        let (ap, trapezoid, roc) = human::auc(&model, &fit, &test)?;
+        let (ap_in_distribution, ..) = human::auc(&model, &fit, &data.test)?;
+        let (ap_heuristic, ..) = human::auc(&model, &fit, &data.heuristic)?;
         Ok(OvercookedMetrics {
             ap,
             trapezoid,
+            roc_auc: Some(roc),
             ap_in_distribution,
             ap_heuristic,
             demos: demos.len(),
@@ -545,6 +550,7 @@ pub fn render(
         y_label: "AUC (AP)".into(),
         series,
         y_range: Some((0.0, 1.05)),
+        clip: Some((0.0, 1.0)),
         integer_x: true,
     }];
     let human = human::summary(&spec.models, human_records)?;
@@ -556,6 +562,7 @@ pub fn render(
             y_label: "AUC (AP)".into(),
             series: h.series.clone(),
             y_range: Some((0.0, 1.05)),
+            clip: Some((0.0, 1.0)),
             integer_x: true,
         });
         sections.push((
