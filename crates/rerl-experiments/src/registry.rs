@@ -200,6 +200,11 @@ pub struct ModelInput<'a> {
     pub alphabet: &'a Alphabet,
     /// Every context of the bandit (empty elsewhere).
     pub contexts: &'a [String],
+    /// The trajectories the model will score, where the cell knows them before the fit (the
+    /// union of its test environments): RERL's K > 1 solutions are distinct on them (equation
+    /// 1), beyond the demonstrations' infix closure. Not used with K = 1, whose answer does not
+    /// depend on it.
+    pub universe: &'a [String],
 }
 
 impl ModelSpec {
@@ -269,7 +274,11 @@ impl ModelSpec {
                 },
                 alphabet: Some(alphabet.clone()),
                 noise_lambda: r.noise_lambda,
-                ..RerlConfig::default()
+                universe: if r.k > 1 {
+                    input.universe.to_vec()
+                } else {
+                    Vec::new()
+                },
             })),
             ModelSpec::LstmLm(l) => Model::Other(Box::new(LstmLm::with_alphabet(
                 LstmLmConfig {
@@ -444,6 +453,43 @@ pub struct FitNote {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rerl_top_k_is_distinct_on_the_cells_universe() {
+        // On the demonstrations' closure alone {ε, a} only two languages separate "a" from ε;
+        // the cell's trajectories "aa" and "aaa" separate more.
+        let alphabet = Alphabet::new("a").unwrap();
+        let demos = [Labelled::new("a", true), Labelled::new("", false)];
+        let spec = ModelSpec::Rerl(RerlSpec {
+            k: 3,
+            ..RerlSpec::default()
+        });
+        let universe = ["aa".to_string(), "aaa".to_string()];
+        let fitted = |universe: &[String]| {
+            let input = ModelInput {
+                alphabet: &alphabet,
+                contexts: &[],
+                universe,
+            };
+            let mut model = spec.build(&input, 0).unwrap();
+            assert!(model.fit(&demos, false).status.is_ok());
+            let Model::Rerl(rerl) = model else { unreachable!() };
+            rerl.regexes()
+                .into_iter()
+                .map(|r| r.compile(&alphabet).unwrap())
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(fitted(&[]).len(), 1);
+        let dfas = fitted(&universe);
+        assert_eq!(dfas.len(), 3);
+        let on = |d: &rerl_lang::Dfa| universe.iter().map(|s| d.is_match(s)).collect::<Vec<_>>();
+        for (i, a) in dfas.iter().enumerate() {
+            for b in &dfas[i + 1..] {
+                // Every one accepts "a" and rejects ε: they must differ on the universe.
+                assert_ne!(on(a), on(b));
+            }
+        }
+    }
 
     #[test]
     fn names_round_trip_through_serde() {

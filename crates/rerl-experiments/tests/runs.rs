@@ -65,7 +65,11 @@ fn fig2_smoke_runs_resumes_and_repairs() {
         assert!(m.ap.iter().all(|ap| (0.0..=1.0).contains(ap)), "{}", record.key);
         // ROC-AUC beside AP and the trapezoid, one per test environment.
         assert_eq!(m.roc_auc.len(), m.ap.len(), "{}", record.key);
-        assert!(m.roc_auc.iter().all(|r| (0.0..=1.0).contains(r)), "{}", record.key);
+        assert!(
+            m.roc_auc.iter().all(|r| (0.0..=1.0).contains(r)),
+            "{}",
+            record.key
+        );
     }
 
     // A finished sweep rerun adds nothing, and leaves the manifest as it was (a redraw).

@@ -191,6 +191,7 @@ impl BanditCell {
         let input = ModelInput {
             alphabet: &alphabet,
             contexts: &contexts,
+            universe: &[],
         };
         let mut arms = (0..arms_idx.len())
             .map(|a| {

@@ -266,30 +266,33 @@ impl FitCell {
         }
     }
 
-    fn prepare(&self, seed: u64) -> Result<(GridTask, Vec<Labelled>, Model)> {
+    /// The task, the demonstrations, the test environments (trajectories and labels) and the
+    /// unfitted model, whose K > 1 solutions are distinct on the test environments' trajectories.
+    #[allow(clippy::type_complexity)]
+    fn prepare(&self, seed: u64) -> Result<(GridTask, Vec<Labelled>, Vec<(Vec<String>, Vec<bool>)>, Model)> {
         let task = GridTask::get(&self.task)?;
         let demos = task.demonstrations(self.n, self.env_seed, &self.world_options)?;
+        let tests = (0..self.test_seeds.len())
+            .map(|j| task.test_environment(self.test_seeds[j], &self.world_options))
+            .collect::<Result<Vec<_>>>()?;
+        let mut universe: Vec<String> = tests.iter().flat_map(|(t, _)| t.iter().cloned()).collect();
+        universe.sort_unstable();
+        universe.dedup();
         let alphabet = task.alphabet();
         let model = self.model.build(
             &ModelInput {
                 alphabet: &alphabet,
                 contexts: &[],
+                universe: &universe,
             },
             seed,
         )?;
-        Ok((task, demos, model))
-    }
-
-    fn test_environment(&self, task: &GridTask, j: usize) -> Result<(Vec<String>, Vec<bool>)> {
-        task.test_environment(self.test_seeds[j], &self.world_options)
+        Ok((task, demos, tests, model))
     }
 
     /// Fits once and evaluates on every test environment.
     pub fn run(&self, seed: u64) -> Result<BarsMetrics> {
-        let (task, demos, mut model) = self.prepare(seed)?;
-        let tests = (0..self.test_seeds.len())
-            .map(|j| self.test_environment(&task, j))
-            .collect::<Result<Vec<_>>>()?;
+        let (_, demos, tests, mut model) = self.prepare(seed)?;
         let fit = model.fit(&demos, false);
         let eval = evaluate(&model, &fit, &tests)?;
         Ok(BarsMetrics {
@@ -318,11 +321,8 @@ pub struct InteractiveCell {
 impl InteractiveCell {
     /// Runs the rounds.
     pub fn run(&self, seed: u64) -> Result<InteractiveMetrics> {
-        let (task, mut data, mut model) = self.cell.prepare(seed)?;
+        let (task, mut data, tests, mut model) = self.cell.prepare(seed)?;
         let rounds = self.cell.test_seeds.len();
-        let tests = (0..rounds)
-            .map(|j| self.cell.test_environment(&task, j))
-            .collect::<Result<Vec<_>>>()?;
         let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, "queries"));
         let mut metrics = InteractiveMetrics {
             train_size: Vec::new(),

@@ -168,10 +168,12 @@ impl HumanCell {
         )?;
         let demos = balanced_sample(&data.train, self.count, self.demo_seed);
         let alphabet = alphabet()?;
+        let universe: Vec<String> = data.test.iter().map(|l| l.trajectory.clone()).collect();
         let mut model = self.model.build(
             &ModelInput {
                 alphabet: &alphabet,
                 contexts: &[],
+                universe: &universe,
             },
             seed,
         )?;

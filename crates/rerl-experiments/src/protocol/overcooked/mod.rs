@@ -446,16 +446,18 @@ impl RolloutCell {
             .cloned()
             .collect();
         let alphabet = human::alphabet()?;
+        let mut test = data.test.clone();
+        test.extend(data.heuristic.iter().cloned());
+        let universe: Vec<String> = test.iter().map(|l| l.trajectory.clone()).collect();
         let mut model = self.model.build(
             &ModelInput {
                 alphabet: &alphabet,
                 contexts: &[],
+                universe: &universe,
             },
             seed,
         )?;
         let fit = model.fit(&demos, false);
-        let mut test = data.test.clone();
-        test.extend(data.heuristic.iter().cloned());
         let (ap, trapezoid, roc) = human::auc(&model, &fit, &test)?;
         let (ap_in_distribution, ..) = human::auc(&model, &fit, &data.test)?;
         let (ap_heuristic, ..) = human::auc(&model, &fit, &data.heuristic)?;
