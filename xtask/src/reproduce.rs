@@ -31,6 +31,8 @@ pub enum Target {
     Fig7,
     /// Every figure.
     All,
+    /// Every variant spec of the sensitivity sweep (`experiments/sensitivity.toml`).
+    Sensitivity,
 }
 
 impl Target {
@@ -44,6 +46,7 @@ impl Target {
             Target::Fig6 => vec!["fig6"],
             Target::Fig7 => vec!["fig7"],
             Target::All => FIGURES.to_vec(),
+            Target::Sensitivity => Vec::new(),
         }
     }
 }
@@ -70,7 +73,8 @@ impl Scale {
 /// Options of `cargo xtask reproduce`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
-    /// A figure (its `paper.toml`, or `smoke.toml` with `--scale smoke`), or `all`.
+    /// A figure (its `paper.toml`, or `smoke.toml` with `--scale smoke`), `all`, or
+    /// `sensitivity` (every variant spec of experiments/sensitivity.toml).
     #[arg(value_enum, required_unless_present = "spec", conflicts_with = "spec")]
     pub target: Option<Target>,
     /// A spec file to run.
@@ -132,12 +136,30 @@ pub fn figure_spec(figure: &str, scale: Scale) -> PathBuf {
 pub fn spec_paths(target: Option<Target>, spec: Option<&Path>, scale: Scale) -> Vec<PathBuf> {
     match (spec, target) {
         (Some(path), _) => vec![path.to_path_buf()],
+        (None, Some(Target::Sensitivity)) => sensitivity_specs(),
         (None, Some(target)) => target
             .figures()
             .into_iter()
             .map(|f| figure_spec(f, scale))
             .collect(),
         (None, None) => Vec::new(),
+    }
+}
+
+/// The list of the sensitivity sweep's variants.
+pub fn sensitivity_list() -> PathBuf {
+    repo_root().join("experiments/sensitivity.toml")
+}
+
+/// The variant specs of the sensitivity sweep, in the list's order; a bad list is reported and
+/// exits with status 2.
+fn sensitivity_specs() -> Vec<PathBuf> {
+    match rerl_experiments::variants::VariantList::read(&sensitivity_list()) {
+        Ok(list) => list.specs(),
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::exit(2);
+        }
     }
 }
 

@@ -67,6 +67,7 @@ pub mod runner;
 pub mod seed;
 pub mod spec;
 pub mod store;
+pub mod variants;
 pub mod world;
 
 pub use cell::RunContext;

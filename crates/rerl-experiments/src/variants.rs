@@ -1,0 +1,85 @@
+//! Sensitivity variants (`experiments/sensitivity.toml`): the spec files of a sweep, each one
+//! differing from its figure's `paper.toml` in one choice the paper leaves open.
+//!
+//! ```
+//! use rerl_experiments::variants::VariantList;
+//! let text = r#"
+//! [[variants]]
+//! spec = "fig2/rerl-k3.toml"
+//! choice = "RERL"
+//! reading = "K = 3"
+//! "#;
+//! let list = VariantList::parse(text, std::path::Path::new("experiments/sensitivity.toml"))?;
+//! assert_eq!(list.specs(), [std::path::PathBuf::from("experiments/fig2/rerl-k3.toml")]);
+//! # Ok::<(), rerl_experiments::ExperimentError>(())
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::{ExperimentError, Result};
+
+/// One variant: its spec file and what it changes.
+#[derive(Debug, Clone, PartialEq, Eq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Variant {
+    /// The spec file, relative to the list's folder.
+    pub spec: PathBuf,
+    /// What the choice is about ("crafting world", "RERL", ...).
+    pub choice: String,
+    /// The reading this variant takes.
+    pub reading: String,
+}
+
+/// A sensitivity sweep: its variants in order.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct VariantList {
+    /// The list file.
+    pub path: PathBuf,
+    /// The variants.
+    pub variants: Vec<Variant>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Raw {
+    variants: Vec<Variant>,
+}
+
+impl VariantList {
+    /// Reads a list file; an unknown key, a missing one or a spec named twice is an error
+    /// naming the file.
+    pub fn read(path: &Path) -> Result<VariantList> {
+        let text = std::fs::read_to_string(path).map_err(ExperimentError::io(path))?;
+        VariantList::parse(&text, path)
+    }
+
+    /// Parses the text of the list file `path`.
+    pub fn parse(text: &str, path: &Path) -> Result<VariantList> {
+        let spec_error = |key: Option<String>, message: String| ExperimentError::Spec {
+            file: path.to_path_buf(),
+            key,
+            message,
+        };
+        let raw: Raw = toml::from_str(text).map_err(|e| spec_error(None, e.message().trim().to_string()))?;
+        for (i, v) in raw.variants.iter().enumerate() {
+            if raw.variants[..i].iter().any(|w| w.spec == v.spec) {
+                return Err(spec_error(
+                    Some("variants.spec".into()),
+                    format!("{} is listed twice", v.spec.display()),
+                ));
+            }
+        }
+        Ok(VariantList {
+            path: path.to_path_buf(),
+            variants: raw.variants,
+        })
+    }
+
+    /// The spec files, resolved against the list's folder.
+    pub fn specs(&self) -> Vec<PathBuf> {
+        let dir = self.path.parent().unwrap_or_else(|| Path::new(""));
+        self.variants.iter().map(|v| dir.join(&v.spec)).collect()
+    }
+}

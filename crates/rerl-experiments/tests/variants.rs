@@ -1,0 +1,91 @@
+//! The sensitivity sweep's variant specs (`experiments/sensitivity.toml`): each one parses,
+//! expands, records into its own folder, and differs from its figure's `paper.toml` in exactly
+//! one choice (besides its name, title, figures folder, and running only the tasks or models the
+//! choice bears on).
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+use rerl_experiments::variants::VariantList;
+use rerl_experiments::{expand, SpecFile};
+use toml::Value;
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// The spec as leaf paths: models keyed by their `model`, lists of strings as sets; `name`,
+/// `title` and `figures` left out.
+fn leaves(value: &Value, path: String, out: &mut BTreeMap<String, Value>) {
+    match value {
+        Value::Table(t) => {
+            for (k, v) in t {
+                if path.is_empty() && ["name", "title", "figures"].contains(&k.as_str()) {
+                    continue;
+                }
+                leaves(v, format!("{path}.{k}"), out);
+            }
+        }
+        Value::Array(items) if items.iter().all(Value::is_table) => {
+            for item in items {
+                let model = item.get("model").and_then(Value::as_str).unwrap_or("?");
+                leaves(item, format!("{path}[{model}]"), out);
+            }
+        }
+        other => {
+            out.insert(path, other.clone());
+        }
+    }
+}
+
+fn flat(path: &Path) -> BTreeMap<String, Value> {
+    let value: Value = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let mut out = BTreeMap::new();
+    leaves(&value, String::new(), &mut out);
+    out
+}
+
+fn strings(v: &Value) -> BTreeSet<String> {
+    v.as_array()
+        .map(|a| a.iter().filter_map(|s| s.as_str().map(str::to_string)).collect())
+        .unwrap_or_default()
+}
+
+#[test]
+fn every_variant_differs_from_its_paper_spec_in_one_choice() {
+    let list = VariantList::read(&repo().join("experiments/sensitivity.toml")).unwrap();
+    assert!(list.variants.len() >= 18, "{} variants", list.variants.len());
+    let mut folders = BTreeSet::new();
+    for path in list.specs() {
+        let shown = path.display().to_string();
+        let spec = SpecFile::read(&path).unwrap_or_else(|e| panic!("{e}"));
+        let stem = path.file_stem().unwrap().to_str().unwrap();
+        let figure = path.parent().unwrap().file_name().unwrap().to_str().unwrap();
+        assert_eq!(spec.spec.name, stem, "{shown}");
+        assert_eq!(spec.spec.figure, figure, "{shown}");
+        assert!(folders.insert((figure.to_string(), stem.to_string())), "{shown}");
+        assert!(!expand(&spec.spec).unwrap().is_empty(), "{shown}: no cells");
+        let paper = flat(&path.with_file_name("paper.toml"));
+        let variant = flat(&path);
+        let mut changed = Vec::new();
+        for (key, value) in &variant {
+            let before = paper
+                .get(key)
+                .unwrap_or_else(|| panic!("{shown}: {key} is not in paper.toml"));
+            if key.ends_with(".tasks") {
+                assert!(strings(value).is_subset(&strings(before)), "{shown}: tasks");
+            } else if value != before {
+                changed.push(key.clone());
+            }
+        }
+        assert_eq!(changed.len(), 1, "{shown}: changes {changed:?}");
+        // Models left out are whole models: every key of a model present is present.
+        for key in paper.keys().filter(|k| !variant.contains_key(*k)) {
+            let model = key.split(']').next().unwrap();
+            assert!(
+                !variant.keys().any(|k| k.starts_with(model) && k.contains(']')),
+                "{shown}: {key} left out of a model it keeps"
+            );
+        }
+    }
+}
