@@ -13,7 +13,9 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rerl_baselines::{ClonedPolicy, CloningConfig};
 use rerl_envs::overcooked::human::load_trials;
-use rerl_envs::overcooked::{rollout, GreedyAgent, Layout, NoisyGreedyAgent, RandomAgent, RolloutConfig};
+use rerl_envs::overcooked::{
+    rollout, GreedyAgent, Layout, NoisyGreedyAgent, RandomAgent, Rollout, RolloutConfig,
+};
 use rerl_envs::{Overcooked, Policy};
 use rerl_reward::Labelled;
 use serde::{Deserialize, Serialize};
@@ -37,6 +39,45 @@ const CRAMPED_ROOM: [&str; 4] = ["XXPXX", "O  2O", "X1  X", "XDXSX"];
 
 fn default_trials() -> PathBuf {
     PathBuf::from("experiments/data/overcooked")
+}
+
+/// Which string of a rollout is its trajectory: a choice the paper leaves open (its examples,
+/// `OPOPOPDPS`, end at the serve).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RolloutTrajectory {
+    /// Every event of the `steps`-timestep window the label is about.
+    #[default]
+    Window,
+    /// Cut at the first serve: a positive's string ends at its first `S`; a negative keeps its
+    /// window.
+    ToFirstServe,
+    /// The whole episode of `episode_steps` timesteps; the label stays "served within `steps`".
+    Episode,
+}
+
+/// Who demonstrates in figure 5's rollouts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Demonstrator {
+    /// The policy cloned from the human trials, when they are imported and it serves in time
+    /// often enough (`min_serve_rate`); else the noisy greedy ladder stands in.
+    #[default]
+    Cloned,
+    /// The noisy greedy pair with the `demonstrator_epsilon` ladder, whatever is imported.
+    GreedyLadder,
+}
+
+fn default_episode_steps() -> u32 {
+    400
+}
+
+fn is_default<T: Default + PartialEq>(value: &T) -> bool {
+    *value == T::default()
+}
+
+fn is_default_episode(steps: &u32) -> bool {
+    *steps == default_episode_steps()
 }
 
 fn default_min_serve_rate() -> f64 {
@@ -79,6 +120,16 @@ pub struct OvercookedSpec {
     /// The smallest share of served-in-time rollouts for which the cloned policy is used.
     #[serde(default = "default_min_serve_rate")]
     pub min_serve_rate: f64,
+    /// Which string of a rollout is its trajectory (default: the labelled window).
+    #[serde(default)]
+    pub trajectories: RolloutTrajectory,
+    /// Timesteps of a whole episode, with `trajectories = "episode"` (default 400, the
+    /// Overcooked-AI horizon).
+    #[serde(default = "default_episode_steps")]
+    pub episode_steps: u32,
+    /// Who demonstrates (default: the cloned policy, see [`Demonstrator`]).
+    #[serde(default)]
+    pub demonstrator: Demonstrator,
     /// The second experiment, on windows of the human trials themselves (absent: not run).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub human: Option<human::HumanSpec>,
@@ -110,6 +161,16 @@ pub struct RolloutData {
     pub trials: PathBuf,
     /// The cloned policy's smallest serve rate.
     pub min_serve_rate: f64,
+    /// Which string of a rollout is its trajectory (left out of cells at its default, so that
+    /// recorded cell hashes stay).
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub trajectories: RolloutTrajectory,
+    /// Timesteps of a whole episode (only with [`RolloutTrajectory::Episode`]).
+    #[serde(default = "default_episode_steps", skip_serializing_if = "is_default_episode")]
+    pub episode_steps: u32,
+    /// Who demonstrates.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub demonstrator: Demonstrator,
     /// The data set's seed.
     pub seed: u64,
 }
@@ -134,6 +195,15 @@ impl OvercookedSpec {
         non_empty("counts", &self.counts)?;
         positive("runs", self.runs)?;
         positive("steps", self.steps as usize)?;
+        if self.trajectories == RolloutTrajectory::Episode && self.episode_steps < self.steps {
+            return Err((
+                "episode_steps".into(),
+                format!(
+                    "{} is shorter than the labelled window (steps = {})",
+                    self.episode_steps, self.steps
+                ),
+            ));
+        }
         if let Some(h) = &self.human {
             positive("human.window", h.window as usize)?;
         }
@@ -153,6 +223,13 @@ impl OvercookedSpec {
             cloning_epochs: self.cloning_epochs,
             trials: self.trials.clone(),
             min_serve_rate: self.min_serve_rate,
+            trajectories: self.trajectories,
+            episode_steps: if self.trajectories == RolloutTrajectory::Episode {
+                self.episode_steps
+            } else {
+                default_episode_steps()
+            },
+            demonstrator: self.demonstrator,
             seed: derive_seed(figure_seed, &format!("{figure}/data")),
         };
         let mut cells = Vec::new();
@@ -236,13 +313,19 @@ fn rollouts(
     env: &Overcooked,
     make: &dyn Fn(usize) -> [Box<dyn Policy>; 2],
     count: usize,
-    steps: u32,
-    seed: u64,
+    data: &RolloutData,
     tag: &str,
 ) -> Vec<Labelled> {
-    let config = RolloutConfig {
-        steps,
-        ..RolloutConfig::default()
+    let config = match data.trajectories {
+        RolloutTrajectory::Window | RolloutTrajectory::ToFirstServe => RolloutConfig {
+            steps: data.steps,
+            ..RolloutConfig::default()
+        },
+        RolloutTrajectory::Episode => RolloutConfig {
+            steps: data.episode_steps,
+            label_horizon: data.steps,
+            ..RolloutConfig::default()
+        },
     };
     (0..count)
         .map(|i| {
@@ -251,11 +334,22 @@ fn rollouts(
                 env,
                 [a.as_mut(), b.as_mut()],
                 &config,
-                derive_seed(seed, &format!("{tag}{i}")),
+                derive_seed(data.seed, &format!("{tag}{i}")),
             );
-            Labelled::new(out.string(false), out.label)
+            Labelled::new(trajectory_of(&out, data.trajectories), out.label)
         })
         .collect()
+}
+
+/// The trajectory string of a rollout under `rule`.
+fn trajectory_of(out: &Rollout, rule: RolloutTrajectory) -> String {
+    let mut string = out.string(false);
+    if rule == RolloutTrajectory::ToFirstServe && out.label {
+        if let Some(at) = string.find('S') {
+            string.truncate(at + 1);
+        }
+    }
+    string
 }
 
 /// The data set of figure 5: training pool, in-distribution test set, out-of-distribution set.
@@ -307,14 +401,16 @@ fn data_set(config: &RolloutData, context: &RunContext) -> Result<DataSet> {
     let seed = config.seed;
     let env = Overcooked::new(layout(&config.layout)?);
     let eps = (config.demonstrator_epsilon[0], config.demonstrator_epsilon[1]);
-    let cloned = cloned_policy(config, context, &env, derive_seed(seed, "cloning"))?;
+    let cloned = match config.demonstrator {
+        Demonstrator::Cloned => cloned_policy(config, context, &env, derive_seed(seed, "cloning"))?,
+        Demonstrator::GreedyLadder => None,
+    };
     let cloned_pool = cloned.as_ref().map(|policy| {
         rollouts(
             &env,
             &|_| [Box::new(policy.clone()), Box::new(policy.clone())],
             config.demonstrator_rollouts,
-            config.steps,
-            seed,
+            config,
             "demonstrator",
         )
     });
@@ -339,6 +435,9 @@ fn data_set(config: &RolloutData, context: &RunContext) -> Result<DataSet> {
                     served(pool),
                     pool.len()
                 ),
+                None if config.demonstrator == Demonstrator::GreedyLadder => {
+                    "the spec asks for it (`demonstrator = \"greedy_ladder\"`)".into()
+                }
                 None => "the human trials are not imported (`cargo xtask data overcooked`)".into(),
             };
             let pool = rollouts(
@@ -351,8 +450,7 @@ fn data_set(config: &RolloutData, context: &RunContext) -> Result<DataSet> {
                     ]
                 },
                 config.demonstrator_rollouts,
-                config.steps,
-                seed,
+                config,
                 "demonstrator",
             );
             let note = format!(
@@ -370,8 +468,7 @@ fn data_set(config: &RolloutData, context: &RunContext) -> Result<DataSet> {
         &env,
         &|_| [Box::new(RandomAgent), Box::new(RandomAgent)],
         config.random_rollouts,
-        config.steps,
-        seed,
+        config,
         "random",
     ));
     let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, "split"));
@@ -387,8 +484,7 @@ fn data_set(config: &RolloutData, context: &RunContext) -> Result<DataSet> {
             ]
         },
         config.heuristic_rollouts,
-        config.steps,
-        seed,
+        config,
         "heuristic",
     );
     Ok(DataSet {
@@ -596,4 +692,94 @@ pub fn render(
     let md = document(title, &about, &sections);
     write_markdown(base, &md, &mut written)?;
     Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn data(trajectories: RolloutTrajectory) -> RolloutData {
+        RolloutData {
+            layout: "cramped_room".into(),
+            steps: 50,
+            demonstrator_rollouts: 0,
+            random_rollouts: 0,
+            demonstrator_epsilon: [0.1, 0.7],
+            heuristic_rollouts: 0,
+            heuristic_epsilon: [0.0, 0.9],
+            cloning_epochs: 0,
+            trials: default_trials(),
+            min_serve_rate: default_min_serve_rate(),
+            trajectories,
+            episode_steps: if trajectories == RolloutTrajectory::Episode {
+                200
+            } else {
+                default_episode_steps()
+            },
+            demonstrator: Demonstrator::GreedyLadder,
+            seed: 7,
+        }
+    }
+
+    #[test]
+    fn trajectory_rules_cut_the_same_rollouts() {
+        let env = Overcooked::new(layout("cramped_room").unwrap());
+        let pool = |rule| {
+            rollouts(
+                &env,
+                &|i| {
+                    let e = ladder((0.0, 0.5), i);
+                    [
+                        Box::new(NoisyGreedyAgent::new(e)),
+                        Box::new(NoisyGreedyAgent::new(e)),
+                    ]
+                },
+                20,
+                &data(rule),
+                "demonstrator",
+            )
+        };
+        let window = pool(RolloutTrajectory::Window);
+        let cut = pool(RolloutTrajectory::ToFirstServe);
+        let episode = pool(RolloutTrajectory::Episode);
+        assert!(window.iter().any(|l| l.label) && window.iter().any(|l| !l.label));
+        let mut longer = 0;
+        for ((w, c), e) in window.iter().zip(&cut).zip(&episode) {
+            // Same seeds, same first 50 timesteps, same labels.
+            assert_eq!((w.label, c.label, e.label), (w.label, w.label, w.label));
+            assert!(
+                e.trajectory.starts_with(&w.trajectory),
+                "{} / {}",
+                w.trajectory,
+                e.trajectory
+            );
+            assert!(w.trajectory.starts_with(&c.trajectory));
+            if w.label {
+                assert!(
+                    c.trajectory.ends_with('S') && c.trajectory.matches('S').count() == 1,
+                    "{}",
+                    c.trajectory
+                );
+            } else {
+                assert_eq!(c.trajectory, w.trajectory);
+            }
+            longer += usize::from(e.trajectory.len() > w.trajectory.len());
+        }
+        assert!(longer > 0, "no episode went on past its window");
+    }
+
+    #[test]
+    fn defaults_stay_out_of_the_cell() {
+        let mut d = data(RolloutTrajectory::Window);
+        d.demonstrator = Demonstrator::Cloned;
+        let json = serde_json::to_value(d).unwrap();
+        assert!(json.get("trajectories").is_none() && json.get("episode_steps").is_none());
+        assert!(json.get("demonstrator").is_none());
+        let mut d = data(RolloutTrajectory::Episode);
+        d.demonstrator = Demonstrator::Cloned;
+        let json = serde_json::to_value(d).unwrap();
+        assert_eq!(json["trajectories"], "episode");
+        assert_eq!(json["episode_steps"], 200);
+        assert!(json.get("demonstrator").is_none());
+    }
 }
