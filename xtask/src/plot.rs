@@ -54,6 +54,12 @@ impl Args {
 /// Runs `cargo xtask plot`.
 pub fn run(args: Args) -> Result<()> {
     let (figure, dir) = args.figure_and_dir()?;
+    if figure == Some(Target::Sensitivity) {
+        for path in reproduce::sensitivity_report(dir.as_deref())? {
+            println!("{}", path.display());
+        }
+        return Ok(());
+    }
     for path in reproduce::spec_paths(figure, args.spec.as_deref(), args.scale) {
         let spec = reproduce::read_spec(&path);
         let (default_dir, default_figures) = reproduce::locations(&spec, None);

@@ -163,6 +163,36 @@ fn sensitivity_specs() -> Vec<PathBuf> {
     }
 }
 
+/// Redraws the figure of every variant that has records and writes docs/SENSITIVITY.md with
+/// its summary figure (records from `root`, default experiments/records); returns the paths.
+pub fn sensitivity_report(root: Option<&Path>) -> Result<Vec<PathBuf>> {
+    let list = rerl_experiments::variants::VariantList::read(&sensitivity_list())?;
+    let default_root = repo_root().join("experiments/records");
+    let root = root.unwrap_or(&default_root);
+    let mut written = Vec::new();
+    for path in list.specs() {
+        let spec = read_spec(&path);
+        let dir = spec.spec.records_dir(root);
+        let records = if dir.exists() {
+            rerl_experiments::current_records(&spec.spec, rerl_experiments::store::load_records(&dir)?)?
+        } else {
+            Vec::new()
+        };
+        if records.is_empty() {
+            continue;
+        }
+        let (_, figures) = locations(&spec, (root != default_root).then_some(root));
+        written.extend(rerl_experiments::render(&spec.spec, &records, &figures)?);
+    }
+    let report = if root == default_root {
+        repo_root().join("docs/SENSITIVITY.md")
+    } else {
+        root.join("SENSITIVITY.md")
+    };
+    written.extend(rerl_experiments::sensitivity::report(&list, root, &report)?);
+    Ok(written)
+}
+
 /// Where a spec's records and figures go: with `out`, `out/<figure>/<name>` for both; else the
 /// committed records folder and the spec's `figures` folder (default: the records folder).
 pub fn locations(spec: &SpecFile, out: Option<&Path>) -> (PathBuf, PathBuf) {
@@ -235,6 +265,11 @@ pub fn reproduce(args: &Args) -> Result<Vec<rerl_experiments::Outcome>> {
         })
         .with_context(|| format!("running {}", path.display()))?;
         outcomes.push(outcome);
+    }
+    if args.target == Some(Target::Sensitivity) && args.shard.is_none() {
+        for path in sensitivity_report(args.out.as_deref())? {
+            println!("  wrote {}", path.display());
+        }
     }
     Ok(outcomes)
 }

@@ -520,6 +520,81 @@ pub fn lines(base: &Path, layout: &Layout<'_>, panels: &[LinePanel]) -> Result<V
     draw_files(base, layout, panels)
 }
 
+/// Colours of [`verdict_grid`]'s cells, by value: holds, partly, does not, anything else.
+const VERDICT_COLOURS: [RGBColor; 4] = [
+    RGBColor(76, 175, 80),
+    RGBColor(255, 179, 0),
+    RGBColor(229, 57, 53),
+    RGBColor(210, 210, 210),
+];
+
+/// A grid of coloured cells, `cells[row][column]` (0 green, 1 amber, 2 red, else grey), with the
+/// row labels on the left and the column labels slanted above, to `base.png` and `base.svg`.
+pub fn verdict_grid(
+    base: &Path,
+    title: &str,
+    rows: &[String],
+    columns: &[String],
+    cells: &[Vec<u8>],
+) -> Result<Vec<PathBuf>> {
+    register_fonts()?;
+    let (cell, left, top) = (34u32, 150u32, 190u32);
+    let size = (
+        (left + cell * columns.len() as u32 + 40).max(640),
+        top + cell * rows.len() as u32 + 20,
+    );
+    fn draw<DB: DrawingBackend>(
+        root: &DrawingArea<DB, Shift>,
+        title: &str,
+        rows: &[String],
+        columns: &[String],
+        cells: &[Vec<u8>],
+        (cell, left, top): (u32, u32, u32),
+    ) -> Result<()> {
+        root.fill(&WHITE).map_err(plot_err)?;
+        root.draw(&Text::new(title.to_string(), (10, 10), (FONT, 15).into_font()))
+            .map_err(plot_err)?;
+        let (cell, left, top) = (cell as i32, left as i32, top as i32);
+        for (j, name) in columns.iter().enumerate() {
+            let x = left + cell * j as i32 + cell / 2;
+            let style = TextStyle::from((FONT, 12).into_font()).transform(FontTransform::Rotate270);
+            root.draw(&Text::new(name.clone(), (x - 6, top - 6), style))
+                .map_err(plot_err)?;
+        }
+        for (i, name) in rows.iter().enumerate() {
+            let y = top + cell * i as i32;
+            root.draw(&Text::new(
+                name.clone(),
+                (10, y + cell / 3),
+                (FONT, 13).into_font(),
+            ))
+            .map_err(plot_err)?;
+            for (j, &v) in cells.get(i).map_or(&[][..], Vec::as_slice).iter().enumerate() {
+                let x = left + cell * j as i32;
+                let colour = VERDICT_COLOURS[(v as usize).min(3)];
+                root.draw(&Rectangle::new(
+                    [(x + 1, y + 1), (x + cell - 1, y + cell - 1)],
+                    colour.filled(),
+                ))
+                .map_err(plot_err)?;
+            }
+        }
+        Ok(())
+    }
+    let png = base.with_extension("png");
+    let svg = base.with_extension("svg");
+    let dims = (cell, left, top);
+    {
+        let root = BitMapBackend::new(&png, size).into_drawing_area();
+        draw(&root, title, rows, columns, cells, dims).and_then(|()| root.present().map_err(plot_err))?;
+    }
+    {
+        let root = SVGBackend::new(&svg, size).into_drawing_area();
+        draw(&root, title, rows, columns, cells, dims).and_then(|()| root.present().map_err(plot_err))?;
+    }
+    Ok(vec![png, svg])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

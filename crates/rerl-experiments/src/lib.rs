@@ -65,6 +65,7 @@ pub mod protocol;
 pub mod registry;
 pub mod runner;
 pub mod seed;
+pub mod sensitivity;
 pub mod spec;
 pub mod store;
 pub mod variants;

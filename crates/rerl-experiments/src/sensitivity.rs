@@ -1,0 +1,454 @@
+//! The sensitivity report: the paper's claims under every reading of `experiments/sensitivity.toml`.
+//!
+//! Each claim is measured from the records of the paper spec and of every variant of its
+//! figure. A variant that runs only some models (say RERL with K = 3) borrows the other models'
+//! numbers from the paper records of the same cells (same keys, same seeds); a variant that runs
+//! only some tasks is judged on those. A verdict follows a rule stated once per claim from the
+//! claim's own words (see [`Claim::rule`]); the claims are about RERL against the LSTM
+//! baselines, and a line per claim adds RERL against the DFA learners where they ran.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+use crate::aggregate::{format_ci, summarise, Table};
+use crate::chart;
+use crate::figure::current_records;
+use crate::protocol::grid::BarsMetrics;
+use crate::protocol::overcooked::OvercookedMetrics;
+use crate::protocol::CellSpec;
+use crate::spec::{Spec, SpecFile};
+use crate::store::load_records;
+use crate::variants::VariantList;
+use crate::Result;
+
+/// The LSTM baselines the claims name.
+const LSTMS: [&str; 2] = ["LSTM-LM", "LSTM-CLS"];
+/// The DFA learners of the added line.
+const AUTOMATA: [&str; 2] = ["RPNI", "EDSM"];
+
+/// How a claim fares under one reading.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// The claim holds, by its rule.
+    Holds,
+    /// It holds in part.
+    Partly,
+    /// It does not hold.
+    DoesNot,
+    /// The reading's records are not there yet.
+    NotRun,
+}
+
+impl Verdict {
+    /// The word in tables.
+    pub fn word(self) -> &'static str {
+        match self {
+            Verdict::Holds => "holds",
+            Verdict::Partly => "partly",
+            Verdict::DoesNot => "does not",
+            Verdict::NotRun => "not run",
+        }
+    }
+
+    /// `won` of `of` against the thresholds `holds` (more than) and `partly` (at least).
+    fn of_share(won: usize, of: usize, holds: f64, partly: f64) -> Verdict {
+        if of == 0 {
+            return Verdict::NotRun;
+        }
+        let share = won as f64 / of as f64;
+        if share > holds || (holds >= 1.0 && won == of) {
+            Verdict::Holds
+        } else if share >= partly {
+            Verdict::Partly
+        } else {
+            Verdict::DoesNot
+        }
+    }
+}
+
+/// A claim of the paper, measured on one figure (and one world of it).
+#[derive(Debug, Clone)]
+pub struct Claim {
+    /// The figure whose records measure it.
+    pub figure: &'static str,
+    /// The world its tasks come from (`None`: figure 5's Overcooked).
+    pub world: Option<&'static str>,
+    /// The paper's words.
+    pub quote: &'static str,
+}
+
+/// The claims the sweep measures.
+pub const CLAIMS: [Claim; 4] = [
+    Claim {
+        figure: "fig2",
+        world: Some("crafting"),
+        quote: "RERL outperforms baseline models in most tasks. (Figure 2, crafting world)",
+    },
+    Claim {
+        figure: "fig2",
+        world: Some("collection"),
+        quote: "RERL outperforms baseline models in most tasks. (Figure 2, object collection)",
+    },
+    Claim {
+        figure: "fig7",
+        world: Some("crafting"),
+        quote: "Figure 7 shows that even though the performance of all the methods drop, RERL \
+                outperforms all the baseline models. (Figure 7, non-structured crafting tasks)",
+    },
+    Claim {
+        figure: "fig5",
+        world: None,
+        quote: "RERL outperforms LSTM models at all numbers of demonstration. (Figure 5, Overcooked)",
+    },
+];
+
+impl Claim {
+    /// The rule, stated once.
+    pub fn rule(&self) -> &'static str {
+        match self.world {
+            Some(_) => {
+                "A (task, 2N) pair counts for RERL when its mean AP is above both LSTMs'. \
+                 Holds: RERL is best in more than half of the pairs; partly: in at least a third; \
+                 does not: below a third."
+            }
+            None => {
+                "A demonstration count counts for RERL when its mean AP is above both LSTMs'. \
+                 Holds: at every count; partly: at more than half of them; does not: otherwise."
+            }
+        }
+    }
+
+    fn verdict(&self, won: usize, of: usize) -> Verdict {
+        match self.world {
+            Some(_) => Verdict::of_share(won, of, 0.5, 1.0 / 3.0),
+            None => Verdict::of_share(won, of, 1.0, 0.5 + f64::EPSILON),
+        }
+    }
+
+    fn title(&self) -> String {
+        match self.world {
+            Some(w) => format!("{} {w}", self.figure),
+            None => self.figure.to_string(),
+        }
+    }
+}
+
+/// APs by (group, model): group = (task, 2N) for the grid figures, (count) for figure 5.
+type Aps = BTreeMap<(String, String), Vec<f64>>;
+
+/// The APs of `records` (already the current cells of their spec) in `world`.
+fn aps(records: &[crate::store::Record], world: Option<&str>) -> Result<Aps> {
+    let mut out = Aps::new();
+    for r in records {
+        match (&r.params, world) {
+            (CellSpec::Bars(c), Some(w)) if c.world == w => {
+                let m: BarsMetrics = r.metrics_as()?;
+                out.entry((format!("{} 2N={}", c.task, 2 * c.n), c.model.name().to_string()))
+                    .or_default()
+                    .extend(&m.ap);
+            }
+            (CellSpec::OvercookedRollouts(c), None) => {
+                let m: OvercookedMetrics = r.metrics_as()?;
+                out.entry((
+                    format!("{:>4} demonstrations", c.count),
+                    c.model.name().to_string(),
+                ))
+                .or_default()
+                .push(m.ap);
+            }
+            _ => {}
+        }
+    }
+    Ok(out)
+}
+
+/// The variant's APs, with the models it does not run taken from the paper's for the groups
+/// it has.
+fn merged(paper: &Aps, variant: &Aps) -> Aps {
+    let groups: BTreeSet<&String> = variant.keys().map(|(g, _)| g).collect();
+    let models: BTreeSet<&String> = variant.keys().map(|(_, m)| m).collect();
+    let mut out = variant.clone();
+    for ((g, m), v) in paper {
+        if groups.contains(g) && !models.contains(m) {
+            out.insert((g.clone(), m.clone()), v.clone());
+        }
+    }
+    out
+}
+
+/// One row of a claim's table.
+struct Row {
+    reading: String,
+    verdict: Verdict,
+    cells: Vec<String>,
+}
+
+fn mean(aps: &Aps, group: &str, model: &str) -> Option<f64> {
+    let ci = summarise(aps.get(&(group.to_string(), model.to_string()))?);
+    ci.mean.is_finite().then_some(ci.mean)
+}
+
+/// Groups where RERL beats every model of `rivals` present, and how many groups have them all.
+fn wins(aps: &Aps, rivals: &[&str]) -> (usize, usize) {
+    let groups: BTreeSet<&String> = aps.keys().map(|(g, _)| g).collect();
+    let (mut won, mut of) = (0, 0);
+    for g in groups {
+        let Some(rerl) = mean(aps, g, "RERL") else {
+            continue;
+        };
+        let others: Vec<f64> = rivals.iter().filter_map(|m| mean(aps, g, m)).collect();
+        if others.len() < rivals.len() {
+            continue;
+        }
+        of += 1;
+        won += usize::from(others.iter().all(|&o| rerl > o));
+    }
+    (won, of)
+}
+
+fn row(claim: &Claim, reading: &str, aps: Option<&Aps>) -> Row {
+    let Some(aps) = aps else {
+        return Row {
+            reading: reading.to_string(),
+            verdict: Verdict::NotRun,
+            cells: vec!["–".into(); 7],
+        };
+    };
+    let pooled = |model: &str| {
+        let all: Vec<f64> = aps
+            .iter()
+            .filter(|((_, m), _)| m == model)
+            .flat_map(|(_, v)| v.iter().copied())
+            .collect();
+        let ci = summarise(&all);
+        if ci.n == 0 {
+            "–".to_string()
+        } else {
+            format!("{} (n {})", format_ci(&ci), ci.n)
+        }
+    };
+    let (won, of) = wins(aps, &LSTMS);
+    let verdict = claim.verdict(won, of);
+    let (auto_won, auto_of) = wins(aps, &AUTOMATA);
+    let mut cells: Vec<String> = ["RERL", "LSTM-LM", "LSTM-CLS", "RPNI", "EDSM"]
+        .iter()
+        .map(|m| pooled(m))
+        .collect();
+    cells.push(format!("{won}/{of}"));
+    cells.push(if auto_of == 0 {
+        "–".into()
+    } else {
+        format!("{auto_won}/{auto_of}")
+    });
+    Row {
+        reading: reading.to_string(),
+        verdict,
+        cells,
+    }
+}
+
+/// The records of `spec` under `root`, or `None` when it has none yet.
+fn records_of(spec: &Spec, root: &Path) -> Result<Option<Vec<crate::store::Record>>> {
+    let dir = spec.records_dir(root);
+    if !dir.exists() {
+        return Ok(None);
+    }
+    let records = current_records(spec, load_records(&dir)?)?;
+    Ok((!records.is_empty()).then_some(records))
+}
+
+/// Writes `report.with_extension("md")` and the summary figure `sensitivity/summary.{png,svg}`
+/// beside it from the records under `records_root`; returns the paths written.
+pub fn report(list: &VariantList, records_root: &Path, report: &Path) -> Result<Vec<PathBuf>> {
+    let specs: Vec<SpecFile> = list
+        .specs()
+        .iter()
+        .map(|p| SpecFile::read(p))
+        .collect::<Result<_>>()?;
+    let mut readings: Vec<String> = vec!["paper".into()];
+    for s in &specs {
+        let name = format!("{}/{}", s.spec.figure, s.spec.name);
+        readings.push(name);
+    }
+    let mut text = String::from(
+        "# Sensitivity: which readings of the paper reproduce which of its claims\n\n\
+         Generated by `cargo xtask plot sensitivity` from the records (`cargo xtask reproduce \
+         sensitivity` runs the variants of `experiments/sensitivity.toml`). Each reading differs \
+         from the paper spec of its figure in one choice; a variant that runs only RERL takes \
+         the other models from the paper records of the same cells. Numbers: mean AP ± 95% \
+         interval half-width (n = runs x test environments pooled over the claim's tasks and \
+         N); \"best\" counts the groups where RERL's mean AP is above both LSTMs'; the last \
+         column the same against RPNI and EDSM.\n",
+    );
+    let mut grid: Vec<Vec<Verdict>> = Vec::new();
+    let mut columns: Vec<String> = vec!["paper".into()];
+    for s in &specs {
+        if !columns.contains(&s.spec.name) {
+            columns.push(s.spec.name.clone());
+        }
+    }
+    for claim in &CLAIMS {
+        let paper_path = list
+            .path
+            .parent()
+            .unwrap_or_else(|| Path::new(""))
+            .join(claim.figure)
+            .join("paper.toml");
+        let paper = SpecFile::read(&paper_path)?;
+        let paper_aps = records_of(&paper.spec, records_root)?
+            .map(|r| aps(&r, claim.world))
+            .transpose()?;
+        let mut table = Table::new([
+            "reading",
+            "RERL",
+            "LSTM-LM",
+            "LSTM-CLS",
+            "RPNI",
+            "EDSM",
+            "RERL best",
+            "vs DFA learners",
+            "verdict",
+        ]);
+        let mut verdicts = vec![Verdict::NotRun; columns.len()];
+        let mut rows = vec![row(claim, "paper (our reading)", paper_aps.as_ref())];
+        verdicts[0] = rows[0].verdict;
+        for (s, path) in specs.iter().zip(list.specs()) {
+            if s.spec.figure != claim.figure {
+                continue;
+            }
+            let variant = records_of(&s.spec, records_root)?
+                .map(|r| aps(&r, claim.world))
+                .transpose()?;
+            // A variant of other tasks only does not bear on this claim.
+            if variant.as_ref().is_some_and(BTreeMap::is_empty) {
+                continue;
+            }
+            if variant.is_none() && !bears_on(&s.spec, claim) {
+                continue;
+            }
+            let aps = variant.map(|v| paper_aps.as_ref().map_or_else(|| v.clone(), |p| merged(p, &v)));
+            let name = path
+                .file_stem()
+                .and_then(|x| x.to_str())
+                .unwrap_or("?")
+                .to_string();
+            let r = row(claim, &name, aps.as_ref());
+            if let Some(i) = columns.iter().position(|c| *c == name) {
+                verdicts[i] = r.verdict;
+            }
+            rows.push(r);
+        }
+        for r in &rows {
+            table.row(
+                [r.reading.clone()]
+                    .into_iter()
+                    .chain(r.cells.iter().cloned())
+                    .chain([r.verdict.word().to_string()]),
+            );
+        }
+        let run: Vec<Verdict> = rows
+            .iter()
+            .map(|r| r.verdict)
+            .filter(|v| *v != Verdict::NotRun)
+            .collect();
+        let pending = rows.len() - run.len();
+        let conclusion = if run.len() < rows.len() {
+            format!(
+                "**Pending**: {pending} of {} readings have no records yet; no conclusion is drawn.",
+                rows.len()
+            )
+        } else if run.iter().all(|v| *v == Verdict::Holds) {
+            "**Robust**: the claim holds under every reading measured.".to_string()
+        } else if run.contains(&Verdict::Holds) {
+            "**Fragile**: the claim holds only under the readings marked holds.".to_string()
+        } else {
+            "**Not reproduced**: the claim holds under none of the readings measured.".to_string()
+        };
+        text.push_str(&format!(
+            "\n## {}\n\n> {}\n\nRule: {}\n\n{}\n{conclusion}\n",
+            claim.title(),
+            claim.quote,
+            claim.rule(),
+            table.to_markdown()
+        ));
+        grid.push(verdicts);
+    }
+    let dir = report
+        .parent()
+        .unwrap_or_else(|| Path::new("."))
+        .join("sensitivity");
+    std::fs::create_dir_all(&dir).map_err(crate::ExperimentError::io(&dir))?;
+    let summary = dir.join("summary");
+    let rows: Vec<String> = CLAIMS.iter().map(Claim::title).collect();
+    let cells: Vec<Vec<u8>> = grid
+        .iter()
+        .map(|r| r.iter().map(|v| *v as u8).collect())
+        .collect();
+    let mut written = chart::verdict_grid(
+        &summary,
+        "Claims x readings (green holds, amber partly, red does not, grey not run or not affected)",
+        &rows,
+        &columns,
+        &cells,
+    )?;
+    text.push_str("\n## Summary\n\n![claims x readings](sensitivity/summary.png)\n");
+    let md = report.with_extension("md");
+    std::fs::write(&md, text).map_err(crate::ExperimentError::io(&md))?;
+    written.push(md);
+    Ok(written)
+}
+
+/// Whether a variant's cells fall under a claim (its tasks include the claim's world).
+fn bears_on(spec: &Spec, claim: &Claim) -> bool {
+    crate::protocol::expand(spec).is_ok_and(|cells| {
+        cells.iter().any(|c| match (&c.spec, claim.world) {
+            (CellSpec::Bars(f), Some(w)) => f.world == w,
+            (CellSpec::OvercookedRollouts(_), None) => true,
+            _ => false,
+        })
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn verdict_rules() {
+        let grid = &CLAIMS[0];
+        assert_eq!(grid.verdict(8, 15), Verdict::Holds);
+        assert_eq!(grid.verdict(7, 15), Verdict::Partly);
+        assert_eq!(grid.verdict(5, 15), Verdict::Partly);
+        assert_eq!(grid.verdict(4, 15), Verdict::DoesNot);
+        assert_eq!(grid.verdict(0, 0), Verdict::NotRun);
+        let fig5 = &CLAIMS[3];
+        assert_eq!(fig5.verdict(4, 4), Verdict::Holds);
+        assert_eq!(fig5.verdict(3, 4), Verdict::Partly);
+        assert_eq!(fig5.verdict(2, 4), Verdict::DoesNot);
+    }
+
+    #[test]
+    fn wins_and_borrowed_models() {
+        let mut paper = Aps::new();
+        let put = |aps: &mut Aps, g: &str, m: &str, v: f64| {
+            aps.insert((g.to_string(), m.to_string()), vec![v, v]);
+        };
+        for (g, r, lm, cls) in [
+            ("c1", 0.9, 0.1, 0.2),
+            ("c2", 0.1, 0.5, 0.2),
+            ("c3", 0.5, 0.4, 0.6),
+        ] {
+            put(&mut paper, g, "RERL", r);
+            put(&mut paper, g, "LSTM-LM", lm);
+            put(&mut paper, g, "LSTM-CLS", cls);
+        }
+        assert_eq!(wins(&paper, &LSTMS), (1, 3));
+        // A RERL-only variant on c2 and c3 borrows the LSTMs there.
+        let mut variant = Aps::new();
+        put(&mut variant, "c2", "RERL", 0.9);
+        put(&mut variant, "c3", "RERL", 0.9);
+        let both = merged(&paper, &variant);
+        assert_eq!(wins(&both, &LSTMS), (2, 2));
+        assert!(!both.contains_key(&("c1".to_string(), "LSTM-LM".to_string())));
+    }
+}
