@@ -66,69 +66,179 @@ impl Verdict {
     }
 }
 
-/// A claim of the paper, measured on one figure (and one world of it).
+/// What a claim compares, in its figure's records.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Measure {
+    /// Figures 2 and 7: per (task, 2N) of a world, RERL's mean AP above both LSTMs'.
+    Bars(&'static str),
+    /// Figure 5: per demonstration count, RERL's mean AP above both LSTMs'.
+    Overcooked,
+    /// Figure 3: per task, RERL with 1x data at least both LSTMs with 2x.
+    DataEfficiency,
+    /// Figure 4: per task of a world, RERL's mean AP after the last round of queries above the
+    /// first round's by more than the first round's 95% half-width.
+    Interactive(&'static str),
+    /// Figure 6: per number of arms, RERL's mean regret over the last window below every
+    /// baseline's.
+    Bandit,
+}
+
+/// A claim of the paper, measured on one figure.
 #[derive(Debug, Clone)]
 pub struct Claim {
     /// The figure whose records measure it.
     pub figure: &'static str,
-    /// The world its tasks come from (`None`: figure 5's Overcooked).
-    pub world: Option<&'static str>,
+    /// What it compares.
+    pub measure: Measure,
     /// The paper's words.
     pub quote: &'static str,
 }
 
 /// The claims the sweep measures.
-pub const CLAIMS: [Claim; 4] = [
+pub const CLAIMS: [Claim; 7] = [
     Claim {
         figure: "fig2",
-        world: Some("crafting"),
+        measure: Measure::Bars("crafting"),
         quote: "RERL outperforms baseline models in most tasks. (Figure 2, crafting world)",
     },
     Claim {
         figure: "fig2",
-        world: Some("collection"),
+        measure: Measure::Bars("collection"),
         quote: "RERL outperforms baseline models in most tasks. (Figure 2, object collection)",
     },
     Claim {
         figure: "fig7",
-        world: Some("crafting"),
+        measure: Measure::Bars("crafting"),
         quote: "Figure 7 shows that even though the performance of all the methods drop, RERL \
                 outperforms all the baseline models. (Figure 7, non-structured crafting tasks)",
     },
     Claim {
         figure: "fig5",
-        world: None,
+        measure: Measure::Overcooked,
         quote: "RERL outperforms LSTM models at all numbers of demonstration. (Figure 5, Overcooked)",
+    },
+    Claim {
+        figure: "fig3",
+        measure: Measure::DataEfficiency,
+        quote: "In more than half of the tasks, baseline models do not perform better than RERL, \
+                even with a double amount of RERL's training data. (Figure 3)",
+    },
+    Claim {
+        figure: "fig4",
+        measure: Measure::Interactive("crafting"),
+        quote: "For the crafting tasks, the benefit of using interactive learning is salient. \
+                [...] the performance of RERL improves significantly when the trajectories are \
+                proposed and labeled. (Figure 4)",
+    },
+    Claim {
+        figure: "fig6",
+        measure: Measure::Bandit,
+        quote: "RERL learns the fastest and achieves the lowest regret compared to all the \
+                baselines. (Figure 6)",
     },
 ];
 
 impl Claim {
     /// The rule, stated once.
     pub fn rule(&self) -> &'static str {
-        match self.world {
-            Some(_) => {
+        match self.measure {
+            Measure::Bars(_) => {
                 "A (task, 2N) pair counts for RERL when its mean AP is above both LSTMs'. \
                  Holds: RERL is best in more than half of the pairs; partly: in at least a third; \
                  does not: below a third."
             }
-            None => {
+            Measure::Overcooked => {
                 "A demonstration count counts for RERL when its mean AP is above both LSTMs'. \
                  Holds: at every count; partly: at more than half of them; does not: otherwise."
+            }
+            Measure::DataEfficiency => {
+                "A task counts for RERL when its mean AP with 1x data (10 demonstrations) is at \
+                 least both LSTMs' with 2x (20). Holds: in more than half of the tasks; partly: \
+                 in at least a third; does not: below a third."
+            }
+            Measure::Interactive(_) => {
+                "A task counts when RERL's mean AP after the last round of queries is above the \
+                 first round's by more than the first round's 95% half-width. Holds: in more than \
+                 half of the tasks; partly: in at least a third; does not: below a third."
+            }
+            Measure::Bandit => {
+                "A number of arms counts for RERL when its mean regret over the last window is \
+                 below every baseline's. Holds: at every number of arms; partly: at more than \
+                 half of them; does not: otherwise."
             }
         }
     }
 
     fn verdict(&self, won: usize, of: usize) -> Verdict {
-        match self.world {
-            Some(_) => Verdict::of_share(won, of, 0.5, 1.0 / 3.0),
-            None => Verdict::of_share(won, of, 1.0, 0.5 + f64::EPSILON),
+        match self.measure {
+            Measure::Bars(_) | Measure::DataEfficiency | Measure::Interactive(_) => {
+                Verdict::of_share(won, of, 0.5, 1.0 / 3.0)
+            }
+            Measure::Overcooked | Measure::Bandit => Verdict::of_share(won, of, 1.0, 0.5 + f64::EPSILON),
         }
     }
 
     fn title(&self) -> String {
-        match self.world {
-            Some(w) => format!("{} {w}", self.figure),
-            None => self.figure.to_string(),
+        match self.measure {
+            Measure::Bars(w) | Measure::Interactive(w) => format!("{} {w}", self.figure),
+            _ => self.figure.to_string(),
+        }
+    }
+
+    /// The table's columns: keys of [`values`], pooled over the groups.
+    fn columns(&self) -> Vec<String> {
+        let names = |v: &[&str]| v.iter().map(|s| s.to_string()).collect();
+        match self.measure {
+            Measure::Bars(_) => names(&["RERL", "LSTM-LM", "LSTM-CLS", "RPNI", "EDSM"]),
+            Measure::Overcooked => names(&["RERL", "LSTM-LM", "LSTM-CLS"]),
+            Measure::DataEfficiency => names(&["RERL 1x", "LSTM-LM 2x", "LSTM-CLS 2x"]),
+            Measure::Interactive(_) => names(&["RERL first round", "RERL last round"]),
+            Measure::Bandit => names(&[
+                "RERL",
+                "Logistic regression",
+                "Decision tree",
+                "Random forest",
+                "MLP",
+                "Random",
+            ]),
+        }
+    }
+
+    /// Groups that count for RERL, of the groups measured.
+    fn wins(&self, values: &Aps) -> (usize, usize) {
+        match self.measure {
+            Measure::Bars(_) | Measure::Overcooked => wins(values, "RERL", &LSTMS, |r, o| r > o),
+            Measure::DataEfficiency => wins(values, "RERL 1x", &["LSTM-LM 2x", "LSTM-CLS 2x"], |r, o| r >= o),
+            Measure::Interactive(_) => {
+                let groups: BTreeSet<&String> = values.keys().map(|(g, _)| g).collect();
+                let (mut won, mut of) = (0, 0);
+                for g in groups {
+                    let get = |m: &str| values.get(&(g.clone(), m.to_string())).map(|v| summarise(v));
+                    let (Some(first), Some(last)) = (get("RERL first round"), get("RERL last round")) else {
+                        continue;
+                    };
+                    if !(first.mean.is_finite() && last.mean.is_finite()) {
+                        continue;
+                    }
+                    of += 1;
+                    let margin = if first.half_width.is_finite() {
+                        first.half_width
+                    } else {
+                        0.0
+                    };
+                    won += usize::from(last.mean - first.mean > margin);
+                }
+                (won, of)
+            }
+            Measure::Bandit => {
+                let rivals: BTreeSet<&String> = values
+                    .keys()
+                    .map(|(_, m)| m)
+                    .filter(|m| m.as_str() != "RERL")
+                    .collect();
+                let rivals: Vec<&str> = rivals.into_iter().map(String::as_str).collect();
+                wins(values, "RERL", &rivals, |r, o| r < o)
+            }
         }
     }
 }
@@ -136,25 +246,54 @@ impl Claim {
 /// APs by (group, model): group = (task, 2N) for the grid figures, (count) for figure 5.
 type Aps = BTreeMap<(String, String), Vec<f64>>;
 
-/// The APs of `records` (already the current cells of their spec) in `world`.
-fn aps(records: &[crate::store::Record], world: Option<&str>) -> Result<Aps> {
+/// The values a claim compares, from `records` (already the current cells of their spec), by
+/// (group, column).
+fn values(records: &[crate::store::Record], measure: Measure) -> Result<Aps> {
     let mut out = Aps::new();
+    let name = |m: &crate::ModelSpec| m.name().to_string();
     for r in records {
-        match (&r.params, world) {
-            (CellSpec::Bars(c), Some(w)) if c.world == w => {
+        match (&r.params, measure) {
+            (CellSpec::Bars(c), Measure::Bars(w)) if c.world == w => {
                 let m: BarsMetrics = r.metrics_as()?;
-                out.entry((format!("{} 2N={}", c.task, 2 * c.n), c.model.name().to_string()))
+                out.entry((format!("{} 2N={}", c.task, 2 * c.n), name(&c.model)))
                     .or_default()
                     .extend(&m.ap);
             }
-            (CellSpec::OvercookedRollouts(c), None) => {
+            (CellSpec::OvercookedRollouts(c), Measure::Overcooked) => {
                 let m: OvercookedMetrics = r.metrics_as()?;
-                out.entry((
-                    format!("{:>4} demonstrations", c.count),
-                    c.model.name().to_string(),
-                ))
-                .or_default()
-                .push(m.ap);
+                out.entry((format!("{:>4} demonstrations", c.count), name(&c.model)))
+                    .or_default()
+                    .push(m.ap);
+            }
+            (CellSpec::DataEfficiency(c), Measure::DataEfficiency) => {
+                let m: BarsMetrics = r.metrics_as()?;
+                let k = c.k.unwrap_or(1);
+                out.entry((c.task.clone(), format!("{} {k}x", name(&c.model))))
+                    .or_default()
+                    .extend(&m.ap);
+            }
+            (CellSpec::Interactive(c), Measure::Interactive(w))
+                if c.cell.world == w && name(&c.cell.model) == "RERL" =>
+            {
+                let m: crate::protocol::grid::InteractiveMetrics = r.metrics_as()?;
+                if let (Some(&first), Some(&last)) = (m.ap.first(), m.ap.last()) {
+                    let task = c.cell.task.clone();
+                    out.entry((task.clone(), "RERL first round".into()))
+                        .or_default()
+                        .push(first);
+                    out.entry((task, "RERL last round".into()))
+                        .or_default()
+                        .push(last);
+                }
+            }
+            (CellSpec::Bandit(c), Measure::Bandit) => {
+                let m: crate::protocol::bandit::BanditMetrics = r.metrics_as()?;
+                let tail = &m.regret[m.regret.len().saturating_sub(m.window.max(1))..];
+                if !tail.is_empty() {
+                    out.entry((format!("k = {}", c.k), name(&c.model)))
+                        .or_default()
+                        .push(tail.iter().sum::<f64>() / tail.len() as f64);
+                }
             }
             _ => {}
         }
@@ -188,20 +327,21 @@ fn mean(aps: &Aps, group: &str, model: &str) -> Option<f64> {
     ci.mean.is_finite().then_some(ci.mean)
 }
 
-/// Groups where RERL beats every model of `rivals` present, and how many groups have them all.
-fn wins(aps: &Aps, rivals: &[&str]) -> (usize, usize) {
+/// Groups where `us` beats (`better`) every column of `rivals`, and how many groups have them
+/// all.
+fn wins(aps: &Aps, us: &str, rivals: &[&str], better: impl Fn(f64, f64) -> bool) -> (usize, usize) {
     let groups: BTreeSet<&String> = aps.keys().map(|(g, _)| g).collect();
     let (mut won, mut of) = (0, 0);
     for g in groups {
-        let Some(rerl) = mean(aps, g, "RERL") else {
+        let Some(ours) = mean(aps, g, us) else {
             continue;
         };
         let others: Vec<f64> = rivals.iter().filter_map(|m| mean(aps, g, m)).collect();
-        if others.len() < rivals.len() {
+        if rivals.is_empty() || others.len() < rivals.len() {
             continue;
         }
         of += 1;
-        won += usize::from(others.iter().all(|&o| rerl > o));
+        won += usize::from(others.iter().all(|&o| better(ours, o)));
     }
     (won, of)
 }
@@ -211,7 +351,7 @@ fn row(claim: &Claim, reading: &str, aps: Option<&Aps>) -> Row {
         return Row {
             reading: reading.to_string(),
             verdict: Verdict::NotRun,
-            cells: vec!["–".into(); 7],
+            cells: vec!["–".into(); claim.columns().len() + 2],
         };
     };
     let pooled = |model: &str| {
@@ -227,18 +367,20 @@ fn row(claim: &Claim, reading: &str, aps: Option<&Aps>) -> Row {
             format!("{} (n {})", format_ci(&ci), ci.n)
         }
     };
-    let (won, of) = wins(aps, &LSTMS);
+    let (won, of) = claim.wins(aps);
     let verdict = claim.verdict(won, of);
-    let (auto_won, auto_of) = wins(aps, &AUTOMATA);
-    let mut cells: Vec<String> = ["RERL", "LSTM-LM", "LSTM-CLS", "RPNI", "EDSM"]
-        .iter()
-        .map(|m| pooled(m))
-        .collect();
+    let mut cells: Vec<String> = claim.columns().iter().map(|m| pooled(m)).collect();
     cells.push(format!("{won}/{of}"));
-    cells.push(if auto_of == 0 {
-        "–".into()
-    } else {
-        format!("{auto_won}/{auto_of}")
+    cells.push(match claim.measure {
+        Measure::Bars(_) | Measure::Overcooked => {
+            let (auto_won, auto_of) = wins(aps, "RERL", &AUTOMATA, |r, o| r > o);
+            if auto_of == 0 {
+                "–".into()
+            } else {
+                format!("{auto_won}/{auto_of}")
+            }
+        }
+        _ => "–".into(),
     });
     Row {
         reading: reading.to_string(),
@@ -296,19 +438,13 @@ pub fn report(list: &VariantList, records_root: &Path, report: &Path) -> Result<
             .join("paper.toml");
         let paper = SpecFile::read(&paper_path)?;
         let paper_aps = records_of(&paper.spec, records_root)?
-            .map(|r| aps(&r, claim.world))
+            .map(|r| values(&r, claim.measure))
             .transpose()?;
-        let mut table = Table::new([
-            "reading",
-            "RERL",
-            "LSTM-LM",
-            "LSTM-CLS",
-            "RPNI",
-            "EDSM",
-            "RERL best",
-            "vs DFA learners",
-            "verdict",
-        ]);
+        let mut table = Table::new(["reading".to_string()].into_iter().chain(claim.columns()).chain([
+            "counts for RERL".into(),
+            "RERL vs DFA learners".into(),
+            "verdict".into(),
+        ]));
         let mut verdicts = vec![Verdict::NotRun; columns.len()];
         let mut rows = vec![row(claim, "paper (our reading)", paper_aps.as_ref())];
         verdicts[0] = rows[0].verdict;
@@ -317,7 +453,7 @@ pub fn report(list: &VariantList, records_root: &Path, report: &Path) -> Result<
                 continue;
             }
             let variant = records_of(&s.spec, records_root)?
-                .map(|r| aps(&r, claim.world))
+                .map(|r| values(&r, claim.measure))
                 .transpose()?;
             // A variant of other tasks only does not bear on this claim.
             if variant.as_ref().is_some_and(BTreeMap::is_empty) {
@@ -401,9 +537,12 @@ pub fn report(list: &VariantList, records_root: &Path, report: &Path) -> Result<
 /// Whether a variant's cells fall under a claim (its tasks include the claim's world).
 fn bears_on(spec: &Spec, claim: &Claim) -> bool {
     crate::protocol::expand(spec).is_ok_and(|cells| {
-        cells.iter().any(|c| match (&c.spec, claim.world) {
-            (CellSpec::Bars(f), Some(w)) => f.world == w,
-            (CellSpec::OvercookedRollouts(_), None) => true,
+        cells.iter().any(|c| match (&c.spec, claim.measure) {
+            (CellSpec::Bars(f), Measure::Bars(w)) => f.world == w,
+            (CellSpec::OvercookedRollouts(_), Measure::Overcooked) => true,
+            (CellSpec::DataEfficiency(_), Measure::DataEfficiency) => true,
+            (CellSpec::Interactive(c), Measure::Interactive(w)) => c.cell.world == w,
+            (CellSpec::Bandit(_), Measure::Bandit) => true,
             _ => false,
         })
     })
@@ -421,6 +560,8 @@ mod tests {
         assert_eq!(grid.verdict(5, 15), Verdict::Partly);
         assert_eq!(grid.verdict(4, 15), Verdict::DoesNot);
         assert_eq!(grid.verdict(0, 0), Verdict::NotRun);
+        assert_eq!(CLAIMS[6].verdict(3, 3), Verdict::Holds);
+        assert_eq!(CLAIMS[4].verdict(6, 10), Verdict::Holds);
         let fig5 = &CLAIMS[3];
         assert_eq!(fig5.verdict(4, 4), Verdict::Holds);
         assert_eq!(fig5.verdict(3, 4), Verdict::Partly);
@@ -442,13 +583,13 @@ mod tests {
             put(&mut paper, g, "LSTM-LM", lm);
             put(&mut paper, g, "LSTM-CLS", cls);
         }
-        assert_eq!(wins(&paper, &LSTMS), (1, 3));
+        assert_eq!(CLAIMS[0].wins(&paper), (1, 3));
         // A RERL-only variant on c2 and c3 borrows the LSTMs there.
         let mut variant = Aps::new();
         put(&mut variant, "c2", "RERL", 0.9);
         put(&mut variant, "c3", "RERL", 0.9);
         let both = merged(&paper, &variant);
-        assert_eq!(wins(&both, &LSTMS), (2, 2));
+        assert_eq!(CLAIMS[0].wins(&both), (2, 2));
         assert!(!both.contains_key(&("c1".to_string(), "LSTM-LM".to_string())));
     }
 }
