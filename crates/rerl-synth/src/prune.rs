@@ -650,6 +650,10 @@ fn step(src: &Sources, op: Op) -> Step {
     }
 }
 
+/// Bytes of a `seen` entry beside its effect's words: the key's vector header, the value and
+/// the table's control byte, rounded up.
+const DEAD_ENTRY_BYTES: usize = 64;
+
 /// Contexts by cost, breadth first: affine ones deduplicated by effect, star ones as an outer
 /// affine effect over a star and an inner chain (root first). Returns those of cost `<= j`,
 /// cheapest first, with `j` the largest cost `<= k` whose contexts number at most `cap`
@@ -758,6 +762,9 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
                 }
                 let test = lists(u, &eff);
                 if test.is_none() {
+                    // A dead effect is kept as a key of `seen` only (once), so that it is not
+                    // extended again.
+                    held += effect_bytes / 2 + DEAD_ENTRY_BYTES;
                     seen.insert(eff, (None, at));
                     continue;
                 }
