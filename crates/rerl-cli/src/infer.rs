@@ -97,7 +97,8 @@ pub struct Args {
     /// auto does so when the examples' split tables would pass 32 MiB.
     #[arg(long, value_enum, default_value_t = IncrementalArg::Auto)]
     pub incremental: IncrementalArg,
-    /// Print a line per finished cost level to standard error.
+    /// Print a line per finished cost level, budgeted search and incremental round to standard
+    /// error.
     #[arg(long, short)]
     pub verbose: bool,
     /// Print one JSON object instead of text.
@@ -152,6 +153,7 @@ fn options(args: &Args) -> anyhow::Result<SynthOptions> {
     if args.verbose {
         options.on_level = Some(report_level);
         options.on_budget = Some(report_budget);
+        options.on_round = Some(report_round);
     }
     Ok(options)
 }
@@ -160,6 +162,10 @@ fn options(args: &Args) -> anyhow::Result<SynthOptions> {
 /// again from the cheapest level).
 fn report_level(cost: Cost, languages: usize) {
     eprintln!("rerl: cost level {cost} done, {languages} languages stored");
+}
+
+fn report_round(round: u32, searched: usize, all: usize) {
+    eprintln!("rerl: round {round} of the incremental search, on {searched} of the {all} examples");
 }
 
 fn report_budget(budget: Cost) {

@@ -351,8 +351,19 @@ fn incremental_flag_keeps_the_cost_and_says_what_was_searched() {
         "{}",
         always["stats"]
     );
-    let o = rerl(&["infer", "--incremental", "always", &fixture("lines.txt")]);
+    let o = rerl(&[
+        "infer",
+        "--incremental",
+        "always",
+        "--verbose",
+        &fixture("lines.txt"),
+    ]);
     assert!(stdout(&o).contains("incremental: "), "{}", stdout(&o));
+    assert!(
+        stderr(&o).contains("round 1 of the incremental search, on 1 of the 4 examples"),
+        "{}",
+        stderr(&o)
+    );
     let o = rerl(&["infer", "--incremental", "sometimes", &fixture("lines.txt")]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("sometimes"), "{}", stderr(&o));

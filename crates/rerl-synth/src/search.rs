@@ -60,6 +60,9 @@ pub struct SynthOptions {
     /// Called when a budgeted search starts, with its cost budget (levels then count up again
     /// from the cheapest).
     pub on_budget: Option<fn(Cost)>,
+    /// Called when a round of the [`Incremental`] search starts, with the round (from 1), the
+    /// examples it searches and the examples in all (levels then count up again).
+    pub on_round: Option<fn(u32, usize, usize)>,
     /// Switch to budgeted pruning once the plain search holds this many bytes without a
     /// solution (default 256 MiB; None: never). The answer is the same either way (see the
     /// crate doc); only time and memory differ. Not used with noise tolerance.
@@ -120,6 +123,7 @@ impl SynthOptions {
             noise_lambda: None,
             on_level: None,
             on_budget: None,
+            on_round: None,
             prune_after_bytes: Some(256 << 20),
             cancel: None,
             threads: None,
@@ -274,6 +278,13 @@ fn incremental(
                 .collect()
         };
         let subset = Examples::new(alphabet.clone(), taken(pos, &take_pos), taken(neg, &take_neg))?;
+        if let Some(f) = options.on_round {
+            f(
+                rounds + 1,
+                subset.positive().len() + subset.negative().len(),
+                pos.len() + neg.len(),
+            );
+        }
         let mut out = search(&subset, &round_options, started, units)?;
         rounds += 1;
         candidates += out.stats.candidates;
