@@ -251,6 +251,10 @@ pub fn reproduce(args: &Args) -> Result<Vec<rerl_experiments::Outcome>> {
         std::env::set_var("RAYON_NUM_THREADS", "1");
     }
     let mut outcomes = Vec::new();
+    // The sweep goes on past a variant that fails (its finished cells stay recorded) and names
+    // every failure at the end.
+    let sweep = args.target == Some(Target::Sensitivity);
+    let mut failed = Vec::new();
     for path in spec_paths(args.target, args.spec.as_deref(), args.scale) {
         let spec = read_spec(&path);
         let (records, figures) = locations(&spec, args.out.as_deref());
@@ -263,13 +267,23 @@ pub fn reproduce(args: &Args) -> Result<Vec<rerl_experiments::Outcome>> {
             shard: args.shard,
             quiet: args.quiet,
         })
-        .with_context(|| format!("running {}", path.display()))?;
-        outcomes.push(outcome);
+        .with_context(|| format!("running {}", path.display()));
+        match outcome {
+            Ok(outcome) => outcomes.push(outcome),
+            Err(e) if sweep => {
+                eprintln!("error: {e:#}");
+                failed.push(path.display().to_string());
+            }
+            Err(e) => return Err(e),
+        }
     }
-    if args.target == Some(Target::Sensitivity) && args.shard.is_none() {
+    if sweep && args.shard.is_none() {
         for path in sensitivity_report(args.out.as_deref())? {
             println!("  wrote {}", path.display());
         }
+    }
+    if !failed.is_empty() {
+        anyhow::bail!("{} variant(s) failed: {}", failed.len(), failed.join(", "));
     }
     Ok(outcomes)
 }
