@@ -7,7 +7,7 @@
 //! print the actual bits:
 //! `cargo test -p rerl-baselines --test golden_lstm` with the expected arrays empty.
 
-use rerl_baselines::{LstmCls, LstmClsConfig, LstmLm, LstmLmConfig};
+use rerl_baselines::{Head, Lstm, LstmClsConfig, LstmConfig, LstmLmConfig};
 use rerl_lang::Alphabet;
 use rerl_reward::{Labelled, RewardModel};
 
@@ -44,25 +44,20 @@ fn more() -> Vec<Labelled> {
     more
 }
 
-fn lm_run() -> Bits {
-    let config = LstmLmConfig {
-        hidden: 4,
-        iterations: 40,
-        refit_iterations: 10,
-        seed: 11,
-        ..LstmLmConfig::default()
-    };
-    let mut lm = LstmLm::new(config);
-    lm.fit(&data()).expect("fit");
-    let fitted = PROBES.map(|p| lm.score(p).expect("score").to_bits()).to_vec();
-    lm.refit(&more()).expect("refit");
-    assert_eq!(lm.iterations(), 50);
-    let refitted = PROBES.map(|p| lm.score(p).expect("score").to_bits()).to_vec();
+/// One golden run of either head: `config` fitted, refitted on one more demonstration, then a
+/// second model (seed 5, given alphabet) trained for 8 iterations.
+fn run<H: Head>(config: LstmConfig<H>) -> Bits {
+    let mut model = Lstm::new(config);
+    model.fit(&data()).expect("fit");
+    let fitted = PROBES.map(|p| model.score(p).expect("score").to_bits()).to_vec();
+    model.refit(&more()).expect("refit");
+    assert_eq!(model.iterations(), 50);
+    let refitted = PROBES.map(|p| model.score(p).expect("score").to_bits()).to_vec();
     let alphabet = Alphabet::new("GISW").expect("alphabet");
-    let mut other = LstmLm::with_alphabet(
-        LstmLmConfig {
+    let mut other = Lstm::with_alphabet(
+        LstmConfig::<H> {
             seed: 5,
-            ..LstmLmConfig::default()
+            ..LstmConfig::default()
         },
         alphabet,
     );
@@ -72,6 +67,16 @@ fn lm_run() -> Bits {
         refitted,
         losses: losses.iter().map(|l| l.to_bits()).collect(),
     }
+}
+
+fn lm_run() -> Bits {
+    run(LstmLmConfig {
+        hidden: 4,
+        iterations: 40,
+        refit_iterations: 10,
+        seed: 11,
+        ..LstmLmConfig::default()
+    })
 }
 
 fn cls_run() -> Bits {
@@ -84,26 +89,7 @@ fn cls_run() -> Bits {
     };
     // Larger than the paper's 0.001 so that 40 iterations move the scores visibly.
     config.sgd.learning_rate = 0.05;
-    let mut cls = LstmCls::new(config);
-    cls.fit(&data()).expect("fit");
-    let fitted = PROBES.map(|p| cls.score(p).expect("score").to_bits()).to_vec();
-    cls.refit(&more()).expect("refit");
-    assert_eq!(cls.iterations(), 50);
-    let refitted = PROBES.map(|p| cls.score(p).expect("score").to_bits()).to_vec();
-    let alphabet = Alphabet::new("GISW").expect("alphabet");
-    let mut other = LstmCls::with_alphabet(
-        LstmClsConfig {
-            seed: 5,
-            ..LstmClsConfig::default()
-        },
-        alphabet,
-    );
-    let losses = other.train(&data(), 8).expect("train");
-    Bits {
-        fitted,
-        refitted,
-        losses: losses.iter().map(|l| l.to_bits()).collect(),
-    }
+    run(config)
 }
 
 const LM: Golden = (

@@ -94,10 +94,28 @@ impl Ctx {
             + rows(&self.suffixes)
     }
 
-    fn finish(mut self, u: &Universe) -> Ctx {
+    /// A context of `cost` with its test lists (`pre`: the star contexts' cheap necessary tests,
+    /// empty for affine ones) and the prefix and suffix rows of the lists its hole must hit.
+    fn new(
+        u: &Universe,
+        cost: usize,
+        inner: Option<usize>,
+        (pre_bad, pre_need): (Vec<u32>, Vec<Vec<u32>>),
+        (bad, need): (Vec<u32>, Vec<Vec<u32>>),
+    ) -> Ctx {
+        let mut ctx = Ctx {
+            cost,
+            inner,
+            pre_bad,
+            pre_need,
+            bad,
+            need,
+            prefixes: Vec::new(),
+            suffixes: Vec::new(),
+        };
         let words = u.words.max(1);
         let (mut prefixes, mut suffixes) = (Vec::new(), Vec::new());
-        for list in self.hole_lists().1 {
+        for list in ctx.hole_lists().1 {
             let (mut pre, mut suf) = (vec![0u64; words], vec![0u64; words]);
             for &z in list {
                 for &(x, y) in u.splits(z as usize) {
@@ -108,9 +126,9 @@ impl Ctx {
             prefixes.push(pre);
             suffixes.push(suf);
         }
-        self.prefixes = prefixes;
-        self.suffixes = suffixes;
-        self
+        ctx.prefixes = prefixes;
+        ctx.suffixes = suffixes;
+        ctx
     }
 }
 
@@ -717,17 +735,7 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
             let Some((bad, need)) = tests[e].clone() else {
                 continue;
             };
-            let ctx = Ctx {
-                cost: c,
-                inner: None,
-                pre_bad: Vec::new(),
-                pre_need: Vec::new(),
-                bad,
-                need,
-                prefixes: Vec::new(),
-                suffixes: Vec::new(),
-            }
-            .finish(u);
+            let ctx = Ctx::new(u, c, None, (Vec::new(), Vec::new()), (bad, need));
             held += ctx.bytes();
             ctxs.push(ctx);
             let mut new = Vec::new();
@@ -826,17 +834,7 @@ fn enumerate(src: &Sources, k: usize, cap: usize) -> (Vec<Ctx>, Vec<Vec<Step>>, 
                 count -= 1;
                 continue;
             };
-            let ctx = Ctx {
-                cost: c,
-                inner: Some(i),
-                pre_bad,
-                pre_need,
-                bad,
-                need,
-                prefixes: Vec::new(),
-                suffixes: Vec::new(),
-            }
-            .finish(u);
+            let ctx = Ctx::new(u, c, Some(i), (pre_bad, pre_need), (bad, need));
             held += ctx.bytes();
             ctxs.push(ctx);
             ops(src, chain.last().copied(), k - c, |op, p| {
