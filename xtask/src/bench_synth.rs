@@ -33,6 +33,9 @@ pub struct Args {
     /// Print a line per finished cost level to stderr (cost, stored languages, seconds).
     #[arg(long)]
     verbose: bool,
+    /// Synthesizer threads per problem (the issue-14 targets are single-threaded; 0: all cores).
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
     /// Internal: `DIR` is one problem file; print its row as JSON.
     #[arg(long, hide = true)]
     one: bool,
@@ -60,7 +63,7 @@ struct Row {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let cost = CostModel::parse(&args.cost).context("--cost")?;
     if args.one {
-        let row = solve(&args.dir, cost, args.timeout, args.verbose)?;
+        let row = solve(&args.dir, cost, args.timeout, args.threads, args.verbose)?;
         println!("{}", serde_json::to_string(&row)?);
         return Ok(());
     }
@@ -73,7 +76,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if files.is_empty() {
         bail!("no *.txt problem files in {}", args.dir.display());
     }
-    println!("cost model: {cost}; limit {} s per problem", args.timeout);
+    println!(
+        "cost model: {cost}; limit {} s per problem; {} synthesizer thread(s)",
+        args.timeout,
+        if args.threads == 0 {
+            "all".to_string()
+        } else {
+            args.threads.to_string()
+        }
+    );
     println!(
         "{:<44} {:>7} {:>6} {:>9} {:>9} {:>10} {:>12}  regex",
         "name", "infixes", "cost", "millis", "peak MiB", "languages", "candidates"
@@ -82,11 +93,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut rows = Vec::new();
     for file in &files {
         let row = if args.in_process {
-            solve(file, cost, args.timeout, args.verbose)?
+            solve(file, cost, args.timeout, args.threads, args.verbose)?
         } else {
             let out = Command::new(&exe)
                 .args(["bench", "synth", "--one", "--cost", &args.cost])
                 .args(["--timeout", &args.timeout.to_string()])
+                .args(["--threads", &args.threads.to_string()])
                 .args(args.verbose.then_some("--verbose"))
                 .arg(file)
                 .stderr(std::process::Stdio::inherit())
@@ -153,11 +165,12 @@ fn report_level(cost: u32, languages: usize) {
     eprintln!("  level {cost}: {languages} languages stored, {secs:.2} s");
 }
 
-fn solve(file: &Path, cost: CostModel, timeout: f64, verbose: bool) -> anyhow::Result<Row> {
+fn solve(file: &Path, cost: CostModel, timeout: f64, threads: usize, verbose: bool) -> anyhow::Result<Row> {
     let text = std::fs::read_to_string(file).with_context(|| format!("reading {}", file.display()))?;
     let examples = parse_examples(&text, None, None).with_context(|| file.display().to_string())?;
     let mut options = SynthOptions::new(cost);
     options.limits.timeout = Some(std::time::Duration::from_secs_f64(timeout));
+    options.threads = (threads > 0).then_some(threads);
     if verbose {
         START.get_or_init(std::time::Instant::now);
         options.on_level = Some(report_level);

@@ -83,6 +83,32 @@ pub enum Measure {
     Bandit,
 }
 
+/// Which area under a curve a table compares: the grid and Overcooked records keep all three, so
+/// a reading of the metric needs no rerun.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Metric {
+    /// Average precision (the paper's "AUC", the headline).
+    Ap,
+    /// ROC-AUC.
+    RocAuc,
+    /// The trapezoidal area under the precision-recall curve.
+    Trapezoid,
+}
+
+impl Metric {
+    /// Every metric, the headline first.
+    pub const ALL: [Metric; 3] = [Metric::Ap, Metric::RocAuc, Metric::Trapezoid];
+
+    /// Its name in tables.
+    pub fn label(self) -> &'static str {
+        match self {
+            Metric::Ap => "AP",
+            Metric::RocAuc => "ROC-AUC",
+            Metric::Trapezoid => "trapezoid",
+        }
+    }
+}
+
 /// A claim of the paper, measured on one figure.
 #[derive(Debug, Clone)]
 pub struct Claim {
@@ -178,7 +204,13 @@ impl Claim {
         }
     }
 
-    fn title(&self) -> String {
+    /// Whether its records keep ROC-AUC and the trapezoid beside AP.
+    fn has_metrics(&self) -> bool {
+        matches!(self.measure, Measure::Bars(_) | Measure::Overcooked)
+    }
+
+    /// Its name in tables and in the summary figure (`fig2 crafting`, `fig5`).
+    pub fn title(&self) -> String {
         match self.measure {
             Measure::Bars(w) | Measure::Interactive(w) => format!("{} {w}", self.figure),
             _ => self.figure.to_string(),
@@ -248,22 +280,32 @@ type Aps = BTreeMap<(String, String), Vec<f64>>;
 
 /// The values a claim compares, from `records` (already the current cells of their spec), by
 /// (group, column).
-fn values(records: &[crate::store::Record], measure: Measure) -> Result<Aps> {
+fn values(records: &[crate::store::Record], measure: Measure, metric: Metric) -> Result<Aps> {
     let mut out = Aps::new();
     let name = |m: &crate::ModelSpec| m.name().to_string();
     for r in records {
         match (&r.params, measure) {
             (CellSpec::Bars(c), Measure::Bars(w)) if c.world == w => {
                 let m: BarsMetrics = r.metrics_as()?;
+                let area = match metric {
+                    Metric::Ap => &m.ap,
+                    Metric::RocAuc => &m.roc_auc,
+                    Metric::Trapezoid => &m.trapezoid,
+                };
                 out.entry((format!("{} 2N={}", c.task, 2 * c.n), name(&c.model)))
                     .or_default()
-                    .extend(&m.ap);
+                    .extend(area);
             }
             (CellSpec::OvercookedRollouts(c), Measure::Overcooked) => {
                 let m: OvercookedMetrics = r.metrics_as()?;
+                let area = match metric {
+                    Metric::Ap => m.ap,
+                    Metric::RocAuc => m.roc_auc.unwrap_or(f64::NAN),
+                    Metric::Trapezoid => m.trapezoid,
+                };
                 out.entry((format!("{:>4} demonstrations", c.count), name(&c.model)))
                     .or_default()
-                    .push(m.ap);
+                    .push(area);
             }
             (CellSpec::DataEfficiency(c), Measure::DataEfficiency) => {
                 let m: BarsMetrics = r.metrics_as()?;
@@ -315,10 +357,23 @@ fn merged(paper: &Aps, variant: &Aps) -> Aps {
     out
 }
 
+/// A reading's values under each metric, in the order of [`Metric::ALL`].
+type ByMetric = [Aps; 3];
+
+fn measured(records: &[crate::store::Record], measure: Measure) -> Result<ByMetric> {
+    Ok([
+        values(records, measure, Metric::Ap)?,
+        values(records, measure, Metric::RocAuc)?,
+        values(records, measure, Metric::Trapezoid)?,
+    ])
+}
+
 /// One row of a claim's table.
 struct Row {
     reading: String,
-    verdict: Verdict,
+    /// The verdict by AP, ROC-AUC and the trapezoid (the last two only where the claim's
+    /// records have them).
+    verdicts: [Verdict; 3],
     cells: Vec<String>,
 }
 
@@ -346,30 +401,44 @@ fn wins(aps: &Aps, us: &str, rivals: &[&str], better: impl Fn(f64, f64) -> bool)
     (won, of)
 }
 
-fn row(claim: &Claim, reading: &str, aps: Option<&Aps>) -> Row {
-    let Some(aps) = aps else {
+/// `mean ± half-width (n N)`, with the values that are not defined (a test environment without
+/// a positive has no AP) counted: `(n N; U undefined)`.
+fn pooled(aps: &Aps, model: &str) -> String {
+    let all: Vec<f64> = aps
+        .iter()
+        .filter(|((_, m), _)| m == model)
+        .flat_map(|(_, v)| v.iter().copied())
+        .collect();
+    let ci = summarise(&all);
+    let undefined = all.len() - ci.n;
+    match (ci.n, undefined) {
+        (0, 0) => "–".to_string(),
+        (0, u) => format!("– (n 0; {u} undefined)"),
+        (n, 0) => format!("{} (n {n})", format_ci(&ci)),
+        (n, u) => format!("{} (n {n}; {u} undefined)", format_ci(&ci)),
+    }
+}
+
+fn row(claim: &Claim, reading: &str, by: Option<&ByMetric>) -> Row {
+    let Some(by) = by else {
         return Row {
             reading: reading.to_string(),
-            verdict: Verdict::NotRun,
-            cells: vec!["–".into(); claim.columns().len() + 2],
+            verdicts: [Verdict::NotRun; 3],
+            cells: vec!["–".into(); claim.columns().len() + 3],
         };
     };
-    let pooled = |model: &str| {
-        let all: Vec<f64> = aps
-            .iter()
-            .filter(|((_, m), _)| m == model)
-            .flat_map(|(_, v)| v.iter().copied())
-            .collect();
-        let ci = summarise(&all);
-        if ci.n == 0 {
-            "–".to_string()
-        } else {
-            format!("{} (n {})", format_ci(&ci), ci.n)
-        }
+    let aps = &by[0];
+    let verdict_of = |values: &Aps| {
+        let (won, of) = claim.wins(values);
+        claim.verdict(won, of)
     };
     let (won, of) = claim.wins(aps);
-    let verdict = claim.verdict(won, of);
-    let mut cells: Vec<String> = claim.columns().iter().map(|m| pooled(m)).collect();
+    let verdicts = if claim.has_metrics() {
+        [claim.verdict(won, of), verdict_of(&by[1]), verdict_of(&by[2])]
+    } else {
+        [claim.verdict(won, of), Verdict::NotRun, Verdict::NotRun]
+    };
+    let mut cells: Vec<String> = claim.columns().iter().map(|m| pooled(aps, m)).collect();
     cells.push(format!("{won}/{of}"));
     cells.push(match claim.measure {
         Measure::Bars(_) | Measure::Overcooked => {
@@ -382,9 +451,14 @@ fn row(claim: &Claim, reading: &str, aps: Option<&Aps>) -> Row {
         }
         _ => "–".into(),
     });
+    cells.push(if claim.has_metrics() {
+        format!("{} / {}", verdicts[1].word(), verdicts[2].word())
+    } else {
+        "–".into()
+    });
     Row {
         reading: reading.to_string(),
-        verdict,
+        verdicts,
         cells,
     }
 }
@@ -399,9 +473,64 @@ fn records_of(spec: &Spec, root: &Path) -> Result<Option<Vec<crate::store::Recor
     Ok((!records.is_empty()).then_some(records))
 }
 
+/// How the records of a folder were made: cells, seconds of every run into it, and the
+/// revisions (short, `+dirty` for a checkout with changes) of the runs that ran cells.
+fn provenance(dir: &Path) -> Option<(usize, f64, String)> {
+    let path = dir.join(crate::manifest::manifest_file_name(None));
+    let text = std::fs::read_to_string(path).ok()?;
+    let last: crate::manifest::Manifest = serde_json::from_str(&text).ok()?;
+    let mut seconds = 0.0;
+    let mut revisions: Vec<String> = Vec::new();
+    let runs = last
+        .previous_runs
+        .iter()
+        .cloned()
+        .chain([serde_json::to_value(&last).ok()?]);
+    for run in runs {
+        seconds += run
+            .get("wall_seconds")
+            .and_then(serde_json::Value::as_f64)
+            .unwrap_or(0.0);
+        let ran = run
+            .get("cells_run")
+            .and_then(serde_json::Value::as_u64)
+            .unwrap_or(0);
+        let revision = run
+            .get("git_revision")
+            .and_then(serde_json::Value::as_str)
+            .unwrap_or("unknown");
+        let dirty = run
+            .get("git_dirty")
+            .and_then(serde_json::Value::as_bool)
+            .unwrap_or(false);
+        let short = format!(
+            "{}{}",
+            &revision[..revision.len().min(7)],
+            if dirty { "+dirty" } else { "" }
+        );
+        if ran > 0 && !revisions.contains(&short) {
+            revisions.push(short);
+        }
+    }
+    Some((last.cells_total, seconds, revisions.join(", ")))
+}
+
 /// Writes `report.with_extension("md")` and the summary figure `sensitivity/summary.{png,svg}`
 /// beside it from the records under `records_root`; returns the paths written.
 pub fn report(list: &VariantList, records_root: &Path, report: &Path) -> Result<Vec<PathBuf>> {
+    for (i, c) in list.conclusions.iter().enumerate() {
+        if !CLAIMS.iter().any(|k| k.title() == c.claim) {
+            return Err(crate::ExperimentError::Spec {
+                file: list.path.clone(),
+                key: Some(format!("conclusions[{i}].claim")),
+                message: format!(
+                    "no claim is called {:?} (claims: {})",
+                    c.claim,
+                    CLAIMS.iter().map(Claim::title).collect::<Vec<_>>().join(", ")
+                ),
+            });
+        }
+    }
     let specs: Vec<SpecFile> = list
         .specs()
         .iter()
@@ -414,16 +543,25 @@ pub fn report(list: &VariantList, records_root: &Path, report: &Path) -> Result<
          from the paper spec of its figure in one choice; a variant that runs only RERL takes \
          the other models from the paper records of the same cells. Numbers: mean AP ± 95% \
          interval half-width (n = runs x test environments pooled over the claim's tasks and \
-         N); \"best\" counts the groups where RERL's mean AP is above both LSTMs'; the last \
-         column the same against RPNI and EDSM.\n",
+         N; \"undefined\": test environments without a positive, which have no AP, counted and \
+         left out of the mean); \"counts for RERL\" counts the groups where RERL's mean AP is \
+         above both LSTMs'; \"RERL vs DFA learners\" the same against RPNI and EDSM; \"by ROC-AUC \
+         / trapezoid\" the verdict when the same rule is applied to the ROC-AUC or the \
+         trapezoidal PR-AUC the records keep beside AP. The verdict column is by AP, the \
+         paper's measure.\n",
     );
     let mut grid: Vec<Vec<Verdict>> = Vec::new();
-    let mut columns: Vec<String> = vec!["paper".into()];
+    let mut columns: Vec<String> = vec![
+        "paper".into(),
+        "paper (ROC-AUC)".into(),
+        "paper (trapezoid)".into(),
+    ];
     for s in &specs {
         if !columns.contains(&s.spec.name) {
             columns.push(s.spec.name.clone());
         }
     }
+    let mut provenance_rows: Vec<(String, PathBuf)> = Vec::new();
     for claim in &CLAIMS {
         let paper_path = list
             .path
@@ -432,40 +570,52 @@ pub fn report(list: &VariantList, records_root: &Path, report: &Path) -> Result<
             .join(claim.figure)
             .join("paper.toml");
         let paper = SpecFile::read(&paper_path)?;
-        let paper_aps = records_of(&paper.spec, records_root)?
-            .map(|r| values(&r, claim.measure))
+        let paper_dir = paper.spec.records_dir(records_root);
+        if !provenance_rows.iter().any(|(_, d)| *d == paper_dir) {
+            provenance_rows.push((format!("{}/paper", claim.figure), paper_dir));
+        }
+        let paper_by = records_of(&paper.spec, records_root)?
+            .map(|r| measured(&r, claim.measure))
             .transpose()?;
         let mut table = Table::new(["reading".to_string()].into_iter().chain(claim.columns()).chain([
             "counts for RERL".into(),
             "RERL vs DFA learners".into(),
+            "by ROC-AUC / trapezoid".into(),
             "verdict".into(),
         ]));
         let mut verdicts = vec![Verdict::NotRun; columns.len()];
-        let mut rows = vec![row(claim, "paper (our reading)", paper_aps.as_ref())];
-        verdicts[0] = rows[0].verdict;
+        let mut rows = vec![row(claim, "paper (our reading)", paper_by.as_ref())];
+        verdicts[..3].copy_from_slice(&rows[0].verdicts);
         for (s, path) in specs.iter().zip(list.specs()) {
             if s.spec.figure != claim.figure {
                 continue;
             }
             let variant = records_of(&s.spec, records_root)?
-                .map(|r| values(&r, claim.measure))
+                .map(|r| measured(&r, claim.measure))
                 .transpose()?;
             // A variant of other tasks only does not bear on this claim.
-            if variant.as_ref().is_some_and(BTreeMap::is_empty) {
+            if variant.as_ref().is_some_and(|v| v[0].is_empty()) {
                 continue;
             }
             if variant.is_none() && !bears_on(&s.spec, claim) {
                 continue;
             }
-            let aps = variant.map(|v| paper_aps.as_ref().map_or_else(|| v.clone(), |p| merged(p, &v)));
+            let by = variant.map(|v| match &paper_by {
+                Some(p) => [merged(&p[0], &v[0]), merged(&p[1], &v[1]), merged(&p[2], &v[2])],
+                None => v,
+            });
             let name = path
                 .file_stem()
                 .and_then(|x| x.to_str())
                 .unwrap_or("?")
                 .to_string();
-            let r = row(claim, &name, aps.as_ref());
+            let dir = s.spec.records_dir(records_root);
+            if !provenance_rows.iter().any(|(_, d)| *d == dir) {
+                provenance_rows.push((format!("{}/{name}", claim.figure), dir));
+            }
+            let r = row(claim, &name, by.as_ref());
             if let Some(i) = columns.iter().position(|c| *c == name) {
-                verdicts[i] = r.verdict;
+                verdicts[i] = r.verdicts[0];
             }
             rows.push(r);
         }
@@ -474,12 +624,12 @@ pub fn report(list: &VariantList, records_root: &Path, report: &Path) -> Result<
                 [r.reading.clone()]
                     .into_iter()
                     .chain(r.cells.iter().cloned())
-                    .chain([r.verdict.word().to_string()]),
+                    .chain([r.verdicts[0].word().to_string()]),
             );
         }
         let run: Vec<Verdict> = rows
             .iter()
-            .map(|r| r.verdict)
+            .map(|r| r.verdicts[0])
             .filter(|v| *v != Verdict::NotRun)
             .collect();
         let pending = rows.len() - run.len();
@@ -495,8 +645,14 @@ pub fn report(list: &VariantList, records_root: &Path, report: &Path) -> Result<
         } else {
             "**Not reproduced**: the claim holds under none of the readings measured.".to_string()
         };
+        let written: String = list
+            .conclusions
+            .iter()
+            .filter(|c| c.claim == claim.title())
+            .map(|c| format!("\n{}\n", c.text.trim()))
+            .collect();
         text.push_str(&format!(
-            "\n## {}\n\n> {}\n\nRule: {}\n\n{}\n{conclusion}\n",
+            "\n## {}\n\n> {}\n\nRule: {}\n\n{}\n{conclusion}\n{written}",
             claim.title(),
             claim.quote,
             claim.rule(),
@@ -504,6 +660,23 @@ pub fn report(list: &VariantList, records_root: &Path, report: &Path) -> Result<
         ));
         grid.push(verdicts);
     }
+    let mut runs = Table::new(["records", "cells", "seconds (every run)", "revision"]);
+    for (name, dir) in &provenance_rows {
+        match provenance(dir) {
+            Some((cells, seconds, revisions)) => runs.row([
+                name.clone(),
+                cells.to_string(),
+                format!("{seconds:.0}"),
+                revisions,
+            ]),
+            None => runs.row([name.clone(), "–".into(), "–".into(), "no manifest".into()]),
+        }
+    }
+    text.push_str(&format!(
+        "\n## Runs\n\nThe records each row above was measured from, from their `manifest.json` \
+         (seconds summed over every run into the folder, at `--jobs` as recorded there).\n\n{}",
+        runs.to_markdown()
+    ));
     let dir = report
         .parent()
         .unwrap_or_else(|| Path::new("."))
@@ -561,6 +734,30 @@ mod tests {
         assert_eq!(fig5.verdict(4, 4), Verdict::Holds);
         assert_eq!(fig5.verdict(3, 4), Verdict::Partly);
         assert_eq!(fig5.verdict(2, 4), Verdict::DoesNot);
+    }
+
+    #[test]
+    fn undefined_values_are_counted_and_left_out() {
+        let mut aps = Aps::new();
+        aps.insert(("c1 2N=6".into(), "RERL".into()), vec![0.5, f64::NAN, 0.7]);
+        aps.insert(("c2 2N=6".into(), "RERL".into()), vec![f64::NAN]);
+        assert_eq!(pooled(&aps, "RERL"), "0.600 ± 1.271 (n 2; 2 undefined)");
+        assert_eq!(pooled(&aps, "LSTM-LM"), "–");
+    }
+
+    #[test]
+    fn a_conclusion_about_no_claim_is_an_error_naming_it() {
+        let text = "[[variants]]\nspec = \"fig2/rerl-k3.toml\"\nchoice = \"RERL\"\nreading = \"K = 3\"\n\n\
+                    [[conclusions]]\nclaim = \"fig9 crafting\"\ntext = \"...\"\n";
+        let list = VariantList::parse(text, Path::new("experiments/sensitivity.toml")).unwrap();
+        let dir = std::env::temp_dir();
+        let e = report(&list, &dir, &dir.join("SENSITIVITY.md"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("fig9 crafting") && e.contains("sensitivity.toml"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -30,6 +30,21 @@ pub struct Variant {
     pub choice: String,
     /// The reading this variant takes.
     pub reading: String,
+    /// For a combination of two choices: the single-choice variants it combines (relative to
+    /// the list's folder, each listed too); empty for a single choice.
+    #[serde(default)]
+    pub combines: Vec<PathBuf>,
+}
+
+/// A written conclusion about one claim: the measured cause behind its verdicts, which the
+/// report prints under the claim's table.
+#[derive(Debug, Clone, PartialEq, Eq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Conclusion {
+    /// The claim's title in the report (`fig2 crafting`, `fig5`, ...).
+    pub claim: String,
+    /// The paragraph (Markdown).
+    pub text: String,
 }
 
 /// A sensitivity sweep: its variants in order.
@@ -39,12 +54,16 @@ pub struct VariantList {
     pub path: PathBuf,
     /// The variants.
     pub variants: Vec<Variant>,
+    /// The written conclusions, by claim.
+    pub conclusions: Vec<Conclusion>,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Raw {
     variants: Vec<Variant>,
+    #[serde(default)]
+    conclusions: Vec<Conclusion>,
 }
 
 impl VariantList {
@@ -71,9 +90,24 @@ impl VariantList {
                 ));
             }
         }
+        for (i, v) in raw.variants.iter().enumerate() {
+            for c in &v.combines {
+                if !raw.variants.iter().any(|w| w.spec == *c && w.combines.is_empty()) {
+                    return Err(spec_error(
+                        Some(format!("variants[{i}].combines")),
+                        format!(
+                            "{} combines {}, which is not a single-choice variant of the list",
+                            v.spec.display(),
+                            c.display()
+                        ),
+                    ));
+                }
+            }
+        }
         Ok(VariantList {
             path: path.to_path_buf(),
             variants: raw.variants,
+            conclusions: raw.conclusions,
         })
     }
 
@@ -81,5 +115,28 @@ impl VariantList {
     pub fn specs(&self) -> Vec<PathBuf> {
         let dir = self.path.parent().unwrap_or_else(|| Path::new(""));
         self.variants.iter().map(|v| dir.join(&v.spec)).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_combination_must_name_listed_single_choices() {
+        let text = "[[variants]]\nspec = \"fig7/a.toml\"\nchoice = \"x\"\nreading = \"a\"\n\n\
+                    [[variants]]\nspec = \"fig7/a+b.toml\"\nchoice = \"x\"\nreading = \"a and b\"\n\
+                    combines = [\"fig7/a.toml\", \"fig7/b.toml\"]\n";
+        let e = VariantList::parse(text, Path::new("list.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("fig7/b.toml") && e.contains("list.toml"), "{e}");
+        let ok = text.replace(", \"fig7/b.toml\"", "");
+        assert_eq!(
+            VariantList::parse(&ok, Path::new("list.toml")).unwrap().variants[1]
+                .combines
+                .len(),
+            1
+        );
     }
 }

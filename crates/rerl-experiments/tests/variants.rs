@@ -51,6 +51,22 @@ fn strings(v: &Value) -> BTreeSet<String> {
         .unwrap_or_default()
 }
 
+/// The keys whose values `variant` changes from `paper` (tasks may be a subset).
+fn changes(paper: &BTreeMap<String, Value>, variant: &BTreeMap<String, Value>, shown: &str) -> Vec<String> {
+    let mut changed = Vec::new();
+    for (key, value) in variant {
+        let before = paper
+            .get(key)
+            .unwrap_or_else(|| panic!("{shown}: {key} is not in paper.toml"));
+        if key.ends_with(".tasks") {
+            assert!(strings(value).is_subset(&strings(before)), "{shown}: tasks");
+        } else if value != before {
+            changed.push(key.clone());
+        }
+    }
+    changed
+}
+
 #[test]
 fn every_variant_differs_from_its_paper_spec_in_one_choice() {
     let list = VariantList::read(&repo().join("experiments/sensitivity.toml")).unwrap();
@@ -67,18 +83,26 @@ fn every_variant_differs_from_its_paper_spec_in_one_choice() {
         assert!(!expand(&spec.spec).unwrap().is_empty(), "{shown}: no cells");
         let paper = flat(&path.with_file_name("paper.toml"));
         let variant = flat(&path);
-        let mut changed = Vec::new();
-        for (key, value) in &variant {
-            let before = paper
-                .get(key)
-                .unwrap_or_else(|| panic!("{shown}: {key} is not in paper.toml"));
-            if key.ends_with(".tasks") {
-                assert!(strings(value).is_subset(&strings(before)), "{shown}: tasks");
-            } else if value != before {
-                changed.push(key.clone());
+        let changed = changes(&paper, &variant, &shown);
+        let entry = &list.variants[list.specs().iter().position(|p| *p == path).unwrap()];
+        if entry.combines.is_empty() {
+            assert_eq!(changed.len(), 1, "{shown}: changes {changed:?}");
+        } else {
+            // A combination changes exactly what its single-choice variants change, to their
+            // values.
+            assert_eq!(entry.combines.len(), 2, "{shown}: combines two choices");
+            let mut expected = BTreeMap::new();
+            for single in &entry.combines {
+                let single_path = list.path.parent().unwrap().join(single);
+                let single_flat = flat(&single_path);
+                for key in changes(&paper, &single_flat, &shown) {
+                    expected.insert(key.clone(), single_flat[&key].clone());
+                }
             }
+            let got: BTreeMap<String, Value> =
+                changed.iter().map(|k| (k.clone(), variant[k].clone())).collect();
+            assert_eq!(got, expected, "{shown}: changes {changed:?}");
         }
-        assert_eq!(changed.len(), 1, "{shown}: changes {changed:?}");
         // Models left out are whole models: every key of a model present is present.
         for key in paper.keys().filter(|k| !variant.contains_key(*k)) {
             let model = key.split(']').next().unwrap();
