@@ -70,6 +70,17 @@ pub struct RerlSpec {
     pub noise_lambda: Option<u32>,
     /// Wall-clock limit of one synthesis, seconds.
     pub time_limit_s: u64,
+    /// Memory limit of one synthesis, MiB (the synthesizer's default, 768; left out of cells
+    /// at the default, so that records made before it was a field keep their hashes).
+    #[serde(skip_serializing_if = "is_default_memory")]
+    pub memory_mib: u64,
+}
+
+/// The synthesizer's default memory limit, MiB ([`Limits::default`]).
+const DEFAULT_MEMORY_MIB: u64 = 768;
+
+fn is_default_memory(mib: &u64) -> bool {
+    *mib == DEFAULT_MEMORY_MIB
 }
 
 impl Default for RerlSpec {
@@ -79,6 +90,7 @@ impl Default for RerlSpec {
             k: 1,
             noise_lambda: None,
             time_limit_s: 60,
+            memory_mib: DEFAULT_MEMORY_MIB,
         }
     }
 }
@@ -265,11 +277,14 @@ impl ModelSpec {
             momentum: l.momentum,
         };
         Ok(match self {
-            ModelSpec::Rerl(r) => Model::Rerl(Rerl::new(RerlConfig {
+            ModelSpec::Rerl(r) => Model::Rerl(Box::new(Rerl::new(RerlConfig {
                 cost: CostModel::parse(&r.cost)?,
                 k: r.k,
                 limits: Limits {
                     timeout: Some(Duration::from_secs(r.time_limit_s)),
+                    max_bytes: usize::try_from(r.memory_mib)
+                        .ok()
+                        .and_then(|mib| mib.checked_mul(1 << 20)),
                     ..Limits::default()
                 },
                 alphabet: Some(alphabet.clone()),
@@ -279,7 +294,11 @@ impl ModelSpec {
                 } else {
                     Vec::new()
                 },
-            })),
+                // One synthesis thread per cell (cells run in parallel with --jobs): a search
+                // that ends on its memory limit depends on the thread count, and a record must
+                // not depend on the machine's cores.
+                threads: Some(1),
+            }))),
             ModelSpec::LstmLm(l) => Model::Other(Box::new(LstmLm::with_alphabet(
                 LstmLmConfig {
                     hidden: l.hidden,
@@ -331,8 +350,8 @@ impl ModelSpec {
 
 /// A model; RERL kept typed so that its regex can be recorded.
 pub enum Model {
-    /// RERL.
-    Rerl(Rerl),
+    /// RERL (boxed: it is much larger than the other variant).
+    Rerl(Box<Rerl>),
     /// Any other reward model.
     Other(Box<dyn RewardModel>),
 }
@@ -341,14 +360,14 @@ impl Model {
     /// The model behind the common trait.
     pub fn as_dyn(&self) -> &dyn RewardModel {
         match self {
-            Model::Rerl(m) => m,
+            Model::Rerl(m) => m.as_ref(),
             Model::Other(m) => m.as_ref(),
         }
     }
 
     fn as_dyn_mut(&mut self) -> &mut dyn RewardModel {
         match self {
-            Model::Rerl(m) => m,
+            Model::Rerl(m) => m.as_mut(),
             Model::Other(m) => m.as_mut(),
         }
     }
@@ -371,8 +390,13 @@ impl Model {
     pub fn fit(&mut self, data: &[Labelled], refit: bool) -> FitNote {
         let inner = self.as_dyn_mut();
         let outcome = if refit { inner.refit(data) } else { inner.fit(data) };
-        let status = FitStatus::from(outcome);
-        let regex = if status.is_ok() {
+        let mut status = FitStatus::from(outcome);
+        if let (FitStatus::Ok, Model::Rerl(m)) = (&status, &*self) {
+            if let Some(stop) = m.last_stop_reason().filter(|_| !m.fit_is_proven()) {
+                status = FitStatus::Partial { stop };
+            }
+        }
+        let regex = if status.is_fitted() {
             self.regex()
         } else {
             String::new()
@@ -383,7 +407,7 @@ impl Model {
     /// Scores of `trajectories` under a fitted model, or all zeros after a failed fit (a
     /// constant ranking, whose AP is the positive rate).
     pub fn scores(&self, note: &FitNote, trajectories: &[String]) -> Result<Vec<f64>> {
-        if !note.status.is_ok() {
+        if !note.status.is_fitted() {
             return Ok(vec![0.0; trajectories.len()]);
         }
         let refs: Vec<&str> = trajectories.iter().map(String::as_str).collect();
@@ -391,8 +415,8 @@ impl Model {
     }
 }
 
-/// How a fit ended. Serialised under `status`: `"ok"`, `"limit"` (with `stop`) or `"failed"`
-/// (with `error`, the error and its sources).
+/// How a fit ended. Serialised under `status`: `"ok"`, `"partial"` or `"limit"` (each of the
+/// last two with `stop`), or `"failed"` (with `error`, the error and its sources).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "status", rename_all = "snake_case")]
 pub enum FitStatus {
@@ -400,6 +424,13 @@ pub enum FitStatus {
     Ok,
     /// A search limit ended the fit before a model was found.
     Limit {
+        /// Which limit.
+        stop: StopReason,
+    },
+    /// A search limit ended RERL's search after it had found regexes, which the model keeps
+    /// and scores with: with noise tolerance the best found so far (not proven the cheapest),
+    /// with K > 1 fewer than K.
+    Partial {
         /// Which limit.
         stop: StopReason,
     },
@@ -411,9 +442,14 @@ pub enum FitStatus {
 }
 
 impl FitStatus {
-    /// Whether the model is fitted.
+    /// Whether the fit ended as asked (for RERL: its regexes proven the cheapest).
     pub fn is_ok(&self) -> bool {
         matches!(self, FitStatus::Ok)
+    }
+
+    /// Whether there is a model to score with ([`FitStatus::Ok`] or [`FitStatus::Partial`]).
+    pub fn is_fitted(&self) -> bool {
+        matches!(self, FitStatus::Ok | FitStatus::Partial { .. })
     }
 }
 
@@ -440,6 +476,19 @@ impl From<Result<(), RewardError>> for FitStatus {
     }
 }
 
+/// The sentence a figure's text adds when some RERL fits ended on a search limit with regexes
+/// found ([`FitStatus::Partial`]); empty when none did.
+pub(crate) fn partial_note(partial: usize) -> String {
+    if partial == 0 {
+        String::new()
+    } else {
+        format!(
+            " {partial} RERL fit(s) ended on a search limit (memory or time) with regexes found \
+             but not proven the cheapest (noise tolerance) or fewer than K, and scored with those."
+        )
+    }
+}
+
 /// What a fit produced, for the record.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FitNote {
@@ -453,6 +502,67 @@ pub struct FitNote {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_memory_limit_default_matches_the_synthesizer_and_stays_out_of_cells() {
+        assert_eq!(
+            Limits::default().max_bytes,
+            Some((DEFAULT_MEMORY_MIB as usize) << 20)
+        );
+        let text = serde_json::to_string(&RerlSpec::default()).unwrap();
+        assert!(!text.contains("memory_mib"), "{text}");
+        let text = serde_json::to_string(&RerlSpec {
+            memory_mib: 4096,
+            ..RerlSpec::default()
+        })
+        .unwrap();
+        assert!(text.contains("\"memory_mib\":4096"), "{text}");
+    }
+
+    #[test]
+    fn a_noisy_search_cut_by_a_limit_is_partial_not_ok() {
+        let demos: Vec<Labelled> = ["ab", "abab", "aab", "abb", "ba", "b", "aa", "bba"]
+            .iter()
+            .enumerate()
+            .map(|(i, s)| Labelled::new(*s, i < 4))
+            .collect();
+        let alphabet = Alphabet::new("ab").unwrap();
+        let fit = |max_languages: Option<usize>| {
+            let mut model = Model::Rerl(Box::new(Rerl::new(RerlConfig {
+                alphabet: Some(alphabet.clone()),
+                noise_lambda: Some(1000),
+                limits: Limits {
+                    max_languages,
+                    ..Limits::default()
+                },
+                threads: Some(1),
+                ..RerlConfig::default()
+            })));
+            let note = model.fit(&demos, false);
+            (
+                note,
+                model.scores(
+                    &FitNote {
+                        status: FitStatus::Ok,
+                        regex: String::new(),
+                    },
+                    &["ab".to_string()],
+                ),
+            )
+        };
+        let (proven, _) = fit(None);
+        assert_eq!(proven.status, FitStatus::Ok, "{proven:?}");
+        let (cut, scores) = fit(Some(3));
+        let FitStatus::Partial { stop } = cut.status else {
+            panic!("{cut:?}");
+        };
+        assert_ne!(stop, StopReason::Found);
+        assert!(cut.status.is_fitted() && !cut.status.is_ok());
+        assert!(!cut.regex.is_empty(), "a partial fit keeps its regex");
+        assert!(scores.is_ok());
+        let text = serde_json::to_string(&cut).unwrap();
+        assert!(text.contains("\"status\":\"partial\""), "{text}");
+    }
 
     #[test]
     fn rerl_top_k_is_distinct_on_the_cells_universe() {

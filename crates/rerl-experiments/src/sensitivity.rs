@@ -515,6 +515,26 @@ fn provenance(dir: &Path) -> Option<(usize, f64, String)> {
     Some((last.cells_total, seconds, revisions.join(", ")))
 }
 
+/// The cells of a records folder whose fit did not end as asked: (partial, limit, failed) by
+/// their [`crate::FitStatus`] (RERL's partial fits scored with the regexes found before a limit).
+fn fit_counts(dir: &Path) -> (usize, usize, usize) {
+    let mut counts = (0, 0, 0);
+    for r in load_records(dir).unwrap_or_default() {
+        match r
+            .metrics
+            .get("fit")
+            .and_then(|f| f.get("status"))
+            .and_then(serde_json::Value::as_str)
+        {
+            Some("partial") => counts.0 += 1,
+            Some("limit") => counts.1 += 1,
+            Some("failed") => counts.2 += 1,
+            _ => {}
+        }
+    }
+    counts
+}
+
 /// Writes `report.with_extension("md")` and the summary figure `sensitivity/summary.{png,svg}`
 /// beside it from the records under `records_root`; returns the paths written.
 pub fn report(list: &VariantList, records_root: &Path, report: &Path) -> Result<Vec<PathBuf>> {
@@ -660,21 +680,34 @@ pub fn report(list: &VariantList, records_root: &Path, report: &Path) -> Result<
         ));
         grid.push(verdicts);
     }
-    let mut runs = Table::new(["records", "cells", "seconds (every run)", "revision"]);
+    let mut runs = Table::new([
+        "records",
+        "cells",
+        "seconds (every run)",
+        "revision",
+        "fits partial / limit / failed",
+    ]);
     for (name, dir) in &provenance_rows {
+        let (partial, limit, failed) = fit_counts(dir);
+        let fits = format!("{partial} / {limit} / {failed}");
         match provenance(dir) {
             Some((cells, seconds, revisions)) => runs.row([
                 name.clone(),
                 cells.to_string(),
                 format!("{seconds:.0}"),
                 revisions,
+                fits,
             ]),
-            None => runs.row([name.clone(), "–".into(), "–".into(), "no manifest".into()]),
+            None => runs.row([name.clone(), "–".into(), "–".into(), "no manifest".into(), fits]),
         }
     }
     text.push_str(&format!(
         "\n## Runs\n\nThe records each row above was measured from, from their `manifest.json` \
-         (seconds summed over every run into the folder, at `--jobs` as recorded there).\n\n{}",
+         (seconds summed over every run into the folder, at `--jobs` as recorded there). Fits: \
+         *partial* = RERL's search ended on a limit after finding regexes (with noise \
+         tolerance the best found so far, not proven the cheapest; with K > 1 fewer than K), \
+         scored with those; *limit* = it ended on a limit with none; *failed* = an error; both \
+         of the last score every trajectory 0.\n\n{}",
         runs.to_markdown()
     ));
     let dir = report

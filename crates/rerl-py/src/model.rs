@@ -183,6 +183,7 @@ fn config(
         alphabet: search::alphabet(alphabet)?,
         universe: Vec::new(),
         noise_lambda: noise,
+        threads: None,
     })
 }
 

@@ -22,6 +22,10 @@ pub struct RerlConfig {
     /// Noise tolerance: minimise `cost + lambda * misclassified` instead of requiring every
     /// example to be classified correctly.
     pub noise_lambda: Option<Cost>,
+    /// Synthesizer threads ([`SynthOptions::threads`]; `None`: all cores). A search that ends on
+    /// its memory limit depends on the count, so experiments that must give the same answer on
+    /// every machine fix it.
+    pub threads: Option<usize>,
 }
 
 impl Default for RerlConfig {
@@ -33,6 +37,7 @@ impl Default for RerlConfig {
             alphabet: None,
             universe: Vec::new(),
             noise_lambda: None,
+            threads: None,
         }
     }
 }
@@ -123,9 +128,17 @@ impl Rerl {
         self.members.iter().map(|m| &m.regex).collect()
     }
 
-    /// Why the last search ended.
+    /// Why the last search ended. A fit can succeed with a limit here: with noise tolerance the
+    /// search keeps the best regexes found so far, not proven the cheapest, and with K > 1 it
+    /// keeps the fewer than K found; see [`Rerl::fit_is_proven`].
     pub fn last_stop_reason(&self) -> Option<StopReason> {
         self.last_stop
+    }
+
+    /// Whether the last fit's regexes are proven: the search ended having found all K cheapest
+    /// (`Found`) or all there are (`Exhausted`), not on a limit with what it had so far.
+    pub fn fit_is_proven(&self) -> bool {
+        matches!(self.last_stop, Some(StopReason::Found | StopReason::Exhausted))
     }
 
     /// The alphabet of the fitted model (`None` before a fit).
@@ -276,6 +289,7 @@ impl RewardModel for Rerl {
         options.top_k = self.config.k.max(1);
         options.universe = self.config.universe.clone();
         options.noise_lambda = self.config.noise_lambda;
+        options.threads = self.config.threads;
         let outcome = synthesize(&examples, &options).map_err(|e| self.fit_error(e))?;
         self.last_stop = Some(outcome.stop_reason);
         if outcome.solutions.is_empty() {

@@ -148,7 +148,7 @@ impl Arm {
             return;
         }
         self.fits += 1;
-        self.fitted = self.model.fit(&self.data, false).status.is_ok();
+        self.fitted = self.model.fit(&self.data, false).status.is_fitted();
         if !self.fitted {
             self.failed_fits += 1;
         }

@@ -341,7 +341,7 @@ impl InteractiveCell {
             metrics.roc_auc.extend(eval.roc_auc);
             if round + 1 < rounds {
                 let exclude: HashSet<String> = data.iter().map(|d| d.trajectory.clone()).collect();
-                let queries = if fit.status.is_ok() {
+                let queries = if fit.status.is_fitted() {
                     rerl_reward::propose_queries(model.as_dyn(), &test.0, &exclude, self.w, &mut rng)?
                 } else {
                     uniform_queries(&test.0, &exclude, self.w, &mut rng)
@@ -437,6 +437,7 @@ struct Buckets {
     ap: BTreeMap<(String, usize, String, String), Vec<f64>>,
     trapezoid: BTreeMap<(String, usize, String, String), Vec<f64>>,
     failed_fits: usize,
+    partial_fits: usize,
 }
 
 /// The models of `cells` in the spec's (legend) order.
@@ -504,8 +505,10 @@ pub fn render_bars(
             cell.task.clone(),
             cell.model.name().to_string(),
         );
-        if !m.fit.status.is_ok() {
+        if !m.fit.status.is_fitted() {
             buckets.failed_fits += 1;
+        } else if !m.fit.status.is_ok() {
+            buckets.partial_fits += 1;
         }
         buckets.ap.entry(bucket.clone()).or_default().extend(&m.ap);
         buckets.trapezoid.entry(bucket).or_default().extend(&m.trapezoid);
@@ -597,8 +600,9 @@ pub fn render_bars(
          **AP** is average precision (scikit-learn's `average_precision_score`, the headline), \
          **trapezoid** the trapezoidal area of the same curve. Each entry is the mean ± the \
          half-width of the 95% Student t interval over n runs (training environment x test \
-         environment). {} fit(s) failed and scored every trajectory 0.\n\n{}",
+         environment). {} fit(s) failed and scored every trajectory 0.{}\n\n{}",
         buckets.failed_fits,
+        crate::registry::partial_note(buckets.partial_fits),
         task_rows(&tasks)
     );
     let md = document(title, &about, &sections);
