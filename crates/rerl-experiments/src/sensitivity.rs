@@ -653,7 +653,13 @@ pub fn report(list: &VariantList, records_root: &Path, report: &Path) -> Result<
             .filter(|v| *v != Verdict::NotRun)
             .collect();
         let pending = rows.len() - run.len();
-        let conclusion = if run.len() < rows.len() {
+        let conclusion = if rows.len() == 1 && run.len() == 1 {
+            format!(
+                "**Not varied**: measured under our reading of the paper only ({}); the sweep has \
+                 no variant of this figure.",
+                run[0].word()
+            )
+        } else if run.len() < rows.len() {
             format!(
                 "**Pending**: {pending} of {} readings have no records yet; no conclusion is drawn.",
                 rows.len()
