@@ -27,6 +27,9 @@ pub struct Args {
     /// Wall-clock limit per instance, seconds.
     #[arg(long, default_value_t = 60.0)]
     timeout: f64,
+    /// Synthesizer threads per instance (0: all cores).
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
     /// Save each instance as a problem file in this folder.
     #[arg(long)]
     write: Option<PathBuf>,
@@ -83,6 +86,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                     let examples = Examples::new(demos.world.alphabet(), positive, negative)?;
                     let mut options = SynthOptions::new(CostModel::table4());
                     options.limits.timeout = Some(std::time::Duration::from_secs_f64(args.timeout));
+                    options.threads = (args.threads > 0).then_some(args.threads);
                     let started = Instant::now();
                     let outcome = synthesize(&examples, &options)?;
                     let millis = started.elapsed().as_secs_f64() * 1e3;

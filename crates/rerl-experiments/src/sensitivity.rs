@@ -476,33 +476,26 @@ fn records_of(spec: &Spec, root: &Path) -> Result<Option<Vec<crate::store::Recor
 /// How the records of a folder were made: cells, seconds of every run into it, and the
 /// revisions (short, `+dirty` for a checkout with changes) of the runs that ran cells.
 fn provenance(dir: &Path) -> Option<(usize, f64, String)> {
+    use serde_json::Value;
     let path = dir.join(crate::manifest::manifest_file_name(None));
     let text = std::fs::read_to_string(path).ok()?;
-    let last: crate::manifest::Manifest = serde_json::from_str(&text).ok()?;
+    // Read loosely: manifests of earlier shapes (before spec files) lack some fields.
+    let mut last: Value = serde_json::from_str(&text).ok()?;
+    let cells = last.get("cells_total").and_then(Value::as_u64).unwrap_or(0) as usize;
+    let earlier = match last.get_mut("previous_runs").map(Value::take) {
+        Some(Value::Array(runs)) => runs,
+        _ => Vec::new(),
+    };
     let mut seconds = 0.0;
     let mut revisions: Vec<String> = Vec::new();
-    let runs = last
-        .previous_runs
-        .iter()
-        .cloned()
-        .chain([serde_json::to_value(&last).ok()?]);
-    for run in runs {
-        seconds += run
-            .get("wall_seconds")
-            .and_then(serde_json::Value::as_f64)
-            .unwrap_or(0.0);
-        let ran = run
-            .get("cells_run")
-            .and_then(serde_json::Value::as_u64)
-            .unwrap_or(0);
+    for run in earlier.iter().chain([&last]) {
+        seconds += run.get("wall_seconds").and_then(Value::as_f64).unwrap_or(0.0);
+        let ran = run.get("cells_run").and_then(Value::as_u64).unwrap_or(0);
         let revision = run
             .get("git_revision")
-            .and_then(serde_json::Value::as_str)
+            .and_then(Value::as_str)
             .unwrap_or("unknown");
-        let dirty = run
-            .get("git_dirty")
-            .and_then(serde_json::Value::as_bool)
-            .unwrap_or(false);
+        let dirty = run.get("git_dirty").and_then(Value::as_bool).unwrap_or(false);
         let short = format!(
             "{}{}",
             &revision[..revision.len().min(7)],
@@ -512,7 +505,7 @@ fn provenance(dir: &Path) -> Option<(usize, f64, String)> {
             revisions.push(short);
         }
     }
-    Some((last.cells_total, seconds, revisions.join(", ")))
+    Some((cells, seconds, revisions.join(", ")))
 }
 
 /// The cells of a records folder whose fit did not end as asked: (partial, limit, failed) by
