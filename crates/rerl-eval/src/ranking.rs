@@ -64,18 +64,22 @@ impl PrCurve {
             .zip(&self.precision)
             .map(|(r, p)| (r[0] - r[1]) * p)
             .sum();
-        // sklearn clips the -0.0 that rounding can produce.
-        area.max(0.0)
+        // sklearn clips the -0.0 that rounding can produce; rounding can also leave the sum one
+        // unit in the last place above 1 (found by the proptest `areas_lie_in_the_unit_interval`).
+        area.clamp(0.0, 1.0)
     }
 
     /// The trapezoidal area under precision over recall: scikit-learn's
     /// `auc(recall, precision)`.
     pub fn trapezoid_area(&self) -> f64 {
-        self.recall
+        let area: f64 = self
+            .recall
             .windows(2)
             .zip(self.precision.windows(2))
             .map(|(r, p)| (r[0] - r[1]) * (p[0] + p[1]) / 2.0)
-            .sum()
+            .sum();
+        // In [0, 1] but for rounding, as above.
+        area.clamp(0.0, 1.0)
     }
 }
 

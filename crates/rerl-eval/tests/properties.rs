@@ -106,3 +106,23 @@ proptest! {
         prop_assert_eq!(ci.n, values.len());
     }
 }
+
+/// The case the proptest found (AP summed to 1.0000000000000002 before the areas were clamped).
+#[test]
+fn rounding_leaves_the_areas_at_most_one() {
+    let scores = [
+        0.0,
+        -737.1299595573814,
+        -494.1308476017759,
+        877.4243474495465,
+        -103.5319744748111,
+        172.72325764573284,
+        -25.22972008761639,
+        -785.0401993347334,
+        -533.6907373955505,
+        -289.42597206099583,
+    ];
+    let labels = [true, true, true, true, true, true, true, false, true, true];
+    assert!(average_precision(&scores, &labels) <= 1.0);
+    assert!(pr_auc_trapezoid(&scores, &labels) <= 1.0);
+}
