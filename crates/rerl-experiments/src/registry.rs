@@ -476,16 +476,44 @@ impl From<Result<(), RewardError>> for FitStatus {
     }
 }
 
-/// The sentence a figure's text adds when some RERL fits ended on a search limit with regexes
-/// found ([`FitStatus::Partial`]); empty when none did.
-pub(crate) fn partial_note(partial: usize) -> String {
-    if partial == 0 {
-        String::new()
-    } else {
-        format!(
-            " {partial} RERL fit(s) ended on a search limit (memory or time) with regexes found \
-             but not proven the cheapest (noise tolerance) or fewer than K, and scored with those."
-        )
+/// Fits counted by how they ended, for a figure's text and the sensitivity report.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct FitTally {
+    /// [`FitStatus::Partial`]: scored with the regexes found before a limit.
+    pub partial: usize,
+    /// [`FitStatus::Limit`]: a limit before any model.
+    pub limit: usize,
+    /// [`FitStatus::Failed`].
+    pub failed: usize,
+}
+
+impl FitTally {
+    /// Counts one fit.
+    pub fn add(&mut self, status: &FitStatus) {
+        match status {
+            FitStatus::Ok => {}
+            FitStatus::Partial { .. } => self.partial += 1,
+            FitStatus::Limit { .. } => self.limit += 1,
+            FitStatus::Failed { .. } => self.failed += 1,
+        }
+    }
+
+    /// Fits without a model to score with (they score every trajectory 0).
+    pub fn unfitted(&self) -> usize {
+        self.limit + self.failed
+    }
+
+    /// The sentence a figure's text adds when some RERL fits were partial; empty when none were.
+    pub fn partial_note(&self) -> String {
+        if self.partial == 0 {
+            String::new()
+        } else {
+            format!(
+                " {} RERL fit(s) ended on a search limit (memory or time) with regexes found \
+                 but not proven the cheapest (noise tolerance) or fewer than K, and scored with those.",
+                self.partial
+            )
+        }
     }
 }
 
@@ -558,6 +586,13 @@ mod tests {
         };
         assert_ne!(stop, StopReason::Found);
         assert!(cut.status.is_fitted() && !cut.status.is_ok());
+        let mut tally = FitTally::default();
+        tally.add(&cut.status);
+        tally.add(&proven.status);
+        assert_eq!((tally.partial, tally.unfitted()), (1, 0));
+        assert!(tally
+            .partial_note()
+            .starts_with(" 1 RERL fit(s) ended on a search limit"));
         assert!(!cut.regex.is_empty(), "a partial fit keeps its regex");
         assert!(scores.is_ok());
         let text = serde_json::to_string(&cut).unwrap();

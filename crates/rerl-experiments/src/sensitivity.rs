@@ -508,24 +508,19 @@ fn provenance(dir: &Path) -> Option<(usize, f64, String)> {
     Some((cells, seconds, revisions.join(", ")))
 }
 
-/// The cells of a records folder whose fit did not end as asked: (partial, limit, failed) by
-/// their [`crate::FitStatus`] (RERL's partial fits scored with the regexes found before a limit).
-fn fit_counts(dir: &Path) -> (usize, usize, usize) {
-    let mut counts = (0, 0, 0);
+/// How the fits of a records folder ended (records without a fit, or unreadable, count as none).
+fn fit_counts(dir: &Path) -> crate::registry::FitTally {
+    let mut tally = crate::registry::FitTally::default();
     for r in load_records(dir).unwrap_or_default() {
-        match r
+        if let Some(note) = r
             .metrics
             .get("fit")
-            .and_then(|f| f.get("status"))
-            .and_then(serde_json::Value::as_str)
+            .and_then(|f| serde_json::from_value::<crate::FitNote>(f.clone()).ok())
         {
-            Some("partial") => counts.0 += 1,
-            Some("limit") => counts.1 += 1,
-            Some("failed") => counts.2 += 1,
-            _ => {}
+            tally.add(&note.status);
         }
     }
-    counts
+    tally
 }
 
 /// Writes `report.with_extension("md")` and the summary figure `sensitivity/summary.{png,svg}`
@@ -687,8 +682,8 @@ pub fn report(list: &VariantList, records_root: &Path, report: &Path) -> Result<
         "fits partial / limit / failed",
     ]);
     for (name, dir) in &provenance_rows {
-        let (partial, limit, failed) = fit_counts(dir);
-        let fits = format!("{partial} / {limit} / {failed}");
+        let t = fit_counts(dir);
+        let fits = format!("{} / {} / {}", t.partial, t.limit, t.failed);
         match provenance(dir) {
             Some((cells, seconds, revisions)) => runs.row([
                 name.clone(),

@@ -436,8 +436,7 @@ fn evaluate(model: &Model, note: &FitNote, tests: &[(Vec<String>, Vec<bool>)]) -
 struct Buckets {
     ap: BTreeMap<(String, usize, String, String), Vec<f64>>,
     trapezoid: BTreeMap<(String, usize, String, String), Vec<f64>>,
-    failed_fits: usize,
-    partial_fits: usize,
+    fits: crate::registry::FitTally,
 }
 
 /// The models of `cells` in the spec's (legend) order.
@@ -505,11 +504,7 @@ pub fn render_bars(
             cell.task.clone(),
             cell.model.name().to_string(),
         );
-        if !m.fit.status.is_fitted() {
-            buckets.failed_fits += 1;
-        } else if !m.fit.status.is_ok() {
-            buckets.partial_fits += 1;
-        }
+        buckets.fits.add(&m.fit.status);
         buckets.ap.entry(bucket.clone()).or_default().extend(&m.ap);
         buckets.trapezoid.entry(bucket).or_default().extend(&m.trapezoid);
     }
@@ -601,8 +596,8 @@ pub fn render_bars(
          **trapezoid** the trapezoidal area of the same curve. Each entry is the mean ± the \
          half-width of the 95% Student t interval over n runs (training environment x test \
          environment). {} fit(s) failed and scored every trajectory 0.{}\n\n{}",
-        buckets.failed_fits,
-        crate::registry::partial_note(buckets.partial_fits),
+        buckets.fits.unfitted(),
+        buckets.fits.partial_note(),
         task_rows(&tasks)
     );
     let md = document(title, &about, &sections);

@@ -261,8 +261,7 @@ pub(super) fn summary(models: &[ModelSpec], records: &[Measured<'_, HumanCell>])
     }
     let mut ap: BTreeMap<(String, usize), Vec<f64>> = BTreeMap::new();
     let mut trap: BTreeMap<(String, usize), Vec<f64>> = BTreeMap::new();
-    let mut failed = 0;
-    let mut partial = 0;
+    let mut fits = crate::registry::FitTally::default();
     let mut window = default_window();
     let mut sizes = (0, 0, 0);
     let mut regexes: BTreeSet<String> = BTreeSet::new();
@@ -273,11 +272,7 @@ pub(super) fn summary(models: &[ModelSpec], records: &[Measured<'_, HumanCell>])
         let key = (cell.model.name().to_string(), cell.count);
         ap.entry(key.clone()).or_default().push(m.ap);
         trap.entry(key).or_default().push(m.trapezoid);
-        if !m.fit.status.is_fitted() {
-            failed += 1;
-        } else if !m.fit.status.is_ok() {
-            partial += 1;
-        }
+        fits.add(&m.fit.status);
         sizes = (m.train_windows, m.test, m.test_positives);
         if !m.fit.regex.is_empty() {
             regexes.insert(m.fit.regex.clone());
@@ -300,12 +295,13 @@ pub(super) fn summary(models: &[ModelSpec], records: &[Measured<'_, HumanCell>])
          events, counter events dropped; positive = the window holds a serve). Demonstrations \
          are drawn from the {} windows of the train split, half positive where possible; the \
          test set is all {} windows of the test split ({} positive). Same models, metric and \
-         RERL noise tolerance as above. {failed} fit(s) failed and scored 0.{} Some RERL \
+         RERL noise tolerance as above. {} fit(s) failed and scored 0.{} Some RERL \
          regexes: {}",
         sizes.0,
         sizes.1,
         sizes.2,
-        crate::registry::partial_note(partial),
+        fits.unfitted(),
+        fits.partial_note(),
         regex_list.join(", ")
     );
     Ok(Some(Summary { table, series, about }))

@@ -586,8 +586,7 @@ pub fn render(
     let mut trap: BTreeMap<Key, Vec<f64>> = BTreeMap::new();
     let mut ap_in: BTreeMap<Key, Vec<f64>> = BTreeMap::new();
     let mut ap_ood: BTreeMap<Key, Vec<f64>> = BTreeMap::new();
-    let mut failed = 0;
-    let mut partial = 0;
+    let mut fits = crate::registry::FitTally::default();
     let mut demonstrator = String::new();
     let mut regexes: BTreeSet<String> = BTreeSet::new();
     for record in records {
@@ -598,11 +597,7 @@ pub fn render(
         trap.entry(key.clone()).or_default().push(m.trapezoid);
         ap_in.entry(key.clone()).or_default().push(m.ap_in_distribution);
         ap_ood.entry(key).or_default().push(m.ap_heuristic);
-        if !m.fit.status.is_fitted() {
-            failed += 1;
-        } else if !m.fit.status.is_ok() {
-            partial += 1;
-        }
+        fits.add(&m.fit.status);
         demonstrator.clone_from(&m.demonstrator);
         if !m.fit.regex.is_empty() {
             regexes.insert(m.fit.regex.clone());
@@ -688,9 +683,10 @@ pub fn render(
          and test; the test set is augmented with rollouts of a heuristic pair (a greedy chef \
          with a noisier partner), out of distribution. AP = average precision (headline AUC), \
          mean ± 95% interval over n runs (different demonstration samples). RERL runs with noise \
-         tolerance (cost + lambda x misclassified). {failed} fit(s) failed and scored 0.{} Some \
+         tolerance (cost + lambda x misclassified). {} fit(s) failed and scored 0.{} Some \
          RERL regexes: {}",
-        crate::registry::partial_note(partial),
+        fits.unfitted(),
+        fits.partial_note(),
         regex_list.join(", ")
     );
     let md = document(title, &about, &sections);
