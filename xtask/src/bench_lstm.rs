@@ -61,10 +61,6 @@ fn time(iters: usize, mut step: impl FnMut() -> anyhow::Result<f32>) -> anyhow::
 
 /// Runs the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    if std::env::var_os("RAYON_NUM_THREADS").is_none() {
-        // Unset, candle re-reads /proc/cpuinfo on every matmul (NOTES.md section 4).
-        std::env::set_var("RAYON_NUM_THREADS", "1");
-    }
     let threads = std::env::var("RAYON_NUM_THREADS").unwrap_or_default();
     let (alphabet, data) = benchmark_batch(args.seed);
     let mut rows = Vec::new();

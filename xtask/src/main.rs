@@ -61,8 +61,36 @@ enum Data {
     Overcooked(data::OvercookedArgs),
 }
 
-fn main() -> anyhow::Result<()> {
-    match Cli::parse().command {
+/// Exit status of an error: 2 for a bad spec file (the input), 1 for anything else.
+fn exit_code(error: &anyhow::Error) -> u8 {
+    if error.chain().any(|cause| cause.is::<reproduce::BadSpec>()) {
+        2
+    } else {
+        1
+    }
+}
+
+fn main() -> std::process::ExitCode {
+    let command = Cli::parse().command;
+    if matches!(command, Command::Reproduce(_) | Command::Bench(Bench::Lstm(_)))
+        && std::env::var_os("RAYON_NUM_THREADS").is_none()
+    {
+        // Cells and benchmarks run on our own threads; candle's pool would only compete with
+        // them, and unset it re-reads /proc/cpuinfo on every matrix product (NOTES.md section 4).
+        // Set here, before any thread starts, and nowhere below main.
+        std::env::set_var("RAYON_NUM_THREADS", "1");
+    }
+    match dispatch(command) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("error: {error:#}");
+            std::process::ExitCode::from(exit_code(&error))
+        }
+    }
+}
+
+fn dispatch(command: Command) -> anyhow::Result<()> {
+    match command {
         Command::Bench(Bench::Synth(args)) => bench_synth::run(args),
         Command::Bench(Bench::Lstm(args)) => bench_lstm::run(args),
         Command::Bench(Bench::Rerl(args)) => bench_rerl::run(args),

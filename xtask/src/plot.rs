@@ -25,10 +25,18 @@ pub struct Args {
     /// Which spec a figure name stands for.
     #[arg(long, value_enum, default_value_t = Scale::Paper)]
     pub scale: Scale,
+    /// Root folder of the records, as `reproduce --out` takes it: the records are in
+    /// OUT/<figure>/<name>/ (instead of a DIR).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     /// Where to write <fig>.{png,svg,md} (default: the spec's `figures` folder for its default
     /// records folder, else DIR).
     #[arg(long)]
     pub figures: Option<PathBuf>,
+    /// Draw even when the records lack some of the spec's cells (refused otherwise): the figure
+    /// and its markdown then say "INCOMPLETE: N of M cells" in their title.
+    #[arg(long)]
+    pub allow_missing: bool,
 }
 
 impl Args {
@@ -55,15 +63,20 @@ impl Args {
 pub fn run(args: Args) -> Result<()> {
     let (figure, dir) = args.figure_and_dir()?;
     if figure == Some(Target::Sensitivity) {
-        for path in reproduce::sensitivity_report(dir.as_deref())? {
+        for path in reproduce::sensitivity_report(dir.as_deref(), args.allow_missing)? {
             println!("{}", path.display());
         }
         return Ok(());
     }
-    for path in reproduce::spec_paths(figure, args.spec.as_deref(), args.scale) {
-        let spec = reproduce::read_spec(&path);
+    for path in reproduce::spec_paths(figure, args.spec.as_deref(), args.scale)? {
+        let spec = reproduce::read_spec(&path)?;
         let (default_dir, default_figures) = reproduce::locations(&spec, None);
-        let dir = dir.clone().unwrap_or_else(|| default_dir.clone());
+        let dir = match (&dir, &args.out) {
+            (Some(_), Some(_)) => bail!("give the records as DIR or as --out ROOT, not both"),
+            (Some(dir), None) => dir.clone(),
+            (None, Some(out)) => spec.spec.records_dir(out),
+            (None, None) => default_dir.clone(),
+        };
         let figures = args.figures.clone().unwrap_or_else(|| {
             if dir == default_dir {
                 default_figures
@@ -71,7 +84,7 @@ pub fn run(args: Args) -> Result<()> {
                 dir.clone()
             }
         });
-        for path in rerl_experiments::redraw(&spec.spec, &dir, &figures)? {
+        for path in rerl_experiments::redraw(&spec.spec, &dir, &figures, args.allow_missing)? {
             println!("{}", path.display());
         }
     }

@@ -1,10 +1,12 @@
 //! `cargo xtask records migrate`: rewrites committed records of the earlier shape into the
-//! current one (see `rerl_experiments::migrate`), never recomputing a cell.
+//! current one (see `rerl_experiments::migrate`), never recomputing a cell; `cargo xtask records
+//! unlock DIR`: breaks a records folder's locks on purpose.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
+use rerl_experiments::lock::Judgement;
 use rerl_experiments::migrate::migrate_dir;
 use rerl_experiments::Spec;
 
@@ -15,6 +17,42 @@ use crate::reproduce::{read_spec, repo_root};
 pub enum Command {
     /// Migrate records folders to the current record shape.
     Migrate(MigrateArgs),
+    /// Break the locks of a records folder on purpose (after a writer died on another node):
+    /// removes every records*.jsonl.lock in DIR, naming each holder.
+    Unlock(UnlockArgs),
+}
+
+/// Options of `cargo xtask records unlock`.
+#[derive(clap::Args)]
+pub struct UnlockArgs {
+    /// The records folder (for example runs/fig2/paper).
+    pub dir: PathBuf,
+    /// Also break a lock whose holder is alive on this host (two writers would then append to
+    /// one file: only when you know that process is not writing).
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// Runs `cargo xtask records unlock`.
+fn unlock(args: UnlockArgs) -> Result<()> {
+    let broken = rerl_experiments::lock::unlock(&args.dir, args.force)
+        .with_context(|| format!("unlocking {}", args.dir.display()))?;
+    if broken.is_empty() {
+        println!("{}: no locks", args.dir.display());
+    }
+    for lock in broken {
+        let holder = lock
+            .holder
+            .map_or_else(|| "an unreadable holder".to_string(), |h| h.to_string());
+        let judged = match lock.judgement {
+            Some(Judgement::Alive) => " (alive on this host: forced)",
+            Some(Judgement::Stale) => " (no longer running)",
+            Some(Judgement::Elsewhere) => " (on another host: not judged)",
+            None => "",
+        };
+        println!("removed {} held by {holder}{judged}", lock.path.display());
+    }
+    Ok(())
 }
 
 /// Options of `cargo xtask records migrate`.
@@ -51,7 +89,10 @@ fn all_specs() -> Result<Vec<PathBuf>> {
 
 /// Runs `cargo xtask records`.
 pub fn run(command: Command) -> Result<()> {
-    let Command::Migrate(args) = command;
+    let args = match command {
+        Command::Migrate(args) => args,
+        Command::Unlock(args) => return unlock(args),
+    };
     let paths = if args.spec.is_empty() {
         all_specs()?
     } else {
@@ -62,7 +103,7 @@ pub fn run(command: Command) -> Result<()> {
         .unwrap_or_else(|| repo_root().join("experiments/records"));
     let mut by_dir: BTreeMap<PathBuf, Vec<Spec>> = BTreeMap::new();
     for path in &paths {
-        let spec = read_spec(path).spec;
+        let spec = read_spec(path)?.spec;
         by_dir.entry(spec.records_dir(&root)).or_default().push(spec);
     }
     for (dir, specs) in by_dir {

@@ -11,6 +11,8 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use rerl_experiments::SpecFile;
 
+pub use crate::process::repo_root;
+
 /// The figures of the paper, in the order `all` runs them.
 pub const FIGURES: [&str; 6] = ["fig2", "fig7", "fig3", "fig4", "fig6", "fig5"];
 
@@ -90,13 +92,43 @@ pub struct Args {
     /// Cells run in parallel (threads).
     #[arg(long, default_value_t = 1)]
     pub jobs: usize,
-    /// Run only the cells whose index modulo N is I (`I/N`), for array jobs; the shards write
-    /// their own files into one folder, and the last to finish draws the figure.
-    #[arg(long, value_parser = parse_shard)]
+    /// Split the spec's cells into N shards (a property of the sweep: write it in the batch
+    /// script, not from the scheduler's array size); with --shard-index, run one of them. The
+    /// records folder remembers N and refuses a run with another count.
+    #[arg(long, value_name = "N", requires = "shard_index", value_parser = clap::value_parser!(u64).range(1..))]
+    pub shards: Option<u64>,
+    /// The shard to run (0 <= I < N): the cells whose index modulo N is I. Shards write their
+    /// own files into one folder; the shard that completes the folder draws the figure, once.
+    #[arg(long, value_name = "I", requires = "shards")]
+    pub shard_index: Option<u64>,
+    /// The same as --shards N --shard-index I, in one argument (`I/N`).
+    #[arg(long, value_parser = parse_shard, conflicts_with_all = ["shards", "shard_index"])]
     pub shard: Option<(usize, usize)>,
+    /// Draw the sensitivity report even where a variant's records lack cells (each such figure
+    /// says "INCOMPLETE: N of M cells" on its face).
+    #[arg(long)]
+    pub allow_missing: bool,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+}
+
+impl Args {
+    /// The shard `(I, N)` this run is, from --shards/--shard-index or --shard.
+    pub fn shard(&self) -> Result<Option<(usize, usize)>> {
+        match (self.shards, self.shard_index, self.shard) {
+            (Some(n), Some(i), _) => {
+                if i >= n {
+                    anyhow::bail!(
+                        "--shard-index {i} is not below --shards {n} (shards are 0 ... {})",
+                        n - 1
+                    );
+                }
+                Ok(Some((i as usize, n as usize)))
+            }
+            (_, _, shard) => Ok(shard),
+        }
+    }
 }
 
 pub(crate) fn parse_shard(text: &str) -> Result<(usize, usize), String> {
@@ -117,13 +149,6 @@ pub(crate) fn parse_shard(text: &str) -> Result<(usize, usize), String> {
     Ok((i, n))
 }
 
-/// The workspace root (xtask lives one level below it).
-pub fn repo_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
-}
-
 /// The spec file a figure name stands for.
 pub fn figure_spec(figure: &str, scale: Scale) -> PathBuf {
     repo_root()
@@ -133,17 +158,21 @@ pub fn figure_spec(figure: &str, scale: Scale) -> PathBuf {
 }
 
 /// The spec files `args` names.
-pub fn spec_paths(target: Option<Target>, spec: Option<&Path>, scale: Scale) -> Vec<PathBuf> {
-    match (spec, target) {
+pub fn spec_paths(target: Option<Target>, spec: Option<&Path>, scale: Scale) -> Result<Vec<PathBuf>> {
+    Ok(match (spec, target) {
         (Some(path), _) => vec![path.to_path_buf()],
-        (None, Some(Target::Sensitivity)) => sensitivity_specs(),
+        (None, Some(Target::Sensitivity)) => {
+            rerl_experiments::variants::VariantList::read(&sensitivity_list())
+                .map_err(BadSpec)?
+                .specs()
+        }
         (None, Some(target)) => target
             .figures()
             .into_iter()
             .map(|f| figure_spec(f, scale))
             .collect(),
         (None, None) => Vec::new(),
-    }
+    })
 }
 
 /// The list of the sensitivity sweep's variants.
@@ -151,27 +180,16 @@ pub fn sensitivity_list() -> PathBuf {
     repo_root().join("experiments/sensitivity.toml")
 }
 
-/// The variant specs of the sensitivity sweep, in the list's order; a bad list is reported and
-/// exits with status 2.
-fn sensitivity_specs() -> Vec<PathBuf> {
-    match rerl_experiments::variants::VariantList::read(&sensitivity_list()) {
-        Ok(list) => list.specs(),
-        Err(e) => {
-            eprintln!("error: {e}");
-            std::process::exit(2);
-        }
-    }
-}
-
 /// Redraws the figure of every variant that has records and writes docs/SENSITIVITY.md with
 /// its summary figure (records from `root`, default experiments/records); returns the paths.
-pub fn sensitivity_report(root: Option<&Path>) -> Result<Vec<PathBuf>> {
+/// A variant whose records lack some of its cells is refused unless `allow_missing`.
+pub fn sensitivity_report(root: Option<&Path>, allow_missing: bool) -> Result<Vec<PathBuf>> {
     let list = rerl_experiments::variants::VariantList::read(&sensitivity_list())?;
     let default_root = repo_root().join("experiments/records");
     let root = root.unwrap_or(&default_root);
     let mut written = Vec::new();
     for path in list.specs() {
-        let spec = read_spec(&path);
+        let spec = read_spec(&path)?;
         let dir = spec.spec.records_dir(root);
         let records = if dir.exists() {
             rerl_experiments::current_records(&spec.spec, rerl_experiments::store::load_records(&dir)?)?
@@ -180,6 +198,10 @@ pub fn sensitivity_report(root: Option<&Path>) -> Result<Vec<PathBuf>> {
         };
         if records.is_empty() {
             continue;
+        }
+        let completeness = rerl_experiments::Completeness::of(&spec.spec, &records)?;
+        if !completeness.is_complete() && !allow_missing {
+            return Err(completeness.refusal(&spec.spec, &dir).into());
         }
         let (_, figures) = locations(&spec, (root != default_root).then_some(root));
         written.extend(rerl_experiments::render(&spec.spec, &records, &figures)?);
@@ -214,15 +236,26 @@ pub fn locations(spec: &SpecFile, out: Option<&Path>) -> (PathBuf, PathBuf) {
     }
 }
 
-/// Reads a spec file; a bad spec is reported and exits with status 2.
-pub fn read_spec(path: &Path) -> SpecFile {
-    match SpecFile::read(path) {
-        Ok(spec) => spec,
-        Err(e) => {
-            eprintln!("error: {e}");
-            std::process::exit(2);
-        }
+/// A spec file (or the sensitivity list) that cannot be read: bad input, which `main` reports
+/// with exit status 2.
+#[derive(Debug)]
+pub struct BadSpec(pub rerl_experiments::ExperimentError);
+
+impl std::fmt::Display for BadSpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.fmt(f)
     }
+}
+
+impl std::error::Error for BadSpec {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        self.0.source()
+    }
+}
+
+/// Reads a spec file; a bad spec is a [`BadSpec`].
+pub fn read_spec(path: &Path) -> Result<SpecFile> {
+    SpecFile::read(path).map_err(|e| BadSpec(e).into())
 }
 
 /// Runs `cargo xtask reproduce`.
@@ -245,18 +278,14 @@ pub fn run(args: Args) -> Result<()> {
 
 /// Runs the specs of `args`; the library form of [`run`] (the tests call it).
 pub fn reproduce(args: &Args) -> Result<Vec<rerl_experiments::Outcome>> {
-    // Cells run on our own threads; candle's thread pool would only compete with them, and unset
-    // it re-reads /proc/cpuinfo on every matrix product (NOTES.md section 4).
-    if std::env::var_os("RAYON_NUM_THREADS").is_none() {
-        std::env::set_var("RAYON_NUM_THREADS", "1");
-    }
+    let shard = args.shard()?;
     let mut outcomes = Vec::new();
     // The sweep goes on past a variant that fails (its finished cells stay recorded) and names
     // every failure at the end.
     let sweep = args.target == Some(Target::Sensitivity);
     let mut failed = Vec::new();
-    for path in spec_paths(args.target, args.spec.as_deref(), args.scale) {
-        let spec = read_spec(&path);
+    for path in spec_paths(args.target, args.spec.as_deref(), args.scale)? {
+        let spec = read_spec(&path)?;
         let (records, figures) = locations(&spec, args.out.as_deref());
         let outcome = rerl_experiments::reproduce(&rerl_experiments::Request {
             spec: &spec,
@@ -264,7 +293,7 @@ pub fn reproduce(args: &Args) -> Result<Vec<rerl_experiments::Outcome>> {
             figures,
             root: repo_root(),
             jobs: args.jobs,
-            shard: args.shard,
+            shard,
             quiet: args.quiet,
         })
         .with_context(|| format!("running {}", path.display()));
@@ -277,8 +306,8 @@ pub fn reproduce(args: &Args) -> Result<Vec<rerl_experiments::Outcome>> {
             Err(e) => return Err(e),
         }
     }
-    if sweep && args.shard.is_none() {
-        for path in sensitivity_report(args.out.as_deref())? {
+    if sweep && shard.is_none() {
+        for path in sensitivity_report(args.out.as_deref(), args.allow_missing)? {
             println!("  wrote {}", path.display());
         }
     }

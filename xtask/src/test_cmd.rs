@@ -16,7 +16,7 @@ use std::process::Command;
 
 use anyhow::{Context, Result};
 
-use crate::process::{run, workspace_root};
+use crate::process::{repo_root, run};
 
 /// Options of `cargo xtask test`.
 #[derive(clap::Args)]
@@ -49,7 +49,7 @@ const TEST_PACKAGES: [&str; 4] = ["pytest", "hypothesis", "gymnasium", "numpy"];
 
 /// Runs `cargo xtask test`.
 pub fn run_tests(args: Args) -> Result<()> {
-    let root = workspace_root();
+    let root = repo_root();
     if !args.python_only {
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
         let mut cmd = Command::new(cargo);

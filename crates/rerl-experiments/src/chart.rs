@@ -93,6 +93,29 @@ pub struct LinePanel {
     pub integer_x: bool,
 }
 
+/// What a figure says on its face above its panels: the spec's title (or the protocol's own) and,
+/// for a figure drawn from incomplete records, how many of the spec's cells it shows.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Heading<'a> {
+    /// The spec's `title`, if it has one.
+    pub title: Option<&'a str>,
+    /// `(recorded, total)` cells when some of the spec's cells are not recorded.
+    pub incomplete: Option<(usize, usize)>,
+}
+
+impl Heading<'_> {
+    /// The title to print: the spec's, else `default`, with the incompleteness notice.
+    pub fn text(&self, default: &str) -> String {
+        let title = self.title.unwrap_or(default);
+        match self.incomplete {
+            Some((recorded, total)) => {
+                format!("{title} [INCOMPLETE: {recorded} of {total} cells]")
+            }
+            None => title.to_string(),
+        }
+    }
+}
+
 /// A figure's layout: title, legend entries and a grid of panels.
 pub struct Layout<'a> {
     /// Figure title (top line).

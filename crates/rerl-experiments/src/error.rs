@@ -67,13 +67,81 @@ pub enum ExperimentError {
         /// The spec's cell, as JSON.
         now: String,
     },
-    /// Another live process holds the lock of a records file.
-    #[error("{}: locked by process {pid}, which is still running (one writer per records file)", path.display())]
+    /// Another live process on this host holds the lock of a records file.
+    #[error(
+        "{}: locked by {holder}, which is still running (one writer per records file)",
+        path.display()
+    )]
     Locked {
         /// The lock file.
         path: PathBuf,
         /// The holder.
-        pid: u32,
+        holder: crate::lock::Holder,
+    },
+    /// A process on another host holds the lock of a records file: whether it still runs cannot
+    /// be told from here.
+    #[error(
+        "{}: locked by {holder}, not this host: refusing to judge it from here. If that process is \
+         gone, break the lock with `cargo xtask records unlock {}`",
+        path.display(),
+        path.parent().map(|p| p.display().to_string()).unwrap_or_default()
+    )]
+    LockedElsewhere {
+        /// The lock file.
+        path: PathBuf,
+        /// The holder.
+        holder: crate::lock::Holder,
+    },
+    /// A lock file whose holder cannot be read.
+    #[error(
+        "{}: a lock file that names no holder ({text:?}); remove it with `cargo xtask records unlock` \
+         if no run is writing",
+        path.display()
+    )]
+    LockUnreadable {
+        /// The lock file.
+        path: PathBuf,
+        /// Its start.
+        text: String,
+    },
+    /// A sharded sweep's records folder is run with another shard count.
+    #[error(
+        "{}: this records folder belongs to a sweep of {recorded} shard(s) ({how}); this run asks for {}. \
+         Resume with --shards {recorded} --shard-index I, or write to another folder (--out)",
+        dir.display(),
+        requested.map_or_else(|| "an unsharded run".to_string(), |n| format!("{n} shard(s)"))
+    )]
+    ShardCount {
+        /// The records folder.
+        dir: PathBuf,
+        /// The count the folder remembers.
+        recorded: usize,
+        /// Where it remembers it (`sweep.json`, or a shard's file name).
+        how: String,
+        /// The count asked for (None: unsharded).
+        requested: Option<usize>,
+    },
+    /// A figure was asked of records that lack some of the spec's cells.
+    #[error(
+        "{}: {missing} of {total} cells of spec {figure}/{name} are not recorded (first: {}); \
+         run the missing cells (or shards), or pass --allow-missing to draw the {} that are",
+        dir.display(),
+        first.join(", "),
+        total - missing
+    )]
+    Incomplete {
+        /// The records folder.
+        dir: PathBuf,
+        /// The spec's figure.
+        figure: String,
+        /// The spec's name.
+        name: String,
+        /// Cells without a current record.
+        missing: usize,
+        /// Cells of the spec.
+        total: usize,
+        /// The first few missing keys.
+        first: Vec<String>,
     },
     /// A cell failed; `source` says how.
     #[error("cell {key}")]

@@ -59,6 +59,7 @@ pub mod chart;
 pub mod check;
 mod error;
 pub mod figure;
+pub mod lock;
 pub mod manifest;
 pub mod migrate;
 pub mod protocol;
@@ -73,7 +74,7 @@ pub mod world;
 
 pub use cell::RunContext;
 pub use error::{ExperimentError, Result};
-pub use figure::{current_records, render};
+pub use figure::{current_records, render, Completeness};
 pub use protocol::{expand, Cell, CellSpec, Metrics};
 pub use registry::{FitNote, FitStatus, ModelSpec};
 pub use spec::{Spec, SpecFile, DEFAULT_SEED};
@@ -179,9 +180,11 @@ pub fn reproduce(request: &Request<'_>) -> Result<Outcome> {
         _ => manifest::write(&record, &manifest_path)?,
     }
 
-    // Draw only when every cell of the spec (all shards) is recorded.
+    // Draw only when every cell of the spec (all shards) is recorded, and in a sharded sweep only
+    // once: the shard that finds the records complete first takes the drawing marker.
     let records = current_records(spec, store::load_records(dir)?)?;
-    let written = if records.len() == cells.len() {
+    let complete = Completeness::of(spec, &records)?.is_complete();
+    let written = if complete && (request.shard.is_none() || take_drawing_marker(dir, spec, request.shard)?) {
         render(spec, &records, &request.figures)?
     } else {
         Vec::new()
@@ -194,8 +197,43 @@ pub fn reproduce(request: &Request<'_>) -> Result<Outcome> {
     })
 }
 
-/// Draws a spec's figure into `figures` from the records in `dir` (all shards' files).
-pub fn redraw(spec: &Spec, dir: &Path, figures: &Path) -> Result<Vec<PathBuf>> {
+/// The marker a sharded sweep's drawing shard creates (`figure.<spec hash>.drawn`), so that the
+/// figure is drawn once however many shards finish after the last record; `cargo xtask plot`
+/// redraws at will.
+pub fn drawing_marker(dir: &Path, spec: &Spec) -> PathBuf {
+    dir.join(format!("figure.{}.drawn", spec.hash()))
+}
+
+/// Creates the drawing marker; false when another shard already did.
+fn take_drawing_marker(dir: &Path, spec: &Spec, shard: Option<(usize, usize)>) -> Result<bool> {
+    let path = drawing_marker(dir, spec);
+    match std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&path)
+    {
+        Ok(mut file) => {
+            use std::io::Write;
+            let holder = lock::Holder::me();
+            let by = shard.map_or_else(String::new, |(i, n)| format!("shard {i} of {n}, "));
+            writeln!(file, "drawn by {by}{holder} at {}", manifest::now_rfc3339())
+                .map_err(ExperimentError::io(&path))?;
+            Ok(true)
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Ok(false),
+        Err(e) => Err(ExperimentError::io(&path)(e)),
+    }
+}
+
+/// Draws a spec's figure into `figures` from the records in `dir` (all shards' files). Records
+/// that lack some of the spec's cells are refused ([`ExperimentError::Incomplete`], naming how
+/// many and the first keys) unless `allow_missing`, which draws them with the count on the
+/// figure's face.
+pub fn redraw(spec: &Spec, dir: &Path, figures: &Path, allow_missing: bool) -> Result<Vec<PathBuf>> {
     let records = current_records(spec, store::load_records(dir)?)?;
+    let completeness = Completeness::of(spec, &records)?;
+    if !completeness.is_complete() && !allow_missing {
+        return Err(completeness.refusal(spec, dir));
+    }
     render(spec, &records, figures)
 }

@@ -1,10 +1,11 @@
 //! The records of a sweep: JSON Lines, one record per finished cell, appended and synced line by
 //! line so that a run killed at any moment loses at most the line it was writing.
 //!
-//! Each records file (one per shard) has a lock file beside it holding the writer's process id:
-//! a second process opening the same file is refused while the holder lives, a lock left by a
-//! dead process is taken over. Shards write different files, so they run in parallel into one
-//! folder.
+//! Each records file (one per shard) has a lock file beside it naming its writer by host and
+//! process ([`crate::lock`]): a second writer is refused while the holder lives, a lock left by a
+//! dead process on this host is taken over, and one held on another host is refused with the
+//! holder named. Shards write different files, so they run in parallel into one folder; the
+//! folder remembers its shard count (`sweep.json`) and refuses a run with another.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs::{self, File, OpenOptions};
@@ -15,6 +16,7 @@ use std::sync::Mutex;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
+use crate::lock::Lock;
 use crate::protocol::{Cell, CellSpec};
 use crate::{ExperimentError, Result};
 
@@ -137,52 +139,79 @@ pub fn load_records(dir: &Path) -> Result<Vec<Record>> {
     Ok(all)
 }
 
-/// A lock file holding the writer's pid; removed when dropped.
-struct Lock {
-    path: PathBuf,
+/// The file in a sharded sweep's records folder that remembers its shard count.
+pub const SWEEP_FILE: &str = "sweep.json";
+
+/// What `sweep.json` holds.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Sweep {
+    /// The number of shards the sweep's cells are split into.
+    pub shards: usize,
 }
 
-/// Whether process `pid` is running (Linux: its `/proc` entry exists).
-fn alive(pid: u32) -> bool {
-    Path::new("/proc").join(pid.to_string()).exists()
-}
-
-impl Lock {
-    /// Takes the lock of `records`, refusing while a live process holds it.
-    fn take(records: &Path) -> Result<Lock> {
-        let mut name = records.as_os_str().to_owned();
-        name.push(".lock");
-        let path = PathBuf::from(name);
-        loop {
-            match OpenOptions::new().write(true).create_new(true).open(&path) {
-                Ok(mut file) => {
-                    file.write_all(std::process::id().to_string().as_bytes())
-                        .map_err(ExperimentError::io(&path))?;
-                    return Ok(Lock { path });
-                }
-                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                    let text = fs::read_to_string(&path).unwrap_or_default();
-                    match text.trim().parse::<u32>() {
-                        Ok(pid) if alive(pid) => return Err(ExperimentError::Locked { path, pid }),
-                        _ => {
-                            eprintln!(
-                                "note: {}: took over a stale lock ({:?}, no such process)",
-                                path.display(),
-                                text.trim()
-                            );
-                            fs::remove_file(&path).map_err(ExperimentError::io(&path))?;
-                        }
-                    }
-                }
-                Err(e) => return Err(ExperimentError::io(&path)(e)),
-            }
+/// The shard count a records folder remembers, and where: `sweep.json`, else the name of a
+/// shard's records file (`records.shard-I-of-N.jsonl`, written before `sweep.json` existed).
+pub fn recorded_shards(dir: &Path) -> Result<Option<(usize, String)>> {
+    let sweep = dir.join(SWEEP_FILE);
+    match fs::read_to_string(&sweep) {
+        Ok(text) => {
+            let parsed: Sweep = serde_json::from_str(&text).map_err(|e| ExperimentError::Data {
+                what: sweep.display().to_string(),
+                detail: format!("not a sweep file: {e}"),
+            })?;
+            return Ok(Some((parsed.shards, SWEEP_FILE.to_string())));
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(e) => return Err(ExperimentError::io(&sweep)(e)),
+    }
+    for path in records_files(dir)? {
+        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+        let count = name
+            .strip_prefix("records.shard-")
+            .and_then(|rest| rest.strip_suffix(".jsonl"))
+            .and_then(|rest| rest.split_once("-of-"))
+            .and_then(|(_, n)| n.parse::<usize>().ok());
+        if let Some(n) = count {
+            return Ok(Some((n, name.to_string())));
         }
     }
+    Ok(None)
 }
 
-impl Drop for Lock {
-    fn drop(&mut self) {
-        let _ = fs::remove_file(&self.path);
+/// Checks `shard` against the count `dir` remembers, and makes a sharded run's count remembered
+/// (`sweep.json`, created once: the first shard to start writes it). An unsharded run into a
+/// sharded folder is refused like a run with another count: it would run other shards' cells,
+/// perhaps while they run them.
+fn check_shards(dir: &Path, shard: Option<(usize, usize)>) -> Result<()> {
+    let refuse = |recorded: usize, how: String| ExperimentError::ShardCount {
+        dir: dir.to_path_buf(),
+        recorded,
+        how,
+        requested: shard.map(|(_, n)| n),
+    };
+    if let Some((recorded, how)) = recorded_shards(dir)? {
+        return match shard {
+            Some((_, n)) if n == recorded => Ok(()),
+            _ => Err(refuse(recorded, how)),
+        };
+    }
+    let Some((_, n)) = shard else {
+        return Ok(());
+    };
+    let path = dir.join(SWEEP_FILE);
+    let text = serde_json::to_string(&Sweep { shards: n })?;
+    match OpenOptions::new().write(true).create_new(true).open(&path) {
+        Ok(mut file) => file
+            .write_all(text.as_bytes())
+            .and_then(|()| file.write_all(b"\n"))
+            .and_then(|()| file.sync_all())
+            .map_err(ExperimentError::io(&path)),
+        // Another shard wrote it first: its count must be ours.
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => match recorded_shards(dir)? {
+            Some((recorded, how)) if recorded != n => Err(refuse(recorded, how)),
+            _ => Ok(()),
+        },
+        Err(e) => Err(ExperimentError::io(&path)(e)),
     }
 }
 
@@ -201,6 +230,7 @@ impl Store {
     /// line.
     pub fn open(dir: &Path, shard: Option<(usize, usize)>) -> Result<Self> {
         fs::create_dir_all(dir).map_err(ExperimentError::io(dir))?;
+        check_shards(dir, shard)?;
         let path = dir.join(records_file_name(shard));
         let lock = Lock::take(&path)?;
         let mut done = BTreeMap::new();

@@ -178,12 +178,13 @@ fn the_records_file_is_locked() {
     let dir = tempfile::tempdir().unwrap();
     let store = Store::open(dir.path(), None).unwrap();
     match Store::open(dir.path(), None) {
-        Err(ExperimentError::Locked { pid, .. }) => assert_eq!(pid, std::process::id()),
+        Err(ExperimentError::Locked { holder, .. }) => {
+            assert_eq!(holder.pid, std::process::id());
+            assert_eq!(holder.host, rerl_experiments::lock::host_name());
+        }
         other => panic!("expected the lock to refuse, got {:?}", other.err()),
     }
-    // Shards write their own files, in parallel.
-    let shard = Store::open(dir.path(), Some((1, 2))).unwrap();
-    drop((store, shard));
+    drop(store);
     // The lock went with the store.
     drop(Store::open(dir.path(), None).unwrap());
     // A stale lock: a process that has exited.
@@ -193,6 +194,123 @@ fn the_records_file_is_locked() {
     std::fs::write(dir.path().join("records.jsonl.lock"), dead.to_string()).unwrap();
     drop(Store::open(dir.path(), None).unwrap());
     assert!(!dir.path().join("records.jsonl.lock").exists());
+    // Shards write their own files, in parallel.
+    let sharded = tempfile::tempdir().unwrap();
+    let first = Store::open(sharded.path(), Some((0, 2))).unwrap();
+    let second = Store::open(sharded.path(), Some((1, 2))).unwrap();
+    drop((first, second));
+}
+
+/// A lock held on another host (a node sharing the file system) is never judged from here: it
+/// is refused with its holder named, even when a local process has that pid, and `unlock`
+/// breaks it on purpose.
+#[test]
+fn a_lock_held_on_another_host_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let lock = dir.path().join("records.jsonl.lock");
+    let holder = format!(
+        r#"{{"host":"node17.cluster.example","pid":{},"boot_id":"b","start_ticks":1}}"#,
+        std::process::id()
+    );
+    std::fs::write(&lock, &holder).unwrap();
+    match Store::open(dir.path(), None) {
+        Err(e @ ExperimentError::LockedElsewhere { .. }) => {
+            let text = e.to_string();
+            assert!(text.contains("node17.cluster.example"), "{text}");
+            assert!(text.contains(&std::process::id().to_string()), "{text}");
+            assert!(text.contains("records unlock"), "{text}");
+        }
+        other => panic!("expected a refusal naming the other host, got {:?}", other.err()),
+    }
+    assert_eq!(
+        std::fs::read_to_string(&lock).unwrap(),
+        holder,
+        "the lock is left alone"
+    );
+    let broken = rerl_experiments::lock::unlock(dir.path(), false).unwrap();
+    assert_eq!(broken.len(), 1);
+    assert_eq!(broken[0].holder.as_ref().unwrap().host, "node17.cluster.example");
+    drop(Store::open(dir.path(), None).unwrap());
+    // A live local holder is not broken without force.
+    let store = Store::open(dir.path(), None).unwrap();
+    assert!(matches!(
+        rerl_experiments::lock::unlock(dir.path(), false),
+        Err(ExperimentError::Locked { .. })
+    ));
+    drop(store);
+}
+
+/// A sharded folder remembers its shard count: a run with another count, or unsharded, is
+/// refused with both counts named; the same count resumes.
+#[test]
+fn a_sharded_folder_refuses_another_shard_count() {
+    let dir = tempfile::tempdir().unwrap();
+    drop(Store::open(dir.path(), Some((3, 16))).unwrap());
+    let sweep = std::fs::read_to_string(dir.path().join("sweep.json")).unwrap();
+    assert_eq!(sweep.trim(), r#"{"shards":16}"#);
+    for other in [Some((0, 1)), Some((1, 4)), None] {
+        match Store::open(dir.path(), other) {
+            Err(e @ ExperimentError::ShardCount { recorded: 16, .. }) => {
+                let text = e.to_string();
+                assert!(text.contains("16 shard(s)"), "{text}");
+                let asked = other.map_or("unsharded".to_string(), |(_, n)| format!("{n} shard(s)"));
+                assert!(text.contains(&asked), "{text}");
+            }
+            wrong => panic!("{other:?}: expected the count refused, got {:?}", wrong.err()),
+        }
+    }
+    drop(Store::open(dir.path(), Some((7, 16))).unwrap());
+    // A folder of an earlier rerl: its shard files' names carry the count.
+    let legacy = tempfile::tempdir().unwrap();
+    std::fs::write(legacy.path().join("records.shard-0-of-4.jsonl"), "").unwrap();
+    assert!(matches!(
+        Store::open(legacy.path(), Some((0, 8))),
+        Err(ExperimentError::ShardCount {
+            recorded: 4,
+            requested: Some(8),
+            ..
+        })
+    ));
+}
+
+/// A figure is not drawn from incomplete records unless asked, and then says so on its face;
+/// a sharded sweep draws once, whichever shard completes it.
+#[test]
+fn incomplete_records_are_refused_and_marked() {
+    let spec = smoke("fig7");
+    let out = tempfile::tempdir().unwrap();
+    let dir = spec.spec.records_dir(out.path());
+    let cells = rerl_experiments::expand(&spec.spec).unwrap().len();
+    let first = run(&spec, out.path(), 1, Some((0, 2))).unwrap();
+    assert!(first.written.is_empty(), "a figure needs every shard");
+    let missing = cells - first.summary.run;
+    match rerl_experiments::redraw(&spec.spec, &dir, &dir, false) {
+        Err(e @ ExperimentError::Incomplete { .. }) => {
+            let text = e.to_string();
+            assert!(text.contains(&format!("{missing} of {cells} cells")), "{text}");
+            assert!(text.contains("--allow-missing"), "{text}");
+        }
+        other => panic!("expected a refusal, got {other:?}"),
+    }
+    assert!(!dir.join("fig7.md").exists());
+    rerl_experiments::redraw(&spec.spec, &dir, &dir, true).unwrap();
+    let md = std::fs::read_to_string(dir.join("fig7.md")).unwrap();
+    let notice = format!("INCOMPLETE: {} of {cells} cells", cells - missing);
+    assert!(md.lines().next().unwrap().contains(&notice), "{md}");
+    std::fs::remove_file(dir.join("fig7.md")).unwrap();
+    let second = run(&spec, out.path(), 1, Some((1, 2))).unwrap();
+    assert!(
+        second.written.iter().any(|p| p.ends_with("fig7.md")),
+        "the completing shard draws"
+    );
+    assert!(!std::fs::read_to_string(dir.join("fig7.md"))
+        .unwrap()
+        .contains("INCOMPLETE"));
+    assert!(rerl_experiments::drawing_marker(&dir, &spec.spec).exists());
+    // A resubmitted shard that finds the sweep complete does not draw again.
+    let again = run(&spec, out.path(), 1, Some((0, 2))).unwrap();
+    assert_eq!(again.summary.run, 0);
+    assert!(again.written.is_empty(), "drawn once per sweep");
 }
 
 /// Two shards into one folder draw the same figure as one unsharded run.

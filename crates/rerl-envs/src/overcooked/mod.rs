@@ -23,6 +23,7 @@
 //! ```
 
 mod agents;
+pub mod crosscheck;
 mod features;
 pub mod human;
 mod layout;

@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::aggregate::{document, estimate, write_markdown, Table};
 use crate::cell::{Keyed, Measured};
-use crate::chart::{self, Layout, LinePanel, LineSeries};
+use crate::chart::{self, Heading, Layout, LinePanel, LineSeries};
 use crate::check::{non_empty, positive, valid_models, Check};
 use crate::registry::{Model, ModelInput, ModelSpec};
 use crate::seed::derive_seed;
@@ -238,7 +238,7 @@ impl BanditCell {
 /// Table and plots of figure 6.
 pub fn render(
     spec: &BanditSpec,
-    title: Option<&str>,
+    heading: &Heading<'_>,
     records: &[Measured<'_, BanditCell>],
     base: &Path,
 ) -> Result<Vec<PathBuf>> {
@@ -323,7 +323,8 @@ pub fn render(
         .enumerate()
         .map(|(i, m)| (m.to_string(), i, false))
         .collect();
-    let title = title.unwrap_or("Contextual bandit regret (window means, 95% band)");
+    let title = heading.text("Contextual bandit regret (window means, 95% band)");
+    let title = title.as_str();
     let mut written = chart::lines(
         base,
         &Layout {

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::aggregate::{document, estimate, format_ci, summarise, write_markdown, Table};
 use crate::cell::{nan, Keyed, Measured};
-use crate::chart::{self, BarPanel, Layout, LinePanel, LineSeries};
+use crate::chart::{self, BarPanel, Heading, Layout, LinePanel, LineSeries};
 use crate::check::{known_tasks, non_empty, positive, valid_models, Check};
 use crate::registry::{FitNote, Model, ModelInput, ModelSpec};
 use crate::seed::derive_seed;
@@ -490,7 +490,7 @@ fn world_title(world: &str) -> &str {
 /// Table and plots of figure 2 or 7.
 pub fn render_bars(
     spec: &BarsSpec,
-    title: Option<&str>,
+    heading: &Heading<'_>,
     records: &[Measured<'_, FitCell>],
     base: &Path,
 ) -> Result<Vec<PathBuf>> {
@@ -573,7 +573,8 @@ pub fn render_bars(
             world_summary(&buckets, world, &models, &tasks),
         ));
     }
-    let title = title.unwrap_or("AUC per task, 2N training demonstrations");
+    let title = heading.text("AUC per task, 2N training demonstrations");
+    let title = title.as_str();
     let columns = 3;
     let legend: Vec<(String, usize, bool)> = models
         .iter()
@@ -666,7 +667,7 @@ fn world_summary(buckets: &Buckets, world: &str, models: &[String], tasks: &[Str
 /// Draws the data-efficiency figure (AP against the number of demonstrations) of `records` under `base`.
 pub fn render_data_efficiency(
     spec: &DataEfficiencySpec,
-    title: Option<&str>,
+    heading: &Heading<'_>,
     records: &[Measured<'_, FitCell>],
     base: &Path,
 ) -> Result<Vec<PathBuf>> {
@@ -780,7 +781,8 @@ pub fn render_data_efficiency(
             .enumerate()
             .map(|(i, m)| (m.to_string(), colour_of(i), false)),
     );
-    let title = title.unwrap_or("The LSTMs with more demonstrations (10 K) against RERL with 10 and 20");
+    let title = heading.text("The LSTMs with more demonstrations (10 K) against RERL with 10 and 20");
+    let title = title.as_str();
     let mut written = chart::lines(
         base,
         &Layout {
@@ -825,7 +827,7 @@ fn uniform_queries(
 /// Table and plots of figure 4.
 pub fn render_interactive(
     spec: &InteractiveSpec,
-    title: Option<&str>,
+    heading: &Heading<'_>,
     records: &[Measured<'_, InteractiveCell>],
     base: &Path,
 ) -> Result<Vec<PathBuf>> {
@@ -906,7 +908,8 @@ pub fn render_interactive(
         .enumerate()
         .map(|(i, m)| (m.clone(), i, false))
         .collect();
-    let title = title.unwrap_or("AUC with interactive queries");
+    let title = heading.text("AUC with interactive queries");
+    let title = title.as_str();
     let mut written = chart::lines(
         base,
         &Layout {

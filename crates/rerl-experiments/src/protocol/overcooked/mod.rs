@@ -22,7 +22,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::aggregate::{document, format_ci, summarise, write_markdown, Table};
 use crate::cell::{nan, Keyed, Measured, RunContext};
-use crate::chart::{self, Layout as PlotLayout, LinePanel};
+use crate::chart::{self, Heading, Layout as PlotLayout, LinePanel};
 use crate::check::{non_empty, positive, valid_models, Check};
 use crate::registry::{FitNote, ModelInput, ModelSpec};
 use crate::seed::derive_seed;
@@ -576,7 +576,7 @@ impl RolloutCell {
 /// Table and plots of figure 5.
 pub fn render(
     spec: &OvercookedSpec,
-    title: Option<&str>,
+    heading: &Heading<'_>,
     records: &[Measured<'_, RolloutCell>],
     human_records: &[Measured<'_, HumanCell>],
     base: &Path,
@@ -632,13 +632,11 @@ pub fn render(
         .enumerate()
         .map(|(i, m)| (m.name().to_string(), i, false))
         .collect();
-    let title = if let Some(title) = title {
-        title.to_string()
-    } else if demonstrator.starts_with("behaviour-cloned") {
-        "Figure 5: Overcooked, demonstrations from the behaviour-cloned policy".to_string()
+    let title = heading.text(if demonstrator.starts_with("behaviour-cloned") {
+        "Figure 5: Overcooked, demonstrations from the behaviour-cloned policy"
     } else {
-        "Figure 5: Overcooked (noisy greedy demonstrator standing in for the cloned policy)".to_string()
-    };
+        "Figure 5: Overcooked (noisy greedy demonstrator standing in for the cloned policy)"
+    });
     let title = title.as_str();
     let mut panels = vec![LinePanel {
         title: "cramped_room rollouts, positive = soup served within 50 timesteps".into(),
