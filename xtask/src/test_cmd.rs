@@ -4,11 +4,15 @@
 //! 2. a Python virtual environment (`target/py-venv`, or `$CARGO_TARGET_DIR/py-venv`; made with
 //!    `python3 -m venv` when missing, reused otherwise), into which the README's
 //!    `pip install ./crates/rerl-py` installs the package afresh (maturin, fetched from PyPI,
-//!    builds it), with pytest, hypothesis, gymnasium and numpy; the build uses cargo's `dev`
+//!    builds it), with pytest, hypothesis, gymnasium, numpy and mypy (pinned: a new mypy release
+//!    can find new errors, and CI must not fail on a release day); the build uses cargo's `dev`
 //!    profile (`MATURIN_PEP517_ARGS=--profile dev`), so that it reuses what `cargo test` just
 //!    compiled instead of compiling every dependency again for release (minutes on a cold
 //!    machine; the README's plain install is a release build);
-//! 3. pytest on `crates/rerl-py/tests`, from the repository root so that `import rerl` finds the
+//! 3. `mypy --strict` (the `[tool.mypy]` table of `crates/rerl-py/pyproject.toml`) on the
+//!    package, its examples and its tests, from `crates/rerl-py`: the source folder with the
+//!    stubs `rerl/_rerl.pyi` standing for the extension module (its cache in the target folder);
+//! 4. pytest on `crates/rerl-py/tests`, from the repository root so that `import rerl` finds the
 //!    installed package and not its source folder.
 
 use std::path::PathBuf;
@@ -45,7 +49,10 @@ pub struct Args {
 }
 
 /// The packages the tests need beside `rerl`.
-const TEST_PACKAGES: [&str; 4] = ["pytest", "hypothesis", "gymnasium", "numpy"];
+const TEST_PACKAGES: [&str; 5] = ["pytest", "hypothesis", "gymnasium", "numpy", MYPY];
+
+/// The type checker, pinned.
+const MYPY: &str = "mypy==2.4.1";
 
 /// Runs `cargo xtask test`.
 pub fn run_tests(args: Args) -> Result<()> {
@@ -89,6 +96,11 @@ pub fn run_tests(args: Args) -> Result<()> {
             "./crates/rerl-py",
         ])
         .args(TEST_PACKAGES))?;
+    run(Command::new(&python)
+        .current_dir(root.join("crates/rerl-py"))
+        .args(["-m", "mypy", "--strict", "--cache-dir"])
+        .arg(target.join("mypy-cache")))
+    .context("mypy --strict on crates/rerl-py (its [tool.mypy] files)")?;
     run(Command::new(&python)
         .current_dir(&root)
         .args(["-m", "pytest", "crates/rerl-py/tests"])

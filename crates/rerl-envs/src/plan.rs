@@ -91,8 +91,6 @@ type Node = (AgentState, usize, ObjectSet);
 /// # Ok::<(), rerl_envs::EnvError>(())
 /// ```
 pub fn plan(grid: &Grid, sequence: &[ObjectKind]) -> Result<Route, EnvError> {
-    let start: Node = (grid.agent(), 0, grid.removed());
-    let goal = sequence.len();
     let candidates: Vec<Vec<usize>> = sequence
         .iter()
         .map(|&k| {
@@ -100,6 +98,41 @@ pub fn plan(grid: &Grid, sequence: &[ObjectKind]) -> Result<Route, EnvError> {
             objects.filter(|(_, o)| o.kind == k).map(|(i, _)| i).collect()
         })
         .collect();
+    search(grid, &candidates).map_err(|furthest| EnvError::Unreachable {
+        trajectory: sequence.iter().map(|k| k.code()).collect(),
+        step: furthest,
+        symbol: sequence.get(furthest).map(|k| k.code()).unwrap_or_default(),
+    })
+}
+
+/// The shortest route from the grid's agent pose that interacts with object `object` (an index
+/// into [`Grid::objects`]) and with no other: every other object still there is an obstacle, even
+/// one of the same kind. `None` when the object is out of range, already removed, or cannot be
+/// reached. Walking to one given object is what an "object action" of an agent does.
+///
+/// ```
+/// use rerl_envs::{plan_to, AgentState, Direction, Grid, Object, ObjectKind, Position};
+/// let near = Object { kind: ObjectKind::Wood, pos: Position::new(3, 1) };
+/// let far = Object { kind: ObjectKind::Wood, pos: Position::new(6, 1) };
+/// let start = AgentState { pos: Position::new(1, 1), dir: Direction::Right };
+/// let grid = Grid::new(vec![near, far], start)?;
+/// let route = plan_to(&grid, 1).expect("around the nearer wood");
+/// assert_eq!(route.interactions, vec![1]);
+/// assert!(route.steps() > plan_to(&grid, 0).unwrap().steps());
+/// # Ok::<(), rerl_envs::EnvError>(())
+/// ```
+pub fn plan_to(grid: &Grid, object: usize) -> Option<Route> {
+    if object >= grid.objects().len() || grid.removed().contains(object) {
+        return None;
+    }
+    search(grid, &[vec![object]]).ok()
+}
+
+/// A* from the grid's agent pose for a route whose `k`-th interaction is with one of the objects
+/// `candidates[k]`; on failure, the furthest interaction any route reached.
+fn search(grid: &Grid, candidates: &[Vec<usize>]) -> Result<Route, usize> {
+    let start: Node = (grid.agent(), 0, grid.removed());
+    let goal = candidates.len();
     // Admissible: each remaining interaction takes one action, and before the next one the agent
     // must walk next to a remaining candidate (each step moves at most one cell).
     let heuristic = |&(a, k, removed): &Node| -> Option<usize> {
@@ -131,7 +164,7 @@ pub fn plan(grid: &Grid, sequence: &[ObjectKind]) -> Result<Route, EnvError> {
         if node.1 == goal {
             return Ok(reconstruct(grid.agent(), node, &parent));
         }
-        for (action, next, event) in successors(grid, node, sequence) {
+        for (action, next, event) in successors(grid, node, candidates) {
             let g2 = g + 1;
             furthest = furthest.max(next.1);
             if best.get(&next).is_some_and(|&b| b <= g2) {
@@ -146,25 +179,21 @@ pub fn plan(grid: &Grid, sequence: &[ObjectKind]) -> Result<Route, EnvError> {
             open.push(Reverse((g2 + h, h, pushed, g2, next)));
         }
     }
-    Err(EnvError::Unreachable {
-        trajectory: sequence.iter().map(|k| k.code()).collect(),
-        step: furthest,
-        symbol: sequence.get(furthest).map(|k| k.code()).unwrap_or_default(),
-    })
+    Err(furthest)
 }
 
 /// The moves out of a node: turn left, turn right, forward into a free cell, and the next
-/// interaction when the object in front is of the wanted kind.
+/// interaction when the object in front is one of its candidates.
 fn successors(
     grid: &Grid,
     (agent, k, removed): Node,
-    sequence: &[ObjectKind],
+    candidates: &[Vec<usize>],
 ) -> Vec<(Action, Node, Option<usize>)> {
     let mut out = Vec::with_capacity(4);
     if let Some(front) = agent.front() {
         if let Some(o) = grid.object_at_given(front, removed) {
-            let kind = grid.objects()[o].kind;
-            if sequence.get(k) == Some(&kind) {
+            if candidates.get(k).is_some_and(|c| c.contains(&o)) {
+                let kind = grid.objects()[o].kind;
                 let removed = if kind.is_consumed() {
                     removed.with(o)
                 } else {
@@ -357,5 +386,25 @@ mod tests {
         assert!(ls.windows(2).all(|w| w[0].cost <= w[1].cost));
         assert_eq!(step_cost(&g, g.agent(), ObjectSet::EMPTY, 0), Some(2));
         assert_eq!(step_cost(&g, g.agent(), ObjectSet::EMPTY.with(0), 0), None);
+    }
+
+    #[test]
+    fn plan_to_takes_the_given_object_and_only_it() {
+        // Two woods in a row: the far one is reached around the near one, never through it.
+        let objects = vec![o(ObjectKind::Wood, 3, 1), o(ObjectKind::Wood, 6, 1)];
+        let g = Grid::new(objects, start(1, 1, Direction::Right)).unwrap();
+        let near = plan_to(&g, 0).unwrap();
+        assert_eq!((near.interactions.clone(), near.steps()), (vec![0], 2));
+        let far = plan_to(&g, 1).unwrap();
+        assert_eq!(far.interactions, vec![1]);
+        // right, forward to (1, 2), left, five forwards to (6, 2), left (facing it), pickup.
+        assert_eq!(far.steps(), 10);
+        assert!(far.cells().iter().all(|&c| c != Position::new(3, 1)));
+        assert_eq!(plan_to(&g, 2), None, "out of range");
+        let mut taken = g.clone();
+        for &a in &near.actions {
+            taken.step(a);
+        }
+        assert_eq!(plan_to(&taken, 0), None, "already collected");
     }
 }

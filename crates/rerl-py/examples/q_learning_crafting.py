@@ -19,8 +19,11 @@ from __future__ import annotations
 import argparse
 import time
 from collections import defaultdict
+from typing import Any, DefaultDict, Dict, List, Tuple
 
+import gymnasium
 import numpy as np
+import numpy.typing as npt
 
 import rerl
 from rerl.gym import CraftingEnv, RegexReward
@@ -31,17 +34,21 @@ from rerl.gym import CraftingEnv, RegexReward
 TEST_SEED_BASE = 1_000_000
 
 
-def key(obs) -> tuple:
+State = Tuple[bytes, Tuple[int, ...]]
+QTable = DefaultDict[State, npt.NDArray[np.float64]]
+
+
+def key(obs: Dict[str, Any]) -> State:
     """The tabular state: the grid (which objects are left, where the agent is) and the DFA states."""
     return obs["obs"].tobytes(), tuple(int(s) for s in obs["dfa"])
 
 
 def q_learning(env: RegexReward, env_seed: int, episodes: int, rng: np.random.Generator,
-               alpha: float = 0.5, gamma: float = 1.0) -> dict:
+               alpha: float = 0.5, gamma: float = 1.0) -> QTable:
     """Epsilon-greedy Q-learning in the environment of ``env_seed`` (epsilon from 1 down to
     0.05 over the first 70% of the episodes); returns the Q table."""
-    n = env.action_space.n
-    q: dict = defaultdict(lambda: np.zeros(n))
+    n = actions(env)
+    q: QTable = defaultdict(lambda: np.zeros(n))
     for episode in range(episodes):
         epsilon = max(0.05, 1.0 - episode / (0.7 * episodes))
         obs, _ = env.reset(seed=env_seed)
@@ -52,31 +59,39 @@ def q_learning(env: RegexReward, env_seed: int, episodes: int, rng: np.random.Ge
             obs, r, terminated, truncated, _ = env.step(a)
             s2 = key(obs)
             done = terminated or truncated
-            target = r if done else r + gamma * q[s2].max()
+            target = float(r) if done else float(r) + gamma * float(q[s2].max())
             q[s][a] += alpha * (target - q[s][a])
             s = s2
     return q
 
 
-def greedy(values: np.ndarray, rng: np.random.Generator) -> int:
+def actions(env: RegexReward) -> int:
+    """How many actions ``env`` has (object actions: a ``Discrete`` space)."""
+    space = env.action_space
+    assert isinstance(space, gymnasium.spaces.Discrete)
+    return int(space.n)
+
+
+def greedy(values: npt.NDArray[np.float64], rng: np.random.Generator) -> int:
     best = np.flatnonzero(values == values.max())
     return int(rng.choice(best))
 
 
-def rollout(env: RegexReward, env_seed: int, q: dict, rng: np.random.Generator) -> str:
+def rollout(env: RegexReward, env_seed: int, q: QTable, rng: np.random.Generator) -> str:
     """The greedy policy's trajectory."""
     obs, info = env.reset(seed=env_seed)
     done = False
     while not done:
         s = key(obs)
-        a = greedy(q[s], rng) if s in q else int(env.action_space.n - 1)
+        a = greedy(q[s], rng) if s in q else actions(env) - 1
         obs, _, terminated, truncated, info = env.step(a)
         done = terminated or truncated
-    return info["trajectory"]
+    trajectory: str = info["trajectory"]
+    return trajectory
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(description=(__doc__ or "").split("\n")[0])
     parser.add_argument("--tasks", default="c1,c2,c3,c4,c5")
     parser.add_argument("--envs", type=int, default=100, help="unseen test environments per task")
     parser.add_argument("--episodes", type=int, default=300, help="Q-learning episodes per environment")
@@ -87,7 +102,7 @@ def main() -> None:
     args = parser.parse_args()
 
     tasks = {t["id"]: t for t in rerl.tasks()}
-    rows = []
+    rows: List[Tuple[str, str, str, float, float]] = []
     start = time.monotonic()
     for i, task_id in enumerate(args.tasks.split(",")):
         task = tasks[task_id]

@@ -1,9 +1,11 @@
 """rerl: regular expression reward learning.
 
 Exact minimal-cost regex synthesis from positive and negative strings (``infer``), the regex
-reward model of equation 1 (``Rerl``), and the paper's gridworlds as gymnasium environments
-(``rerl/Crafting-v0``, ``rerl/Collection-v0``, registered on import) with a reward-machine style
-wrapper (``rerl.gym.RegexReward``).
+reward model of equation 1 (``Rerl``; a fit that a search limit ends before any regex raises
+``SearchLimit``, whose ``stop_reason`` names the limit), and the paper's gridworlds as gymnasium
+environments (``rerl/Crafting-v0``, ``rerl/Collection-v0``, registered on import) with a
+reward-machine style wrapper (``rerl.gym.RegexReward``). The package is typed (``py.typed``, the
+extension's stubs in ``_rerl.pyi``).
 
 >>> import rerl
 >>> res = rerl.infer(["0", "00"], ["", "1"], cost="table2")
@@ -19,11 +21,13 @@ from ._rerl import (
     InferResult,
     Regex,
     Rerl,
+    SearchLimit,
     infer,
     infer_file,
     sample_demos,
     tasks,
 )
+from ._types import StopReason
 from . import gym
 
 __all__ = [
@@ -32,6 +36,8 @@ __all__ = [
     "InferResult",
     "Regex",
     "Rerl",
+    "SearchLimit",
+    "StopReason",
     "gym",
     "infer",
     "infer_file",

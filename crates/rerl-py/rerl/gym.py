@@ -18,25 +18,37 @@ trajectory so far. The environments' own reward is 0: the reward comes from a mo
 
 from __future__ import annotations
 
-from typing import Any, Callable, Optional
+from typing import TYPE_CHECKING, Any, Callable, Dict, List, Optional, Sequence, SupportsFloat, Tuple, Union
 
 import gymnasium
 import numpy as np
+import numpy.typing as npt
 from gymnasium import spaces
 
 from . import _rerl
 
-SIZE = 17
-"""Side of the grid, outer walls included."""
+if TYPE_CHECKING:
+    from ._rerl import Rerl
 
-MINIGRID_ACTIONS = ("left", "right", "forward", "pickup", "drop", "toggle", "done")
-"""MiniGrid's seven actions, in MiniGrid's order."""
+SIZE = _rerl.SIZE
+"""Side of the grid, outer walls included (rerl-envs' ``SIZE``)."""
 
-STATION_VISITS = 2
-"""Station visits that count in one crafting episode (rerl-envs' DEFAULT_STATION_VISITS)."""
+MINIGRID_ACTIONS = _rerl.ACTIONS
+"""MiniGrid's seven actions, in MiniGrid's order (rerl-envs' ``Action::ALL``)."""
+
+STATION_VISITS = _rerl.STATION_VISITS
+"""Station visits that count in one crafting episode (rerl-envs' ``DEFAULT_STATION_VISITS``)."""
+
+Observation = npt.NDArray[np.uint8]
+"""A grid observation: ``uint8`` of shape ``(SIZE, SIZE, 3)``."""
+
+Action = Union[int, np.integer[Any]]
+"""An action: an int, or a numpy integer as ``action_space.sample()`` gives."""
+
+Info = Dict[str, Any]
 
 
-class GridEnv(gymnasium.Env):
+class GridEnv(gymnasium.Env[Observation, np.int64]):
     """A crafting or featured-collection environment of ``rerl-envs``.
 
     ``actions="minigrid"`` gives MiniGrid's 7 actions; ``actions="objects"`` gives one action per
@@ -55,17 +67,18 @@ class GridEnv(gymnasium.Env):
         actions: str = "minigrid",
         max_steps: Optional[int] = None,
         render_mode: Optional[str] = None,
-        contents: Optional[dict] = None,
-    ):
+        contents: Optional[Dict[str, Any]] = None,
+    ) -> None:
         if actions not in ("minigrid", "objects"):
             raise ValueError(f"actions: {actions!r} is neither 'minigrid' nor 'objects'")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode: {render_mode!r} is not one of {self.metadata['render_modes']}")
         self._world = world
-        self._contents = contents or {}
+        self._contents: Dict[str, Any] = contents or {}
         self.actions = actions
         self.slots = slots
         self.render_mode = render_mode
+        default_steps: int
         if actions == "minigrid":
             self.action_space = spaces.Discrete(len(MINIGRID_ACTIONS))
             default_steps = 4 * SIZE * SIZE
@@ -80,10 +93,11 @@ class GridEnv(gymnasium.Env):
         self.episode = _rerl.GridEpisode(world, 0, **self._contents)
         self._steps = 0
 
-    def _observation(self) -> np.ndarray:
-        return np.frombuffer(bytes(self.episode.observation()), dtype=np.uint8).reshape(SIZE, SIZE, 3).copy()
+    def _observation(self) -> Observation:
+        obs: Observation = np.frombuffer(self.episode.observation(), dtype=np.uint8).reshape(SIZE, SIZE, 3).copy()
+        return obs
 
-    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+    def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None) -> Tuple[Observation, Info]:
         """Starts an episode in the environment of ``seed`` (the one ``rerl-envs`` samples from
         that seed); without a seed, in one drawn from the environment's generator."""
         super().reset(seed=seed)
@@ -92,18 +106,20 @@ class GridEnv(gymnasium.Env):
         self._steps = 0
         return self._observation(), {"events": "", "trajectory": "", "env_seed": env_seed}
 
-    def step(self, action):
+    def step(self, action: Action) -> Tuple[Observation, SupportsFloat, bool, bool, Info]:
         if not self.action_space.contains(action):
             raise ValueError(f"action {action!r} is not in {self.action_space}")
-        action = int(action)
+        index = int(action)
         terminated = False
+        events: str
+        moves: int
         if self.actions == "minigrid":
-            events, terminated = self.episode.step_action(action)
+            events, terminated = self.episode.step_action(index)
             moves = 1
-        elif action == self.slots:
+        elif index == self.slots:
             events, terminated, moves = "", True, 0
-        elif action < self.episode.num_objects:
-            events, moves = self.episode.step_object(action)
+        elif index < self.episode.num_objects:
+            events, moves = self.episode.step_object(index)
         else:
             events, moves = "", 0
         self._steps += 1
@@ -111,12 +127,13 @@ class GridEnv(gymnasium.Env):
         info = {"events": events, "trajectory": self.episode.trajectory, "moves": moves}
         return self._observation(), 0.0, terminated, truncated, info
 
-    def render(self):
+    def render(self) -> Union[str, npt.NDArray[np.uint8], None]:
         if self.render_mode == "ansi":
             return self.episode.render_ascii()
         if self.render_mode == "rgb_array":
             data, height, width = self.episode.render_rgb()
-            return np.frombuffer(bytes(data), dtype=np.uint8).reshape(height, width, 3).copy()
+            frame: npt.NDArray[np.uint8] = np.frombuffer(data, dtype=np.uint8).reshape(height, width, 3).copy()
+            return frame
         return None
 
 
@@ -124,9 +141,15 @@ class CraftingEnv(GridEnv):
     """The crafting world (alphabet ``WISG``). ``counts`` fixes the wood, iron and gem counts
     (``"W=2,I=1,G=2"`` or ``(2, 1, 2)``); by default each is 1 or 2 as the paper samples them."""
 
-    def __init__(self, actions: str = "minigrid", counts=None, max_steps=None, render_mode=None):
-        contents = {}
-        slots = 1 + 3 * 2
+    def __init__(
+        self,
+        actions: str = "minigrid",
+        counts: Union[str, Tuple[int, int, int], None] = None,
+        max_steps: Optional[int] = None,
+        render_mode: Optional[str] = None,
+    ) -> None:
+        contents: Dict[str, Any] = {}
+        slots: Optional[int] = 1 + 3 * 2
         if counts is not None:
             if not isinstance(counts, str):
                 wood, iron, gem = counts
@@ -147,18 +170,25 @@ class CollectionEnv(GridEnv):
     """Featured object collection (alphabet ``01BC``). ``objects`` fixes the objects (codes such
     as ``"01C"``); by default five are drawn as the paper samples them."""
 
-    def __init__(self, actions: str = "minigrid", objects=None, max_steps=None, render_mode=None):
-        contents = {} if objects is None else {"objects": list(objects)}
+    def __init__(
+        self,
+        actions: str = "minigrid",
+        objects: Optional[Sequence[str]] = None,
+        max_steps: Optional[int] = None,
+        render_mode: Optional[str] = None,
+    ) -> None:
+        contents: Dict[str, Any] = {} if objects is None else {"objects": list(objects)}
         slots = 5 if objects is None else len(objects)
         super().__init__("collection", slots, actions, max_steps, render_mode, contents)
 
 
-def default_events(obs, info) -> str:
+def default_events(obs: Any, info: Info) -> str:
     """The labelling function of rerl's environments: ``info["events"]``."""
-    return info["events"]
+    events: str = info["events"]
+    return events
 
 
-class RegexReward(gymnasium.Wrapper, gymnasium.utils.RecordConstructorArgs):
+class RegexReward(gymnasium.Wrapper[Dict[str, Any], Any, Any, Any], gymnasium.utils.RecordConstructorArgs):
     """A reward from a fitted ``rerl.Rerl`` model, reward-machine style.
 
     ``events(obs, info)`` labels each step with the symbols it adds to the trajectory; one DFA
@@ -173,11 +203,11 @@ class RegexReward(gymnasium.Wrapper, gymnasium.utils.RecordConstructorArgs):
 
     def __init__(
         self,
-        env: gymnasium.Env,
-        model,
-        events: Callable[[Any, dict], str] = default_events,
+        env: gymnasium.Env[Any, Any],
+        model: Rerl,
+        events: Callable[[Any, Info], str] = default_events,
         mode: str = "terminal",
-    ):
+    ) -> None:
         gymnasium.utils.RecordConstructorArgs.__init__(self, model=model, events=events, mode=mode)
         gymnasium.Wrapper.__init__(self, env)
         if mode not in ("terminal", "dense"):
@@ -192,7 +222,7 @@ class RegexReward(gymnasium.Wrapper, gymnasium.utils.RecordConstructorArgs):
                 "dfa": spaces.MultiDiscrete([d.num_states + 1 for d in self.dfas]),
             }
         )
-        self._states: list = [d.start for d in self.dfas]
+        self._states: List[int] = [d.start for d in self.dfas]
         self._trajectory = ""
         self._potential = 0.0
 
@@ -205,7 +235,7 @@ class RegexReward(gymnasium.Wrapper, gymnasium.utils.RecordConstructorArgs):
                 nxt = dfa.advance(self._states[i], symbols)
                 self._states[i] = dfa.num_states if nxt is None else nxt
 
-    def _wrap(self, obs, info: dict, env_reward: float):
+    def _wrap(self, obs: Any, info: Info, env_reward: float) -> Tuple[Dict[str, Any], Info]:
         info = dict(info)
         info["dfa_states"] = tuple(self._states)
         info["rerl_trajectory"] = self._trajectory
@@ -213,11 +243,13 @@ class RegexReward(gymnasium.Wrapper, gymnasium.utils.RecordConstructorArgs):
         return {"obs": obs, "dfa": np.array(self._states, dtype=np.int64)}, info
 
     @property
-    def dfa_states(self) -> tuple:
+    def dfa_states(self) -> Tuple[int, ...]:
         """The current state of each DFA."""
         return tuple(self._states)
 
-    def reset(self, *, seed=None, options=None):
+    def reset(
+        self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
+    ) -> Tuple[Dict[str, Any], Info]:
         obs, info = self.env.reset(seed=seed, options=options)
         self._states = [d.start for d in self.dfas]
         self._trajectory = ""
@@ -226,7 +258,7 @@ class RegexReward(gymnasium.Wrapper, gymnasium.utils.RecordConstructorArgs):
             self._potential = float(self.model.degree_of_match([self._trajectory])[0])
         return self._wrap(obs, info, 0.0)
 
-    def step(self, action):
+    def step(self, action: Any) -> Tuple[Dict[str, Any], SupportsFloat, bool, bool, Info]:
         obs, env_reward, terminated, truncated, info = self.env.step(action)
         self._advance(self.events(obs, info))
         if self.mode == "terminal":
@@ -236,8 +268,8 @@ class RegexReward(gymnasium.Wrapper, gymnasium.utils.RecordConstructorArgs):
             potential = float(self.model.degree_of_match([self._trajectory])[0])
             reward = potential - self._potential
             self._potential = potential
-        obs, info = self._wrap(obs, info, float(env_reward))
-        return obs, reward, terminated, truncated, info
+        wrapped, info = self._wrap(obs, info, float(env_reward))
+        return wrapped, reward, terminated, truncated, info
 
 
 def register_envs() -> None:

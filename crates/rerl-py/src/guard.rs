@@ -1,5 +1,6 @@
-//! The border with Python: panics become `RuntimeError`, long searches run without the GIL and
-//! stop on Ctrl-C.
+//! The border with Python: panics become `RuntimeError`, a fit that a search limit ends becomes
+//! `rerl.SearchLimit`, long searches run without the GIL and stop on Ctrl-C. The one place where
+//! a panic or a limit turns into a Python exception.
 
 use std::any::Any;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -8,8 +9,20 @@ use std::sync::mpsc::{self, RecvTimeoutError};
 use std::sync::Arc;
 use std::time::Duration;
 
-use pyo3::exceptions::PyRuntimeError;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
+use rerl_reward::RewardError;
+use rerl_synth::StopReason;
+
+use crate::search::stop_reason_name;
+
+pyo3::create_exception!(
+    rerl,
+    SearchLimit,
+    PyRuntimeError,
+    "A search limit (`timeout`, `max_cost`, the memory limit) or a cancel ended a fit before it \
+     found any regex; `stop_reason` names it (`timeout`, `max_cost`, `memory`, `cancelled`)."
+);
 
 /// How often the calling thread looks for a pending signal (Ctrl-C) while a search runs.
 pub const SIGNAL_POLL: Duration = Duration::from_millis(50);
@@ -27,6 +40,33 @@ pub fn panic_error(payload: &(dyn Any + Send)) -> PyErr {
         .or_else(|| payload.downcast_ref::<String>().cloned())
         .unwrap_or_else(|| "(no message)".to_string());
     PyRuntimeError::new_err(format!("internal error in rerl (please report it): {message}"))
+}
+
+/// A [`SearchLimit`] with `message`, its `stop_reason` attribute the name of `stop`.
+pub fn search_limit(py: Python<'_>, stop: StopReason, message: String) -> PyErr {
+    let err = SearchLimit::new_err(message);
+    match err.value(py).setattr("stop_reason", stop_reason_name(stop)) {
+        Ok(()) => err,
+        Err(e) => e,
+    }
+}
+
+/// The Python exception for a reward model's error, its message prefixed by `context` (the
+/// method): a limit that ended the fit before any regex is a [`SearchLimit`], bad input (what
+/// `RewardError::Fit` reports) a `ValueError`, the rest (`score` before `fit`) a `RuntimeError`.
+pub fn reward_error(py: Python<'_>, e: RewardError, context: &str) -> PyErr {
+    match e {
+        RewardError::Limit { stop, .. } => search_limit(
+            py,
+            stop,
+            format!(
+                "{context}: no consistent regex found: the search stopped by {}",
+                stop_reason_name(stop)
+            ),
+        ),
+        RewardError::Fit { .. } => PyValueError::new_err(format!("{context}: {e}")),
+        other => PyRuntimeError::new_err(format!("{context}: {other}")),
+    }
 }
 
 /// Runs `job` on a worker thread with the GIL released, polling for signals every
@@ -70,16 +110,30 @@ where
     }
 }
 
-/// Panics inside a [`guard`], so that the tests can check that no panic crosses into Python.
-#[pyfunction]
-pub fn _panic_for_test() -> PyResult<()> {
-    guard(|| panic!("a deliberate panic from rerl._rerl._panic_for_test"))
-}
+/// The private submodule `rerl._rerl._testing`: hooks for rerl's own tests, outside the
+/// package's public surface and the stubs' public part.
+pub mod testing {
+    use super::*;
 
-/// Panics on the search worker thread of [`run_cancellable`], for the same tests.
-#[pyfunction]
-pub fn _panic_in_worker_for_test(py: Python<'_>) -> PyResult<()> {
-    run_cancellable(py, Arc::new(AtomicBool::new(false)), || -> () {
-        panic!("a deliberate panic on the search thread")
-    })
+    /// Panics inside a [`guard`], so that the tests can check that no panic crosses into Python.
+    #[pyfunction]
+    pub fn panic() -> PyResult<()> {
+        guard(|| panic!("a deliberate panic from rerl._rerl._testing.panic"))
+    }
+
+    /// Panics on the search worker thread of [`run_cancellable`], for the same tests.
+    #[pyfunction]
+    pub fn panic_in_worker(py: Python<'_>) -> PyResult<()> {
+        run_cancellable(py, Arc::new(AtomicBool::new(false)), || -> () {
+            panic!("a deliberate panic on the search thread")
+        })
+    }
+
+    /// The submodule, to be added to `rerl._rerl`.
+    pub fn module(py: Python<'_>) -> PyResult<Bound<'_, PyModule>> {
+        let m = PyModule::new(py, "_testing")?;
+        m.add_function(wrap_pyfunction!(panic, &m)?)?;
+        m.add_function(wrap_pyfunction!(panic_in_worker, &m)?)?;
+        Ok(m)
+    }
 }

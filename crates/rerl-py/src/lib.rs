@@ -23,8 +23,13 @@
 //! - [`world`]: one running episode of a crafting or collection gridworld of `rerl-envs`, the
 //!   engine under `rerl.gym`'s environments, and the tasks and demonstrations of the paper.
 //! - [`guard`]: the rules at the border: no Rust panic reaches Python (it becomes a
-//!   `RuntimeError`), and a search runs on a worker thread without the GIL while the calling
-//!   thread polls for Ctrl-C and cancels the search through its cancel flag.
+//!   `RuntimeError`), a fit that a search limit ends raises `rerl.SearchLimit`, and a search runs
+//!   on a worker thread without the GIL while the calling thread polls for Ctrl-C and cancels the
+//!   search through its cancel flag. Its submodule `_testing` holds the test hooks.
+//!
+//! The module also exports constants of Rust as Python names (`SIZE`, `STATION_VISITS`,
+//! `ACTIONS`, `STOP_REASONS`), and `rerl/_rerl.pyi` types everything it exports; a test holds
+//! the two equal.
 //!
 //! Layer: a top layer like `rerl-cli`, a thin binding with no algorithm of its own; pyo3 lives
 //! here and nowhere else.
@@ -42,6 +47,7 @@ pub mod search;
 pub mod world;
 
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 
 /// The extension module `rerl._rerl`.
 #[pymodule]
@@ -55,7 +61,16 @@ fn _rerl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<world::GridEpisode>()?;
     m.add_function(wrap_pyfunction!(world::tasks, m)?)?;
     m.add_function(wrap_pyfunction!(world::sample_demos, m)?)?;
-    m.add_function(wrap_pyfunction!(guard::_panic_for_test, m)?)?;
-    m.add_function(wrap_pyfunction!(guard::_panic_in_worker_for_test, m)?)?;
+    m.add("SearchLimit", m.py().get_type::<guard::SearchLimit>())?;
+    m.add("SIZE", rerl_envs::SIZE)?;
+    m.add("STATION_VISITS", rerl_envs::DEFAULT_STATION_VISITS)?;
+    let actions: Vec<&str> = rerl_envs::Action::ALL.iter().map(|a| a.name()).collect();
+    m.add("ACTIONS", PyTuple::new(m.py(), actions)?)?;
+    let reasons: Vec<String> = search::STOP_REASONS
+        .iter()
+        .map(|&r| search::stop_reason_name(r))
+        .collect();
+    m.add("STOP_REASONS", PyTuple::new(m.py(), reasons)?)?;
+    m.add_submodule(&guard::testing::module(m.py())?)?;
     Ok(())
 }

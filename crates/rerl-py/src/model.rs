@@ -1,15 +1,18 @@
 //! The `Rerl` class: `rerl-reward`'s reward model of equation 1, fitted on labelled
 //! trajectories, saved to and loaded from JSON.
 
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use rerl_lang::{Alphabet, Cost, CostModel};
-use rerl_reward::{Rerl as Model, RerlConfig, RewardModel};
+use rerl_reward::{Labelled, Rerl as Model, RerlConfig, RewardModel};
 use rerl_synth::Solution;
 use serde::{Deserialize, Serialize};
 
-use crate::guard::guard;
+use crate::guard::{guard, reward_error, run_cancellable};
 use crate::regex::Dfa;
 use crate::search::{self, Named};
 
@@ -31,6 +34,12 @@ pub struct Saved {
     pub max_cost: Option<Cost>,
     /// Penalty per misclassified example (`None`: consistency required).
     pub noise: Option<Cost>,
+    /// Strings on which the K regexes must differ (`RerlConfig::universe`); left out when empty.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub universe: Vec<String>,
+    /// Synthesizer threads (`RerlConfig::threads`); left out when `None` (all cores).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub threads: Option<usize>,
     /// The alphabet the regexes are compiled over.
     pub alphabet: String,
     /// The posterior.
@@ -75,6 +84,8 @@ impl Rerl {
             timeout: self.timeout,
             max_cost: self.config.limits.max_cost,
             noise: self.config.noise_lambda,
+            universe: self.config.universe.clone(),
+            threads: self.config.threads,
             alphabet,
             regexes: model
                 .explain()
@@ -100,15 +111,19 @@ impl Rerl {
         }
         let alphabet = Alphabet::new(&saved.alphabet)
             .map_err(|e| PyValueError::new_err(format!("{name}: alphabet: {e}")))?;
-        let mut config = config(
-            "table4",
-            saved.k,
-            None,
-            saved.timeout,
-            saved.max_cost,
-            saved.noise,
-        )
-        .map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?;
+        let settings = Settings {
+            cost: "table4",
+            k: saved.k,
+            alphabet: None,
+            timeout: saved.timeout,
+            max_cost: saved.max_cost,
+            noise: saved.noise,
+            universe: saved.universe.clone(),
+            threads: saved.threads,
+        };
+        let mut config = settings
+            .config()
+            .map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?;
         config.cost = saved.cost;
         config.alphabet = Some(alphabet.clone());
         let regexes: Vec<(String, usize)> = saved
@@ -166,25 +181,43 @@ impl Rerl {
     }
 }
 
-fn config(
-    cost: &str,
+/// The keywords of `Rerl(...)`, read into a [`RerlConfig`].
+struct Settings<'a> {
+    cost: &'a str,
     k: usize,
-    alphabet: Option<&str>,
+    alphabet: Option<&'a str>,
     timeout: Option<f64>,
     max_cost: Option<Cost>,
     noise: Option<Cost>,
-) -> PyResult<RerlConfig> {
-    let options = search::options(search::cost_model(cost)?, k, timeout, max_cost, noise)
+    universe: Vec<String>,
+    threads: Option<usize>,
+}
+
+impl Settings<'_> {
+    fn config(self) -> PyResult<RerlConfig> {
+        let options = search::options(
+            search::cost_model(self.cost)?,
+            self.k,
+            self.timeout,
+            self.max_cost,
+            self.noise,
+        )
         .map_err(|e| PyValueError::new_err(e.to_string().replace("top_k", "k")))?;
-    Ok(RerlConfig {
-        cost: options.cost,
-        k,
-        limits: options.limits,
-        alphabet: search::alphabet(alphabet)?,
-        universe: Vec::new(),
-        noise_lambda: noise,
-        threads: None,
-    })
+        if self.threads == Some(0) {
+            return Err(PyValueError::new_err(
+                "threads: must be at least 1 (None: all cores)",
+            ));
+        }
+        Ok(RerlConfig {
+            cost: options.cost,
+            k: self.k,
+            limits: options.limits,
+            alphabet: search::alphabet(self.alphabet)?,
+            universe: self.universe,
+            noise_lambda: self.noise,
+            threads: self.threads,
+        })
+    }
 }
 
 fn numpy<'py>(py: Python<'py>, values: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
@@ -193,29 +226,45 @@ fn numpy<'py>(py: Python<'py>, values: Vec<f64>) -> PyResult<Bound<'py, PyAny>> 
 
 #[pymethods]
 impl Rerl {
-    /// An unfitted model; the keywords are those of `rerl.infer` (`k` is its `top_k`).
+    /// An unfitted model; the keywords are those of `rerl.infer` (`k` is its `top_k`), and
+    /// those of `rerl-reward`'s `RerlConfig`: `universe` (strings on which the K regexes must
+    /// differ) and `threads` (the synthesizer's; `None`: all cores).
     #[new]
-    #[pyo3(signature = (*, cost = "table4", k = 1, alphabet = None, timeout = Some(60.0), max_cost = None, noise = None))]
+    #[pyo3(signature = (*, cost = "table4", k = 1, alphabet = None, timeout = Some(60.0), max_cost = None, noise = None, universe = None, threads = None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         cost: &str,
         k: usize,
         alphabet: Option<&str>,
         timeout: Option<f64>,
         max_cost: Option<Cost>,
-        noise: Option<Cost>,
+        noise: Option<&Bound<'_, PyAny>>,
+        universe: Option<Vec<String>>,
+        threads: Option<usize>,
     ) -> PyResult<Self> {
         guard(|| {
+            let settings = Settings {
+                cost,
+                k,
+                alphabet,
+                timeout,
+                max_cost,
+                noise: search::noise(noise)?,
+                universe: universe.unwrap_or_default(),
+                threads,
+            };
             Ok(Rerl {
-                config: config(cost, k, alphabet, timeout, max_cost, noise)?,
+                config: settings.config()?,
                 timeout,
                 fitted: None,
             })
         })
     }
 
-    /// Fits on `trajectories` (strings) and their `labels` (true: rewarding) and returns the
-    /// model. The search releases the GIL and stops on Ctrl-C; bad input raises `ValueError`
-    /// naming `trajectories[i]`; a search limit reached before any regex raises `RuntimeError`.
+    /// Fits on `trajectories` (strings) and their `labels` (true: rewarding) with
+    /// `rerl-reward`'s fit and returns the model. The search releases the GIL and stops on
+    /// Ctrl-C; bad input raises `ValueError` naming `trajectories[i]`; a search limit reached
+    /// before any regex raises `rerl.SearchLimit` (a `RuntimeError`) with its `stop_reason`.
     fn fit<'py>(
         slf: Bound<'py, Self>,
         py: Python<'py>,
@@ -241,30 +290,33 @@ impl Rerl {
                 })
                 .collect();
             let config = slf.borrow().config.clone();
-            let examples =
-                search::examples(&named, config.alphabet.as_ref()).map_err(PyValueError::new_err)?;
-            let alphabet = examples.alphabet().clone();
-            let mut options = rerl_synth::SynthOptions::new(config.cost);
-            options.top_k = config.k;
-            options.limits = config.limits.clone();
-            options.noise_lambda = config.noise_lambda;
-            let outcome = search::run_search(py, examples, options)?;
-            if outcome.solutions.is_empty() {
-                return Err(PyRuntimeError::new_err(format!(
-                    "Rerl.fit: no consistent regex found: the search stopped by {} after cost level {} \
-                     ({} infixes, {} languages, {} ms)",
-                    search::stop_reason_name(outcome.stop_reason),
-                    outcome.stats.max_level,
-                    outcome.stats.infixes,
-                    outcome.stats.languages,
-                    outcome.stats.millis
-                )));
-            }
-            let model = Model::from_solutions(config, alphabet, outcome.solutions)
-                .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+            search::check(&named, config.alphabet.as_ref()).map_err(PyValueError::new_err)?;
+            let data: Vec<Labelled> = named
+                .into_iter()
+                .map(|n| Labelled::new(n.string, n.positive))
+                .collect();
+            let cancel = Arc::new(AtomicBool::new(false));
+            let mut model = Model::new(config);
+            model.set_cancel(Some(cancel.clone()));
+            let (mut model, fitted) = run_cancellable(py, cancel, move || {
+                let fitted = model.fit(&data);
+                (model, fitted)
+            })?;
+            fitted.map_err(|e| reward_error(py, e, "Rerl.fit"))?;
+            model.set_cancel(None);
             slf.borrow_mut().fitted = Some(model);
             Ok(slf.clone())
         })
+    }
+
+    /// Why the last fit's search ended (`found`, `exhausted`, or the limit that ended it with
+    /// the best regexes found so far); `None` for a model that was loaded or made from regexes.
+    #[getter]
+    fn stop_reason(&self) -> Option<String> {
+        self.fitted
+            .as_ref()
+            .and_then(|m| m.last_stop_reason())
+            .map(search::stop_reason_name)
     }
 
     /// The scores of `trajectories` (a `numpy.ndarray` of float64 in `[0, 1]`).
@@ -399,7 +451,17 @@ impl Rerl {
     #[pyo3(signature = (regexes, *, cost = "table4", alphabet = None))]
     fn from_regexes(regexes: Vec<String>, cost: &str, alphabet: Option<&str>) -> PyResult<Rerl> {
         guard(|| {
-            let config = config(cost, regexes.len().max(1), alphabet, Some(60.0), None, None)?;
+            let settings = Settings {
+                cost,
+                k: regexes.len().max(1),
+                alphabet,
+                timeout: Some(60.0),
+                max_cost: None,
+                noise: None,
+                universe: Vec::new(),
+                threads: None,
+            };
+            let config = settings.config()?;
             let alphabet = match &config.alphabet {
                 Some(a) => a.clone(),
                 None => {

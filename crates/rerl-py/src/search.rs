@@ -8,9 +8,9 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 use std::time::Duration;
 
-use pyo3::exceptions::{PyOSError, PyValueError};
+use pyo3::exceptions::{PyOSError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt};
 use rerl_lang::{Alphabet, Cost, CostModel};
 use rerl_synth::{parse_examples, synthesize, Examples, Format, Outcome, StopReason, SynthOptions};
 
@@ -44,6 +44,20 @@ pub fn from_lists(positive: Vec<String>, negative: Vec<String>) -> Vec<Named> {
 /// builds the example set over `alphabet` (the symbols seen, sorted, when `None`). Every error
 /// names the example.
 pub fn examples(named: &[Named], alphabet: Option<&Alphabet>) -> Result<Examples, String> {
+    check(named, alphabet)?;
+    let (positive, negative): (Vec<&Named>, Vec<&Named>) = named.iter().partition(|e| e.positive);
+    let strings = |v: Vec<&Named>| v.into_iter().map(|e| e.string.clone()).collect::<Vec<_>>();
+    let (positive, negative) = (strings(positive), strings(negative));
+    let result = match alphabet {
+        Some(a) => Examples::new(a.clone(), positive, negative),
+        None => Examples::from_strings(positive, negative),
+    };
+    result.map_err(|e| e.to_string())
+}
+
+/// The checks of [`examples`] alone, for callers that hand the strings on (`Rerl.fit` to
+/// `rerl-reward`), so that an error names the example as the caller knows it.
+pub fn check(named: &[Named], alphabet: Option<&Alphabet>) -> Result<(), String> {
     for example in named {
         for symbol in example.string.chars() {
             match alphabet {
@@ -72,14 +86,7 @@ pub fn examples(named: &[Named], alphabet: Option<&Alphabet>) -> Result<Examples
             ));
         }
     }
-    let (positive, negative): (Vec<&Named>, Vec<&Named>) = named.iter().partition(|e| e.positive);
-    let strings = |v: Vec<&Named>| v.into_iter().map(|e| e.string.clone()).collect::<Vec<_>>();
-    let (positive, negative) = (strings(positive), strings(negative));
-    let result = match alphabet {
-        Some(a) => Examples::new(a.clone(), positive, negative),
-        None => Examples::from_strings(positive, negative),
-    };
-    result.map_err(|e| e.to_string())
+    Ok(())
 }
 
 /// Reads a cost model: a preset name or the textual form, with `CostModel::parse`'s message.
@@ -91,6 +98,54 @@ pub fn cost_model(text: &str) -> PyResult<CostModel> {
 pub fn alphabet(text: Option<&str>) -> PyResult<Option<Alphabet>> {
     text.map(|t| Alphabet::new(t).map_err(|e| PyValueError::new_err(format!("alphabet: {e}"))))
         .transpose()
+}
+
+/// Reads `noise` (the penalty per misclassified example, in cost units): an int, or a float
+/// with a whole value (`200.0`); a fractional, negative or too large one is a `ValueError`.
+pub fn noise(value: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Cost>> {
+    let Some(value) = value.filter(|v| !v.is_none()) else {
+        return Ok(None);
+    };
+    let bad = |what: String| PyValueError::new_err(format!("noise: {what}"));
+    if value.is_instance_of::<PyBool>() {
+        return Err(PyTypeError::new_err(
+            "noise: expected a number of cost units, not a bool",
+        ));
+    }
+    let whole: i128 = if value.is_instance_of::<PyFloat>() {
+        let f: f64 = value.extract()?;
+        if !f.is_finite() || f.fract() != 0.0 {
+            return Err(bad(format!("{f} is not a whole number of cost units")));
+        }
+        if f.abs() > 1e30 {
+            return Err(bad(format!("{f} is larger than the largest cost {}", Cost::MAX)));
+        }
+        f as i128
+    } else if value.is_instance_of::<PyInt>() {
+        // Past i128 the value is far beyond any cost either way, and is reported as such below.
+        value.extract().unwrap_or_else(|_| {
+            if value.lt(0).unwrap_or(false) {
+                i128::MIN
+            } else {
+                i128::MAX
+            }
+        })
+    } else {
+        // Anything with `__index__` (a numpy integer) is an integer too.
+        value.extract().map_err(|_| {
+            let kind = value
+                .get_type()
+                .name()
+                .map_or_else(|_| "?".to_string(), |n| n.to_string());
+            PyTypeError::new_err(format!("noise: expected a number of cost units, not {kind}"))
+        })?
+    };
+    if whole < 0 {
+        return Err(bad(format!("{whole} is negative")));
+    }
+    Cost::try_from(whole)
+        .map(Some)
+        .map_err(|_| bad(format!("{whole} is larger than the largest cost {}", Cost::MAX)))
 }
 
 /// The search limits and options the keyword arguments ask for, as the CLI's `options` builds
@@ -127,6 +182,30 @@ pub fn run_search(py: Python<'_>, examples: Examples, mut options: SynthOptions)
     outcome.map_err(|e| PyValueError::new_err(e.to_string()))
 }
 
+/// Every stop reason, in [`stop_reason_index`]'s order; exported as `rerl._rerl.STOP_REASONS`
+/// by name, which a test holds equal to the stubs' `StopReason` literal.
+pub const STOP_REASONS: [StopReason; 6] = [
+    StopReason::Found,
+    StopReason::Exhausted,
+    StopReason::MaxCost,
+    StopReason::Timeout,
+    StopReason::Memory,
+    StopReason::Cancelled,
+];
+
+/// Where `reason` stands in [`STOP_REASONS`]. The match has no catch-all, so that a new
+/// variant does not compile until it is listed there (and in `rerl/_rerl.pyi`).
+pub const fn stop_reason_index(reason: StopReason) -> usize {
+    match reason {
+        StopReason::Found => 0,
+        StopReason::Exhausted => 1,
+        StopReason::MaxCost => 2,
+        StopReason::Timeout => 3,
+        StopReason::Memory => 4,
+        StopReason::Cancelled => 5,
+    }
+}
+
 /// The name a stop reason has in JSON (`found`, `timeout`, `cancelled`, ...).
 pub fn stop_reason_name(reason: StopReason) -> String {
     serde_json::to_value(reason)
@@ -151,7 +230,7 @@ pub struct InferResult {
     /// `(regex, cost)` pairs, cheapest first.
     #[pyo3(get)]
     pub solutions: Vec<(String, Cost)>,
-    /// `found`, `exhausted`, `max_cost`, `timeout`, `memory` or `cancelled`.
+    /// `found`, `exhausted`, `max_cost`, `timeout`, `memory` or `cancelled` (`STOP_REASONS`).
     #[pyo3(get)]
     pub stop_reason: String,
     infixes: usize,
@@ -222,10 +301,10 @@ pub fn infer(
     alphabet: Option<&str>,
     timeout: Option<f64>,
     max_cost: Option<Cost>,
-    noise: Option<Cost>,
+    noise: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<InferResult> {
     guard(|| {
-        let options = options(cost_model(cost)?, top_k, timeout, max_cost, noise)?;
+        let options = options(cost_model(cost)?, top_k, timeout, max_cost, self::noise(noise)?)?;
         let alphabet = self::alphabet(alphabet)?;
         let named = from_lists(positive, negative);
         let examples = examples(&named, alphabet.as_ref()).map_err(PyValueError::new_err)?;
@@ -247,10 +326,10 @@ pub fn infer_file(
     alphabet: Option<&str>,
     timeout: Option<f64>,
     max_cost: Option<Cost>,
-    noise: Option<Cost>,
+    noise: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<InferResult> {
     guard(|| {
-        let options = options(cost_model(cost)?, top_k, timeout, max_cost, noise)?;
+        let options = options(cost_model(cost)?, top_k, timeout, max_cost, self::noise(noise)?)?;
         let alphabet = self::alphabet(alphabet)?;
         let format = format
             .map(|f| match f {
@@ -294,6 +373,18 @@ mod tests {
         assert_eq!(
             e,
             "the string \"IG\" is both a positive example (positive[1]) and a negative example (negative[1])"
+        );
+    }
+
+    #[test]
+    fn stop_reasons_are_listed_once_each_in_order() {
+        for (i, &reason) in STOP_REASONS.iter().enumerate() {
+            assert_eq!(stop_reason_index(reason), i, "{reason:?}");
+        }
+        let names: Vec<String> = STOP_REASONS.iter().map(|&r| stop_reason_name(r)).collect();
+        assert_eq!(
+            names,
+            ["found", "exhausted", "max_cost", "timeout", "memory", "cancelled"]
         );
     }
 

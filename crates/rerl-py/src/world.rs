@@ -2,17 +2,17 @@
 //! environments), and the paper's tasks and demonstrations.
 //!
 //! An episode is a [`Grid`] stepped with MiniGrid's seven actions ([`Grid::step`]), or by
-//! object: walk to object `i` along the shortest route of the A* planner ([`rerl_envs::plan`])
-//! and interact with it. The station of a crafting world serves at most its visit cap per episode
-//! (`rerl_envs::DEFAULT_STATION_VISITS`), so every episode's trajectory is one of the
-//! environment's trajectories ([`GridWorld::trajectories`]).
+//! object: walk to object `i` along the shortest route to it ([`rerl_envs::plan_to`]) and
+//! interact with it. An interaction adds its symbol to the trajectory only when the trajectory
+//! stays one of the environment's ([`GridWorld::is_feasible`]: in a crafting world, the station
+//! serves at most its visit cap, `rerl_envs::DEFAULT_STATION_VISITS`), so every episode's
+//! trajectory is one of [`GridWorld::trajectories`].
 
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rerl_envs::{
-    plan, Action, Collection, Crafting, Grid, GridWorld, Object, ObjectKind, Task, World, WorldKind, SIZE,
-    TASKS,
+    plan_to, Action, Collection, Crafting, Grid, GridWorld, ObjectKind, Task, World, WorldKind, SIZE, TASKS,
 };
 
 use crate::guard::guard;
@@ -50,32 +50,23 @@ pub struct GridEpisode {
     world: World,
     grid: Grid,
     trajectory: String,
-    station_uses: usize,
     steps: usize,
 }
 
 impl GridEpisode {
-    fn station_cap(&self) -> usize {
-        match &self.world {
-            World::Crafting(c) => c.station_visits(),
-            World::Collection(_) => usize::MAX,
-        }
-    }
-
-    /// The code of what `event` (an object index) adds to the trajectory, after the station cap.
+    /// The code that `event` (an object index) adds to the trajectory: its kind's, when the
+    /// trajectory with it is still one of the environment's (a station past its visit cap adds
+    /// nothing).
     fn record(&mut self, event: Option<usize>) -> String {
         let Some(object) = event else {
             return String::new();
         };
-        let kind = self.grid.objects()[object].kind;
-        if kind == ObjectKind::Station {
-            if self.station_uses >= self.station_cap() {
-                return String::new();
-            }
-            self.station_uses += 1;
+        let code = self.grid.objects()[object].kind.code();
+        let longer = format!("{}{code}", self.trajectory);
+        if !self.world.is_feasible(&longer) {
+            return String::new();
         }
-        let code = kind.code();
-        self.trajectory.push_str(&code);
+        self.trajectory = longer;
         code
     }
 }
@@ -117,7 +108,6 @@ impl GridEpisode {
                 world,
                 grid,
                 trajectory: String::new(),
-                station_uses: 0,
                 steps: 0,
             })
         })
@@ -143,32 +133,11 @@ impl GridEpisode {
     fn step_object(&mut self, object: usize) -> PyResult<(String, usize)> {
         guard(|| {
             let objects = self.grid.objects();
-            let target = *objects.get(object).ok_or_else(|| {
+            objects.get(object).ok_or_else(|| {
                 PyValueError::new_err(format!("object {object} is not one of 0..{}", objects.len()))
             })?;
-            if self.grid.removed().contains(object) {
-                return Ok((String::new(), 0));
-            }
-            // Plan on the grid of the objects still there, the target the only one of its kind:
-            // the others keep their cells (obstacles) under another kind.
-            let other = if target.kind == ObjectKind::Station {
-                ObjectKind::Wood
-            } else {
-                ObjectKind::Station
-            };
-            let removed = self.grid.removed();
-            let remaining: Vec<Object> = objects
-                .iter()
-                .enumerate()
-                .filter(|&(i, _)| !removed.contains(i))
-                .map(|(i, o)| Object {
-                    kind: if i == object { o.kind } else { other },
-                    pos: o.pos,
-                })
-                .collect();
-            let scratch = Grid::new(remaining, self.grid.agent())
-                .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-            let Ok(route) = plan(&scratch, &[target.kind]) else {
+            let Some(route) = plan_to(&self.grid, object) else {
+                // Gone, or walled in: nothing happens.
                 return Ok((String::new(), 0));
             };
             let mut event = None;

@@ -7,7 +7,7 @@ import sys
 EXAMPLE = pathlib.Path(__file__).resolve().parent.parent / "examples" / "q_learning_crafting.py"
 
 
-def test_q_learning_example_runs():
+def test_q_learning_example_runs() -> None:
     out = subprocess.run(
         [sys.executable, str(EXAMPLE), "--tasks", "c5", "--envs", "2", "--episodes", "60"],
         capture_output=True,

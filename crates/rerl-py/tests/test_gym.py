@@ -1,5 +1,7 @@
 """The gymnasium environments and the RegexReward wrapper."""
 
+from typing import Any, Dict, List, Optional, Sequence, Tuple
+
 import gymnasium
 import numpy as np
 import pytest
@@ -12,12 +14,12 @@ from rerl.gym import RegexReward
 
 @pytest.mark.parametrize("env_id", ["rerl/Crafting-v0", "rerl/Collection-v0"])
 @pytest.mark.parametrize("actions", ["minigrid", "objects"])
-def test_check_env(env_id, actions):
+def test_check_env(env_id: str, actions: str) -> None:
     env = gymnasium.make(env_id, actions=actions)
     check_env(env.unwrapped, skip_render_check=True)
 
 
-def test_reset_is_the_rerl_envs_environment_of_the_seed():
+def test_reset_is_the_rerl_envs_environment_of_the_seed() -> None:
     env = gymnasium.make("rerl/Crafting-v0")
     obs, info = env.reset(seed=3)
     assert info == {"events": "", "trajectory": "", "env_seed": 3}
@@ -30,23 +32,31 @@ def test_reset_is_the_rerl_envs_environment_of_the_seed():
     assert (walls == 10).sum() == 1  # one agent
 
 
-def run_objects(env, order):
+def run_objects(env: gymnasium.Env[Any, Any], order: Sequence[int]) -> List[Dict[str, Any]]:
     """Takes object actions in `order`, then `done`; returns the infos."""
     infos = []
     for a in order:
         _, _, terminated, truncated, info = env.step(a)
         infos.append(info)
         assert not terminated
-    _, _, terminated, _, info = env.step(env.action_space.n - 1)
+    _, _, terminated, _, info = env.step(action_count(env) - 1)
     assert terminated
     infos.append(info)
     return infos
 
 
-def test_object_actions_collect_and_the_trajectory_is_feasible():
+def action_count(env: gymnasium.Env[Any, Any]) -> int:
+    space = env.action_space
+    assert isinstance(space, spaces.Discrete)
+    return int(space.n)
+
+
+def test_object_actions_collect_and_the_trajectory_is_feasible() -> None:
     env = gymnasium.make("rerl/Crafting-v0", actions="objects", counts=(1, 1, 1))
     obs, info = env.reset(seed=5)
-    ep = env.unwrapped.episode
+    grid_env = env.unwrapped
+    assert isinstance(grid_env, rerl.gym.GridEnv)
+    ep = grid_env.episode
     codes = [code for code, *_ in ep.objects()]
     assert codes == ["S", "W", "I", "G"]
     infos = run_objects(env, [1, 2, 0, 3, 3])
@@ -56,14 +66,14 @@ def test_object_actions_collect_and_the_trajectory_is_feasible():
     assert infos[0]["moves"] > 0 and infos[4]["moves"] == 0  # the gem is gone
 
 
-def test_the_station_serves_its_visit_cap():
+def test_the_station_serves_its_visit_cap() -> None:
     env = gymnasium.make("rerl/Crafting-v0", actions="objects", counts="W=1,I=1,G=1", max_steps=20)
     env.reset(seed=1)
     infos = run_objects(env, [0, 0, 0])
     assert [i["events"] for i in infos] == ["S", "S", "", ""]
 
 
-def test_minigrid_actions_follow_minigrid():
+def test_minigrid_actions_follow_minigrid() -> None:
     env = gymnasium.make("rerl/Collection-v0", objects=["01C"] * 5)
     env.reset(seed=2)
     _, reward, terminated, truncated, info = env.step(4)  # drop: nothing happens
@@ -72,14 +82,14 @@ def test_minigrid_actions_follow_minigrid():
     assert terminated
 
 
-def test_truncation():
+def test_truncation() -> None:
     env = gymnasium.make("rerl/Crafting-v0", max_steps=3)
     env.reset(seed=0)
     flags = [env.step(0)[3] for _ in range(3)]
     assert flags == [False, False, True]
 
 
-def test_bad_options_are_value_errors():
+def test_bad_options_are_value_errors() -> None:
     with pytest.raises(ValueError, match="actions"):
         rerl.gym.CraftingEnv(actions="keys")
     with pytest.raises(ValueError, match="counts"):
@@ -88,43 +98,47 @@ def test_bad_options_are_value_errors():
         rerl.gym.CollectionEnv(objects=["01C", "21C"])
 
 
-class Scripted(gymnasium.Env):
+class Scripted(gymnasium.Env[int, int]):
     """An environment whose steps emit given events, for exact reward checks."""
 
-    observation_space = spaces.Discrete(1)
-    action_space = spaces.Discrete(1)
+    observation_space = spaces.Discrete(1)  # type: ignore[assignment]
+    action_space = spaces.Discrete(1)  # type: ignore[assignment]
 
-    def __init__(self, events):
+    def __init__(self, events: Sequence[str]) -> None:
         self.script = list(events)
+        self.t = 0
 
-    def reset(self, *, seed=None, options=None):
+    def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None) -> Tuple[int, Dict[str, Any]]:
         super().reset(seed=seed)
         self.t = 0
         return 0, {"events": ""}
 
-    def step(self, action):
+    def step(self, action: int) -> Tuple[int, float, bool, bool, Dict[str, Any]]:
         ev = self.script[self.t]
         self.t += 1
         return 0, 7.0, self.t == len(self.script), False, {"events": ev}
 
 
 # Two regexes of different costs, so of different weights.
-def model():
+def model() -> rerl.Rerl:
     return rerl.Rerl.from_regexes(["ab*", "a(b|c)"], cost="table2", alphabet="abc")
 
 
-def rewards(env):
+def rewards(env: RegexReward) -> Tuple[List[float], List[Tuple[int, ...]], Dict[str, Any]]:
     env.reset(seed=0)
-    out, states, done = [], [], False
+    out: List[float] = []
+    states: List[Tuple[int, ...]] = []
+    done = False
+    info: Dict[str, Any] = {}
     while not done:
         _, r, terminated, truncated, info = env.step(0)
-        out.append(r)
+        out.append(float(r))
         states.append(info["dfa_states"])
         done = terminated or truncated
     return out, states, info
 
 
-def test_terminal_rewards_on_hand_made_episodes():
+def test_terminal_rewards_on_hand_made_episodes() -> None:
     m = model()
     w = m.explain()
     assert [e["cost"] for e in w] == [rerl.Regex("ab*").cost("table2"), rerl.Regex("a(b|c)").cost("table2")]
@@ -139,7 +153,7 @@ def test_terminal_rewards_on_hand_made_episodes():
     assert states[1] == tuple(d.num_states for d in dfas)  # a foreign symbol: the absorbing state
 
 
-def test_dense_rewards_telescope_to_the_degree_of_match():
+def test_dense_rewards_telescope_to_the_degree_of_match() -> None:
     m = model()
     script = ["a", "", "b", "b"]
     out, _, _ = rewards(RegexReward(Scripted(script), m, mode="dense"))
@@ -149,7 +163,7 @@ def test_dense_rewards_telescope_to_the_degree_of_match():
     assert sum(out) == pytest.approx(m.score(["abb"])[0] - dom[0])
 
 
-def test_the_wrapper_adds_dfa_states_to_the_observation():
+def test_the_wrapper_adds_dfa_states_to_the_observation() -> None:
     m = rerl.Rerl.from_regexes(["(WI|IW)SGG*"], cost="table4", alphabet="WISG")
     env = RegexReward(rerl.gym.CraftingEnv(actions="objects", counts=(1, 1, 1)), m)
     with pytest.warns(UserWarning, match="different from the unwrapped"):
@@ -159,7 +173,7 @@ def test_the_wrapper_adds_dfa_states_to_the_observation():
     total = 0.0
     for a in [1, 2, 0, 3, 4]:
         obs, r, terminated, truncated, info = env.step(a)
-        total += r
+        total += float(r)
     assert terminated and total == 1.0
     dfa = m.dfas()[0]
     assert dfa.is_accepting(int(obs["dfa"][0])) and info["trajectory"] == "WISG"
@@ -167,17 +181,19 @@ def test_the_wrapper_adds_dfa_states_to_the_observation():
         RegexReward(env, m, mode="sparse")
 
 
-def test_render_modes():
+def test_render_modes() -> None:
     env = gymnasium.make("rerl/Crafting-v0", render_mode="ansi")
     env.reset(seed=0)
-    assert "S" in env.render()
+    text = env.render()
+    assert isinstance(text, str) and "S" in text
     env = gymnasium.make("rerl/Crafting-v0", render_mode="rgb_array")
     env.reset(seed=0)
     frame = env.render()
+    assert isinstance(frame, np.ndarray)
     assert frame.ndim == 3 and frame.shape[2] == 3 and frame.dtype == np.uint8
 
 
-def test_tasks_and_demos():
+def test_tasks_and_demos() -> None:
     tasks = {t["id"]: t for t in rerl.tasks()}
     assert tasks["c5"]["regex"] == "(WI|IW)SGG*" and tasks["c5"]["world"] == "crafting"
     d = rerl.sample_demos("c5", 3, 42)

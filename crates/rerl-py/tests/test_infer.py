@@ -1,8 +1,11 @@
 """rerl.infer, rerl.infer_file and rerl.Regex: results, errors, limits, Ctrl-C, panics."""
 
 import _thread
+import pathlib
 import threading
 import time
+import typing
+from typing import Dict, List, Tuple
 
 import pytest
 from hypothesis import given, settings
@@ -12,7 +15,7 @@ import rerl
 from rerl import _rerl
 
 
-def test_the_readme_snippet():
+def test_the_readme_snippet() -> None:
     res = rerl.infer(["WISG", "IWSGG"], ["WSG", "GIW"], cost="table4", top_k=3, timeout=60.0)
     assert res.found and res.stop_reason == "found"
     assert (res.regex, res.cost) == res.solutions[0]
@@ -27,7 +30,7 @@ def test_the_readme_snippet():
         assert r.cost("table4") == cost
 
 
-def test_the_cli_example_file_gives_the_cli_answer(tmp_path):
+def test_the_cli_example_file_gives_the_cli_answer(tmp_path: pathlib.Path) -> None:
     # crates/rerl-cli/tests/fixtures/lines.txt, whose answer the README shows: 00? at cost 65.
     path = tmp_path / "lines.txt"
     path.write_text("# One or more 0s.\n+ 0\n+ 00\n-\n- 1\n")
@@ -48,7 +51,7 @@ def test_the_cli_example_file_gives_the_cli_answer(tmp_path):
         ),
     ],
 )
-def test_the_three_file_formats_agree_with_lists(tmp_path, text, fmt):
+def test_the_three_file_formats_agree_with_lists(tmp_path: pathlib.Path, text: str, fmt: str) -> None:
     path = tmp_path / f"demos.{fmt}"
     path.write_text(text)
     expected = rerl.infer(["WISG", "IWSG"], ["WIG", "SG"], cost="table2")
@@ -62,7 +65,7 @@ small = st.lists(st.text(alphabet="ab", max_size=4), max_size=4, unique=True)
 
 @settings(max_examples=40, deadline=None)
 @given(small, small)
-def test_a_found_regex_is_consistent_and_costs_what_regex_says(positive, negative):
+def test_a_found_regex_is_consistent_and_costs_what_regex_says(positive: List[str], negative: List[str]) -> None:
     negative = [s for s in negative if s not in positive]
     res = rerl.infer(positive, negative, cost="table4", alphabet="ab", top_k=2)
     assert res.found or res.stop_reason == "exhausted"
@@ -73,7 +76,7 @@ def test_a_found_regex_is_consistent_and_costs_what_regex_says(positive, negativ
         assert r.cost("table4") == cost
 
 
-def test_bad_input_names_the_example_by_index():
+def test_bad_input_names_the_example_by_index() -> None:
     with pytest.raises(ValueError, match=r"both a positive example \(positive\[1\]\) and a negative example \(negative\[0\]\)"):
         rerl.infer(["W", "IS"], ["IS"])
     with pytest.raises(ValueError, match=r"^negative\[1\]: symbol 'x' of \"Wx\" is not in the alphabet \"WISG\""):
@@ -87,10 +90,10 @@ def test_bad_input_names_the_example_by_index():
     with pytest.raises(ValueError, match="alphabet"):
         rerl.infer(["W"], ["I"], alphabet="WW")
     with pytest.raises(TypeError):
-        rerl.infer("WISG", ["I"])
+        rerl.infer("WISG", ["I"])  # a str is a Sequence[str] to a type checker, not to pyo3
 
 
-def test_file_errors_name_the_file_and_line(tmp_path):
+def test_file_errors_name_the_file_and_line(tmp_path: pathlib.Path) -> None:
     path = tmp_path / "bad.txt"
     path.write_text("+ WS\n- I\n+ I\n")
     with pytest.raises(ValueError, match=r"bad\.txt: the string \"I\" is both a positive example \(line 3\)"):
@@ -101,14 +104,14 @@ def test_file_errors_name_the_file_and_line(tmp_path):
         rerl.infer_file(str(path), format="csv")
 
 
-def test_a_limit_is_an_outcome_not_an_error():
+def test_a_limit_is_an_outcome_not_an_error() -> None:
     res = rerl.infer(["WISG", "IWSGG"], ["WSG", "GIW"], cost="table4", max_cost=30)
     assert not res.found
     assert res.stop_reason == "max_cost"
     assert res.regex is None and res.solutions == []
 
 
-def test_noise_tolerates_a_mislabelled_example():
+def test_noise_tolerates_a_mislabelled_example() -> None:
     positive, negative = ["aa", "aaaa", "aaaaaa", "aab"], ["a", "aaa", "b", "aaaaa"]
     assert rerl.infer(positive, negative).regex == "(aab?)*"  # cost 110, consistent
     # (aa)* costs 65 and misses one example: 65 + 40 < 110.
@@ -116,7 +119,42 @@ def test_noise_tolerates_a_mislabelled_example():
     assert (res.regex, res.cost, res.found) == ("(aa)*", 65, True)
 
 
-def test_regex_parse_errors_name_the_position():
+def test_noise_takes_whole_floats_and_refuses_the_rest() -> None:
+    positive, negative = ["aa", "aaaa", "aaaaaa", "aab"], ["a", "aaa", "b", "aaaaa"]
+    as_int = rerl.infer(positive, negative, noise=40)
+    as_float = rerl.infer(positive, negative, noise=40.0)
+    assert (as_float.regex, as_float.cost) == (as_int.regex, as_int.cost) == ("(aa)*", 65)
+    assert rerl.infer(["WISG"], ["SG"], noise=200.0).found
+    model = rerl.Rerl(noise=200.0).fit(["WISG", "IWSG", "WIG"], [True, True, False])
+    assert rerl.Rerl.from_json(model.to_json()).to_json() == model.to_json()
+    assert '"noise": 200' in model.to_json()
+    for bad, message in [
+        (40.5, r"noise: 40\.5 is not a whole number"),
+        (float("nan"), "noise: NaN is not a whole number"),
+        (float("inf"), "noise: inf is not a whole number"),
+        (-1, "noise: -1 is negative"),
+        (-1.0, "noise: -1 is negative"),
+        (2.0**40, "larger than the largest cost 4294967295"),
+        (2**200, "larger than the largest cost"),
+    ]:
+        with pytest.raises(ValueError, match=message):
+            rerl.infer(positive, negative, noise=bad)
+        with pytest.raises(ValueError, match=message):
+            rerl.Rerl(noise=bad)
+    with pytest.raises(TypeError, match="noise: expected a number of cost units, not str"):
+        rerl.infer(positive, negative, noise="40")  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="not a bool"):
+        rerl.infer(positive, negative, noise=True)
+
+
+def test_stop_reason_names_are_the_stubs_literal() -> None:
+    assert typing.get_args(rerl.StopReason) == _rerl.STOP_REASONS
+    assert len(set(_rerl.STOP_REASONS)) == 6
+    res = rerl.infer(["WISG", "IWSGG"], ["WSG", "GIW"], cost="table4", max_cost=30)
+    assert res.stop_reason in _rerl.STOP_REASONS
+
+
+def test_regex_parse_errors_name_the_position() -> None:
     with pytest.raises(ValueError, match="position 0"):
         rerl.Regex(")W")
     with pytest.raises(ValueError, match="position"):
@@ -132,12 +170,14 @@ def test_regex_parse_errors_name_the_position():
     assert '0 -> 1 [label="W,I"]' in dot and '1 -> 1 [label="G"]' in dot
 
 
-def hard_problem():
+def hard_problem() -> Tuple[List[str], List[str]]:
     """A search that takes far longer than a second here (random strings, uniform costs)."""
     import random
 
     rng = random.Random(7)
-    seen, positive, negative = set(), [], []
+    seen: set[str] = set()
+    positive: List[str] = []
+    negative: List[str] = []
     while len(positive) + len(negative) < 40:
         s = "".join(rng.choice("abcd") for _ in range(rng.randint(3, 9)))
         if s not in seen:
@@ -146,11 +186,11 @@ def hard_problem():
     return positive, negative
 
 
-def test_ctrl_c_stops_a_long_search_within_a_second():
+def test_ctrl_c_stops_a_long_search_within_a_second() -> None:
     positive, negative = hard_problem()
-    fired = {}
+    fired: Dict[str, float] = {}
 
-    def interrupt():
+    def interrupt() -> None:
         fired["at"] = time.monotonic()
         _thread.interrupt_main()
 
@@ -166,12 +206,12 @@ def test_ctrl_c_stops_a_long_search_within_a_second():
     assert ended - start < 5.0
 
 
-def test_the_gil_is_released_during_a_search():
+def test_the_gil_is_released_during_a_search() -> None:
     positive, negative = hard_problem()
-    ticks = []
+    ticks: List[float] = []
     stop = threading.Event()
 
-    def tick():
+    def tick() -> None:
         while not stop.is_set():
             ticks.append(time.monotonic())
             time.sleep(0.01)
@@ -185,8 +225,8 @@ def test_the_gil_is_released_during_a_search():
     assert len(ticks) > 20, "a Python thread could not run while the search ran"
 
 
-def test_no_panic_crosses_into_python():
+def test_no_panic_crosses_into_python() -> None:
     with pytest.raises(RuntimeError, match="internal error in rerl.*deliberate panic"):
-        _rerl._panic_for_test()
+        _rerl._testing.panic()
     with pytest.raises(RuntimeError, match="internal error in rerl.*deliberate panic on the search thread"):
-        _rerl._panic_in_worker_for_test()
+        _rerl._testing.panic_in_worker()

@@ -1,6 +1,7 @@
 """rerl.Rerl: fit, score, save and load."""
 
 import json
+import pathlib
 
 import numpy as np
 import pytest
@@ -14,11 +15,11 @@ LABELS = [True, True, True, False, False, False]
 
 
 @pytest.fixture(scope="module")
-def model():
+def model() -> rerl.Rerl:
     return rerl.Rerl(cost="table4", k=3).fit(TRAJECTORIES, LABELS)
 
 
-def test_fit_returns_the_model_and_scores_are_numpy(model):
+def test_fit_returns_the_model_and_scores_are_numpy(model: rerl.Rerl) -> None:
     scores = model.score(["WISG", "GG"])
     assert isinstance(scores, np.ndarray) and scores.dtype == np.float64
     assert scores[0] == pytest.approx(1.0) and scores[1] < 0.5
@@ -32,13 +33,13 @@ def test_fit_returns_the_model_and_scores_are_numpy(model):
 
 @settings(max_examples=60, deadline=None)
 @given(st.text(alphabet="WISGx", max_size=7))
-def test_score_agrees_with_regex_matches(model, s):
+def test_score_agrees_with_regex_matches(model: rerl.Rerl, s: str) -> None:
     explained = model.explain()
     expected = sum(e["weight"] for e in explained if rerl.Regex(e["regex"], alphabet=model.alphabet).matches(s))
     assert model.score([s])[0] == pytest.approx(expected, abs=1e-12)
 
 
-def test_save_and_load_round_trip(model, tmp_path):
+def test_save_and_load_round_trip(model: rerl.Rerl, tmp_path: pathlib.Path) -> None:
     path = tmp_path / "reward.json"
     model.save(str(path))
     back = rerl.Rerl.load(str(path))
@@ -49,7 +50,7 @@ def test_save_and_load_round_trip(model, tmp_path):
     assert np.array_equal(back.degree_of_match(probe), model.degree_of_match(probe))
 
 
-def test_load_names_the_bad_field(model, tmp_path):
+def test_load_names_the_bad_field(model: rerl.Rerl, tmp_path: pathlib.Path) -> None:
     path = tmp_path / "reward.json"
     model.save(str(path))
     saved = json.loads(path.read_text())
@@ -68,29 +69,65 @@ def test_load_names_the_bad_field(model, tmp_path):
         rerl.Rerl.load(str(path))
 
 
-def test_fit_errors():
+def test_fit_errors() -> None:
     with pytest.raises(ValueError, match=r"both a positive example \(trajectories\[0\]\) and a negative example \(trajectories\[2\]\)"):
         rerl.Rerl().fit(["WS", "I", "WS"], [True, False, False])
     with pytest.raises(ValueError, match="2 trajectories but 1 labels"):
         rerl.Rerl().fit(["WS", "I"], [True])
     with pytest.raises(RuntimeError, match="not fitted"):
         rerl.Rerl().score(["W"])
-    with pytest.raises(RuntimeError, match="no consistent regex found: the search stopped by max_cost"):
+    with pytest.raises(rerl.SearchLimit, match="no consistent regex found: the search stopped by max_cost") as limit:
         rerl.Rerl(max_cost=10).fit(TRAJECTORIES, LABELS)
+    assert limit.value.stop_reason == "max_cost" and isinstance(limit.value, RuntimeError)
     with pytest.raises(ValueError, match="cost"):
         rerl.Rerl(cost="nope")
 
 
-def test_from_regexes_is_the_true_reward():
+def test_from_regexes_is_the_true_reward() -> None:
     true = rerl.Rerl.from_regexes(["(WI|IW)SGG*"], cost="table4", alphabet="WISG")
     assert list(true.score(["WISG", "IWSGG", "WIS", "SG"])) == [1.0, 1.0, 0.0, 0.0]
     assert true.regexes == ["(WI|IW)SGG*"]
 
 
-def test_a_model_pickles_through_its_json(model):
+def test_a_model_pickles_through_its_json(model: rerl.Rerl) -> None:
     import copy
     import pickle
 
     for back in (pickle.loads(pickle.dumps(model)), copy.deepcopy(model)):
         assert back.explain() == model.explain()
     assert rerl.Rerl.from_json(model.to_json()).regexes == model.regexes
+
+
+def test_a_timeout_is_a_search_limit_naming_it() -> None:
+    # Random strings under uniform costs: far more than 0.3 s of search (test_infer's problem).
+    from test_infer import hard_problem
+
+    positive, negative = hard_problem()
+    model = rerl.Rerl(cost="uniform", timeout=0.3)
+    with pytest.raises(rerl.SearchLimit, match="stopped by timeout") as limit:
+        model.fit(positive + negative, [True] * len(positive) + [False] * len(negative))
+    assert limit.value.stop_reason == "timeout"
+    with pytest.raises(RuntimeError, match="not fitted"):
+        model.regexes
+
+
+def test_fit_reports_why_its_search_ended(model: rerl.Rerl) -> None:
+    assert model.stop_reason == "found"
+    assert rerl.Rerl.from_regexes(["WG*"]).stop_reason is None
+    assert rerl.Rerl.from_json(model.to_json()).stop_reason is None
+
+
+def test_universe_and_threads_reach_the_reward_model(tmp_path: pathlib.Path) -> None:
+    # Without an alphabet, rerl-reward's fit takes it from the examples and the universe.
+    wide = rerl.Rerl(cost="table4", k=3, universe=["WISGZ"], threads=1).fit(TRAJECTORIES, LABELS)
+    assert wide.alphabet == "GISWZ"
+    assert rerl.Rerl(cost="table4", k=3, threads=1).fit(TRAJECTORIES, LABELS).alphabet == "GISW"
+    saved = json.loads(wide.to_json())
+    assert (saved["universe"], saved["threads"]) == (["WISGZ"], 1)
+    path = tmp_path / "wide.json"
+    wide.save(path)
+    assert rerl.Rerl.load(path).to_json() == wide.to_json()
+    plain = json.loads(rerl.Rerl(k=1).fit(TRAJECTORIES, LABELS).to_json())
+    assert "universe" not in plain and "threads" not in plain  # as saved before these settings
+    with pytest.raises(ValueError, match="threads: must be at least 1"):
+        rerl.Rerl(threads=0)

@@ -1,5 +1,8 @@
 //! RERL: the reward of equation 1.
 
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
 use rerl_lang::{Alphabet, Cost, CostModel, Dfa, Regex};
 use rerl_synth::{synthesize, Examples, Limits, Solution, StopReason, SynthError, SynthOptions};
 
@@ -87,6 +90,7 @@ pub struct Rerl {
     members: Vec<Member>,
     alphabet: Option<Alphabet>,
     last_stop: Option<StopReason>,
+    cancel: Option<Arc<AtomicBool>>,
 }
 
 impl Rerl {
@@ -97,7 +101,15 @@ impl Rerl {
             members: Vec::new(),
             alphabet: None,
             last_stop: None,
+            cancel: None,
         }
+    }
+
+    /// A flag that ends a fit running on another thread once set ([`SynthOptions::cancel`]; the
+    /// fit then fails with [`RewardError::Limit`] and [`StopReason::Cancelled`], or keeps what
+    /// it found as any limit does). The Python binding sets it on Ctrl-C.
+    pub fn set_cancel(&mut self, cancel: Option<Arc<AtomicBool>>) {
+        self.cancel = cancel;
     }
 
     /// The configuration.
@@ -290,6 +302,7 @@ impl RewardModel for Rerl {
         options.universe = self.config.universe.clone();
         options.noise_lambda = self.config.noise_lambda;
         options.threads = self.config.threads;
+        options.cancel = self.cancel.clone();
         let outcome = synthesize(&examples, &options).map_err(|e| self.fit_error(e))?;
         self.last_stop = Some(outcome.stop_reason);
         if outcome.solutions.is_empty() {

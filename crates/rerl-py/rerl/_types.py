@@ -1,0 +1,48 @@
+"""Types shared by the extension's stubs (``_rerl.pyi``) and the package, available at run time.
+
+``StopReason`` is re-exported as ``rerl.StopReason``; the dicts that the extension returns are
+typed here as ``TypedDict`` classes.
+"""
+
+from typing import List, Literal, TypedDict
+
+StopReason = Literal["found", "exhausted", "max_cost", "timeout", "memory", "cancelled"]
+"""Why a search ended: the synthesizer's ``StopReason`` by its JSON name. ``found`` and
+``exhausted`` prove the answer (the cheapest regexes, or all there are); the others name the limit
+that came first (``rerl._rerl.STOP_REASONS`` lists them as Rust does; a test holds the two
+equal)."""
+
+
+class InferStats(TypedDict):
+    """``InferResult.stats``: the search's statistics."""
+
+    infixes: int
+    languages: int
+    millis: int
+
+
+class Explanation(TypedDict):
+    """One member of a fitted ``Rerl``'s posterior (``Rerl.explain``)."""
+
+    regex: str
+    cost: int
+    weight: float
+    errors: int
+
+
+class TaskInfo(TypedDict):
+    """One task of Tables 3 and 5 (``rerl.tasks``)."""
+
+    id: str
+    world: str
+    regex: str
+    description: str
+    table: int
+
+
+class Demos(TypedDict):
+    """Demonstrations of a task (``rerl.sample_demos``)."""
+
+    trajectories: List[str]
+    labels: List[bool]
+    env_seed: int
