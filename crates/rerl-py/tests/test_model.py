@@ -1,7 +1,10 @@
 """rerl.Rerl: fit, score, save and load."""
 
+import _thread
 import json
 import pathlib
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -9,6 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import rerl
+from test_infer import hard_problem
 
 TRAJECTORIES = ["WISG", "IWSG", "IWSGG", "WIG", "SG", "WSG"]
 LABELS = [True, True, True, False, False, False]
@@ -100,8 +104,6 @@ def test_a_model_pickles_through_its_json(model: rerl.Rerl) -> None:
 
 def test_a_timeout_is_a_search_limit_naming_it() -> None:
     # Random strings under uniform costs: far more than 0.3 s of search (test_infer's problem).
-    from test_infer import hard_problem
-
     positive, negative = hard_problem()
     model = rerl.Rerl(cost="uniform", timeout=0.3)
     with pytest.raises(rerl.SearchLimit, match="stopped by timeout") as limit:
@@ -109,6 +111,18 @@ def test_a_timeout_is_a_search_limit_naming_it() -> None:
     assert limit.value.stop_reason == "timeout"
     with pytest.raises(RuntimeError, match="not fitted"):
         model.regexes
+
+
+def test_ctrl_c_cancels_a_fit() -> None:
+    # The cancel flag must reach rerl-reward's fit: without it the search runs its 120 s.
+    positive, negative = hard_problem()
+    timer = threading.Timer(1.0, _thread.interrupt_main)
+    start = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        rerl.Rerl(cost="uniform", timeout=120.0).fit(positive + negative, [True] * 20 + [False] * 20)
+    timer.join()
+    assert time.monotonic() - start < 10.0
 
 
 def test_fit_reports_why_its_search_ended(model: rerl.Rerl) -> None:
