@@ -28,8 +28,8 @@ STOP_REASONS: Final[Tuple[StopReason, ...]]
 """Every ``StopReason`` name, in the order of the synthesizer's enum."""
 
 class SearchLimit(RuntimeError):
-    """A search limit (``timeout``, ``max_cost``, the memory limit) or a cancel ended a fit
-    before it found any regex."""
+    """A search limit (``timeout``, ``max_cost``, the memory limit) ended a fit before it found
+    any regex; ``stop_reason`` names it. Ctrl-C raises ``KeyboardInterrupt`` instead."""
 
     stop_reason: StopReason
 

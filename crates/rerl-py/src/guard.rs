@@ -20,8 +20,9 @@ pyo3::create_exception!(
     rerl,
     SearchLimit,
     PyRuntimeError,
-    "A search limit (`timeout`, `max_cost`, the memory limit) or a cancel ended a fit before it \
-     found any regex; `stop_reason` names it (`timeout`, `max_cost`, `memory`, `cancelled`)."
+    "A search limit (`timeout`, `max_cost`, the memory limit) ended a fit before it found any \
+     regex; `stop_reason` names it (`timeout`, `max_cost`, `memory`). Ctrl-C raises \
+     `KeyboardInterrupt` instead."
 );
 
 /// How often the calling thread looks for a pending signal (Ctrl-C) while a search runs.
