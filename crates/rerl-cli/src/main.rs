@@ -14,6 +14,7 @@ mod env;
 mod infer;
 mod input;
 mod match_cmd;
+mod refine;
 
 /// Exit status for bad input or usage (clap uses the same for its usage errors).
 const EXIT_BAD_INPUT: u8 = 2;
@@ -30,7 +31,8 @@ const EXIT_BAD_INPUT: u8 = 2;
         rerl infer examples.txt                 # lines `+ 01`, `- 10`, ...\n  \
         rerl infer --json --top-k 3 examples.txt\n  \
         rerl match '(0|1)*1' 01 10 ''           # accept/reject per string\n  \
-        rerl cost --cost table4 --explain '(W|I)G*'\n\n\
+        rerl cost --cost table4 --explain '(W|I)G*'\n  \
+        rerl refine demos.txt --world crafting --seed 3   # label the agent's behaviour\n\n\
         Exit status: 0 success, 1 a search limit stopped `infer` first, 2 bad input or usage."
 )]
 struct Cli {
@@ -52,6 +54,9 @@ enum Command {
     Env(env::Args),
     /// Act from a regex: the cheapest feasible trajectory it accepts, and its route.
     Act(act::Args),
+    /// Show the agent's trajectory under the regex inferred from a file, ask whether it does the
+    /// task, add the answer to the file, refit, ask again.
+    Refine(refine::Args),
 }
 
 fn main() -> ExitCode {
@@ -62,6 +67,7 @@ fn main() -> ExitCode {
         Command::Cost(args) => cost::run(&args),
         Command::Env(args) => env::run(&args),
         Command::Act(args) => act::run(&args),
+        Command::Refine(args) => refine::run(&args),
     };
     match result {
         Ok(code) => code,

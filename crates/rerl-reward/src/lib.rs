@@ -9,7 +9,17 @@
 //! - [`propose_queries`]: the interactive setting's query proposal (appendix B.5).
 //! - [`degree_of_match`]: a dense, shaped score from a regex's DFA.
 //! - [`act`]: acting from a regex: the cheapest feasible trajectory of a gridworld that the regex
-//!   accepts, with its route.
+//!   accepts (equally cheap ones: the least string), with its route; [`act_model`] for any
+//!   model: with its [`Automaton`] where [`RewardModel::automaton`] gives one, otherwise the
+//!   best-scoring trajectory, ties by fewest steps, then by the string.
+//! - [`refine`]: the demonstrator in the loop. The queries are the agent's own behaviour: in
+//!   each of a fixed list of environments, the trajectory [`act_model`] takes; the first one not
+//!   yet labelled is labelled by a [`Demonstrator`] and the model refitted, one label per refit,
+//!   until every agent trajectory is labelled positive or the budget is spent. Where the model
+//!   rewards nothing feasible the demonstrator is asked for a demonstration. The [`Refinement`]
+//!   records every round and the [`RefineStop`].
+//! - [`Unanimous`]: the alternative that needs no demonstrator: reward only what all of the K
+//!   cheapest consistent regexes accept (its docs say when that helps and when it hurts).
 //!
 //! ```
 //! use rerl_reward::{Labelled, Rerl, RerlConfig, RewardModel};
@@ -24,11 +34,20 @@
 //! Every model is usable as `Box<dyn RewardModel>`.
 
 mod act;
+mod automaton;
 mod model;
 mod query;
+mod refine;
 mod rerl;
+mod unanimous;
 
-pub use act::{act, Plan};
+pub use act::{act, act_automaton, act_model, act_scored, Plan, MAX_SCORED_TRAJECTORIES};
+pub use automaton::{Automaton, Intersection};
 pub use model::{Labelled, RewardError, RewardModel, ScoreKind};
 pub use query::propose_queries;
+pub use refine::{
+    refine, Ask, Demonstrator, Query, RefineOptions, RefineStop, Refinement, RegexDemonstrator, Reply, Round,
+    Snapshot,
+};
 pub use rerl::{degree_of_match, posterior_weights, Explanation, Rerl, RerlConfig};
+pub use unanimous::Unanimous;

@@ -1,5 +1,7 @@
 //! The reward-model trait.
 
+use crate::Automaton;
+
 /// A trajectory with its label: `true` when it achieves the task.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub struct Labelled {
@@ -57,6 +59,14 @@ pub enum RewardError {
         /// What happened.
         reason: String,
     },
+    /// The demonstrator of a refinement failed, or answered with a trajectory the environment
+    /// does not allow.
+    #[error("the demonstrator failed: {source}")]
+    Demonstrator {
+        /// What went wrong, kept whole (a Python labeler's exception, for example).
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync + 'static>,
+    },
     /// `score` was called before `fit`.
     #[error("{model}: score called before fit")]
     NotFitted {
@@ -103,4 +113,18 @@ pub trait RewardModel {
 
     /// What the scores mean.
     fn score_kind(&self) -> ScoreKind;
+
+    /// The model's reward as an automaton, where it is the indicator of a language: then a
+    /// trajectory scores its maximum exactly when the automaton accepts it, and every other
+    /// trajectory scores less. Acting from such a model is an exact search
+    /// ([`act_model`](crate::act_model)). The default is `None` (acting scores every trajectory).
+    fn automaton(&self) -> Option<&dyn Automaton> {
+        None
+    }
+
+    /// The regexes the model's reward consists of, in the paper's notation, where it has them
+    /// (for records and explanations). The default is `None`.
+    fn regex_strings(&self) -> Option<Vec<String>> {
+        None
+    }
 }

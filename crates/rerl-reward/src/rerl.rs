@@ -3,7 +3,7 @@
 use rerl_lang::{Alphabet, Cost, CostModel, Dfa, Regex};
 use rerl_synth::{synthesize, Examples, Limits, Solution, StopReason, SynthError, SynthOptions};
 
-use crate::{Labelled, RewardError, RewardModel, ScoreKind};
+use crate::{Automaton, Labelled, RewardError, RewardModel, ScoreKind};
 
 /// Settings of [`Rerl`].
 #[derive(Debug, Clone)]
@@ -126,6 +126,11 @@ impl Rerl {
     /// The fitted regexes, cheapest first.
     pub fn regexes(&self) -> Vec<&Regex> {
         self.members.iter().map(|m| &m.regex).collect()
+    }
+
+    /// The fitted regexes' DFAs over the model's alphabet, cheapest first.
+    pub fn dfas(&self) -> Vec<&Dfa> {
+        self.members.iter().map(|m| &m.dfa).collect()
     }
 
     /// Why the last search ended. A fit can succeed with a limit here: with noise tolerance the
@@ -319,6 +324,20 @@ impl RewardModel for Rerl {
 
     fn score_kind(&self) -> ScoreKind {
         ScoreKind::Probability
+    }
+
+    /// The regex's DFA when the posterior is one regex (K = 1, or fewer solutions exist): its
+    /// score is 1 on the language and 0 off it. With several regexes the score has more levels
+    /// than a language can express, and `None` is returned.
+    fn automaton(&self) -> Option<&dyn Automaton> {
+        match self.members.as_slice() {
+            [only] => Some(&only.dfa),
+            _ => None,
+        }
+    }
+
+    fn regex_strings(&self) -> Option<Vec<String>> {
+        (!self.members.is_empty()).then(|| self.members.iter().map(|m| m.regex.to_string()).collect())
     }
 }
 
