@@ -17,7 +17,8 @@ fn rerl(args: &[&str], stdin: &str) -> Output {
         .stderr(Stdio::piped())
         .spawn()
         .expect("the rerl binary runs");
-    child.stdin.take().unwrap().write_all(stdin.as_bytes()).unwrap();
+    // A child that exits before reading (bad input) closes the pipe; that is its answer.
+    let _ = child.stdin.take().unwrap().write_all(stdin.as_bytes());
     child.wait_with_output().unwrap()
 }
 
@@ -38,43 +39,45 @@ fn examples(path: &Path, alphabet: &str) -> (Vec<String>, Vec<String>) {
 }
 
 const PICKAXE: &str = "(WI|IW)SGG*";
+/// The environment: two wood, one iron, two gems; the demonstrations below leave the regex
+/// `(W|I)*SG*` there, which takes three labels to become a pickaxe.
+const ENV: [&str; 6] = ["--world", "crafting", "--counts", "W=2,I=1,G=2", "--seed", "3"];
+
+fn args<'a>(file: &'a str, more: &[&'a str]) -> Vec<&'a str> {
+    let mut all = vec!["refine", file];
+    all.extend(ENV);
+    all.extend(more);
+    all
+}
 
 #[test]
 fn the_oracle_refines_until_the_agent_does_the_task() {
     let dir = tempfile::tempdir().unwrap();
-    let path = file_with(dir.path(), "demos.txt", "+ WISG\n- WIG\n");
+    let path = file_with(dir.path(), "demos.txt", "+ IWSG\n+ WISGG\n- G\n");
     let p = path.to_str().unwrap();
-    let o = rerl(
-        &[
-            "refine", p, "--world", "crafting", "--seed", "3", "--oracle", PICKAXE,
-        ],
-        "",
-    );
+    let o = rerl(&args(p, &["--oracle", PICKAXE]), "");
     assert!(o.status.success(), "{}", text(&o.stderr));
     let out = text(&o.stdout);
     assert!(
         out.contains("stopped: the agent's trajectory is labelled positive"),
         "{out}"
     );
+    assert!(out.contains("questions asked: 3"), "{out}");
     let agent = out
         .lines()
         .find_map(|l| l.strip_prefix("agent: "))
         .unwrap()
         .to_string();
-    let task = rerl_lang::Regex::parse(PICKAXE, &Alphabet::new("WISG").unwrap()).unwrap();
-    assert!(
-        task.compile(&Alphabet::new("WISG").unwrap())
-            .unwrap()
-            .is_match(&agent),
-        "{out}"
-    );
-    // Every answer is in the file, after the two lines it had, as `+`/`-` lines.
+    let alphabet = Alphabet::new("WISG").unwrap();
+    let task = rerl_lang::Regex::parse(PICKAXE, &alphabet).unwrap();
+    assert!(task.compile(&alphabet).unwrap().is_match(&agent), "{out}");
+    // Every answer is in the file, after the lines it had, as `+`/`-` lines.
     let (pos, neg) = examples(&path, "WISG");
-    assert!(pos.len() + neg.len() > 2, "{out}");
-    assert_eq!((pos[0].as_str(), neg[0].as_str()), ("WISG", "WIG"));
+    assert_eq!(pos.len() + neg.len(), 6, "{out}");
+    assert_eq!((pos[0].as_str(), neg[0].as_str()), ("IWSG", "G"));
     assert!(pos.contains(&agent));
     let written = std::fs::read_to_string(&path).unwrap();
-    assert!(written.starts_with("+ WISG\n- WIG\n"), "{written}");
+    assert!(written.starts_with("+ IWSG\n+ WISGG\n- G\n"), "{written}");
     assert!(
         written
             .lines()
@@ -84,30 +87,38 @@ fn the_oracle_refines_until_the_agent_does_the_task() {
     // No temporary file is left beside it.
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
     // Refining again asks nothing: the agent's trajectory is labelled positive already.
-    let o = rerl(
-        &[
-            "refine", p, "--world", "crafting", "--seed", "3", "--oracle", PICKAXE,
-        ],
-        "",
-    );
+    let o = rerl(&args(p, &["--oracle", PICKAXE]), "");
     assert!(
         text(&o.stdout).contains("questions asked: 0"),
         "{}",
         text(&o.stdout)
     );
     assert_eq!(std::fs::read_to_string(&path).unwrap(), written);
+    // A budget of one question stops there.
+    let path = file_with(dir.path(), "again.txt", "+ IWSG\n+ WISGG\n- G\n");
+    let o = rerl(
+        &args(
+            path.to_str().unwrap(),
+            &["--oracle", PICKAXE, "--max-queries", "1"],
+        ),
+        "",
+    );
+    let out = text(&o.stdout);
+    assert!(
+        out.contains("stopped: --max-queries reached; questions asked: 1"),
+        "{out}"
+    );
+    assert_eq!(std::fs::read_to_string(&path).unwrap().lines().count(), 4);
 }
 
 #[test]
 fn a_dialogue_with_piped_answers_stops_at_q_and_keeps_the_answers() {
     let dir = tempfile::tempdir().unwrap();
-    let path = file_with(dir.path(), "demos.txt", "pickaxe\n++\nWISG\n--\nWIG\n");
+    let original = "pickaxe\n++\nIWSG\nWISGG\n--\nG\n";
+    let path = file_with(dir.path(), "demos.txt", original);
     let p = path.to_str().unwrap();
     // An answer that is not y/n/q is asked again; then no, then quit.
-    let o = rerl(
-        &["refine", p, "--world", "crafting", "--seed", "3"],
-        "maybe\nn\nq\n",
-    );
+    let o = rerl(&args(p, &[]), "maybe\nn\nq\n");
     assert!(o.status.success(), "{}", text(&o.stderr));
     let out = text(&o.stdout);
     assert_eq!(out.matches("does this do the task? [y/n/q]").count(), 3, "{out}");
@@ -117,29 +128,31 @@ fn a_dialogue_with_piped_answers_stops_at_q_and_keeps_the_answers() {
         "{out}"
     );
     // The first question's trajectory is now a negative, at the end of the `--` section.
-    let first = out
+    let asked: Vec<&str> = out
         .lines()
-        .find_map(|l| {
-            l.split(": does this do the task?")
-                .next()
-                .filter(|_| l.contains("does this"))
-        })
-        .unwrap()
-        .to_string();
+        .filter_map(|l| l.split_once(": does this do the task?").map(|(t, _)| t))
+        .collect();
+    let first = asked[0].to_string();
+    assert_ne!(asked[0], asked[2], "the refitted agent acts differently: {out}");
     assert_eq!(
         std::fs::read_to_string(&path).unwrap(),
-        format!("pickaxe\n++\nWISG\n--\nWIG\n{first}\n")
+        format!("{original}{first}\n")
     );
     // The end of the input is a quit too, and `y` goes to the end of the `++` section.
-    let o = rerl(&["refine", p, "--world", "crafting", "--seed", "3"], "y\n");
+    let o = rerl(&args(p, &[]), "y\n");
     assert!(o.status.success(), "{}", text(&o.stderr));
-    let (pos, neg) = examples(&path, "WISG");
-    assert_eq!(pos.len(), 2, "{}", text(&o.stdout));
-    assert_eq!(neg, ["WIG".to_string(), first.clone()]);
-    let written = std::fs::read_to_string(&path).unwrap();
     assert!(
-        written.starts_with(&format!("pickaxe\n++\nWISG\n{}\n--\n", pos[1])),
-        "{written}"
+        text(&o.stdout).contains("questions asked: 1"),
+        "{}",
+        text(&o.stdout)
+    );
+    let (pos, neg) = examples(&path, "WISG");
+    assert_eq!(pos.len(), 3, "{}", text(&o.stdout));
+    assert_eq!(neg, ["G".to_string(), first.clone()]);
+    let written = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(
+        written,
+        format!("pickaxe\n++\nIWSG\nWISGG\n{}\n--\nG\n{first}\n", pos[2])
     );
 }
 
@@ -150,18 +163,12 @@ fn an_interrupt_after_the_first_answer_leaves_the_file_whole() {
     let path = file_with(
         dir.path(),
         "demos.jsonl",
-        "{\"trajectory\": \"WISG\", \"label\": true}\n{\"trajectory\": \"WIG\", \"label\": false}\n",
+        "{\"trajectory\": \"IWSG\", \"label\": true}\n{\"trajectory\": \"WISGG\", \"label\": true}\n\
+         {\"trajectory\": \"G\", \"label\": false}\n",
     );
     let before = std::fs::read_to_string(&path).unwrap();
     let mut child = Command::new(env!("CARGO_BIN_EXE_rerl"))
-        .args([
-            "refine",
-            path.to_str().unwrap(),
-            "--world",
-            "crafting",
-            "--seed",
-            "3",
-        ])
+        .args(args(path.to_str().unwrap(), &[]))
         .stdin(Stdio::piped())
         .stdout(Stdio::null())
         .stderr(Stdio::null())
@@ -188,9 +195,9 @@ fn an_interrupt_after_the_first_answer_leaves_the_file_whole() {
     assert!(!exit.success());
     drop(stdin);
     let (pos, neg) = examples(&path, "WISG");
-    assert_eq!(pos, ["WISG"]);
+    assert_eq!(pos, ["IWSG", "WISGG"]);
     assert_eq!(neg.len(), 2);
-    assert_eq!(neg[0], "WIG");
+    assert_eq!(neg[0], "G");
     let after = std::fs::read_to_string(&path).unwrap();
     assert_eq!(
         after,
