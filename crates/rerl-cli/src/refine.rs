@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use anyhow::{bail, Context};
-use rerl_envs::{render, GridWorld, World};
+use rerl_envs::{render, GridWorld};
 use rerl_lang::{CostModel, Regex};
 use rerl_reward::{
     refine, Ask, Demonstrator, Labelled, RefineOptions, RefineStop, RegexDemonstrator, Reply, Rerl,

@@ -20,6 +20,9 @@ use rerl_reward::{
 
 const BUDGETS: [usize; 5] = [0, 1, 2, 4, 8];
 
+/// Builds a fresh, unfitted model.
+type Make<'a> = Box<dyn Fn() -> Box<dyn RewardModel> + 'a>;
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let arg = |i: usize, default: u64| -> u64 {
         std::env::args()
@@ -61,7 +64,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 },
                 ..RerlConfig::default()
             };
-            let models: [(&str, Box<dyn Fn() -> Box<dyn RewardModel>>); 2] = [
+            let models: [(&str, Make); 2] = [
                 ("RERL", Box::new(|| Box::new(Rerl::new(config.clone())))),
                 (
                     "RERL-unanimous5",
