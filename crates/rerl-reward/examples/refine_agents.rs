@@ -44,10 +44,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 .iter()
                 .map(|d| Labelled::new(d.trajectory.clone(), d.positive))
                 .collect();
-            // The demonstrator sees the training environment and 4 more; tests are unseen.
-            let seen: Vec<World> = std::iter::once(Ok(demos.world.clone()))
-                .chain((0..4).map(|i| World::sample(task.world, 10_000 + 100 * seed + i)))
-                .collect::<Result<_, _>>()?;
+            // The demonstrator sees the training environment and the first 4 more that have a
+            // positive (in one without, no label can make the agent succeed); tests are unseen.
+            let mut seen = vec![demos.world.clone()];
+            for i in 0.. {
+                if seen.len() == 5 {
+                    break;
+                }
+                let world = World::sample(task.world, 10_000 + 100 * seed + i)?;
+                if world.trajectories().iter().any(|t| task.label(t)) {
+                    seen.push(world);
+                }
+            }
             let test: Vec<World> = (0..tests)
                 .map(|i| World::sample(task.world, 20_000 + 1_000 * seed + i))
                 .collect::<Result<Vec<_>, _>>()?

@@ -98,7 +98,7 @@ impl Demonstrator for RegexDemonstrator {
 /// Settings of [`refine`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct RefineOptions {
-    /// Most queries (labels and demonstrations asked) in all.
+    /// Most queries in all: labels, and demonstrations asked (whether or not one was given).
     pub max_queries: usize,
 }
 
@@ -274,20 +274,22 @@ where
             Some(t) => !known.contains_key(t.as_str()),
             None => !demonstration_asked[*env],
         });
-        let stop = match next {
-            _ if all_positive => Some(RefineStop::AllPositive),
-            None => Some(RefineStop::NothingToAsk),
-            Some(_) if rounds.len() >= options.max_queries => Some(RefineStop::Budget),
-            Some(_) => None,
+        let asked = match next {
+            _ if all_positive => Err(RefineStop::AllPositive),
+            None => Err(RefineStop::NothingToAsk),
+            Some(_) if rounds.len() >= options.max_queries => Err(RefineStop::Budget),
+            Some(found) => Ok(found),
         };
-        let Some((env, trajectory)) = next.filter(|_| stop.is_none()) else {
-            let stop = stop.expect("a stop reason whenever nothing is asked");
-            return Ok(Refinement {
-                rounds,
-                end: snapshot,
-                stop,
-                data,
-            });
+        let (env, trajectory) = match asked {
+            Ok(found) => found,
+            Err(stop) => {
+                return Ok(Refinement {
+                    rounds,
+                    end: snapshot,
+                    stop,
+                    data,
+                })
+            }
         };
         let world = &envs[env];
         let ask = Ask {
