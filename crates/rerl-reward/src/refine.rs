@@ -1,21 +1,6 @@
 //! Refinement: the demonstrator labels the agent's own behaviour.
 //!
-//! A reward is learned so that an agent can be trained on it, and an agent optimising a reward
-//! learned from a few demonstrations finds its cheapest loophole: the shortest trajectory that
-//! the reward accepts and that no demonstration ruled out. [`refine`] shows the demonstrator
-//! exactly those trajectories. In each of a fixed list of environments the demonstrator can
-//! see, the agent's trajectory is the one [`act_model`] takes (for a regex, the cheapest
-//! feasible accepted trajectory; for any model, the best-scoring, ties by fewest steps, then by
-//! the string). Each round asks about the first environment, in the list's order, whose agent
-//! trajectory is not yet labelled; the answer joins the training data and the model is refitted
-//! (one label per refit). Where the model rewards nothing feasible in an environment, the
-//! demonstrator is asked for a positive trajectory there (a demonstration, counted as a query),
-//! so that an over-specific model can widen too.
-//!
-//! The loop stops ([`RefineStop`]) when every environment's agent trajectory is labelled
-//! positive, when the query budget is spent, when nothing is left to ask, or when the
-//! demonstrator says stop. A trajectory counts as labelled when the training data holds it with
-//! any label (labels are of strings: the task is a language).
+//! See [`refine`].
 
 use std::collections::HashMap;
 
@@ -217,8 +202,24 @@ fn labels(data: &[Labelled]) -> HashMap<&str, bool> {
 }
 
 /// Fits `model` on `demonstrations`, then refines it with `demonstrator`'s labels of the agent's
-/// trajectories in `envs` (see the [module](self) for the loop). The model is left refined, on
-/// the [`Refinement::data`] returned.
+/// trajectories in `envs`. The model is left refined, on the [`Refinement::data`] returned.
+///
+/// A reward is learned so that an agent can be trained on it, and an agent optimising a reward
+/// learned from a few demonstrations finds its cheapest loophole: the shortest trajectory that
+/// the reward accepts and that no demonstration ruled out. This loop shows the demonstrator
+/// exactly those trajectories. In each of a fixed list of environments the demonstrator can
+/// see, the agent's trajectory is the one [`act_model`] takes (for a regex, the cheapest
+/// feasible accepted trajectory; for any model, the best-scoring, ties by fewest steps, then by
+/// the string). Each round asks about the first environment, in the list's order, whose agent
+/// trajectory is not yet labelled; the answer joins the training data and the model is refitted
+/// (one label per refit). Where the model rewards nothing feasible in an environment, the
+/// demonstrator is asked for a positive trajectory there (a demonstration, counted as a query),
+/// so that an over-specific model can widen too.
+///
+/// The loop stops ([`RefineStop`]) when every environment's agent trajectory is labelled
+/// positive, when the query budget is spent, when nothing is left to ask, or when the
+/// demonstrator says stop. A trajectory counts as labelled when the training data holds it with
+/// any label (labels are of strings: the task is a language).
 ///
 /// Errors from fitting, acting and the demonstrator end the loop and are returned; the model is
 /// then as the last successful fit left it. A demonstration that is not a trajectory of its
@@ -230,12 +231,14 @@ fn labels(data: &[Labelled]) -> HashMap<&str, bool> {
 /// use rerl_reward::{refine, Labelled, RefineOptions, RefineStop, RegexDemonstrator, Rerl, RerlConfig};
 /// let alphabet = crafting_alphabet();
 /// let task = Regex::parse("(WI|IW)SGG*", &alphabet)?; // make a pickaxe, then mine gems
-/// let envs = [Crafting::with_counts(1, 1, 1, 0)?, Crafting::with_counts(2, 1, 2, 1)?];
-/// let demos = [Labelled::new("WISG", true), Labelled::new("WIG", false)];
+/// let envs = [Crafting::with_counts(1, 1, 1, 0)?, Crafting::with_counts(2, 1, 2, 3)?];
+/// let demos = [Labelled::new("IWSG", true), Labelled::new("WISGG", true), Labelled::new("G", false)];
 /// let mut model = Rerl::new(RerlConfig { alphabet: Some(alphabet.clone()), ..RerlConfig::default() });
 /// let mut oracle = RegexDemonstrator::new(task.clone(), &alphabet)?;
 /// let run = refine(&mut model, &demos, &envs, &mut oracle, &RefineOptions { max_queries: 8 })?;
 /// assert_eq!(run.stop, RefineStop::AllPositive);
+/// assert_eq!(run.end.regexes, Some(vec!["(IWS|WISG)G".to_string()])); // still not the intent
+/// println!("{} questions: {:?}", run.queries(), run.rounds.iter().map(|r| &r.query).collect::<Vec<_>>());
 /// let dfa = task.compile(&alphabet)?;
 /// assert!(run.end.agent.iter().all(|t| dfa.is_match(t.as_deref().unwrap())));
 /// # Ok::<(), Box<dyn std::error::Error>>(())
