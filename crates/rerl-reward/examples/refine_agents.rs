@@ -8,7 +8,9 @@
 //! Run: `cargo run --release -p rerl-reward --example refine_agents -- [N] [TESTS] [BUDGET] [SEEDS]`
 //! (defaults 5, 20, 8, 1: 2N = 10 demonstrations, 20 test environments, up to 8 labels, one
 //! training environment per task). Prints one row per task and model: success at budgets 0, 1,
-//! 2, 4, 8 (a prefix of the run is the smaller budget) and the labels the run used.
+//! 2, 4, 8 (a prefix of the run is the smaller budget) and the labels the run used. The
+//! defaults took about 12 minutes on one core here; the numbers are quoted in [`Unanimous`]'s
+//! docs.
 
 use std::time::Duration;
 

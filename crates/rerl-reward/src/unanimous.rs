@@ -16,14 +16,27 @@ use crate::{Automaton, Intersection, Labelled, Rerl, RerlConfig, RewardError, Re
 /// exist, the intersection is of those there are.
 ///
 /// **When it helps:** the cheapest regex is too general in a way a slightly dearer one is not
-/// (a shortcut such as `I` for `ISW*S`): the dearer regex rejects the shortcut, so the
-/// intersection does, and the agent must do more. **When it hurts:** the intent is itself among
-/// the more general regexes, and a dearer regex is over-specific (a particular order or count
-/// of objects that the demonstrations happen to share): the intersection inherits that
-/// restriction, so in environments where the demonstrated pattern is infeasible the agent has
-/// nothing rewarded to do, or takes a longer route than it needs. It never widens the cheapest
-/// regex's language, so an over-specific cheapest regex (`01B` for `(01(B|C))*`) stays so;
+/// (`I(W|S)*` for `ISW*S`, whose agent only picks up iron): the dearer regex rejects the
+/// shortcut, so the intersection does, and the agent must do more. **When it hurts:** a dearer
+/// regex is over-specific where the intent is not (a particular order or count of objects that
+/// the demonstrations happen to share): the intersection inherits that restriction, so in
+/// environments where the demonstrated pattern is infeasible the agent has nothing rewarded to
+/// do, or does something narrower than it needs. It never widens the cheapest regex's language,
+/// so an over-specific cheapest regex (`01(B|C)`, one object, for f2's `(01(B|C))*`) stays so;
 /// refinement's demonstrations ([`refine`](crate::refine)) are what widens it.
+///
+/// Measured with `examples/refine_agents.rs` (each task of Tables 3 and 5, 2N = 10
+/// demonstrations of one training environment, the exact optimal agent in 20 unseen test
+/// environments, those without a positive left out; refinement by the task's regex with the
+/// training environment and 4 more shown): success without any label, RERL (K = 1) against
+/// this model (K = 5), rises from 0% to 100% on c1, c3, c5, n3 and n4, is equal on c2, c4, f2,
+/// f4, f5, n1, n2 and n5, and falls on f1 (100% to 95%) and f3 (100% to 84%), a mean of 44%
+/// against 76% over the 15 tasks. Refined, the mean success at 1, 2, 4 and 8 labels is 82%,
+/// 84%, 85%, 90% for RERL and 87%, 91%, 98%, 98% for this model; at 8 labels RERL reaches 95% on
+/// 10 tasks and this model on 13 (f4 at 88% and f5 at 85% for both: regexes that every
+/// environment shown accepts the agent under, but which some test environments do not). It
+/// costs more per fit (K = 5 searches, and an intersection), and asks fewer labels: 13 in all
+/// against 33.
 ///
 /// ```
 /// use rerl_reward::{Labelled, RerlConfig, RewardModel, Unanimous};
