@@ -14,7 +14,7 @@ use pyo3::prelude::*;
 use rerl_reward::RewardError;
 use rerl_synth::StopReason;
 
-use crate::search::stop_reason_name;
+use crate::stop::stop_reason_name;
 
 pyo3::create_exception!(
     rerl,

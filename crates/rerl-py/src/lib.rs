@@ -44,6 +44,7 @@ pub mod guard;
 pub mod model;
 pub mod regex;
 pub mod search;
+pub mod stop;
 pub mod world;
 
 use pyo3::prelude::*;
@@ -66,9 +67,9 @@ fn _rerl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("STATION_VISITS", rerl_envs::DEFAULT_STATION_VISITS)?;
     let actions: Vec<&str> = rerl_envs::Action::ALL.iter().map(|a| a.name()).collect();
     m.add("ACTIONS", PyTuple::new(m.py(), actions)?)?;
-    let reasons: Vec<String> = search::STOP_REASONS
+    let reasons: Vec<String> = stop::STOP_REASONS
         .iter()
-        .map(|&r| search::stop_reason_name(r))
+        .map(|&r| stop::stop_reason_name(r))
         .collect();
     m.add("STOP_REASONS", PyTuple::new(m.py(), reasons)?)?;
     m.add_submodule(&guard::testing::module(m.py())?)?;

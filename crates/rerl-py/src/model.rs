@@ -316,7 +316,7 @@ impl Rerl {
         self.fitted
             .as_ref()
             .and_then(|m| m.last_stop_reason())
-            .map(search::stop_reason_name)
+            .map(crate::stop::stop_reason_name)
     }
 
     /// The scores of `trajectories` (a `numpy.ndarray` of float64 in `[0, 1]`).

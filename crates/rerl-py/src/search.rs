@@ -182,38 +182,6 @@ pub fn run_search(py: Python<'_>, examples: Examples, mut options: SynthOptions)
     outcome.map_err(|e| PyValueError::new_err(e.to_string()))
 }
 
-/// Every stop reason, in [`stop_reason_index`]'s order; exported as `rerl._rerl.STOP_REASONS`
-/// by name, which a test holds equal to the stubs' `StopReason` literal.
-pub const STOP_REASONS: [StopReason; 6] = [
-    StopReason::Found,
-    StopReason::Exhausted,
-    StopReason::MaxCost,
-    StopReason::Timeout,
-    StopReason::Memory,
-    StopReason::Cancelled,
-];
-
-/// Where `reason` stands in [`STOP_REASONS`]. The match has no catch-all, so that a new
-/// variant does not compile until it is listed there (and in `rerl/_rerl.pyi`).
-pub const fn stop_reason_index(reason: StopReason) -> usize {
-    match reason {
-        StopReason::Found => 0,
-        StopReason::Exhausted => 1,
-        StopReason::MaxCost => 2,
-        StopReason::Timeout => 3,
-        StopReason::Memory => 4,
-        StopReason::Cancelled => 5,
-    }
-}
-
-/// The name a stop reason has in JSON (`found`, `timeout`, `cancelled`, ...).
-pub fn stop_reason_name(reason: StopReason) -> String {
-    serde_json::to_value(reason)
-        .ok()
-        .and_then(|v| v.as_str().map(str::to_string))
-        .unwrap_or_else(|| format!("{reason:?}"))
-}
-
 /// The result of `rerl.infer`: the cheapest consistent regexes, why the search stopped, and
 /// its statistics (the fields of `rerl infer --json`).
 #[pyclass(frozen, module = "rerl", name = "InferResult")]
@@ -252,7 +220,7 @@ impl InferResult {
             regex: solutions.first().map(|s| s.0.clone()),
             cost: solutions.first().map(|s| s.1),
             solutions,
-            stop_reason: stop_reason_name(outcome.stop_reason),
+            stop_reason: crate::stop::stop_reason_name(outcome.stop_reason),
             infixes: outcome.stats.infixes,
             languages: outcome.stats.languages,
             millis: outcome.stats.millis,
@@ -373,18 +341,6 @@ mod tests {
         assert_eq!(
             e,
             "the string \"IG\" is both a positive example (positive[1]) and a negative example (negative[1])"
-        );
-    }
-
-    #[test]
-    fn stop_reasons_are_listed_once_each_in_order() {
-        for (i, &reason) in STOP_REASONS.iter().enumerate() {
-            assert_eq!(stop_reason_index(reason), i, "{reason:?}");
-        }
-        let names: Vec<String> = STOP_REASONS.iter().map(|&r| stop_reason_name(r)).collect();
-        assert_eq!(
-            names,
-            ["found", "exhausted", "max_cost", "timeout", "memory", "cancelled"]
         );
     }
 
