@@ -35,7 +35,7 @@ pub struct UnlockArgs {
 
 /// Runs `cargo xtask records unlock`.
 fn unlock(args: UnlockArgs) -> Result<()> {
-    let broken = rerl_experiments::lock::unlock(&args.dir, args.force)
+    let broken = rerl_experiments::store::unlock(&args.dir, args.force)
         .with_context(|| format!("unlocking {}", args.dir.display()))?;
     if broken.is_empty() {
         println!("{}: no locks", args.dir.display());

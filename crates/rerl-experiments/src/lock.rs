@@ -6,7 +6,7 @@
 //! process is gone, whose boot id is another boot's, or whose process id now belongs to a process
 //! started at another time, is stale and its lock is taken over. A holder on another host is never
 //! judged: the lock is refused with the holder named, and `cargo xtask records unlock DIR` breaks
-//! it on purpose ([`unlock`]).
+//! it on purpose ([`crate::store::unlock`]).
 //!
 //! The lock file is written whole before it appears (a temporary file hard-linked into place, the
 //! link failing if the lock exists), so a reader never sees a half-written holder; hard links are
@@ -208,51 +208,6 @@ impl Drop for Lock {
     fn drop(&mut self) {
         let _ = fs::remove_file(&self.path);
     }
-}
-
-/// One lock file that [`unlock`] removed, and who held it (None when unreadable).
-#[derive(Debug)]
-pub struct Broken {
-    /// The lock file.
-    pub path: PathBuf,
-    /// Its holder, as written.
-    pub holder: Option<Holder>,
-    /// How the holder was judged from here.
-    pub judgement: Option<Judgement>,
-}
-
-/// Removes every records lock in `dir` (`records*.jsonl.lock`). A holder alive on this host is
-/// refused unless `force`: breaking the lock of a running writer lets two processes append to one
-/// file.
-pub fn unlock(dir: &Path, force: bool) -> Result<Vec<Broken>> {
-    let mut locks = Vec::new();
-    for entry in fs::read_dir(dir).map_err(ExperimentError::io(dir))? {
-        let path = entry.map_err(ExperimentError::io(dir))?.path();
-        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
-        if name.starts_with("records") && name.ends_with(".jsonl.lock") {
-            locks.push(path);
-        }
-    }
-    locks.sort();
-    let mut broken = Vec::new();
-    for path in locks {
-        let text = fs::read_to_string(&path).map_err(ExperimentError::io(&path))?;
-        let holder = Holder::parse(&text);
-        let judgement = holder.as_ref().map(Holder::judge);
-        if let (Some(holder), Some(Judgement::Alive), false) = (&holder, &judgement, force) {
-            return Err(ExperimentError::Locked {
-                path,
-                holder: holder.clone(),
-            });
-        }
-        fs::remove_file(&path).map_err(ExperimentError::io(&path))?;
-        broken.push(Broken {
-            path,
-            holder,
-            judgement,
-        });
-    }
-    Ok(broken)
 }
 
 #[cfg(test)]

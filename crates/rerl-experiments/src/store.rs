@@ -16,7 +16,7 @@ use std::sync::Mutex;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use crate::lock::Lock;
+use crate::lock::{Holder, Judgement, Lock};
 use crate::protocol::{Cell, CellSpec};
 use crate::{ExperimentError, Result};
 
@@ -64,6 +64,12 @@ pub fn records_file_name(shard: Option<(usize, usize)>) -> String {
 
 /// Every records file in `dir`, sorted by name.
 pub fn records_files(dir: &Path) -> Result<Vec<PathBuf>> {
+    files_named(dir, "records", ".jsonl")
+}
+
+/// The files of `dir` whose names start with `prefix` and end with `suffix`, sorted by name
+/// (none when `dir` does not exist).
+fn files_named(dir: &Path, prefix: &str, suffix: &str) -> Result<Vec<PathBuf>> {
     if !dir.exists() {
         return Ok(Vec::new());
     }
@@ -71,7 +77,7 @@ pub fn records_files(dir: &Path) -> Result<Vec<PathBuf>> {
     for entry in fs::read_dir(dir).map_err(ExperimentError::io(dir))? {
         let path = entry.map_err(ExperimentError::io(dir))?.path();
         let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
-        if name.starts_with("records") && name.ends_with(".jsonl") {
+        if name.starts_with(prefix) && name.ends_with(suffix) {
             files.push(path);
         }
     }
@@ -298,4 +304,40 @@ impl Store {
             .and_then(|()| file.sync_data())
             .map_err(ExperimentError::io(&self.path))
     }
+}
+
+/// One lock file that [`unlock`] removed, and who held it (None when unreadable).
+#[derive(Debug)]
+pub struct Broken {
+    /// The lock file.
+    pub path: PathBuf,
+    /// Its holder, as written.
+    pub holder: Option<Holder>,
+    /// How the holder was judged from here.
+    pub judgement: Option<Judgement>,
+}
+
+/// Removes every records lock in `dir` (`records*.jsonl.lock`). A holder alive on this host is
+/// refused unless `force`: breaking the lock of a running writer lets two processes append to one
+/// file.
+pub fn unlock(dir: &Path, force: bool) -> Result<Vec<Broken>> {
+    let mut broken = Vec::new();
+    for path in files_named(dir, "records", ".jsonl.lock")? {
+        let text = fs::read_to_string(&path).map_err(ExperimentError::io(&path))?;
+        let holder = Holder::parse(&text);
+        let judgement = holder.as_ref().map(Holder::judge);
+        if let (Some(holder), Some(Judgement::Alive), false) = (&holder, &judgement, force) {
+            return Err(ExperimentError::Locked {
+                path,
+                holder: holder.clone(),
+            });
+        }
+        fs::remove_file(&path).map_err(ExperimentError::io(&path))?;
+        broken.push(Broken {
+            path,
+            holder,
+            judgement,
+        });
+    }
+    Ok(broken)
 }

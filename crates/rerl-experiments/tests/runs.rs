@@ -227,14 +227,14 @@ fn a_lock_held_on_another_host_is_refused() {
         holder,
         "the lock is left alone"
     );
-    let broken = rerl_experiments::lock::unlock(dir.path(), false).unwrap();
+    let broken = rerl_experiments::store::unlock(dir.path(), false).unwrap();
     assert_eq!(broken.len(), 1);
     assert_eq!(broken[0].holder.as_ref().unwrap().host, "node17.cluster.example");
     drop(Store::open(dir.path(), None).unwrap());
     // A live local holder is not broken without force.
     let store = Store::open(dir.path(), None).unwrap();
     assert!(matches!(
-        rerl_experiments::lock::unlock(dir.path(), false),
+        rerl_experiments::store::unlock(dir.path(), false),
         Err(ExperimentError::Locked { .. })
     ));
     drop(store);
