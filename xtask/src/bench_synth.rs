@@ -10,7 +10,7 @@ use std::process::Command;
 
 use anyhow::{bail, Context};
 use rerl_lang::CostModel;
-use rerl_synth::{parse_examples, synthesize, StopReason, SynthOptions};
+use rerl_synth::{parse_examples, synthesize, OnProgress, Progress, StopReason, SynthOptions};
 
 /// Options.
 #[derive(clap::Args)]
@@ -158,13 +158,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-static START: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
-
-fn report_level(cost: u32, languages: usize) {
-    let secs = START.get().map_or(0.0, |t| t.elapsed().as_secs_f64());
-    eprintln!("  level {cost}: {languages} languages stored, {secs:.2} s");
-}
-
 fn solve(file: &Path, cost: CostModel, timeout: f64, threads: usize, verbose: bool) -> anyhow::Result<Row> {
     let text = std::fs::read_to_string(file).with_context(|| format!("reading {}", file.display()))?;
     let examples = parse_examples(&text, None, None).with_context(|| file.display().to_string())?;
@@ -172,8 +165,13 @@ fn solve(file: &Path, cost: CostModel, timeout: f64, threads: usize, verbose: bo
     options.limits.timeout = Some(std::time::Duration::from_secs_f64(timeout));
     options.threads = (threads > 0).then_some(threads);
     if verbose {
-        START.get_or_init(std::time::Instant::now);
-        options.on_level = Some(report_level);
+        let start = std::time::Instant::now();
+        options.on_progress = Some(OnProgress::new(move |p| {
+            if let Progress::Level { cost, languages } = p {
+                let secs = start.elapsed().as_secs_f64();
+                eprintln!("  level {cost}: {languages} languages stored, {secs:.2} s");
+            }
+        }));
     }
     let out = synthesize(&examples, &options)?;
     let best = out.solutions.first();

@@ -6,7 +6,9 @@ use std::time::Duration;
 
 use anyhow::Context;
 use rerl_lang::{Alphabet, Cost, CostModel};
-use rerl_synth::{parse_examples, synthesize, Format, Incremental, Outcome, StopReason, SynthOptions};
+use rerl_synth::{
+    parse_examples, synthesize, Format, Incremental, OnProgress, Outcome, Progress, StopReason, SynthOptions,
+};
 
 use crate::input::{self, Source, COST_HELP};
 
@@ -151,27 +153,30 @@ fn options(args: &Args) -> anyhow::Result<SynthOptions> {
     };
     options.incremental = args.incremental.into();
     if args.verbose {
-        options.on_level = Some(report_level);
-        options.on_budget = Some(report_budget);
-        options.on_round = Some(report_round);
+        options.on_progress = Some(OnProgress::new(report));
     }
     Ok(options)
 }
 
-/// One line per finished level (a budgeted restart, announced by [`report_budget`], starts
-/// again from the cheapest level).
-fn report_level(cost: Cost, languages: usize) {
-    eprintln!("rerl: cost level {cost} done, {languages} languages stored");
-}
-
-fn report_round(round: u32, searched: usize, all: usize) {
-    eprintln!("rerl: round {round} of the incremental search, on {searched} of the {all} examples");
-}
-
-fn report_budget(budget: Cost) {
-    eprintln!(
-        "rerl: no solution within the plain search's memory; searching again with cost budget {budget}"
-    );
+/// One line per finished level (a budgeted restart or an incremental round, announced first,
+/// starts again from the cheapest level).
+fn report(progress: &Progress) {
+    match *progress {
+        Progress::Level { cost, languages } => {
+            eprintln!("rerl: cost level {cost} done, {languages} languages stored")
+        }
+        Progress::Round {
+            round,
+            searched,
+            examples,
+        } => eprintln!(
+            "rerl: round {round} of the incremental search, on {searched} of the {examples} examples"
+        ),
+        Progress::Budget { budget } => eprintln!(
+            "rerl: no solution within the plain search's memory; searching again with cost budget {budget}"
+        ),
+        _ => {}
+    }
 }
 
 /// Why a search stopped on memory before it began: its universe's split tables, estimated from

@@ -698,7 +698,12 @@ mod tests {
     #[test]
     fn reads_every_benchmark_file() {
         let Some(root) = std::env::var_os("RERL_BENCHMARKS") else {
-            eprintln!("RERL_BENCHMARKS unset: benchmark files not read");
+            // Past the harness's capture, so that the skip shows (see tests/common `skipped`).
+            use std::io::Write;
+            let _ = writeln!(
+                std::io::stderr(),
+                "skipped: RERL_BENCHMARKS unset: benchmark files not read"
+            );
             return;
         };
         let root = std::path::PathBuf::from(root);

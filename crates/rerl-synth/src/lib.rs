@@ -6,9 +6,9 @@
 //! on a universe of strings.
 //!
 //! Primary items: [`Examples`] (validated input), [`SynthOptions`] (cost model, [`Limits`],
-//! top-K, extra universe strings, noise tolerance), [`synthesize`], and its [`Outcome`]
-//! ([`Solution`]s cheapest first, a [`StopReason`], [`Stats`]). Running out of a limit is an
-//! outcome, not an error.
+//! top-K, extra universe strings, noise tolerance, an [`OnProgress`] closure that receives each
+//! [`Progress`]), [`synthesize`], and its [`Outcome`] ([`Solution`]s cheapest first, a
+//! [`StopReason`], [`Stats`]). Running out of a limit is an outcome, not an error.
 //!
 //! ```
 //! use rerl_lang::{CostModel, Regex};
@@ -143,6 +143,14 @@
 //! best known at the start of the level or found by the task itself (the merged K-th best can
 //! only be lower), and, with one exact solution asked for, everything after its first solution.
 //!
+//! **The code.** `options` and `search` are the public face (`search` runs the engines of one
+//! search: the plain one, then budgeted attempts, or the rounds of [`Incremental`]); `engine`
+//! is the enumeration (`level`: prices in gcd units and the built levels; `task`: a level cut
+//! into tasks; `kernel`: the bit-sliced constructions; `run`: the run loop and the merge);
+//! `prune` is budgeted pruning (`context`, `preimage`, `enumerate`, `check`); `ledger` counts
+//! the memory a search holds against [`Limits::max_bytes`]; `universe`, `store`, `bits` and
+//! `stop` are shared by all of them.
+//!
 //! Layer: above `rerl-lang` (regex trees and cost models); `rerl-reward` and the `rerl` CLI call
 //! [`synthesize`]; `cargo xtask bench synth DIR` measures it, and
 //! `cargo run --release -p rerl-synth --example scale` its scaling with the demonstration length.
@@ -154,6 +162,8 @@ mod bits;
 mod engine;
 mod examples;
 mod format;
+mod ledger;
+mod options;
 mod prune;
 mod search;
 mod stop;
@@ -162,5 +172,6 @@ mod universe;
 
 pub use examples::{Examples, SynthError};
 pub use format::{parse_examples, Format, FormatError};
-pub use search::{synthesize, Incremental, Limits, Outcome, Solution, Stats, SynthOptions};
+pub use options::{Incremental, Limits, OnProgress, Progress, SynthOptions};
+pub use search::{synthesize, Outcome, Solution, Stats};
 pub use stop::StopReason;

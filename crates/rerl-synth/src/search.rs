@@ -1,136 +1,18 @@
-//! The public face of the search: options, limits, outcome, and [`synthesize`].
+//! The public face of the search: [`synthesize`] and its outcome, the incremental search over a
+//! growing subset of the examples, and the engines of one search (plain, then budgeted).
 
-use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use rerl_lang::{Alphabet, Cost, CostModel, Regex};
 
-use crate::engine::{Engine, Sink, Units};
+use crate::engine::{Engine, RunEnd, Sink, Units};
+use crate::ledger::{Ledger, MemoryLimits};
+use crate::options::{Incremental, Progress, SynthOptions};
 use crate::prune::Pruner;
 use crate::stop::{Deadline, StopReason};
 use crate::universe::{Size, Universe};
 use crate::{Examples, SynthError};
-
-/// Limits on one search. Hitting one ends the search with a [`StopReason`], never a crash.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Limits {
-    /// Stop once every regex of cost up to this has been considered.
-    pub max_cost: Option<Cost>,
-    /// Wall-clock limit (default 60 s).
-    pub timeout: Option<Duration>,
-    /// Maximum number of distinct stored languages.
-    pub max_languages: Option<usize>,
-    /// Maximum bytes the search holds (default 768 MiB): the universe's tables, the stored
-    /// languages and their transposed copies, the contexts of budgeted searches and their
-    /// enumeration, every worker thread's buffers and task logs, and what the allocator keeps
-    /// of freed logs and enumerations. The peak resident memory of a search stays within a few
-    /// MiB of it (measured on long demonstrations; the program itself comes on top). With a
-    /// pool the per-thread part is counted once per thread, so where this limit is reached,
-    /// and only there, the outcome depends on the thread count.
-    pub max_bytes: Option<usize>,
-}
-
-impl Default for Limits {
-    fn default() -> Self {
-        Limits {
-            max_cost: None,
-            timeout: Some(Duration::from_secs(60)),
-            max_languages: None,
-            max_bytes: Some(768 << 20),
-        }
-    }
-}
-
-/// Options of one search.
-#[derive(Debug, Clone)]
-pub struct SynthOptions {
-    /// Node prices.
-    pub cost: CostModel,
-    /// Limits.
-    pub limits: Limits,
-    /// How many solutions, cheapest first, pairwise distinct on the universe (default 1).
-    pub top_k: usize,
-    /// Extra strings added to the universe (its infix closure joins the examples').
-    pub universe: Vec<String>,
-    /// Noise tolerance: minimise `cost + lambda * misclassified` instead of requiring consistency.
-    pub noise_lambda: Option<Cost>,
-    /// Called once per finished cost level with (cost, languages stored so far).
-    pub on_level: Option<fn(Cost, usize)>,
-    /// Called when a budgeted search starts, with its cost budget (levels then count up again
-    /// from the cheapest).
-    pub on_budget: Option<fn(Cost)>,
-    /// Called when a round of the [`Incremental`] search starts, with the round (from 1), the
-    /// examples it searches and the examples in all (levels then count up again).
-    pub on_round: Option<fn(u32, usize, usize)>,
-    /// Switch to budgeted pruning once the plain search holds this many bytes without a
-    /// solution (default 256 MiB; None: never). The answer is the same either way (see the
-    /// crate doc); only time and memory differ. Not used with noise tolerance.
-    pub prune_after_bytes: Option<usize>,
-    /// A caller's cancel flag: once it is set (from any thread, for example a Ctrl-C handler),
-    /// the search ends at its next check with [`StopReason::Cancelled`], keeping the solutions
-    /// found so far. Checked as often as the deadline.
-    pub cancel: Option<Arc<AtomicBool>>,
-    /// Worker threads building the candidates of a level (None: all cores; 1: the calling
-    /// thread only). The outcome (solutions, stop reason, every statistic but `millis`) is the
-    /// same for every count: work is split into the same pieces whatever the count, and their
-    /// results are merged in a fixed order. (The one exception: a search ended by
-    /// [`Limits::max_bytes`], which counts each thread's working memory.)
-    pub threads: Option<usize>,
-    /// Whether the search may run on a growing subset of the examples first (default
-    /// [`Incremental::Auto`]); the cost found is the same either way (see the crate doc, "Long
-    /// demonstrations").
-    pub incremental: Incremental,
-}
-
-/// When [`synthesize`] searches a growing subset of the examples instead of all of them at once:
-/// it searches the subset's universe, checks the answer against every example (with its DFA),
-/// adds the shortest positive and the shortest negative it gets wrong, and searches again until
-/// the answer is consistent with every example. That answer has the least cost (see the crate
-/// doc); a subset's universe can be far smaller than the whole infix closure, which is what
-/// makes long demonstrations fit. Exact only for one solution without noise tolerance, so
-/// used only there: with `top_k > 1` or [`SynthOptions::noise_lambda`] every mode searches
-/// all the examples at once. Searching a subset, the search leaves [`SynthOptions::universe`]
-/// out (it only decides which of several solutions are distinct).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Incremental {
-    /// When the split tables of all the examples would take more than
-    /// [`Incremental::AUTO_ABOVE_BYTES`].
-    #[default]
-    Auto,
-    /// Whenever it is exact (one solution, no noise tolerance) and there are more than two
-    /// examples.
-    Always,
-    /// Never: the universe is the infix closure of every example (and of the universe strings).
-    Never,
-}
-
-impl Incremental {
-    /// [`Incremental::Auto`] searches a subset first when the split tables of every example
-    /// together would take more than this (32 MiB; the 10 demonstrations of length 100 of
-    /// `cargo run --release -p rerl-synth --example scale` take 42 MiB).
-    pub const AUTO_ABOVE_BYTES: usize = 32 << 20;
-}
-
-impl SynthOptions {
-    /// Default options under `cost`.
-    pub fn new(cost: CostModel) -> Self {
-        SynthOptions {
-            cost,
-            limits: Limits::default(),
-            top_k: 1,
-            universe: Vec::new(),
-            noise_lambda: None,
-            on_level: None,
-            on_budget: None,
-            on_round: None,
-            prune_after_bytes: Some(256 << 20),
-            cancel: None,
-            threads: None,
-            incremental: Incremental::Auto,
-        }
-    }
-}
 
 /// One solution.
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -278,12 +160,12 @@ fn incremental(
                 .collect()
         };
         let subset = Examples::new(alphabet.clone(), taken(pos, &take_pos), taken(neg, &take_neg))?;
-        if let Some(f) = options.on_round {
-            f(
-                rounds + 1,
-                subset.positive().len() + subset.negative().len(),
-                pos.len() + neg.len(),
-            );
+        if let Some(f) = &options.on_progress {
+            f.report(&Progress::Round {
+                round: rounds + 1,
+                searched: subset.positive().len() + subset.negative().len(),
+                examples: pos.len() + neg.len(),
+            });
         }
         let mut out = search(&subset, &round_options, started, units)?;
         rounds += 1;
@@ -374,92 +256,15 @@ fn search(
         Ok(u) => Arc::new(u),
         Err(stop) => return Ok(early(stop)),
     };
-    // What the stored languages may take: the limit less the tables.
-    let language_bytes = |m: usize| m.saturating_sub(universe.bytes());
-    let threads = options
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .max(1);
-    let pool = if threads > 1 {
-        // A pool that cannot start leaves the search on the calling thread (same outcome).
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .ok()
-            .map(Arc::new)
-    } else {
-        None
+    let attempts = Attempts {
+        examples,
+        options,
+        units,
+        pool: worker_pool(options.threads),
+        deadline,
+        universe,
     };
-    let new_engine = |soft_bytes: Option<usize>, max_bytes: Option<usize>| {
-        let mut sink = Sink::new(options.top_k, options.noise_lambda);
-        sink.deadline = deadline.clone();
-        sink.max_languages = limits.max_languages;
-        sink.soft_bytes = soft_bytes;
-        sink.max_bytes = max_bytes;
-        Engine::new(
-            universe.clone(),
-            units,
-            examples.alphabet().symbols().to_vec(),
-            sink,
-            pool.clone(),
-        )
-    };
-    // The plain search first, under a soft memory cap when pruning may take over.
-    let soft = options
-        .prune_after_bytes
-        .filter(|_| options.noise_lambda.is_none())
-        .filter(|&s| limits.max_bytes.is_none_or(|m| s < m));
-    // The soft cap counts the stored languages only (it picks when pruning starts); the hard
-    // limit counts everything the engine holds (see `Engine::held`).
-    let hard = limits.max_bytes.map(language_bytes);
-    let mut engine = new_engine(soft, hard);
-    let mut end = engine.run(limits.max_cost, options.on_level);
-    let mut candidates = engine.sink.candidates;
-    let (mut attempts, mut pruned) = (0u32, 0u64);
-    if soft.is_some() && end.stop == StopReason::Memory && engine.sink.found.len() < options.top_k {
-        // Budgeted attempts: every solution of cost <= budget is found exactly; widen the
-        // budget until the requested solutions fit under it.
-        let checked = (end.max_level / units.gcd) as usize;
-        let step = (checked / 8).max(2);
-        let mut budget = checked + step;
-        let mut last: Option<Pruner> = None;
-        loop {
-            if let Some(m) = limits.max_cost {
-                budget = budget.min((m / units.gcd) as usize);
-            }
-            if let Some(f) = options.on_budget {
-                f((budget as Cost).saturating_mul(units.gcd));
-            }
-            // The last attempt's languages are dropped before this one stores its own (held
-            // together they would take up to twice the limit).
-            let (logs_peak, enumeration_peak) = (engine.logs_peak, engine.enumeration_peak);
-            engine = new_engine(None, hard);
-            engine.logs_peak = logs_peak;
-            engine.enumeration_peak = enumeration_peak;
-            engine.pruner = Some(match last.take() {
-                Some(old) => Pruner::widened(old, budget, &engine.u),
-                None => Pruner::new(budget, &engine.u),
-            });
-            end = engine.run(limits.max_cost, options.on_level);
-            candidates += engine.sink.candidates;
-            attempts += 1;
-            pruned += engine.pruner.as_ref().map_or(0, |p| p.pruned);
-            let at_max = limits.max_cost.is_some_and(|m| {
-                ((budget + 1) as Cost)
-                    .checked_mul(units.gcd)
-                    .is_none_or(|c| c > m)
-            });
-            if !end.over_budget {
-                break;
-            }
-            if at_max {
-                end.stop = StopReason::MaxCost;
-                break;
-            }
-            last = engine.pruner.take();
-            budget += step;
-        }
-    }
+    let (engine, end, work) = attempts.run();
     let solutions = engine
         .sink
         .found
@@ -478,14 +283,138 @@ fn search(
             languages: engine.store.len(),
             millis: started.elapsed().as_millis() as u64,
             max_level: end.max_level,
-            candidates,
-            budgeted_attempts: attempts,
-            pruned,
+            candidates: work.candidates,
+            budgeted_attempts: work.attempts,
+            pruned: work.pruned,
             table_bytes: table_bytes as u64,
             rounds: 0,
             examples_searched,
         },
     })
+}
+
+/// Worker threads for `threads` (None: all cores); None when one thread runs everything.
+fn worker_pool(threads: Option<usize>) -> Option<Arc<rayon::ThreadPool>> {
+    let threads = threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    if threads == 1 {
+        return None;
+    }
+    // A pool that cannot start leaves the search on the calling thread (same outcome).
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .ok()
+        .map(Arc::new)
+}
+
+/// The work of the engines of one search, summed.
+#[derive(Default)]
+struct Work {
+    candidates: u64,
+    /// Budgeted attempts run.
+    attempts: u32,
+    pruned: u64,
+}
+
+/// The engines of one search over one universe: the plain one, then budgeted attempts.
+struct Attempts<'a> {
+    examples: &'a Examples,
+    options: &'a SynthOptions,
+    units: Units,
+    pool: Option<Arc<rayon::ThreadPool>>,
+    deadline: Deadline,
+    universe: Arc<Universe>,
+}
+
+impl Attempts<'_> {
+    fn engine(&self, ledger: Ledger) -> Engine {
+        let options = self.options;
+        Engine::new(
+            self.universe.clone(),
+            self.units,
+            self.examples.alphabet().symbols().to_vec(),
+            Sink::new(options.top_k, options.noise_lambda, self.deadline.clone()),
+            self.pool.clone(),
+            ledger,
+        )
+    }
+
+    /// The plain search, under a soft memory cap when pruning may take over, then budgeted
+    /// attempts if it reaches that cap without the solutions asked for.
+    fn run(&self) -> (Engine, RunEnd, Work) {
+        let (options, limits) = (self.options, &self.options.limits);
+        let soft = options
+            .prune_after_bytes
+            .filter(|_| options.noise_lambda.is_none())
+            .filter(|&s| limits.max_bytes.is_none_or(|m| s < m));
+        // The soft cap counts the stored languages only (it picks when pruning starts); the
+        // hard limit counts everything the engine holds (see `Ledger::held`), less the tables.
+        let mut engine = self.engine(Ledger::new(MemoryLimits {
+            max_languages: limits.max_languages,
+            soft_bytes: soft,
+            max_bytes: limits.max_bytes.map(|m| m.saturating_sub(self.universe.bytes())),
+        }));
+        let end = engine.run(limits.max_cost, options.on_progress.as_ref());
+        let work = Work {
+            candidates: engine.sink.candidates,
+            ..Work::default()
+        };
+        if soft.is_some() && end.stop == StopReason::Memory && engine.sink.found.len() < options.top_k {
+            return self.budgeted(engine, end, work);
+        }
+        (engine, end, work)
+    }
+
+    /// Budgeted attempts after the plain search `engine` ended on its soft cap: every solution
+    /// of cost <= budget is found exactly; widen the budget until the requested solutions fit
+    /// under it.
+    fn budgeted(&self, mut engine: Engine, mut end: RunEnd, mut work: Work) -> (Engine, RunEnd, Work) {
+        let (options, limits, units) = (self.options, &self.options.limits, self.units);
+        let checked = (end.max_level / units.gcd) as usize;
+        let step = (checked / 8).max(2);
+        let mut budget = checked + step;
+        let mut last: Option<Pruner> = None;
+        loop {
+            if let Some(m) = limits.max_cost {
+                budget = budget.min((m / units.gcd) as usize);
+            }
+            if let Some(f) = &options.on_progress {
+                f.report(&Progress::Budget {
+                    budget: (budget as Cost).saturating_mul(units.gcd),
+                });
+            }
+            // The last attempt's languages are dropped before this one stores its own (held
+            // together they would take up to twice the limit); what stays resident of them,
+            // the ledger's peaks, stays counted.
+            let ledger = engine.ledger.next_attempt(None);
+            engine = self.engine(ledger);
+            engine.set_pruner(match last.take() {
+                Some(old) => Pruner::widened(old, budget, &engine.u),
+                None => Pruner::new(budget, &engine.u),
+            });
+            end = engine.run(limits.max_cost, options.on_progress.as_ref());
+            work.candidates += engine.sink.candidates;
+            work.attempts += 1;
+            work.pruned += engine.pruned();
+            let at_max = limits.max_cost.is_some_and(|m| {
+                ((budget + 1) as Cost)
+                    .checked_mul(units.gcd)
+                    .is_none_or(|c| c > m)
+            });
+            if !end.over_budget {
+                break;
+            }
+            if at_max {
+                end.stop = StopReason::MaxCost;
+                break;
+            }
+            last = engine.take_pruner();
+            budget += step;
+        }
+        (engine, end, work)
+    }
 }
 
 /// Prices in units of their gcd; every price must be at least 1.

@@ -240,88 +240,13 @@ impl Universe {
         }
         starts.push(text.len());
         let mut poll = Poller::new(deadline);
-        // The suffix trie. Node 0 is ε.
-        let mut child: FxHashMap<(u32, u8), u32> = FxHashMap::default();
-        let (mut parent, mut link, mut depth) = (vec![0u32], vec![0u32], vec![0u32]);
-        let mut occ = vec![(0u32, 0u32)];
-        // Per source string, the trie node of each of its strings.
-        let mut whole = Vec::with_capacity(starts.len() - 1);
-        for s in 0..starts.len() - 1 {
-            let (a, b) = (starts[s], starts[s + 1]);
-            let n = b - a;
-            // prev[j]: node of text[i + 1 .. a + j]; cur[j]: of text[i .. a + j].
-            let mut prev = vec![0u32; n + 1];
-            let mut cur = vec![0u32; n + 1];
-            for i in (0..n).rev() {
-                cur[i] = 0;
-                let mut node = 0u32;
-                for j in i + 1..=n {
-                    let byte = text[a + j - 1];
-                    let next = depth.len() as u32;
-                    node = *child.entry((node, byte)).or_insert_with(|| {
-                        parent.push(node);
-                        link.push(prev[j]);
-                        depth.push((j - i) as u32);
-                        occ.push(((a + i) as u32, (j - i) as u32));
-                        next
-                    });
-                    cur[j] = node;
-                }
-                poll.step(n - i)?;
-                std::mem::swap(&mut prev, &mut cur);
-            }
-            whole.push(if n == 0 { 0 } else { prev[n] });
-        }
-        drop(child);
-        // Rank by (length, bytes): depth by depth, by (rank of the parent, last byte).
-        let nodes = depth.len();
-        let max_depth = depth.iter().copied().max().unwrap_or(0) as usize;
-        let mut by_depth: Vec<Vec<u32>> = vec![Vec::new(); max_depth + 1];
-        for v in 0..nodes {
-            by_depth[depth[v] as usize].push(v as u32);
-        }
-        let mut rank = vec![0u32; nodes];
-        let mut order = Vec::with_capacity(nodes);
-        let last_byte = |v: u32| text[(occ[v as usize].0 + occ[v as usize].1 - 1) as usize];
-        for layer in &mut by_depth {
-            layer.sort_unstable_by_key(|&v| {
-                if v == 0 {
-                    (0, 0)
-                } else {
-                    (rank[parent[v as usize] as usize], last_byte(v))
-                }
-            });
-            for &v in layer.iter() {
-                rank[v as usize] = order.len() as u32;
-                order.push(v);
-            }
-        }
-        drop(by_depth);
-        // Splits in rank order: the ancestors (prefixes) and the suffix-link chain (suffixes).
-        let mut split_off = Vec::with_capacity(nodes + 1);
-        let mut split = Vec::new();
-        split_off.push(0u32);
-        let mut prefixes: Vec<u32> = Vec::new();
-        for &v in &order {
-            let l = depth[v as usize] as usize;
-            prefixes.clear();
-            let mut p = v;
-            prefixes.push(rank[p as usize]);
-            for _ in 0..l {
-                p = parent[p as usize];
-                prefixes.push(rank[p as usize]);
-            }
-            let mut y = v;
-            for k in 0..=l {
-                split.push((prefixes[l - k], rank[y as usize]));
-                y = link[y as usize];
-            }
-            split_off.push(split.len() as u32);
-            poll.step(l + 1)?;
-        }
-        drop((parent, link));
-        let occ: Vec<(u32, u32)> = order.iter().map(|&v| occ[v as usize]).collect();
-        let n = nodes;
+        let trie = Trie::of(&text, &starts, &mut poll)?;
+        let (rank, order) = trie.ranks(&text);
+        let (split_off, split) = trie.splits(&rank, &order, &mut poll)?;
+        // The trie's links are not needed past this point: freed before the tables are built.
+        let (node_occ, whole) = trie.into_occurrences();
+        let occ: Vec<(u32, u32)> = order.iter().map(|&v| node_occ[v as usize]).collect();
+        let n = order.len();
         let of_string = |w: usize| &split[split_off[w] as usize..split_off[w + 1] as usize];
         let ext_left = Table::build(
             n,
@@ -432,18 +357,135 @@ impl Universe {
         &self.text[start as usize..(start + len) as usize]
     }
 
-    /// Index of a one-symbol string (its UTF-8 bytes), if it is in `U`.
-    pub fn index_of(&self, s: &[u8]) -> Option<usize> {
-        match s {
-            [b] => Some(self.single[*b as usize])
-                .filter(|&w| w != u32::MAX)
-                .map(|w| w as usize),
-            // A multi-byte symbol: its occurrence is a string of that many bytes.
-            _ => (0..self.len()).find(|&w| {
-                let (start, len) = self.occ[w];
-                &self.text[start as usize..(start + len) as usize] == s
-            }),
+    /// Index of the one-byte string `b`, if it is in `U`. (Alphabet symbols are printable
+    /// ASCII, `rerl-lang` refuses others, so a symbol is one byte.)
+    pub fn index_of(&self, b: u8) -> Option<usize> {
+        Some(self.single[b as usize])
+            .filter(|&w| w != u32::MAX)
+            .map(|w| w as usize)
+    }
+}
+
+/// The trie of all suffixes of the source strings, built once and freed after the build: node
+/// = infix (node 0 is `ε`), parent = the infix less its last byte, suffix link = less its first.
+struct Trie {
+    parent: Vec<u32>,
+    link: Vec<u32>,
+    depth: Vec<u32>,
+    /// Per node: an occurrence (start in the text) and its length.
+    occ: Vec<(u32, u32)>,
+    /// Per source string, the node of the whole string.
+    whole: Vec<u32>,
+}
+
+impl Trie {
+    /// The trie of the strings `text[starts[s]..starts[s + 1]]`.
+    fn of(text: &[u8], starts: &[usize], poll: &mut Poller) -> Result<Trie, StopReason> {
+        let mut child: FxHashMap<(u32, u8), u32> = FxHashMap::default();
+        let (mut parent, mut link, mut depth) = (vec![0u32], vec![0u32], vec![0u32]);
+        let mut occ = vec![(0u32, 0u32)];
+        let mut whole = Vec::with_capacity(starts.len() - 1);
+        for s in 0..starts.len() - 1 {
+            let (a, b) = (starts[s], starts[s + 1]);
+            let n = b - a;
+            // prev[j]: node of text[i + 1 .. a + j]; cur[j]: of text[i .. a + j].
+            let mut prev = vec![0u32; n + 1];
+            let mut cur = vec![0u32; n + 1];
+            for i in (0..n).rev() {
+                cur[i] = 0;
+                let mut node = 0u32;
+                for j in i + 1..=n {
+                    let byte = text[a + j - 1];
+                    let next = depth.len() as u32;
+                    node = *child.entry((node, byte)).or_insert_with(|| {
+                        parent.push(node);
+                        link.push(prev[j]);
+                        depth.push((j - i) as u32);
+                        occ.push(((a + i) as u32, (j - i) as u32));
+                        next
+                    });
+                    cur[j] = node;
+                }
+                poll.step(n - i)?;
+                std::mem::swap(&mut prev, &mut cur);
+            }
+            whole.push(if n == 0 { 0 } else { prev[n] });
         }
+        Ok(Trie {
+            parent,
+            link,
+            depth,
+            occ,
+            whole,
+        })
+    }
+
+    /// The occurrence of each node and the node of each whole source string; the rest is
+    /// freed.
+    fn into_occurrences(self) -> (Vec<(u32, u32)>, Vec<u32>) {
+        (self.occ, self.whole)
+    }
+
+    /// The rank of each node by (length, bytes), and the nodes in rank order: depth by depth,
+    /// by (rank of the parent, last byte).
+    fn ranks(&self, text: &[u8]) -> (Vec<u32>, Vec<u32>) {
+        let (depth, occ) = (&self.depth, &self.occ);
+        let nodes = depth.len();
+        let max_depth = depth.iter().copied().max().unwrap_or(0) as usize;
+        let mut by_depth: Vec<Vec<u32>> = vec![Vec::new(); max_depth + 1];
+        for v in 0..nodes {
+            by_depth[depth[v] as usize].push(v as u32);
+        }
+        let mut rank = vec![0u32; nodes];
+        let mut order = Vec::with_capacity(nodes);
+        let last_byte = |v: u32| text[(occ[v as usize].0 + occ[v as usize].1 - 1) as usize];
+        for layer in &mut by_depth {
+            layer.sort_unstable_by_key(|&v| {
+                if v == 0 {
+                    (0, 0)
+                } else {
+                    (rank[self.parent[v as usize] as usize], last_byte(v))
+                }
+            });
+            for &v in layer.iter() {
+                rank[v as usize] = order.len() as u32;
+                order.push(v);
+            }
+        }
+        (rank, order)
+    }
+
+    /// The splits of every string in rank order, as `(offsets, pairs)`: the ancestors
+    /// (prefixes) against the suffix-link chain (suffixes), `ε · w` first.
+    #[allow(clippy::type_complexity)]
+    fn splits(
+        &self,
+        rank: &[u32],
+        order: &[u32],
+        poll: &mut Poller,
+    ) -> Result<(Vec<u32>, Vec<(u32, u32)>), StopReason> {
+        let mut split_off = Vec::with_capacity(order.len() + 1);
+        let mut split = Vec::new();
+        split_off.push(0u32);
+        let mut prefixes: Vec<u32> = Vec::new();
+        for &v in order {
+            let l = self.depth[v as usize] as usize;
+            prefixes.clear();
+            let mut p = v;
+            prefixes.push(rank[p as usize]);
+            for _ in 0..l {
+                p = self.parent[p as usize];
+                prefixes.push(rank[p as usize]);
+            }
+            let mut y = v;
+            for k in 0..=l {
+                split.push((prefixes[l - k], rank[y as usize]));
+                y = self.link[y as usize];
+            }
+            split_off.push(split.len() as u32);
+            poll.step(l + 1)?;
+        }
+        Ok((split_off, split))
     }
 }
 
@@ -494,8 +536,8 @@ mod tests {
         assert_eq!(u.splits(3), &[(0, 3), (1, 2), (3, 0)]);
         assert_eq!(u.example, vec![3, 4]);
         assert_eq!(u.ext_left.row(1), &[(0, 1), (2, 3)]);
-        assert_eq!(u.index_of(b"b"), Some(2));
-        assert_eq!(u.index_of(b"c"), None);
+        assert_eq!(u.index_of(b'b'), Some(2));
+        assert_eq!(u.index_of(b'c'), None);
     }
 
     /// The trie construction against the definition: every infix once, sorted by (length,

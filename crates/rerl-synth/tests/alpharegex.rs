@@ -1,7 +1,7 @@
 //! The 25 AlphaRegex teaching problems under both cost presets, against the exact minimal costs
 //! in `alpharegex/oracle_min_costs.tsv` (found by an independent exact solver).
 //!
-//! Needs `RERL_BENCHMARKS` (the path of `../shared/benchmarks`); skips with a note when unset. In
+//! Needs `RERL_BENCHMARKS` (the path of `../shared/benchmarks`); prints a `skipped:` line when unset. In
 //! a debug build only the problems that take well under a second there run (the rest are named
 //! in the note); `cargo test --release -p rerl-synth --test alpharegex` runs all 25.
 //!
@@ -16,7 +16,7 @@ mod common;
 
 use std::path::PathBuf;
 
-use common::{consistent, parse_benchmark};
+use common::{consistent, parse_benchmark, skipped};
 use rerl_lang::{CostModel, Regex};
 use rerl_synth::{synthesize, Examples, StopReason, SynthOptions};
 
@@ -43,7 +43,7 @@ fn no9_published() -> Regex {
 #[test]
 fn alpharegex_at_oracle_cost() {
     let Some(dir) = dir() else {
-        eprintln!("note: RERL_BENCHMARKS unset; skipping the AlphaRegex oracle suite");
+        skipped("RERL_BENCHMARKS unset: the AlphaRegex oracle suite did not run");
         return;
     };
     let oracle = std::fs::read_to_string(dir.join("oracle_min_costs.tsv")).unwrap();
@@ -65,11 +65,11 @@ fn alpharegex_at_oracle_cost() {
     assert_eq!(CostModel::table2().cost(&no9_published()), 415);
     assert_eq!(CostModel::table4().cost(&no9_published()), 255);
     let heavy_skipped = cfg!(debug_assertions);
-    let mut skipped = Vec::new();
+    let mut left_out = Vec::new();
     for (name, cost_a, cost_b) in rows {
         let short = name.split('_').next().unwrap();
         if heavy_skipped && HEAVY_IN_DEBUG.contains(&short) {
-            skipped.push(short.to_string());
+            left_out.push(short.to_string());
             continue;
         }
         let text = std::fs::read_to_string(dir.join(format!("{name}.txt"))).unwrap();
@@ -85,7 +85,9 @@ fn alpharegex_at_oracle_cost() {
             let mut opts = SynthOptions::new(model);
             if short == "no9" && model == CostModel::table2() {
                 if std::env::var_os("RERL_NO9_TABLE2").is_none() {
-                    eprintln!("note: {name} under {model} skipped (about 3 min; set RERL_NO9_TABLE2=1)");
+                    skipped(&format!(
+                        "{name} under {model} (about 3 min; set RERL_NO9_TABLE2=1)"
+                    ));
                     continue;
                 }
                 opts.limits.timeout = Some(std::time::Duration::from_secs(900));
@@ -103,7 +105,9 @@ fn alpharegex_at_oracle_cost() {
             }
         }
     }
-    if !skipped.is_empty() {
-        eprintln!("note: debug build; skipped {skipped:?} (run with --release for all 25)");
+    if !left_out.is_empty() {
+        skipped(&format!(
+            "debug build: {left_out:?} did not run (run with --release for all 25)"
+        ));
     }
 }

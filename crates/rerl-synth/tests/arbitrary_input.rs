@@ -272,6 +272,9 @@ fn pruning_keeps_the_epsilon_union_context() {
 /// Found by the `synth_small` fuzz target (a 250 ms search still running after 10 s): with every
 /// operator priced far above the leaves, the levels in between construct nothing, so no batch
 /// polled the deadline and the search walked billions of empty levels. Each level polls it now.
+/// No timed assertion: had the deadline gone unpolled, each search would have run on for
+/// minutes and ended on its own, with `Found` (the first at `aa`, the second with three answers
+/// at `u32::MAX`), not `Timeout`.
 #[test]
 fn deadline_holds_across_empty_levels() {
     let far = 3_000_000_000;
@@ -288,11 +291,8 @@ fn deadline_holds_across_empty_levels() {
     let mut opts = SynthOptions::new(m);
     let deadline = Duration::from_millis(100);
     opts.limits.timeout = Some(deadline);
-    let started = std::time::Instant::now();
     let out = synthesize(&ex, &opts).unwrap();
     assert_eq!(out.stop_reason, StopReason::Timeout);
-    // A generous bound (the search itself takes microseconds per level).
-    assert!(started.elapsed() < 20 * deadline, "{:?}", started.elapsed());
     // Leaves priced far above the cheapest operator: billions of empty levels to build before
     // the first leaf level (also found by `synth_small`).
     let top = u32::MAX;
@@ -309,8 +309,45 @@ fn deadline_holds_across_empty_levels() {
     let mut opts = SynthOptions::new(m);
     opts.top_k = 2;
     opts.limits.timeout = Some(deadline);
-    let started = std::time::Instant::now();
     let out = synthesize(&ex, &opts).unwrap();
     assert_eq!(out.stop_reason, StopReason::Timeout);
-    assert!(started.elapsed() < 20 * deadline, "{:?}", started.elapsed());
+    assert_eq!(
+        out.stats.max_level, 0,
+        "the time went to building the empty levels"
+    );
+}
+
+/// Found by the `synth_small` fuzz target (fuzz/README.md, finding 7): every price `u32::MAX`
+/// but `union = 2590113784`, the one example `+ a`, top-2. The answer's level, `u32::MAX`,
+/// walked its 850 million pairs of (empty) child levels with no poll of the deadline between:
+/// `rerl infer --timeout 1` (2, 4) ended after 5.1-5.4 s in a release build, and a debug build
+/// took over a minute. The walks step over the non-empty levels only now: that level takes
+/// microseconds, and the search ends on its own with `MaxCost` (the next level is past the
+/// largest cost) and `a` its one answer, well within the 10 s limit (before the fix, in a debug
+/// build, the limit ended it first: `Timeout`).
+#[test]
+fn pair_walks_step_over_empty_levels() {
+    let top = u32::MAX;
+    let m = CostModel {
+        symbol: top,
+        epsilon: top,
+        empty: top,
+        concat: top,
+        union: 2_590_113_784,
+        star: top,
+        option: top,
+    };
+    let ex = Examples::from_strings(vec!["a".into()], vec![]).unwrap();
+    let mut opts = SynthOptions::new(m);
+    opts.top_k = 2;
+    opts.limits.timeout = Some(Duration::from_secs(10));
+    let out = synthesize(&ex, &opts).unwrap();
+    assert_eq!(out.stop_reason, StopReason::MaxCost, "{out:?}");
+    let found: Vec<(String, u32)> = out
+        .solutions
+        .iter()
+        .map(|s| (s.regex.to_string(), s.cost))
+        .collect();
+    assert_eq!(found, [("a".to_string(), top)]);
+    assert_eq!(out.stats.max_level, top);
 }

@@ -4,14 +4,14 @@
 //! consistent here, and their costs are golden values of this search (found 2026-12-15, no
 //! independent oracle: Paresy's 128-bit solver was not run on them).
 //!
-//! Needs `RERL_BENCHMARKS` (the path of `../shared/benchmarks`); skips with a note when unset.
+//! Needs `RERL_BENCHMARKS` (the path of `../shared/benchmarks`); prints a `skipped:` line when unset.
 //! A few seconds each in a release build; in a debug build only exp77 runs.
 
 mod common;
 
 use std::path::PathBuf;
 
-use common::{consistent, parse_benchmark};
+use common::{consistent, parse_benchmark, skipped};
 use rerl_lang::CostModel;
 use rerl_synth::{synthesize, Examples, StopReason, SynthOptions};
 
@@ -22,12 +22,12 @@ fn dir() -> Option<PathBuf> {
 #[test]
 fn paresy_table2_answers_dearer_before_are_cheaper_now() {
     let Some(dir) = dir() else {
-        eprintln!("note: RERL_BENCHMARKS unset; skipping the Paresy Table 2 regressions");
+        skipped("RERL_BENCHMARKS unset: the Paresy Table 2 regressions did not run");
         return;
     };
     for (name, least, before) in [("exp77", 335, 345), ("exp66", 340, 365), ("exp133", 345, 360)] {
         if cfg!(debug_assertions) && name != "exp77" {
-            eprintln!("note: {name} runs only in a release build");
+            skipped(&format!("{name}: runs only in a release build"));
             continue;
         }
         let text = std::fs::read_to_string(dir.join(format!("type2_{name}.txt"))).unwrap();

@@ -8,7 +8,7 @@ use std::time::Duration;
 use common::{all_strings, all_trees, consistent, infix_closure, matches, Reference};
 use proptest::prelude::*;
 use rerl_lang::{Alphabet, CostModel};
-use rerl_synth::{synthesize, Examples, Incremental, StopReason, SynthOptions};
+use rerl_synth::{synthesize, Examples, Incremental, OnProgress, Progress, StopReason, SynthOptions};
 
 /// A small random example set: alphabet of 2 or 3 symbols, strings of length <= `max_len`.
 fn examples(max_len: usize) -> impl Strategy<Value = Examples> {
@@ -120,27 +120,6 @@ proptest! {
         expected.truncate(k);
         let got: Vec<u32> = out.solutions.iter().map(|s| s.cost).collect();
         prop_assert_eq!(got, expected);
-    }
-
-    /// Budgeted pruning (forced from the first stored language) finds the same costs as the
-    /// plain search, top-K included, under each preset, and its solutions are consistent.
-    #[test]
-    fn pruned_search_agrees(ex in examples(5), preset in 0usize..3, top_k in 1usize..=3) {
-        let model = [CostModel::uniform(), CostModel::table2(), CostModel::table4()][preset];
-        let mut plain = SynthOptions::new(model);
-        plain.top_k = top_k;
-        plain.prune_after_bytes = None;
-        let mut pruned = plain.clone();
-        pruned.prune_after_bytes = Some(0);
-        let a = synthesize(&ex, &plain).unwrap();
-        let b = synthesize(&ex, &pruned).unwrap();
-        let costs = |o: &rerl_synth::Outcome| o.solutions.iter().map(|s| s.cost).collect::<Vec<_>>();
-        prop_assert_eq!(costs(&a), costs(&b));
-        prop_assert_eq!(a.stop_reason, b.stop_reason);
-        for s in &b.solutions {
-            prop_assert!(consistent(&s.regex, ex.positive(), ex.negative()), "{:?}", s.regex);
-            prop_assert_eq!(model.cost(&s.regex), s.cost);
-        }
     }
 
     /// The thread count changes nothing but time: solutions, stop reason and every statistic
@@ -377,15 +356,77 @@ fn max_cost_stops_with_reason() {
 }
 
 #[test]
-fn on_level_reports_each_level() {
-    fn report(cost: u32, languages: usize) {
-        assert!(cost % 5 == 0 && languages < 1_000_000);
-    }
+fn on_progress_reports_each_level() {
+    let seen = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+    let log = seen.clone();
     let ex = Examples::from_strings(vec!["ab".into(), "abab".into()], vec!["a".into()]).unwrap();
     let mut opts = SynthOptions::new(CostModel::table2());
-    opts.on_level = Some(report);
+    opts.on_progress = Some(OnProgress::new(move |p| log.lock().unwrap().push(*p)));
     let out = synthesize(&ex, &opts).unwrap();
     assert_eq!(out.solutions[0].cost, 65);
+    let seen = seen.lock().unwrap();
+    // Every finished level from the cheapest leaf's (20) to below the answer's, in increasing
+    // cost, languages never fewer.
+    let levels: Vec<(u32, usize)> = seen
+        .iter()
+        .map(|p| match *p {
+            Progress::Level { cost, languages } => (cost, languages),
+            other => panic!("only levels in a plain search: {other:?}"),
+        })
+        .collect();
+    assert_eq!(
+        levels.iter().map(|l| l.0).collect::<Vec<_>>(),
+        (4..13).map(|i| 5 * i).collect::<Vec<_>>()
+    );
+    assert!(levels.windows(2).all(|w| w[0].1 <= w[1].1), "{levels:?}");
+}
+
+/// Budgeted pruning (forced from the first stored language) finds the same costs as the plain
+/// search, top-K included, under each preset, and its solutions are consistent. At least half
+/// of the cases must prune something (`Stats::pruned > 0`), so that the property is tested
+/// where pruning acts (a runner of its own, to count the cases).
+#[test]
+fn pruned_search_agrees() {
+    let config = ProptestConfig {
+        cases: 48,
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    };
+    let mut runner = proptest::test_runner::TestRunner::new(config);
+    let (cases, pruning) = (std::cell::Cell::new(0u32), std::cell::Cell::new(0u32));
+    let strategy = (examples(5), 0usize..3, 1usize..=3);
+    runner
+        .run(&strategy, |(ex, preset, top_k)| {
+            let model = [CostModel::uniform(), CostModel::table2(), CostModel::table4()][preset];
+            let mut plain = SynthOptions::new(model);
+            plain.top_k = top_k;
+            plain.prune_after_bytes = None;
+            let mut pruned = plain.clone();
+            pruned.prune_after_bytes = Some(0);
+            let a = synthesize(&ex, &plain).unwrap();
+            let b = synthesize(&ex, &pruned).unwrap();
+            let costs = |o: &rerl_synth::Outcome| o.solutions.iter().map(|s| s.cost).collect::<Vec<_>>();
+            prop_assert_eq!(costs(&a), costs(&b));
+            prop_assert_eq!(a.stop_reason, b.stop_reason);
+            for s in &b.solutions {
+                prop_assert!(
+                    consistent(&s.regex, ex.positive(), ex.negative()),
+                    "{:?}",
+                    s.regex
+                );
+                prop_assert_eq!(model.cost(&s.regex), s.cost);
+            }
+            cases.set(cases.get() + 1);
+            pruning.set(pruning.get() + u32::from(b.stats.pruned > 0));
+            Ok(())
+        })
+        .unwrap();
+    assert!(
+        2 * pruning.get() >= cases.get(),
+        "pruning acted in only {} of {} cases",
+        pruning.get(),
+        cases.get()
+    );
 }
 
 /// Five positives of length `len` from `(O|P)*D(O|P)*S` and five negatives: random strings over

@@ -299,3 +299,11 @@ pub fn random_l25() -> rerl_synth::Examples {
     let neg = strings.split_off(5);
     rerl_synth::Examples::from_strings(strings, neg).expect("distinct strings")
 }
+
+/// Says on the terminal that (part of) a test was skipped and why. Written to stderr directly,
+/// past the test harness's capture (which holds `eprintln!` back unless the test fails), so a
+/// test whose data is missing never passes silently.
+pub fn skipped(why: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr(), "skipped: {why}");
+}
