@@ -113,23 +113,38 @@
 //! **Long demonstrations: a growing subset of the examples.** The universe of a few long
 //! demonstrations is large (the infix closure of 10 strings of length 400 has about 800,000
 //! infixes and 10^8 splits), but the cheapest consistent regex is often already the cheapest
-//! one for a few of them. With one solution asked for and no noise tolerance,
-//! [`Incremental`] searches a subset `E` of the examples `F` (at first the shortest positive
-//! alone), checks the answer against every example with its DFA, adds the shortest positive
-//! and the shortest negative it gets wrong, and searches again, until the answer gets no
-//! example wrong. *Why the last answer is minimal:* every regex consistent with `F` is
-//! consistent with `E ⊆ F`, so the least cost on `E` is at most the least cost on `F`; the
-//! search on `E` is exact (the argument above, with `E`'s infix closure as the universe), so
-//! its answer `R` has the least cost on `E`; when `R` is consistent with `F` too, its cost is at
-//! most the least on `F`, hence equal. Each round adds at least one example the last answer got
-//! wrong, so that answer never comes back, and the rounds end, at the latest with `E = F`,
-//! which is the plain search. A round that stops on a limit without an answer, or finds that
-//! no regex is consistent with `E`, ends the whole search the same way (none is consistent
-//! with `F` within the limit either). The answer may differ from the plain search's among
-//! regexes of the same least cost. This is not exact for `K > 1` (two regexes equal on `E`'s
-//! infix closure may differ on `F`'s, and top-K distinctness is defined on `F`'s closure and
-//! the caller's universe), nor with noise tolerance, so those always search every example at
-//! once; [`Stats::rounds`] and [`Stats::examples_searched`] say which universe was searched.
+//! one for a few of them. With one solution asked for, [`Incremental`] searches a subset `E`
+//! of the examples `F` (at first the shortest positive alone), checks the answer against
+//! every example with its DFA, adds the shortest positive and the shortest negative it gets
+//! wrong outside `E`, and searches again, until the answer gets no example wrong. *Why the
+//! last answer is minimal:* every regex consistent with `F` is consistent with `E ⊆ F`, so the
+//! least cost on `E` is at most the least cost on `F`; the search on `E` is exact (the argument
+//! above, with `E`'s infix closure as the universe), so its answer `R` has the least cost on
+//! `E`; when `R` is consistent with `F` too, its cost is at most the least on `F`, hence equal.
+//! Each round adds at least one example the last answer got wrong, so that answer never comes
+//! back, and the rounds end, at the latest with `E = F`, which is the plain search. A round
+//! that stops on a limit without an answer, or finds that no regex is consistent with `E`,
+//! ends the whole search the same way (none is consistent with `F` within the limit either).
+//! The answer may differ from the plain search's among regexes of the same least cost. This is
+//! not exact for `K > 1` (two regexes equal on `E`'s infix closure may differ on `F`'s, and
+//! top-K distinctness is defined on `F`'s closure and the caller's universe), so top-K always
+//! searches every example at once; [`Stats::route`], [`Stats::rounds`] and
+//! [`Stats::examples_searched`] say which universe was searched.
+//!
+//! *With noise tolerance* the objective of a regex `R` on a set of examples `X` is
+//! `o_X(R) = cost(R) + λ · errors_X(R)`. For `E ⊆ F`, `errors_E(R) <= errors_F(R)`, so
+//! `o_E(R) <= o_F(R)` for every `R` and the least objective on `E` is a *lower bound* `L` of
+//! the least on `F` (and it only grows as `E` does); the objective on `F` of any answer, its
+//! errors counted with the DFA, is an *upper bound* `U`. Each round searches `E` exactly (the
+//! noise argument above, on `E`'s universe), raises `L` to what it proved and lowers `U` to the
+//! best answer's `o_F`; once `U <= L` that answer has the least objective on `F`, and the search
+//! ends with [`StopReason::Found`]. Otherwise the answer gets some example outside `E` wrong
+//! (if it got none wrong there, `o_F = o_E = L`), and the shortest such positive and negative
+//! join `E`; inside `E` it may get examples wrong at no loss, which is why only the ones outside
+//! count, and why taking every example is no stop of its own: at `E = F`, `o_F = o_E = L`
+//! ends it. A round ended by a limit proves only its bound: the search ends there with the
+//! limit's stop reason, the best answer so far (its errors on `F`) and `L` in
+//! [`Stats::lower_bound`].
 //!
 //! **Threads.** The constructions of a level are cut into tasks (an operator, a range of scalar
 //! operands, a range of 64-lane groups) that depend only on the sizes of the levels, never on
@@ -173,5 +188,5 @@ mod universe;
 pub use examples::{Examples, SynthError};
 pub use format::{parse_examples, Format, FormatError};
 pub use options::{Incremental, Limits, OnProgress, Progress, SynthOptions};
-pub use search::{synthesize, Outcome, Solution, Stats};
+pub use search::{synthesize, Outcome, Route, Solution, Stats};
 pub use stop::StopReason;

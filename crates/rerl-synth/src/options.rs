@@ -74,21 +74,21 @@ pub struct SynthOptions {
 
 /// When [`synthesize`] searches a growing subset of the examples instead of all of them at once:
 /// it searches the subset's universe, checks the answer against every example (with its DFA),
-/// adds the shortest positive and the shortest negative it gets wrong, and searches again until
-/// the answer is consistent with every example. That answer has the least cost (see the crate
-/// doc); a subset's universe can be far smaller than the whole infix closure, which is what
-/// makes long demonstrations fit. Exact only for one solution without noise tolerance, so
-/// used only there: with `top_k > 1` or [`SynthOptions::noise_lambda`] every mode searches
-/// all the examples at once. Searching a subset, the search leaves [`SynthOptions::universe`]
-/// out (it only decides which of several solutions are distinct).
+/// adds the shortest positive and the shortest negative it gets wrong outside the subset, and
+/// searches again until the answer is proven best on every example (consistent with every
+/// example; with noise tolerance, of an objective on every example no higher than the least
+/// proven on a subset). That answer has the least cost, or objective (see the crate doc); a
+/// subset's universe can be far smaller than the whole infix closure, which is what makes long
+/// demonstrations fit. Exact only for one solution, so used only there: with `top_k > 1` every
+/// mode searches all the examples at once. Searching a subset, the search leaves
+/// [`SynthOptions::universe`] out (it only decides which of several solutions are distinct).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Incremental {
     /// When the split tables of all the examples would take more than
     /// [`Incremental::AUTO_ABOVE_BYTES`].
     #[default]
     Auto,
-    /// Whenever it is exact (one solution, no noise tolerance) and there are more than two
-    /// examples.
+    /// Whenever it is exact (one solution) and there are more than two examples.
     Always,
     /// Never: the universe is the infix closure of every example (and of the universe strings).
     Never,

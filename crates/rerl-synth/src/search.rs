@@ -60,6 +60,27 @@ pub struct Stats {
     /// search: all of them unless `rounds > 0`.
     #[serde(default)]
     pub examples_searched: usize,
+    /// Which universe the search took: every example at once, or a growing subset of them
+    /// ([`Incremental`], `rounds` rounds).
+    #[serde(default)]
+    pub route: Route,
+    /// With noise tolerance: the least objective (`cost + λ · errors`) any regex can have, as
+    /// far as the search proved it. Equal to the first solution's objective when the search
+    /// ends with [`StopReason::Found`]; below it when a limit ended the search (the solutions
+    /// are then the best found, not proven best). None without noise tolerance.
+    #[serde(default)]
+    pub lower_bound: Option<u64>,
+}
+
+/// The universe a search took (see [`Stats::route`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Route {
+    /// The infix closure of every example (and of the universe strings) at once.
+    #[default]
+    AllExamples,
+    /// The infix closures of a growing subset of the examples, one search per round.
+    Subset,
 }
 
 /// The outcome of a search: the solutions found (cheapest first), why it stopped, statistics.
@@ -98,7 +119,8 @@ pub fn synthesize(examples: &Examples, options: &SynthOptions) -> Result<Outcome
         examples.alphabet().check(s)?;
     }
     let examples_total = examples.positive().len() + examples.negative().len();
-    let exact = options.top_k == 1 && options.noise_lambda.is_none() && examples_total > 2;
+    // Exact for one solution, with or without noise tolerance (see the crate doc).
+    let exact = options.top_k == 1 && examples_total > 2;
     let subset = exact
         && match options.incremental {
             Incremental::Never => false,
@@ -126,8 +148,8 @@ fn all_strings(examples: &Examples, extra: &[String]) -> Size {
     )
 }
 
-/// [`Incremental`]: search a subset, add what its answer gets wrong, again until it gets
-/// nothing wrong.
+/// [`Incremental`]: search a subset, add what its answer gets wrong outside it, again until
+/// the answer is proven best on every example (see the crate doc).
 fn incremental(
     examples: &Examples,
     options: &SynthOptions,
@@ -149,8 +171,9 @@ fn incremental(
     }
     let mut round_options = options.clone();
     round_options.universe = Vec::new();
-    let (mut rounds, mut candidates, mut attempts, mut pruned) = (0u32, 0u64, 0u32, 0u64);
-    loop {
+    let mut work = Work::default();
+    let mut bounds = Bounds::default();
+    for round in 1.. {
         let taken = |strings: &[String], take: &[bool]| -> Vec<String> {
             strings
                 .iter()
@@ -162,40 +185,107 @@ fn incremental(
         let subset = Examples::new(alphabet.clone(), taken(pos, &take_pos), taken(neg, &take_neg))?;
         if let Some(f) = &options.on_progress {
             f.report(&Progress::Round {
-                round: rounds + 1,
+                round,
                 searched: subset.positive().len() + subset.negative().len(),
                 examples: pos.len() + neg.len(),
             });
         }
         let mut out = search(&subset, &round_options, started, units)?;
-        rounds += 1;
-        candidates += out.stats.candidates;
-        attempts += out.stats.budgeted_attempts;
-        pruned += out.stats.pruned;
-        out.stats.rounds = rounds;
-        out.stats.candidates = candidates;
-        out.stats.budgeted_attempts = attempts;
-        out.stats.pruned = pruned;
-        let Some(best) = out.solutions.first() else {
+        work.candidates += out.stats.candidates;
+        work.attempts += out.stats.budgeted_attempts;
+        work.pruned += out.stats.pruned;
+        out.stats.rounds = round;
+        out.stats.route = Route::Subset;
+        out.stats.candidates = work.candidates;
+        out.stats.budgeted_attempts = work.attempts;
+        out.stats.pruned = work.pruned;
+        let Some(answer) = out.solutions.first().cloned() else {
             // No answer within a limit, or none at all, on the subset: then none on every
-            // example either (a regex consistent with all of them is consistent with the subset).
+            // example either (a regex consistent with all of them is consistent with the
+            // subset). With noise tolerance every regex is an answer, so only a limit leaves
+            // none: the best of the earlier rounds stands, partial.
+            bounds.keep(&mut out);
             return Ok(out);
         };
-        let (wrong_pos, wrong_neg) = misclassified(&best.regex, alphabet, pos, neg);
-        if wrong_pos.is_empty() && wrong_neg.is_empty() {
+        let (wrong_pos, wrong_neg) = misclassified(&answer.regex, alphabet, pos, neg);
+        let done = match options.noise_lambda {
+            None => noiseless_round(&mut out, &wrong_pos, &wrong_neg),
+            Some(lambda) => bounds.round(&mut out, answer, lambda, wrong_pos.len() + wrong_neg.len()),
+        };
+        if done {
             return Ok(out);
         }
-        let all_taken = take_pos.iter().chain(&take_neg).all(|&t| t);
-        if all_taken || out.stop_reason != StopReason::Found {
-            // Neither happens (the search on every example is exact and stops at its first
-            // answer with one asked for); never return an answer some example refutes.
+        // The shortest positive and the shortest negative the answer gets wrong outside the
+        // subset (inside it, with noise tolerance, it may get some wrong at no loss).
+        let mut grew = false;
+        for (strings, take, wrong) in [(pos, &mut take_pos, wrong_pos), (neg, &mut take_neg, wrong_neg)] {
+            if let Some(i) = shortest(strings, wrong.into_iter().filter(|&i| !take[i])) {
+                take[i] = true;
+                grew = true;
+            }
+        }
+        if !grew {
+            // Never happens: an answer wrong on nothing outside the subset is proven (its
+            // objective on every example is its objective on the subset, the lower bound).
             out.solutions.clear();
             return Ok(out);
         }
-        for (strings, take, wrong) in [(pos, &mut take_pos, wrong_pos), (neg, &mut take_neg, wrong_neg)] {
-            if let Some(i) = shortest(strings, wrong.into_iter()) {
-                take[i] = true;
-            }
+    }
+    unreachable!("the rounds end by returning")
+}
+
+/// One round of the noiseless subset route: true when `out` is the final outcome.
+fn noiseless_round(out: &mut Outcome, wrong_pos: &[usize], wrong_neg: &[usize]) -> bool {
+    if wrong_pos.is_empty() && wrong_neg.is_empty() {
+        return true;
+    }
+    if out.stop_reason != StopReason::Found {
+        // Never happens (the search of a subset stops at its first answer with one asked for,
+        // and a limit leaves it none); never return an answer some example refutes.
+        out.solutions.clear();
+        return true;
+    }
+    false
+}
+
+/// The bounds of the subset route with noise tolerance: the answer of least objective on every
+/// example found so far (an upper bound of the least), and the least objective proven on a
+/// subset (a lower bound: subsets only grow, and an objective on a subset is at most the
+/// objective on every example).
+#[derive(Default)]
+struct Bounds {
+    best: Option<(Solution, u64)>,
+    lower: Option<u64>,
+}
+
+impl Bounds {
+    /// Takes a round's outcome, whose answer `answer` gets `errors` examples wrong in all:
+    /// true when `out` is the final outcome (the best answer proven, or a limit reached), with
+    /// the best answer, its errors on every example, and the lower bound.
+    fn round(&mut self, out: &mut Outcome, answer: Solution, lambda: Cost, errors: usize) -> bool {
+        let objective = |cost: Cost, errors: usize| cost as u64 + lambda as u64 * errors as u64;
+        let on_all = objective(answer.cost, errors);
+        if self.best.as_ref().is_none_or(|(_, o)| on_all < *o) {
+            self.best = Some((Solution { errors, ..answer }, on_all));
+        }
+        // What this round proved on its subset (all of it when it found its answer).
+        if let Some(proved) = out.stats.lower_bound {
+            self.lower = Some(self.lower.map_or(proved, |l| l.max(proved)));
+        }
+        let upper = self.best.as_ref().expect("set above").1;
+        self.keep(out);
+        if out.stop_reason != StopReason::Found {
+            // A limit: the best answer so far, with only the bound proven (partial).
+            return true;
+        }
+        self.lower.is_some_and(|l| upper <= l)
+    }
+
+    /// Puts the best answer so far (if any) and the lower bound into `out`.
+    fn keep(&self, out: &mut Outcome) {
+        if let Some((best, _)) = &self.best {
+            out.solutions = vec![best.clone()];
+            out.stats.lower_bound = self.lower;
         }
     }
 }
@@ -289,8 +379,24 @@ fn search(
             table_bytes: table_bytes as u64,
             rounds: 0,
             examples_searched,
+            route: Route::AllExamples,
+            lower_bound: options
+                .noise_lambda
+                .map(|_| proven_objective(&engine, &end, units)),
         },
     })
+}
+
+/// With noise tolerance, the least objective proven: the first solution's once the search
+/// found it; else every regex up to the last complete level was considered, so a better one
+/// costs at least the next level's cost.
+fn proven_objective(engine: &Engine, end: &RunEnd, units: Units) -> u64 {
+    let best = engine.sink.found.first().map_or(u64::MAX, |f| f.objective);
+    if end.stop == StopReason::Found {
+        return best;
+    }
+    let next = u64::from(end.max_level) + u64::from(units.gcd);
+    best.min(next)
 }
 
 /// Worker threads for `threads` (None: all cores); None when one thread runs everything.

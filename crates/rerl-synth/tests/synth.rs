@@ -5,35 +5,10 @@ mod common;
 
 use std::time::Duration;
 
-use common::{all_strings, all_trees, consistent, infix_closure, matches, Reference};
+use common::{all_strings, all_trees, consistent, examples, infix_closure, matches, Reference};
 use proptest::prelude::*;
-use rerl_lang::{Alphabet, CostModel};
+use rerl_lang::CostModel;
 use rerl_synth::{synthesize, Examples, Incremental, OnProgress, Progress, StopReason, SynthOptions};
-
-/// A small random example set: alphabet of 2 or 3 symbols, strings of length <= `max_len`.
-fn examples(max_len: usize) -> impl Strategy<Value = Examples> {
-    (2usize..=3).prop_flat_map(move |k| {
-        let alphabet: Vec<char> = "abc".chars().take(k).collect();
-        let strings = all_strings(&alphabet, max_len);
-        let n = strings.len();
-        (
-            Just(alphabet),
-            Just(strings),
-            proptest::collection::btree_set(0..n, 1..=4),
-            proptest::collection::btree_set(0..n, 1..=4),
-        )
-            .prop_map(|(alphabet, strings, p, n)| {
-                let pos: Vec<String> = p.iter().map(|&i| strings[i].clone()).collect();
-                let neg: Vec<String> = n
-                    .iter()
-                    .filter(|i| !p.contains(i))
-                    .map(|&i| strings[i].clone())
-                    .collect();
-                let alphabet = Alphabet::new(&alphabet.iter().collect::<String>()).unwrap();
-                Examples::new(alphabet, pos, neg).unwrap()
-            })
-    })
-}
 
 fn run(ex: &Examples, cost: CostModel, top_k: usize) -> rerl_synth::Outcome {
     let mut opts = SynthOptions::new(cost);

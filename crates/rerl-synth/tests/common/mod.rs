@@ -307,3 +307,29 @@ pub fn skipped(why: &str) {
     use std::io::Write;
     let _ = writeln!(std::io::stderr(), "skipped: {why}");
 }
+
+/// A small random example set: alphabet of 2 or 3 symbols, strings of length <= `max_len`.
+pub fn examples(max_len: usize) -> impl proptest::strategy::Strategy<Value = rerl_synth::Examples> {
+    use proptest::prelude::*;
+    (2usize..=3).prop_flat_map(move |k| {
+        let alphabet: Vec<char> = "abc".chars().take(k).collect();
+        let strings = all_strings(&alphabet, max_len);
+        let n = strings.len();
+        (
+            Just(alphabet),
+            Just(strings),
+            proptest::collection::btree_set(0..n, 1..=4),
+            proptest::collection::btree_set(0..n, 1..=4),
+        )
+            .prop_map(|(alphabet, strings, p, n)| {
+                let pos: Vec<String> = p.iter().map(|&i| strings[i].clone()).collect();
+                let neg: Vec<String> = n
+                    .iter()
+                    .filter(|i| !p.contains(i))
+                    .map(|&i| strings[i].clone())
+                    .collect();
+                let alphabet = rerl_lang::Alphabet::new(&alphabet.iter().collect::<String>()).unwrap();
+                rerl_synth::Examples::new(alphabet, pos, neg).unwrap()
+            })
+    })
+}

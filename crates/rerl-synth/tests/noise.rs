@@ -1,0 +1,156 @@
+//! Noise tolerance (`cost + λ · errors`), checked against code that shares nothing with the
+//! search (see `common`): the least objective against every tree up to a small cost, with
+//! random λ and flipped labels, on both routes (every example at once, and the growing subset);
+//! the subset route against the plain one where it takes several rounds; a memory limit that
+//! ends a noisy search.
+
+mod common;
+
+use std::time::Duration;
+
+use common::{all_trees, examples, matches, random_l25};
+use proptest::prelude::*;
+use rerl_lang::{CostModel, Regex};
+use rerl_synth::{synthesize, Examples, Incremental, Outcome, Route, StopReason, SynthOptions};
+
+/// Errors of `r` on `ex`, by the backtracking matcher of `common`.
+fn errors(r: &Regex, ex: &Examples) -> usize {
+    ex.positive().iter().filter(|s| !matches(r, s)).count()
+        + ex.negative().iter().filter(|s| matches(r, s)).count()
+}
+
+/// `ex` with the labels of the strings `flip` picks swapped (positives first, then negatives).
+fn flipped(ex: &Examples, flip: &[bool]) -> Examples {
+    let (mut pos, mut neg) = (Vec::new(), Vec::new());
+    for (i, s) in ex.positive().iter().enumerate() {
+        if flip[i % flip.len()] {
+            neg.push(s.clone())
+        } else {
+            pos.push(s.clone())
+        }
+    }
+    for (i, s) in ex.negative().iter().enumerate() {
+        if flip[(ex.positive().len() + i) % flip.len()] {
+            pos.push(s.clone())
+        } else {
+            neg.push(s.clone())
+        }
+    }
+    Examples::new(ex.alphabet().clone(), pos, neg).unwrap()
+}
+
+fn noisy(model: CostModel, lambda: u32, route: Incremental) -> SynthOptions {
+    let mut opts = SynthOptions::new(model);
+    opts.noise_lambda = Some(lambda);
+    opts.incremental = route;
+    opts
+}
+
+/// The objective of the first solution, its errors checked by the matcher.
+fn objective(out: &Outcome, ex: &Examples, lambda: u32) -> Result<u32, TestCaseError> {
+    let sol = &out.solutions[0];
+    prop_assert_eq!(errors(&sol.regex, ex), sol.errors, "{}", sol.regex);
+    Ok(sol.cost + lambda * sol.errors as u32)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    /// Uniform costs: no tree of a cost below the answer's objective (up to 6) has a lower
+    /// objective, on either route; when the objective is at most 7 this proves it least by
+    /// exhaustive enumeration of trees. `lower_bound` is the objective (proven).
+    #[test]
+    fn least_objective_against_every_tree(
+        ex in examples(4),
+        flip in proptest::collection::vec(any::<bool>(), 8),
+        lambda in 1u32..=4,
+        subset in any::<bool>(),
+    ) {
+        let ex = flipped(&ex, &flip);
+        let model = CostModel::uniform();
+        let route = if subset { Incremental::Always } else { Incremental::Never };
+        let out = synthesize(&ex, &noisy(model, lambda, route)).unwrap();
+        prop_assert_eq!(out.stop_reason, StopReason::Found);
+        let best = objective(&out, &ex, lambda)?;
+        prop_assert_eq!(model.cost(&out.solutions[0].regex), out.solutions[0].cost);
+        prop_assert_eq!(out.stats.lower_bound, Some(u64::from(best)));
+        let trees = all_trees(ex.alphabet().symbols(), &model, (best - 1).min(6));
+        for (cost, level) in trees.iter().enumerate() {
+            for t in level {
+                let o = cost as u32 + lambda * errors(t, &ex) as u32;
+                prop_assert!(o >= best, "{} has objective {} < {}", t, o, best);
+            }
+        }
+    }
+}
+
+/// The subset route finds the plain search's least objective under Table 4 costs with random λ
+/// and flipped labels, and at least a quarter of the cases take two rounds or more: there the
+/// first round's answer is not proven best on every example, so a route that skipped its
+/// stopping check (and returned the first answer) would be caught where that answer is worse.
+#[test]
+fn subset_route_agrees_with_plain() {
+    let config = ProptestConfig {
+        cases: 48,
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    };
+    let mut runner = proptest::test_runner::TestRunner::new(config);
+    let (cases, several) = (std::cell::Cell::new(0u32), std::cell::Cell::new(0u32));
+    let strategy = (
+        examples(5),
+        proptest::collection::vec(any::<bool>(), 8),
+        5u32..=60,
+    );
+    runner
+        .run(&strategy, |(ex, flip, lambda)| {
+            let ex = flipped(&ex, &flip);
+            let model = CostModel::table4();
+            let plain = synthesize(&ex, &noisy(model, lambda, Incremental::Never)).unwrap();
+            let subset = synthesize(&ex, &noisy(model, lambda, Incremental::Always)).unwrap();
+            prop_assert_eq!(plain.stop_reason, StopReason::Found);
+            prop_assert_eq!(subset.stop_reason, StopReason::Found);
+            prop_assert_eq!(plain.stats.route, Route::AllExamples);
+            prop_assert_eq!(objective(&subset, &ex, lambda)?, objective(&plain, &ex, lambda)?);
+            prop_assert_eq!(subset.stats.lower_bound, plain.stats.lower_bound);
+            if ex.positive().len() + ex.negative().len() > 2 {
+                prop_assert_eq!(subset.stats.route, Route::Subset);
+                prop_assert!(subset.stats.rounds >= 1);
+            }
+            cases.set(cases.get() + 1);
+            several.set(several.get() + u32::from(subset.stats.rounds >= 2));
+            Ok(())
+        })
+        .unwrap();
+    assert!(
+        4 * several.get() >= cases.get(),
+        "only {} of {} cases took more than one round",
+        several.get(),
+        cases.get()
+    );
+}
+
+/// A noisy search the memory limit ends keeps the best answer it found, as the plain search
+/// always has (`Memory`, one solution, its errors on every example), on both routes; the
+/// lower bound it proved lies at or below that answer's objective.
+#[test]
+fn a_memory_limited_noisy_search_is_partial() {
+    let ex = random_l25();
+    let lambda = 200;
+    for route in [Incremental::Never, Incremental::Always] {
+        let mut opts = noisy(CostModel::table4(), lambda, route);
+        opts.limits.max_bytes = Some(48 << 20);
+        opts.limits.timeout = Some(Duration::from_secs(300));
+        opts.threads = Some(1);
+        let out = synthesize(&ex, &opts).unwrap();
+        assert_eq!(out.stop_reason, StopReason::Memory, "{route:?}: {:?}", out.stats);
+        assert_eq!(out.solutions.len(), 1, "{route:?}");
+        let sol = &out.solutions[0];
+        assert_eq!(errors(&sol.regex, &ex), sol.errors, "{route:?}: {}", sol.regex);
+        let objective = u64::from(sol.cost) + u64::from(lambda) * sol.errors as u64;
+        let lower = out.stats.lower_bound.expect("noise tolerance");
+        assert!(lower <= objective, "{route:?}: {lower} > {objective}");
+        let subset = route == Incremental::Always;
+        assert_eq!(out.stats.route == Route::Subset, subset, "{route:?}");
+    }
+}
