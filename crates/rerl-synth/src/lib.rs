@@ -6,9 +6,9 @@
 //! on a universe of strings.
 //!
 //! Primary items: [`Examples`] (validated input), [`SynthOptions`] (cost model, [`Limits`],
-//! top-K, extra universe strings, noise tolerance), [`synthesize`], and its [`Outcome`]
-//! ([`Solution`]s cheapest first, a [`StopReason`], [`Stats`]). Running out of a limit is an
-//! outcome, not an error.
+//! top-K, extra universe strings, noise tolerance, an [`OnProgress`] closure that receives each
+//! [`Progress`]), [`synthesize`], and its [`Outcome`] ([`Solution`]s cheapest first, a
+//! [`StopReason`], [`Stats`]). Running out of a limit is an outcome, not an error.
 //!
 //! ```
 //! use rerl_lang::{CostModel, Regex};
@@ -113,23 +113,38 @@
 //! **Long demonstrations: a growing subset of the examples.** The universe of a few long
 //! demonstrations is large (the infix closure of 10 strings of length 400 has about 800,000
 //! infixes and 10^8 splits), but the cheapest consistent regex is often already the cheapest
-//! one for a few of them. With one solution asked for and no noise tolerance,
-//! [`Incremental`] searches a subset `E` of the examples `F` (at first the shortest positive
-//! alone), checks the answer against every example with its DFA, adds the shortest positive
-//! and the shortest negative it gets wrong, and searches again, until the answer gets no
-//! example wrong. *Why the last answer is minimal:* every regex consistent with `F` is
-//! consistent with `E ⊆ F`, so the least cost on `E` is at most the least cost on `F`; the
-//! search on `E` is exact (the argument above, with `E`'s infix closure as the universe), so
-//! its answer `R` has the least cost on `E`; when `R` is consistent with `F` too, its cost is at
-//! most the least on `F`, hence equal. Each round adds at least one example the last answer got
-//! wrong, so that answer never comes back, and the rounds end, at the latest with `E = F`,
-//! which is the plain search. A round that stops on a limit without an answer, or finds that
-//! no regex is consistent with `E`, ends the whole search the same way (none is consistent
-//! with `F` within the limit either). The answer may differ from the plain search's among
-//! regexes of the same least cost. This is not exact for `K > 1` (two regexes equal on `E`'s
-//! infix closure may differ on `F`'s, and top-K distinctness is defined on `F`'s closure and
-//! the caller's universe), nor with noise tolerance, so those always search every example at
-//! once; [`Stats::rounds`] and [`Stats::examples_searched`] say which universe was searched.
+//! one for a few of them. With one solution asked for, [`Incremental`] searches a subset `E`
+//! of the examples `F` (at first the shortest positive alone), checks the answer against
+//! every example with its DFA, adds the shortest positive and the shortest negative it gets
+//! wrong outside `E`, and searches again, until the answer gets no example wrong. *Why the
+//! last answer is minimal:* every regex consistent with `F` is consistent with `E ⊆ F`, so the
+//! least cost on `E` is at most the least cost on `F`; the search on `E` is exact (the argument
+//! above, with `E`'s infix closure as the universe), so its answer `R` has the least cost on
+//! `E`; when `R` is consistent with `F` too, its cost is at most the least on `F`, hence equal.
+//! Each round adds at least one example the last answer got wrong, so that answer never comes
+//! back, and the rounds end, at the latest with `E = F`, which is the plain search. A round
+//! that stops on a limit without an answer, or finds that no regex is consistent with `E`,
+//! ends the whole search the same way (none is consistent with `F` within the limit either).
+//! The answer may differ from the plain search's among regexes of the same least cost. This is
+//! not exact for `K > 1` (two regexes equal on `E`'s infix closure may differ on `F`'s, and
+//! top-K distinctness is defined on `F`'s closure and the caller's universe), so top-K always
+//! searches every example at once; [`Stats::route`], [`Stats::rounds`] and
+//! [`Stats::examples_searched`] say which universe was searched.
+//!
+//! *With noise tolerance* the objective of a regex `R` on a set of examples `X` is
+//! `o_X(R) = cost(R) + λ · errors_X(R)`. For `E ⊆ F`, `errors_E(R) <= errors_F(R)`, so
+//! `o_E(R) <= o_F(R)` for every `R` and the least objective on `E` is a *lower bound* `L` of
+//! the least on `F` (and it only grows as `E` does); the objective on `F` of any answer, its
+//! errors counted with the DFA, is an *upper bound* `U`. Each round searches `E` exactly (the
+//! noise argument above, on `E`'s universe), raises `L` to what it proved and lowers `U` to the
+//! best answer's `o_F`; once `U <= L` that answer has the least objective on `F`, and the search
+//! ends with [`StopReason::Found`]. Otherwise the answer gets some example outside `E` wrong
+//! (if it got none wrong there, `o_F = o_E = L`), and the shortest such positive and negative
+//! join `E`; inside `E` it may get examples wrong at no loss, which is why only the ones outside
+//! count, and why taking every example is no stop of its own: at `E = F`, `o_F = o_E = L`
+//! ends it. A round ended by a limit proves only its bound: the search ends there with the
+//! limit's stop reason, the best answer so far (its errors on `F`) and `L` in
+//! [`Stats::lower_bound`].
 //!
 //! **Threads.** The constructions of a level are cut into tasks (an operator, a range of scalar
 //! operands, a range of 64-lane groups) that depend only on the sizes of the levels, never on
@@ -143,6 +158,14 @@
 //! best known at the start of the level or found by the task itself (the merged K-th best can
 //! only be lower), and, with one exact solution asked for, everything after its first solution.
 //!
+//! **The code.** `options` and `search` are the public face (`search` runs the engines of one
+//! search: the plain one, then budgeted attempts, or the rounds of [`Incremental`]); `engine`
+//! is the enumeration (`level`: prices in gcd units and the built levels; `task`: a level cut
+//! into tasks; `kernel`: the bit-sliced constructions; `run`: the run loop and the merge);
+//! `prune` is budgeted pruning (`context`, `preimage`, `enumerate`, `check`); `ledger` counts
+//! the memory a search holds against [`Limits::max_bytes`]; `universe`, `store`, `bits` and
+//! `stop` are shared by all of them.
+//!
 //! Layer: above `rerl-lang` (regex trees and cost models); `rerl-reward` and the `rerl` CLI call
 //! [`synthesize`]; `cargo xtask bench synth DIR` measures it, and
 //! `cargo run --release -p rerl-synth --example scale` its scaling with the demonstration length.
@@ -154,6 +177,8 @@ mod bits;
 mod engine;
 mod examples;
 mod format;
+mod ledger;
+mod options;
 mod prune;
 mod search;
 mod stop;
@@ -162,5 +187,6 @@ mod universe;
 
 pub use examples::{Examples, SynthError};
 pub use format::{parse_examples, Format, FormatError};
-pub use search::{synthesize, Incremental, Limits, Outcome, Solution, Stats, SynthOptions};
+pub use options::{Incremental, Limits, OnProgress, Progress, SynthOptions};
+pub use search::{synthesize, Outcome, Route, Solution, Stats};
 pub use stop::StopReason;
