@@ -6,7 +6,10 @@ use std::time::Duration;
 
 use anyhow::Context;
 use rerl_lang::{Alphabet, Cost, CostModel};
-use rerl_synth::{parse_examples, synthesize, Format, Incremental, Outcome, StopReason, SynthOptions};
+use rerl_synth::{
+    parse_demonstrations, parse_examples, synthesize, Demonstrations, Examples, Format, Incremental, Outcome,
+    Solution, StopReason, SynthOptions,
+};
 
 use crate::input::{self, Source, COST_HELP};
 
@@ -63,9 +66,16 @@ impl From<IncrementalArg> for Incremental {
     Examples:\n  \
     rerl infer examples.txt\n  \
     rerl infer --cost table4 --alphabet WISG --top-k 3 demos.jsonl\n  \
-    printf '+ 01\\n+ 0101\\n- 0\\n' | rerl infer --json -\n\n\
-    Exit status: 0 when the requested solutions were found, 1 when a limit (--max-cost, --timeout,\n\
-    memory) stopped the search first, 2 for bad input or usage.")]
+    printf '+ 01\\n+ 0101\\n- 0\\n' | rerl infer --json -\n  \
+    rerl infer --noise 200 --cost table4 noisy.txt\n\n\
+    With --noise LAMBDA the search minimises cost + LAMBDA x errors instead of requiring\n\
+    consistency: every line is one demonstration (a string given twice counts twice, and a\n\
+    string may be both positive and negative), and each solution lists the lines it\n\
+    misclassifies (in --json: `errors` and `misclassified`, a list of {\"line\", \"label\"},\n\
+    `label` true for a positive the regex rejects, false for a negative it accepts).\n\n\
+    Exit status: 0 when the requested solutions were found (with --noise: proven to have the\n\
+    least objective), 1 when a limit (--max-cost, --timeout, memory) stopped the search first,\n\
+    2 for bad input or usage.")]
 pub struct Args {
     /// Example file, or `-` for standard input.
     #[arg(value_name = "FILE|-")]
@@ -93,6 +103,10 @@ pub struct Args {
     /// Memory limit of the search in MiB: tables, stored languages and buffers (0 for none).
     #[arg(long, default_value_t = 768, value_name = "MIB")]
     pub max_memory: u64,
+    /// Noise tolerance: minimise cost + LAMBDA x misclassified demonstrations, a whole number
+    /// >= 0 (`200` or `200.0`), instead of requiring every example to be classified right.
+    #[arg(long, value_name = "LAMBDA", value_parser = noise_lambda)]
+    pub noise: Option<Cost>,
     /// Search a growing subset of the examples first (same cost; one solution, no noise):
     /// auto does so when the examples' split tables would pass 32 MiB.
     #[arg(long, value_enum, default_value_t = IncrementalArg::Auto)]
@@ -110,15 +124,29 @@ pub struct Args {
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let source = Source::new(&args.file);
     let text = source.read()?;
-    let examples = parse_examples(&text, args.format.map(Format::from), args.alphabet.as_ref())
-        .with_context(|| source.name())?;
+    let format = args.format.map(Format::from);
+    // Without noise the examples are a set (a contradiction is an error naming both lines);
+    // with it every line is a demonstration, kept with its line for the report.
+    let input = match args.noise {
+        None => {
+            Input::Set(parse_examples(&text, format, args.alphabet.as_ref()).with_context(|| source.name())?)
+        }
+        Some(_) => Input::Demonstrations(
+            parse_demonstrations(&text, format, args.alphabet.as_ref()).with_context(|| source.name())?,
+        ),
+    };
     let options = options(args)?;
-    let outcome =
-        synthesize(&examples, &options).with_context(|| format!("synthesizing from {}", source.name()))?;
+    let outcome = synthesize(input.examples(), &options)
+        .with_context(|| format!("synthesizing from {}", source.name()))?;
+    let wrong = outcome
+        .solutions
+        .iter()
+        .map(|s| input.misclassified(s))
+        .collect::<anyhow::Result<Vec<_>>>()?;
     if args.json {
-        println!("{}", json(&outcome));
+        println!("{}", json(&outcome, &wrong));
     } else {
-        print_human(&outcome, args.top_k);
+        print_human(&outcome, &wrong, args.top_k, args.noise.is_some());
     }
     if let Some(why) = too_large(&outcome, &options) {
         eprintln!("rerl: {why}");
@@ -126,9 +154,84 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     Ok(exit_code(&outcome))
 }
 
+/// What `infer` searches: an example set, or demonstrations with their lines (`--noise`).
+enum Input {
+    Set(Examples),
+    Demonstrations(Demonstrations),
+}
+
+impl Input {
+    fn examples(&self) -> &Examples {
+        match self {
+            Input::Set(e) => e,
+            Input::Demonstrations(d) => &d.examples,
+        }
+    }
+
+    /// The demonstrations `solution` gets wrong, in line order. Without noise a solution is
+    /// consistent by construction, so there are none.
+    fn misclassified(&self, solution: &Solution) -> anyhow::Result<Vec<Wrong>> {
+        let Input::Demonstrations(d) = self else {
+            return Ok(Vec::new());
+        };
+        let wrong = d
+            .examples
+            .misclassified(&solution.regex)
+            .with_context(|| format!("checking {} against the demonstrations", solution.regex))?;
+        let mut out: Vec<Wrong> = wrong
+            .positive
+            .iter()
+            .map(|&i| Wrong {
+                line: d.positive_lines[i],
+                label: true,
+            })
+            .chain(wrong.negative.iter().map(|&i| Wrong {
+                line: d.negative_lines[i],
+                label: false,
+            }))
+            .collect();
+        out.sort_by_key(|w| w.line);
+        Ok(out)
+    }
+}
+
+/// A misclassified demonstration: its line in the input and the label it was given.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+struct Wrong {
+    line: usize,
+    label: bool,
+}
+
+/// Parses `--noise`: a whole number of cost units, written as an integer or a whole float, as
+/// `rerl.infer(..., noise=)` takes it.
+fn noise_lambda(text: &str) -> Result<Cost, String> {
+    if let Ok(n) = text.trim().parse::<Cost>() {
+        return Ok(n);
+    }
+    let x: f64 = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("{text:?} is not a number (LAMBDA is a whole number >= 0, such as 200)"))?;
+    if !x.is_finite() || x < 0.0 {
+        return Err(format!(
+            "{text} is negative or not finite; LAMBDA is a whole number >= 0"
+        ));
+    }
+    if x.fract() != 0.0 {
+        return Err(format!(
+            "{text} is not a whole number; costs are whole, so LAMBDA is too (such as 200)"
+        ));
+    }
+    if x > Cost::MAX as f64 {
+        return Err(format!("{text} is larger than the largest cost, {}", Cost::MAX));
+    }
+    Ok(x as Cost)
+}
+
 fn options(args: &Args) -> anyhow::Result<SynthOptions> {
     let mut options = SynthOptions::new(args.cost);
     options.top_k = args.top_k as usize;
+    options.noise_lambda = args.noise;
     options.limits.max_cost = args.max_cost;
     options.limits.timeout = if args.timeout == 0.0 {
         None
@@ -223,6 +326,9 @@ struct Report {
 struct SolutionReport {
     regex: String,
     cost: Cost,
+    /// Demonstrations it misclassifies (0 without noise tolerance).
+    errors: usize,
+    misclassified: Vec<Wrong>,
 }
 
 #[derive(serde::Serialize)]
@@ -235,13 +341,16 @@ struct StatsReport {
     examples_searched: usize,
 }
 
-fn json(outcome: &Outcome) -> String {
+fn json(outcome: &Outcome, wrong: &[Vec<Wrong>]) -> String {
     let solutions: Vec<SolutionReport> = outcome
         .solutions
         .iter()
-        .map(|s| SolutionReport {
+        .zip(wrong)
+        .map(|(s, w)| SolutionReport {
             regex: s.regex.to_string(),
             cost: s.cost,
+            errors: s.errors,
+            misclassified: w.clone(),
         })
         .collect();
     let report = Report {
@@ -261,7 +370,20 @@ fn json(outcome: &Outcome) -> String {
     serde_json::to_string(&report).expect("a report of strings and numbers serializes")
 }
 
-fn print_human(outcome: &Outcome, top_k: u32) {
+/// `3 errors: lines 4 (+), 9 (-), 12 (-)`; `+` a positive rejected, `-` a negative accepted.
+fn errors_text(wrong: &[Wrong]) -> String {
+    let lines: Vec<String> = wrong
+        .iter()
+        .map(|w| format!("{} ({})", w.line, if w.label { '+' } else { '-' }))
+        .collect();
+    match wrong.len() {
+        0 => "0 errors".to_string(),
+        1 => format!("1 error: line {}", lines[0]),
+        n => format!("{n} errors: lines {}", lines.join(", ")),
+    }
+}
+
+fn print_human(outcome: &Outcome, wrong: &[Vec<Wrong>], top_k: u32, noise: bool) {
     let stats = &outcome.stats;
     let reason = stop_reason_name(outcome.stop_reason);
     match outcome.solutions.as_slice() {
@@ -272,10 +394,18 @@ fn print_human(outcome: &Outcome, top_k: u32) {
         [only] => {
             println!("{}", only.regex);
             println!("cost: {}", only.cost);
+            if noise {
+                println!("{}", errors_text(&wrong[0]));
+            }
         }
         many => {
             for (i, s) in many.iter().enumerate() {
-                println!("{:>3}. {}  (cost {})", i + 1, s.regex, s.cost);
+                let errors = if noise {
+                    format!(", {}", errors_text(&wrong[i]))
+                } else {
+                    String::new()
+                };
+                println!("{:>3}. {}  (cost {}{errors})", i + 1, s.regex, s.cost);
             }
         }
     }

@@ -216,6 +216,71 @@ pub fn parse_examples(
     format: Option<Format>,
     alphabet: Option<&Alphabet>,
 ) -> Result<Examples, FormatError> {
+    let labelled = read_checked(text, format, alphabet)?;
+    check_contradictions(&labelled)?;
+    let (positive, negative) = split(labelled);
+    let strings = |v: Vec<Labelled>| v.into_iter().map(|e| e.string).collect();
+    let (positive, negative) = (strings(positive), strings(negative));
+    Ok(match alphabet {
+        Some(a) => Examples::new(a.clone(), positive, negative)?,
+        None => Examples::from_strings(positive, negative)?,
+    })
+}
+
+/// Demonstrations read with their lines, for noise-tolerant search: the example set keeps
+/// every demonstration ([`Examples::with_multiplicity`]), and each entry's 1-based line is
+/// known, so that the examples an answer misclassifies can be named by line.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Demonstrations {
+    /// Every demonstration, repeats and strings with both labels kept.
+    pub examples: Examples,
+    /// The line of each entry of `examples.positive()`.
+    pub positive_lines: Vec<usize>,
+    /// The line of each entry of `examples.negative()`.
+    pub negative_lines: Vec<usize>,
+}
+
+/// Parses example text as [`parse_examples`] does, but keeps every demonstration with its line
+/// (see [`Demonstrations`]): a string given twice is two examples, and a string both positive
+/// and negative is allowed. Every other error is the same.
+///
+/// ```
+/// use rerl_synth::parse_demonstrations;
+/// let demos = parse_demonstrations("+ 01\n- 0\n+ 01\n- 01\n", None, None)?;
+/// assert_eq!(demos.examples.positive(), ["01", "01"]);
+/// assert_eq!(demos.positive_lines, [1, 3]);
+/// assert_eq!(demos.negative_lines, [2, 4]);
+/// assert_eq!(demos.examples.contradiction(), Some("01"));
+/// # Ok::<(), rerl_synth::FormatError>(())
+/// ```
+pub fn parse_demonstrations(
+    text: &str,
+    format: Option<Format>,
+    alphabet: Option<&Alphabet>,
+) -> Result<Demonstrations, FormatError> {
+    let labelled = read_checked(text, format, alphabet)?;
+    let (positive, negative) = split(labelled);
+    let lines = |v: &[Labelled]| v.iter().map(|e| e.line).collect();
+    let (positive_lines, negative_lines) = (lines(&positive), lines(&negative));
+    let strings = |v: Vec<Labelled>| v.into_iter().map(|e| e.string).collect();
+    let (positive, negative) = (strings(positive), strings(negative));
+    let examples = match alphabet {
+        Some(a) => Examples::with_multiplicity(a.clone(), positive, negative)?,
+        None => Examples::from_strings_with_multiplicity(positive, negative)?,
+    };
+    Ok(Demonstrations {
+        examples,
+        positive_lines,
+        negative_lines,
+    })
+}
+
+/// The examples of `text`, in order, each with its line, every symbol checked.
+fn read_checked(
+    text: &str,
+    format: Option<Format>,
+    alphabet: Option<&Alphabet>,
+) -> Result<Vec<Labelled>, FormatError> {
     let format = match format {
         Some(f) => f,
         None => match Format::detect(text) {
@@ -242,14 +307,12 @@ pub fn parse_examples(
     for example in &labelled {
         check_symbols(example, alphabet)?;
     }
-    check_contradictions(&labelled)?;
-    let (positive, negative): (Vec<Labelled>, Vec<Labelled>) = labelled.into_iter().partition(|e| e.positive);
-    let positive = positive.into_iter().map(|e| e.string).collect();
-    let negative = negative.into_iter().map(|e| e.string).collect();
-    Ok(match alphabet {
-        Some(a) => Examples::new(a.clone(), positive, negative)?,
-        None => Examples::from_strings(positive, negative)?,
-    })
+    Ok(labelled)
+}
+
+/// The positives and the negatives, each in order.
+fn split(labelled: Vec<Labelled>) -> (Vec<Labelled>, Vec<Labelled>) {
+    labelled.into_iter().partition(|e| e.positive)
 }
 
 fn first_significant(text: &str) -> Option<(usize, &str)> {

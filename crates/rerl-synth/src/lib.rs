@@ -160,7 +160,7 @@ mod stop;
 mod store;
 mod universe;
 
-pub use examples::{Examples, SynthError};
-pub use format::{parse_examples, Format, FormatError};
+pub use examples::{Count, Examples, Misclassified, SynthError};
+pub use format::{parse_demonstrations, parse_examples, Demonstrations, Format, FormatError};
 pub use search::{synthesize, Incremental, Limits, Outcome, Solution, Stats, SynthOptions};
 pub use stop::StopReason;
