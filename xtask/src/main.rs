@@ -5,6 +5,7 @@
 use clap::{Parser, Subcommand};
 
 mod bench_lstm;
+mod bench_noisy;
 mod bench_rerl;
 mod bench_synth;
 mod data;
@@ -53,6 +54,8 @@ enum Bench {
     Lstm(bench_lstm::Args),
     /// Solve the B.4 demonstrations of every Table 3 task exactly and report times and sizes.
     Rerl(bench_rerl::Args),
+    /// Noise-tolerant synthesis on seeded generated problems with flipped labels (issue 20).
+    Noisy(bench_noisy::Args),
 }
 
 #[derive(Subcommand)]
@@ -66,6 +69,7 @@ fn main() -> anyhow::Result<()> {
         Command::Bench(Bench::Synth(args)) => bench_synth::run(args),
         Command::Bench(Bench::Lstm(args)) => bench_lstm::run(args),
         Command::Bench(Bench::Rerl(args)) => bench_rerl::run(args),
+        Command::Bench(Bench::Noisy(args)) => bench_noisy::run(args),
         Command::Data(Data::Overcooked(args)) => data::overcooked(args),
         Command::Reproduce(args) => reproduce::run(args),
         Command::Plot(args) => plot::run(args),
