@@ -185,8 +185,8 @@ mod stop;
 mod store;
 mod universe;
 
-pub use examples::{Examples, SynthError};
-pub use format::{parse_examples, Format, FormatError};
+pub use examples::{Count, Examples, Misclassified, SynthError};
+pub use format::{parse_demonstrations, parse_examples, Demonstrations, Format, FormatError};
 pub use options::{Incremental, Limits, OnProgress, Progress, SynthOptions};
 pub use search::{synthesize, Outcome, Route, Solution, Stats};
 pub use stop::StopReason;
