@@ -2,7 +2,9 @@
 
 Exact minimal-cost regex synthesis from positive and negative strings (``infer``), the regex
 reward model of equation 1 (``Rerl``; a fit that a search limit ends before any regex raises
-``SearchLimit``, whose ``stop_reason`` names the limit), and the paper's gridworlds as gymnasium
+``SearchLimit``, whose ``stop_reason`` names the limit; ``Rerl.refine`` refines it with a
+labeler's answers about the optimal agent's trajectories, ``act`` gives that agent's trajectory),
+and the paper's gridworlds as gymnasium
 environments (``rerl/Crafting-v0``, ``rerl/Collection-v0``, registered on import) with a
 reward-machine style wrapper (``rerl.gym.RegexReward``). The package is typed (``py.typed``, the
 extension's stubs in ``_rerl.pyi``).
@@ -19,25 +21,31 @@ from ._rerl import (
     Dfa,
     GridEpisode,
     InferResult,
+    Refinement,
     Regex,
     Rerl,
     SearchLimit,
+    act,
     infer,
     infer_file,
     sample_demos,
     tasks,
 )
-from ._types import StopReason
+from ._types import RefineRound, RefineStop, StopReason
 from . import gym
 
 __all__ = [
     "Dfa",
     "GridEpisode",
     "InferResult",
+    "RefineRound",
+    "RefineStop",
+    "Refinement",
     "Regex",
     "Rerl",
     "SearchLimit",
     "StopReason",
+    "act",
     "gym",
     "infer",
     "infer_file",

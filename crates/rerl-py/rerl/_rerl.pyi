@@ -11,7 +11,7 @@ from typing import Callable, ClassVar, Final, List, Optional, Sequence, Tuple, U
 import numpy as np
 import numpy.typing as npt
 
-from ._types import Demos, Explanation, InferStats, StopReason, TaskInfo
+from ._types import Demos, Explanation, InferStats, RefineRound, RefineStop, StopReason, TaskInfo
 
 _Path = Union[str, PathLike[str]]
 
@@ -127,6 +127,23 @@ class Rerl:
     ) -> None: ...
     def fit(self, trajectories: Sequence[str], labels: Sequence[bool]) -> Rerl:
         """Raises ``SearchLimit`` when a limit ends the search before any regex."""
+    def refine(
+        self,
+        labeler: Callable[[str], bool],
+        *,
+        world: str = "crafting",
+        env_seeds: Sequence[int],
+        max_queries: int = 8,
+        demonstrate: Optional[Callable[[int], Optional[str]]] = None,
+    ) -> Refinement:
+        """Refines the model on its demonstrations plus ``labeler``'s labels of the optimal
+        agent's trajectories in the environments of ``env_seeds`` (rerl-reward's ``refine``);
+        ``demonstrate(env_seed)`` is asked where the model rewards nothing feasible. An
+        exception from a callable leaves the model unchanged."""
+    @property
+    def demonstrations(self) -> Optional[List[Tuple[str, bool]]]:
+        """The labelled trajectories of the last fit or refinement; ``None`` when made from
+        regexes."""
     @property
     def stop_reason(self) -> Optional[StopReason]: ...
     def score(self, trajectories: Sequence[str]) -> npt.NDArray[np.float64]: ...
@@ -148,6 +165,31 @@ class Rerl:
     def from_regexes(
         regexes: Sequence[str], *, cost: str = "table4", alphabet: Optional[str] = None
     ) -> Rerl: ...
+
+@final
+class Refinement:
+    """The result of ``Rerl.refine``."""
+
+    @property
+    def queries(self) -> List[Tuple[str, bool]]:
+        """The answers in order: ``(trajectory, label)`` per label, ``(trajectory, True)`` per
+        demonstration given."""
+    @property
+    def rounds(self) -> List[RefineRound]: ...
+    @property
+    def stop_reason(self) -> RefineStop: ...
+    @property
+    def regexes(self) -> Optional[List[str]]: ...
+    @property
+    def agent(self) -> List[Optional[str]]:
+        """The refined model's agent trajectory in each environment (``None``: nothing feasible
+        is rewarded there)."""
+    @property
+    def env_seeds(self) -> List[int]: ...
+
+def act(model: Rerl, *, world: str = "crafting", seed: int) -> Optional[str]:
+    """The trajectory the optimal agent on ``model``'s reward takes in the environment of
+    ``seed`` (rerl-reward's ``act_model``), or ``None`` when it rewards nothing feasible."""
 
 @final
 class GridEpisode:

@@ -4,7 +4,7 @@
 typed here as ``TypedDict`` classes.
 """
 
-from typing import List, Literal, TypedDict
+from typing import List, Literal, Optional, TypedDict
 
 StopReason = Literal["found", "exhausted", "max_cost", "timeout", "memory", "cancelled"]
 """Why a search ended: the synthesizer's ``StopReason`` by its JSON name. ``found`` and
@@ -46,3 +46,21 @@ class Demos(TypedDict):
     trajectories: List[str]
     labels: List[bool]
     env_seed: int
+
+
+RefineStop = Literal["all_positive", "budget", "nothing_to_ask", "stopped"]
+"""Why ``Rerl.refine`` stopped: every agent trajectory labelled positive, the query budget spent,
+nothing left to ask (the agent repeats a trajectory labelled negative, or no demonstration was
+given where the model rewards nothing feasible), or stopped (Ctrl-C)."""
+
+
+class RefineRound(TypedDict):
+    """One query of ``Rerl.refine`` (``Refinement.rounds``): where it was asked, its answer, and
+    the model before the answer."""
+
+    env_seed: int
+    kind: Literal["label", "demonstration"]
+    trajectory: Optional[str]
+    label: Optional[bool]
+    regexes: Optional[List[str]]
+    agent: List[Optional[str]]

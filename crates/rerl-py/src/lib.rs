@@ -19,7 +19,10 @@
 //!   `rerl infer` does, with its error messages (an example's index in its list stands where the
 //!   CLI names a line).
 //! - [`regex`]: the `Regex` and `Dfa` classes over `rerl-lang`.
-//! - [`model`]: the `Rerl` reward model of `rerl-reward` (equation 1), saved as JSON.
+//! - [`model`]: the `Rerl` reward model of `rerl-reward` (equation 1), saved as JSON with the
+//!   demonstrations it was fitted on, and refined on them (`Rerl.refine`).
+//! - [`refine`]: Python callables as `rerl-reward`'s `Demonstrator`, the `Refinement` result,
+//!   and `act` (the optimal agent's trajectory under a model).
 //! - [`world`]: one running episode of a crafting or collection gridworld of `rerl-envs`, the
 //!   engine under `rerl.gym`'s environments, and the tasks and demonstrations of the paper.
 //! - [`guard`]: the rules at the border: no Rust panic reaches Python (it becomes a
@@ -42,6 +45,7 @@
 
 pub mod guard;
 pub mod model;
+pub mod refine;
 pub mod regex;
 pub mod search;
 pub mod world;
@@ -58,6 +62,8 @@ fn _rerl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<regex::Regex>()?;
     m.add_class::<regex::Dfa>()?;
     m.add_class::<model::Rerl>()?;
+    m.add_class::<refine::RefineResult>()?;
+    m.add_function(wrap_pyfunction!(refine::act, m)?)?;
     m.add_class::<world::GridEpisode>()?;
     m.add_function(wrap_pyfunction!(world::tasks, m)?)?;
     m.add_function(wrap_pyfunction!(world::sample_demos, m)?)?;

@@ -7,12 +7,14 @@ use std::sync::Arc;
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
+use rerl_envs::GridWorld;
 use rerl_lang::{Alphabet, Cost, CostModel};
-use rerl_reward::{Labelled, Rerl as Model, RerlConfig, RewardModel};
+use rerl_reward::{Labelled, RefineOptions, Rerl as Model, RerlConfig, RewardError, RewardModel};
 use rerl_synth::Solution;
 use serde::{Deserialize, Serialize};
 
 use crate::guard::{guard, reward_error, run_cancellable};
+use crate::refine::{worlds, PyDemonstrator, RefineResult};
 use crate::regex::Dfa;
 use crate::search::{self, Named};
 
@@ -44,6 +46,10 @@ pub struct Saved {
     pub alphabet: String,
     /// The posterior.
     pub regexes: Vec<SavedRegex>,
+    /// The labelled trajectories the model was fitted on (what `refine` refines on); left out,
+    /// and absent from files saved before models kept them, for a model made from regexes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub demonstrations: Option<Vec<Labelled>>,
 }
 
 /// One regex of a saved model.
@@ -65,10 +71,13 @@ pub struct Rerl {
     config: RerlConfig,
     timeout: Option<f64>,
     fitted: Option<Model>,
+    /// The labelled trajectories of the last fit or refinement (`None`: made from regexes).
+    data: Option<Vec<Labelled>>,
 }
 
 impl Rerl {
-    fn fitted(&self) -> PyResult<&Model> {
+    /// The fitted model; a `RuntimeError` before `fit`.
+    pub(crate) fn fitted(&self) -> PyResult<&Model> {
         self.fitted
             .as_ref()
             .ok_or_else(|| PyRuntimeError::new_err("Rerl: the model is not fitted (call fit or load first)"))
@@ -96,6 +105,7 @@ impl Rerl {
                     errors: e.errors,
                 })
                 .collect(),
+            demonstrations: self.data.clone(),
         })
     }
 
@@ -131,13 +141,23 @@ impl Rerl {
             .iter()
             .map(|r| (r.regex.clone(), r.errors))
             .collect();
-        let model = Rerl::with_regexes(
+        let mut model = Rerl::with_regexes(
             config,
             saved.timeout,
             &alphabet,
             &regexes,
             &format!("{name}: regexes"),
         )?;
+        if let Some(data) = &saved.demonstrations {
+            for (i, d) in data.iter().enumerate() {
+                if let Some(c) = d.trajectory.chars().find(|&c| !alphabet.contains(c)) {
+                    return Err(PyValueError::new_err(format!(
+                        "{name}: demonstrations[{i}]: {c:?} is not a symbol of the alphabet {alphabet}"
+                    )));
+                }
+            }
+        }
+        model.data = saved.demonstrations;
         for (i, (r, m)) in saved.regexes.iter().zip(model.fitted()?.explain()).enumerate() {
             if r.cost != m.cost {
                 return Err(PyValueError::new_err(format!(
@@ -177,6 +197,7 @@ impl Rerl {
             config,
             timeout,
             fitted: Some(model),
+            data: None,
         })
     }
 }
@@ -220,6 +241,13 @@ impl Settings<'_> {
     }
 }
 
+/// The symbols of `text`, sorted (alphabets compare as sets).
+fn sorted(text: &str) -> Vec<char> {
+    let mut symbols: Vec<char> = text.chars().collect();
+    symbols.sort_unstable();
+    symbols
+}
+
 fn numpy<'py>(py: Python<'py>, values: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
     py.import("numpy")?.getattr("asarray")?.call1((values, "float64"))
 }
@@ -257,6 +285,7 @@ impl Rerl {
                 config: settings.config()?,
                 timeout,
                 fitted: None,
+                data: None,
             })
         })
     }
@@ -298,15 +327,102 @@ impl Rerl {
             let cancel = Arc::new(AtomicBool::new(false));
             let mut model = Model::new(config);
             model.set_cancel(Some(cancel.clone()));
-            let (mut model, fitted) = run_cancellable(py, cancel, move || {
+            let (mut model, data, fitted) = run_cancellable(py, cancel, move || {
                 let fitted = model.fit(&data);
-                (model, fitted)
+                (model, data, fitted)
             })?;
             fitted.map_err(|e| reward_error(py, e, "Rerl.fit"))?;
             model.set_cancel(None);
-            slf.borrow_mut().fitted = Some(model);
+            let mut this = slf.borrow_mut();
+            this.fitted = Some(model);
+            this.data = Some(data);
+            drop(this);
             Ok(slf.clone())
         })
+    }
+
+    /// Refines the model with `labeler`'s labels of its own agent's trajectories (rerl-reward's
+    /// `refine`): in each environment of `env_seeds` in `world`, in order, the agent maximising
+    /// the current reward acts (`rerl.act`); the first trajectory not yet labelled goes to
+    /// `labeler(trajectory) -> bool`, the answer joins the demonstrations the model was fitted
+    /// on, and the model is refitted; until every agent trajectory is labelled positive or
+    /// `max_queries` questions were asked. Where the model rewards nothing feasible,
+    /// `demonstrate(env_seed) -> Optional[str]` is asked for a trajectory that does the task (a
+    /// query too); without it such environments are skipped. Returns a `rerl.Refinement` and
+    /// leaves the model refined; an exception from a callable (or Ctrl-C) leaves it unchanged.
+    #[pyo3(signature = (labeler, *, world = "crafting", env_seeds, max_queries = 8, demonstrate = None))]
+    fn refine(
+        &mut self,
+        py: Python<'_>,
+        labeler: Py<PyAny>,
+        world: &str,
+        env_seeds: Vec<u64>,
+        max_queries: usize,
+        demonstrate: Option<Py<PyAny>>,
+    ) -> PyResult<RefineResult> {
+        guard(|| {
+            self.fitted()?;
+            let Some(demonstrations) = self.data.clone() else {
+                return Err(PyValueError::new_err(
+                    "Rerl.refine: the model holds no demonstrations to refine on (it was made by \
+                     from_regexes, or loaded from a file saved before models kept them); fit it first",
+                ));
+            };
+            if env_seeds.is_empty() {
+                return Err(PyValueError::new_err("Rerl.refine: env_seeds is empty"));
+            }
+            let envs = worlds(world, &env_seeds)?;
+            let alphabet = envs[0].alphabet();
+            let mut config = self.config.clone();
+            match &config.alphabet {
+                Some(a) if sorted(&a.to_string()) != sorted(&alphabet.to_string()) => {
+                    return Err(PyValueError::new_err(format!(
+                        "Rerl.refine: the model's alphabet {a} is not the {world} world's {alphabet}"
+                    )))
+                }
+                Some(_) => {}
+                // The agent acts with every symbol of the world.
+                None => config.alphabet = Some(alphabet),
+            }
+            let cancel = Arc::new(AtomicBool::new(false));
+            let mut demonstrator = PyDemonstrator {
+                labeler,
+                demonstrate,
+                seeds: env_seeds.clone(),
+                raised: None,
+                cancel: cancel.clone(),
+            };
+            let mut model = Model::new(config.clone());
+            model.set_cancel(Some(cancel.clone()));
+            let options = RefineOptions { max_queries };
+            let (mut model, demonstrator, run) = run_cancellable(py, cancel, move || {
+                let run =
+                    rerl_reward::refine(&mut model, &demonstrations, &envs, &mut demonstrator, &options);
+                (model, demonstrator, run)
+            })?;
+            if let Some(err) = demonstrator.raised {
+                return Err(err);
+            }
+            let run = run.map_err(|e| match e {
+                RewardError::Demonstrator { .. } => PyValueError::new_err(format!("Rerl.refine: {e}")),
+                e => reward_error(py, e, "Rerl.refine"),
+            })?;
+            model.set_cancel(None);
+            let result = RefineResult::new(py, &run, &env_seeds)?;
+            self.config = config;
+            self.fitted = Some(model);
+            self.data = Some(run.data);
+            Ok(result)
+        })
+    }
+
+    /// The labelled trajectories the model was fitted on, `(trajectory, label)` in order (after
+    /// `refine`: the demonstrations, then the answers); `None` for a model made from regexes.
+    #[getter]
+    fn demonstrations(&self) -> Option<Vec<(String, bool)>> {
+        self.data
+            .as_ref()
+            .map(|d| d.iter().map(|l| (l.trajectory.clone(), l.label)).collect())
     }
 
     /// Why the last fit's search ended (`found`, `exhausted`, or the limit that ended it with
