@@ -223,6 +223,8 @@ def main() -> None:
             tested += 1
             world = World(env_seed)
             for name, model in models.items():
+                # The same random numbers for each reward: equal rewards train equal agents.
+                rng = np.random.default_rng([args.seed, i, j])
                 successes[name] += truth.matches(learned(world, model, args, rng))
         rows.append((task_id, task["regex"], inferred.regexes[0], refined.regexes[0], asked,
                      {name: successes[name] / tested for name in models}))
@@ -236,8 +238,8 @@ def main() -> None:
         labels = " ".join(f"{t or EMPTY}{'+' if label else '-'}" for t, label in asked) or "none"
         print(f"| {task_id} | `{cells[0]}` | `{cells[1]}` | `{cells[2]}` | {len(asked)}: {labels} "
               f"| {100 * ok['inferred']:.0f}% | {100 * ok['refined']:.0f}% | {100 * ok['true']:.0f}% | {gap:+.0f} |")
-    within = sum(1 for *_, ok in rows if 100 * (ok["true"] - ok["refined"]) <= 5)
-    within0 = sum(1 for *_, ok in rows if 100 * (ok["true"] - ok["inferred"]) <= 5)
+    within = sum(1 for *_, ok in rows if round(100 * (ok["true"] - ok["refined"]), 9) <= 5)
+    within0 = sum(1 for *_, ok in rows if round(100 * (ok["true"] - ok["inferred"]), 9) <= 5)
     print(f"\nwithin 5 points of the true-reward agent on {within} of {len(rows)} tasks with refinement, "
           f"{within0} without; {args.envs} test environments, {args.episodes} episodes each, "
           f"{1 + args.refine_envs} refinement environments, at most {args.max_queries} labels, "

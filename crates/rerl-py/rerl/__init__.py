@@ -3,10 +3,10 @@
 Exact minimal-cost regex synthesis from positive and negative strings (``infer``), the regex
 reward model of equation 1 (``Rerl``; a fit that a search limit ends before any regex raises
 ``SearchLimit``, whose ``stop_reason`` names the limit; ``Rerl.refine`` refines it with a
-labeler's answers about the optimal agent's trajectories, ``act`` gives that agent's trajectory),
-and the paper's gridworlds as gymnasium
-environments (``rerl/Crafting-v0``, ``rerl/Collection-v0``, registered on import) with a
-reward-machine style wrapper (``rerl.gym.RegexReward``). The package is typed (``py.typed``, the
+labeler's answers about the optimal agent's trajectories, and ``act`` gives that agent's
+trajectory), and the paper's gridworlds as gymnasium environments (``rerl/Crafting-v0``,
+``rerl/Collection-v0``, registered on import) with a reward-machine style wrapper
+(``rerl.gym.RegexReward``). The package is typed (``py.typed``, the
 extension's stubs in ``_rerl.pyi``).
 
 >>> import rerl

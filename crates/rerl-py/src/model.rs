@@ -352,7 +352,7 @@ impl Rerl {
     /// leaves the model refined; an exception from a callable (or Ctrl-C) leaves it unchanged.
     #[pyo3(signature = (labeler, *, world = "crafting", env_seeds, max_queries = 8, demonstrate = None))]
     fn refine(
-        &mut self,
+        slf: &Bound<'_, Self>,
         py: Python<'_>,
         labeler: Py<PyAny>,
         world: &str,
@@ -361,8 +361,11 @@ impl Rerl {
         demonstrate: Option<Py<PyAny>>,
     ) -> PyResult<RefineResult> {
         guard(|| {
-            self.fitted()?;
-            let Some(demonstrations) = self.data.clone() else {
+            // Borrowed only here and at the end: the callables may read the model (unchanged
+            // while the loop runs).
+            let this = slf.borrow();
+            this.fitted()?;
+            let Some(demonstrations) = this.data.clone() else {
                 return Err(PyValueError::new_err(
                     "Rerl.refine: the model holds no demonstrations to refine on (it was made by \
                      from_regexes, or loaded from a file saved before models kept them); fit it first",
@@ -373,7 +376,8 @@ impl Rerl {
             }
             let envs = worlds(world, &env_seeds)?;
             let alphabet = envs[0].alphabet();
-            let mut config = self.config.clone();
+            let mut config = this.config.clone();
+            drop(this);
             match &config.alphabet {
                 Some(a) if sorted(&a.to_string()) != sorted(&alphabet.to_string()) => {
                     return Err(PyValueError::new_err(format!(
@@ -409,9 +413,10 @@ impl Rerl {
             })?;
             model.set_cancel(None);
             let result = RefineResult::new(py, &run, &env_seeds)?;
-            self.config = config;
-            self.fitted = Some(model);
-            self.data = Some(run.data);
+            let mut this = slf.borrow_mut();
+            this.config = config;
+            this.fitted = Some(model);
+            this.data = Some(run.data);
             Ok(result)
         })
     }

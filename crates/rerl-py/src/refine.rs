@@ -175,11 +175,13 @@ impl RefineResult {
 
 #[pymethods]
 impl RefineResult {
-    fn __repr__(&self) -> String {
-        format!(
-            "Refinement(queries={:?}, stop_reason={:?}, regexes={:?})",
-            self.queries, self.stop_reason, self.regexes
-        )
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let queries = self.queries.clone().into_pyobject(py)?.repr()?;
+        let regexes = self.regexes.clone().into_pyobject(py)?.repr()?;
+        Ok(format!(
+            "Refinement(queries={queries}, stop_reason='{}', regexes={regexes})",
+            self.stop_reason
+        ))
     }
 }
 

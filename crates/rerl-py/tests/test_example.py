@@ -9,13 +9,13 @@ EXAMPLE = pathlib.Path(__file__).resolve().parent.parent / "examples" / "q_learn
 
 def test_q_learning_example_runs() -> None:
     out = subprocess.run(
-        [sys.executable, str(EXAMPLE), "--tasks", "c5", "--envs", "2", "--episodes", "60"],
+        [sys.executable, str(EXAMPLE), "--tasks", "c5", "--envs", "2", "--episodes", "60", "--refine-envs", "1"],
         capture_output=True,
         text=True,
         timeout=300,
         check=True,
     ).stdout
     lines = out.splitlines()
-    assert lines[0].startswith("| task | intent |")
+    assert lines[0].startswith("| task | intent |") and "| labels asked |" in lines[0]
     assert lines[2].startswith("| c5 | `(WI\\|IW)SGG*` | `")
-    assert "within 5 points" in out
+    assert "within 5 points of the true-reward agent on" in out and "with refinement" in out

@@ -190,3 +190,16 @@ def test_bad_arguments_are_value_errors() -> None:
         rerl.act(model, world="mars", seed=3)
     with pytest.raises(RuntimeError, match="not fitted"):
         rerl.act(rerl.Rerl(), seed=3)
+
+
+def test_the_labeler_may_read_the_model_which_changes_only_at_the_end() -> None:
+    model = fitted()
+    seen: List[List[str]] = []
+
+    def labeler(trajectory: str) -> bool:
+        seen.append(model.regexes)
+        return rerl.Regex(TASK, alphabet="WISG").matches(trajectory)
+
+    result = model.refine(labeler, env_seeds=SEEDS)
+    assert seen and all(r == fitted().regexes for r in seen)
+    assert model.regexes == result.regexes
