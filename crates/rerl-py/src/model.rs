@@ -348,8 +348,10 @@ impl Rerl {
     /// on, and the model is refitted; until every agent trajectory is labelled positive or
     /// `max_queries` questions were asked. Where the model rewards nothing feasible,
     /// `demonstrate(env_seed) -> Optional[str]` is asked for a trajectory that does the task (a
-    /// query too); without it such environments are skipped. Returns a `rerl.Refinement` and
-    /// leaves the model refined; an exception from a callable (or Ctrl-C) leaves it unchanged.
+    /// query too, recorded in `rounds` with `trajectory` None when it gives none); without it
+    /// such environments are skipped. A model made without an alphabet takes the world's.
+    /// Returns a `rerl.Refinement` and leaves the model refined; an exception from a callable
+    /// (or Ctrl-C) leaves it unchanged.
     #[pyo3(signature = (labeler, *, world = "crafting", env_seeds, max_queries = 8, demonstrate = None))]
     fn refine(
         slf: &Bound<'_, Self>,

@@ -1,8 +1,10 @@
 """Rerl.refine and rerl.act: the optimal agent's trajectories as the queries, the loop of
 rerl-reward, the model kept or left unchanged."""
 
+import _thread
 import json
 import pathlib
+import time
 from typing import List, Optional
 
 import pytest
@@ -203,3 +205,21 @@ def test_the_labeler_may_read_the_model_which_changes_only_at_the_end() -> None:
     result = model.refine(labeler, env_seeds=SEEDS)
     assert seen and all(r == fitted().regexes for r in seen)
     assert model.regexes == result.regexes
+
+
+def test_ctrl_c_during_refine_raises_and_leaves_the_model_unchanged() -> None:
+    model = fitted()
+    before = model.to_json()
+    calls: List[str] = []
+
+    def labeler(trajectory: str) -> bool:
+        calls.append(trajectory)
+        _thread.interrupt_main()
+        # The calling thread polls for signals every 50 ms and then asks nothing more.
+        time.sleep(0.3)
+        return False
+
+    with pytest.raises(KeyboardInterrupt):
+        model.refine(labeler, env_seeds=SEEDS)
+    assert len(calls) == 1
+    assert model.to_json() == before
