@@ -31,7 +31,6 @@ import time
 from typing import Dict, List, Optional, Set, Tuple
 
 import numpy as np
-import numpy.typing as npt
 
 import rerl
 
@@ -45,6 +44,8 @@ REFINE_SEED_BASE = 2_000_000
 SLOTS = 1 + 3 * 2
 ACTIONS = SLOTS + 1
 MAX_STEPS = SLOTS + rerl.gym.STATION_VISITS + 1
+# Q values per (state, object actions taken).
+QTable = Dict[Tuple[int, int], List[float]]
 # The empty trajectory in the table's list of labels.
 EMPTY = '""'
 
@@ -103,22 +104,25 @@ class Reward:
         return value
 
 
-def greedy(values: npt.NDArray[np.float64], rng: np.random.Generator) -> int:
-    best = np.flatnonzero(values == values.max())
-    return int(best[0]) if len(best) == 1 else int(rng.choice(best))
+def greedy(values: List[float], rng: np.random.Generator) -> int:
+    """The best action, ties broken at random."""
+    top = max(values)
+    best = [a for a, v in enumerate(values) if v == top]
+    return best[0] if len(best) == 1 else int(rng.choice(best))
 
 
 def q_learning(world: World, reward: Reward, episodes: int, rng: np.random.Generator,
-               move_cost: float, alpha: float = 0.5) -> Dict[Tuple[int, int], npt.NDArray[np.float64]]:
+               move_cost: float, alpha: float = 0.5) -> QTable:
     """Epsilon-greedy Q-learning (epsilon from 1 down to 0.05 over the first 70% of the
     episodes, no discount: the move cost makes long routes worse); returns the Q table over
-    (state, steps taken)."""
-    q: Dict[Tuple[int, int], npt.NDArray[np.float64]] = {}
+    (state, steps taken). The values are Python floats in lists, which small tables update
+    faster than numpy arrays."""
+    q: QTable = {}
 
-    def values(s: Tuple[int, int]) -> npt.NDArray[np.float64]:
+    def values(s: Tuple[int, int]) -> List[float]:
         v = q.get(s)
         if v is None:
-            v = q[s] = np.zeros(ACTIONS)
+            v = q[s] = [0.0] * ACTIONS
         return v
 
     for episode in range(episodes):
@@ -134,7 +138,7 @@ def q_learning(world: World, reward: Reward, episodes: int, rng: np.random.Gener
             r = reward(world.trajectories[nxt]) - reward(world.trajectories[state]) - move_cost * moves
             steps += 1
             done = steps >= MAX_STEPS
-            target = r if done else r + float(values((nxt, steps)).max())
+            target = r if done else r + max(values((nxt, steps)))
             v[a] += alpha * (target - v[a])
             state = nxt
             if done:
@@ -142,7 +146,7 @@ def q_learning(world: World, reward: Reward, episodes: int, rng: np.random.Gener
     return q
 
 
-def rollout(world: World, q: Dict[Tuple[int, int], npt.NDArray[np.float64]], rng: np.random.Generator) -> str:
+def rollout(world: World, q: QTable, rng: np.random.Generator) -> str:
     """The greedy policy's trajectory."""
     state, steps = world.start, 0
     while steps < MAX_STEPS:
