@@ -4,6 +4,7 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use proptest::prelude::*;
 use rerl_baselines::automata::{Edsm, EdsmConfig, MergeOrder, Rpni, RpniConfig, Step};
+use rerl_lang::strings_up_to;
 use rerl_reward::{Labelled, RewardError, RewardModel, ScoreKind};
 
 /// Labelled samples over {a, b, c} with no string labelled both ways.
@@ -12,19 +13,6 @@ fn sample() -> impl Strategy<Value = Vec<Labelled>> {
         let data: Vec<Labelled> = map.into_iter().map(|(s, l)| Labelled::new(s, l)).collect();
         Just(data).prop_shuffle()
     })
-}
-
-fn all_strings(alphabet: &[char], max_len: usize) -> Vec<String> {
-    let mut out = vec![String::new()];
-    let mut layer = vec![String::new()];
-    for _ in 0..max_len {
-        layer = layer
-            .iter()
-            .flat_map(|s| alphabet.iter().map(move |&c| format!("{s}{c}")))
-            .collect();
-        out.extend(layer.iter().cloned());
-    }
-    out
 }
 
 fn shortlex(a: &str, b: &str) -> std::cmp::Ordering {
@@ -206,7 +194,7 @@ proptest! {
         prop_assert_eq!(rpni.steps(), &steps[..]);
         let dfa = rpni.dfa().unwrap();
         prop_assert_eq!(dfa.len(), red.len());
-        for s in all_strings(&['a', 'b', 'c'], 5) {
+        for s in strings_up_to(&['a', 'b', 'c'], 5) {
             prop_assert_eq!(dfa.accepts(&s), naive.accepts(&block, &s), "on {:?}", s);
         }
     }

@@ -25,7 +25,7 @@ use std::path::Path;
 use rand::seq::{IndexedRandom, SliceRandom};
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rerl_lang::{Alphabet, Dfa, Regex};
+use rerl_lang::{strings_up_to, Alphabet, Dfa, Regex};
 
 use crate::EnvError;
 
@@ -169,16 +169,7 @@ fn compile(spec: &ArmSpec, alphabet: &Alphabet) -> Result<Dfa, EnvError> {
 
 /// All binary strings of length `0..=max_len`, shortest first, then in lexicographic order.
 pub fn binary_strings(max_len: usize) -> Vec<String> {
-    let mut out = vec![String::new()];
-    let mut level = vec![String::new()];
-    for _ in 0..max_len {
-        level = level
-            .iter()
-            .flat_map(|s| [format!("{s}0"), format!("{s}1")])
-            .collect();
-        out.extend(level.iter().cloned());
-    }
-    out
+    strings_up_to(&['0', '1'], max_len)
 }
 
 impl Bandit {

@@ -121,6 +121,26 @@ fn check_symbol(c: char) -> Result<(), LangError> {
     Ok(())
 }
 
+/// Every string over `symbols` of length at most `max_len`, shortest first and, within a length,
+/// in the order of `symbols` (length-lexicographic): the finite universes that tests and the
+/// bandit's generated contexts are drawn from.
+///
+/// ```
+/// assert_eq!(rerl_lang::strings_up_to(&['a', 'b'], 2), ["", "a", "b", "aa", "ab", "ba", "bb"]);
+/// ```
+pub fn strings_up_to(symbols: &[char], max_len: usize) -> Vec<String> {
+    let mut out = vec![String::new()];
+    let mut level = vec![String::new()];
+    for _ in 0..max_len {
+        level = level
+            .iter()
+            .flat_map(|s| symbols.iter().map(move |c| format!("{s}{c}")))
+            .collect();
+        out.extend(level.iter().cloned());
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -51,7 +51,7 @@ mod print;
 mod regex;
 mod simplify;
 
-pub use alphabet::{Alphabet, OPERATOR_CHARS};
+pub use alphabet::{strings_up_to, Alphabet, OPERATOR_CHARS};
 pub use compile::Dfa;
 pub use cost::{Cost, CostModel};
 pub use error::LangError;

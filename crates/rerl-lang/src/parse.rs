@@ -348,32 +348,28 @@ mod tests {
     #[test]
     fn tree_is_what_is_written() {
         let a = Alphabet::new("abc").unwrap();
-        assert_eq!(
-            Regex::parse("abc", &a).unwrap(),
-            Regex::Concat(vec![s('a'), s('b'), s('c')])
-        );
-        assert_eq!(
-            Regex::parse("(ab)c", &a).unwrap(),
-            Regex::Concat(vec![Regex::Concat(vec![s('a'), s('b')]), s('c')])
-        );
-        assert_eq!(
-            Regex::parse("((a))", &a).unwrap(),
-            s('a'),
-            "parentheses add no node"
-        );
-        assert_eq!(
-            Regex::parse("a|b+c", &a).unwrap(),
-            Regex::Union(vec![s('a'), s('b'), s('c')])
-        );
-        assert_eq!(
-            Regex::parse("(a|b)|c", &a).unwrap(),
-            Regex::Union(vec![Regex::Union(vec![s('a'), s('b')]), s('c')])
-        );
-        assert_eq!(
-            Regex::parse(" a b * ? ", &a).unwrap(),
-            Regex::Concat(vec![s('a'), Regex::opt(Regex::star(s('b')))])
-        );
-        assert_eq!(Regex::parse("a**", &a).unwrap(), Regex::star(Regex::star(s('a'))));
+        let cases = [
+            ("abc", Regex::Concat(vec![s('a'), s('b'), s('c')])),
+            (
+                "(ab)c",
+                Regex::Concat(vec![Regex::Concat(vec![s('a'), s('b')]), s('c')]),
+            ),
+            // Parentheses add no node.
+            ("((a))", s('a')),
+            ("a|b+c", Regex::Union(vec![s('a'), s('b'), s('c')])),
+            (
+                "(a|b)|c",
+                Regex::Union(vec![Regex::Union(vec![s('a'), s('b')]), s('c')]),
+            ),
+            (
+                " a b * ? ",
+                Regex::Concat(vec![s('a'), Regex::opt(Regex::star(s('b')))]),
+            ),
+            ("a**", Regex::star(Regex::star(s('a')))),
+        ];
+        for (text, tree) in cases {
+            assert_eq!(Regex::parse(text, &a).unwrap(), tree, "{text:?}");
+        }
     }
 
     #[test]
@@ -441,24 +437,15 @@ mod tests {
         );
         assert!(e.to_string().contains("'X'") && e.to_string().contains("position 5"));
         // Positions count characters, not bytes.
-        let e = Regex::parse("εεx", &wisg()).unwrap_err();
-        assert!(matches!(
-            e,
-            LangError::UnknownSymbol {
-                symbol: 'x',
-                position: 2,
-                ..
-            }
-        ));
-        let e = Regex::parse_any("aé").unwrap_err();
-        assert!(matches!(
-            e,
-            LangError::UnknownSymbol {
-                symbol: 'é',
-                position: 1,
-                ..
-            }
-        ));
+        for (e, at) in [
+            (Regex::parse("εεx", &wisg()), ('x', 2)),
+            (Regex::parse_any("aé"), ('é', 1)),
+        ] {
+            assert!(
+                matches!(e, Err(LangError::UnknownSymbol { symbol, position, .. }) if (symbol, position) == at),
+                "{e:?}"
+            );
+        }
     }
 
     #[test]
@@ -475,36 +462,31 @@ mod tests {
     }
 
     #[test]
-    fn unclosed_parenthesis_names_its_position() {
-        for (text, position) in [("(W", 0), ("W(I(S)", 1), ("(", 0), ("((W)", 0), ("W(", 1)] {
+    fn unbalanced_parentheses_name_their_position() {
+        let cases = [
+            ("(W", 0, true),
+            ("W(I(S)", 1, true),
+            ("(", 0, true),
+            ("((W)", 0, true),
+            ("W(", 1, true),
+            ("W)", 1, false),
+            ("(W))", 3, false),
+            (")", 0, false),
+            ("W|I)S", 3, false),
+        ];
+        for (text, position, unclosed) in cases {
             let e = Regex::parse(text, &wisg()).unwrap_err();
             assert_eq!(
                 e,
                 LangError::UnbalancedParen {
                     position,
                     input: text.into(),
-                    unclosed: true
+                    unclosed
                 },
                 "{text}"
             );
-            assert!(e.to_string().contains("never closed"), "{e}");
-        }
-    }
-
-    #[test]
-    fn unopened_parenthesis_names_its_position() {
-        for (text, position) in [("W)", 1), ("(W))", 3), (")", 0), ("W|I)S", 3)] {
-            let e = Regex::parse(text, &wisg()).unwrap_err();
-            assert_eq!(
-                e,
-                LangError::UnbalancedParen {
-                    position,
-                    input: text.into(),
-                    unclosed: false
-                },
-                "{text}"
-            );
-            assert!(e.to_string().contains("no matching"), "{e}");
+            let says = if unclosed { "never closed" } else { "no matching" };
+            assert!(e.to_string().contains(says), "{e}");
         }
     }
 

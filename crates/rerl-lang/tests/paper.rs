@@ -2,7 +2,7 @@
 //! parse, print back unchanged, cost what the hand arithmetic says, and mean what their
 //! descriptions say.
 
-use rerl_lang::{Alphabet, CostModel, LangError, Regex};
+use rerl_lang::{strings_up_to, Alphabet, CostModel, LangError, Regex};
 
 /// Table 3 (crafting, c1-c5), Table 5 (n1-n5): alphabet W I S G.
 const CRAFTING: &[&str] = &[
@@ -102,20 +102,6 @@ fn bandit_costs_under_table2() -> Result<(), LangError> {
     Ok(())
 }
 
-/// Every string over `symbols` of length at most `max_len`.
-fn all_strings(symbols: &[char], max_len: usize) -> Vec<String> {
-    let mut out = vec![String::new()];
-    let mut layer = vec![String::new()];
-    for _ in 0..max_len {
-        layer = layer
-            .iter()
-            .flat_map(|s| symbols.iter().map(move |c| format!("{s}{c}")))
-            .collect();
-        out.extend(layer.iter().cloned());
-    }
-    out
-}
-
 #[test]
 fn bandit_arms_mean_their_descriptions() -> Result<(), LangError> {
     let alphabet = Alphabet::new("01")?;
@@ -140,7 +126,7 @@ fn bandit_arms_mean_their_descriptions() -> Result<(), LangError> {
     ];
     for (text, intent) in intents {
         let dfa = Regex::parse(text, &alphabet)?.compile(&alphabet)?;
-        for s in all_strings(&['0', '1'], 10) {
+        for s in strings_up_to(&['0', '1'], 10) {
             assert_eq!(dfa.is_match(&s), intent(&s), "{text} on {s:?}");
         }
     }
@@ -157,7 +143,7 @@ fn crafting_tasks_accept_their_examples() -> Result<(), LangError> {
     assert!(dfa(4)?.is_match("IWSG") && !dfa(4)?.is_match("IWS"));
     // n3: every permutation of W, I, S.
     let n3 = dfa(7)?;
-    for s in all_strings(&['W', 'I', 'S', 'G'], 4) {
+    for s in strings_up_to(&['W', 'I', 'S', 'G'], 4) {
         let is_perm = s.len() == 3 && s.contains('W') && s.contains('I') && s.contains('S');
         assert_eq!(n3.is_match(&s), is_perm, "{s}");
     }

@@ -3,7 +3,7 @@
 
 use proptest::prelude::*;
 use proptest::sample::{select, subsequence};
-use rerl_lang::{Alphabet, Regex};
+use rerl_lang::{strings_up_to, Alphabet, Regex};
 
 /// Symbols drawn from: `e`, `p`, `s` exercise the `eps` keyword rule.
 const POOL: &[char] = &['a', 'b', 'e', 'p', 's', '0', '1', 'W'];
@@ -47,23 +47,6 @@ fn alphabet_and_two() -> impl Strategy<Value = (Alphabet, Regex, Regex)> {
     })
 }
 
-/// Every string over `alphabet` of length at most `max_len`, shortest first.
-fn all_strings(alphabet: &Alphabet, max_len: usize) -> Vec<String> {
-    let mut out = vec![String::new()];
-    let mut layer = vec![String::new()];
-    for _ in 0..max_len {
-        let mut next = Vec::new();
-        for s in &layer {
-            for &c in alphabet.symbols() {
-                next.push(format!("{s}{c}"));
-            }
-        }
-        out.extend(next.iter().cloned());
-        layer = next;
-    }
-    out
-}
-
 proptest! {
     #[test]
     fn print_parse_round_trip((alphabet, r) in alphabet_and_regex()) {
@@ -78,7 +61,7 @@ proptest! {
     #[test]
     fn dfa_agrees_with_naive_matcher((alphabet, r) in alphabet_and_regex()) {
         let dfa = r.compile(&alphabet).unwrap();
-        for s in all_strings(&alphabet, 5) {
+        for s in strings_up_to(alphabet.symbols(), 5) {
             prop_assert_eq!(dfa.is_match(&s), r.matches_naive(&s), "{} on {:?}", r, s);
         }
         // A character outside the alphabet is rejected by both.
@@ -93,7 +76,7 @@ proptest! {
         prop_assert!(r.equivalent(&s, &alphabet).unwrap(), "{} vs {}", r, s);
         // Minimal canonical DFAs: equal languages give equal automata.
         prop_assert_eq!(r.compile(&alphabet).unwrap(), s.compile(&alphabet).unwrap());
-        for w in all_strings(&alphabet, 5) {
+        for w in strings_up_to(alphabet.symbols(), 5) {
             prop_assert_eq!(r.matches_naive(&w), s.matches_naive(&w), "{} vs {} on {:?}", r, s, w);
         }
     }
@@ -104,7 +87,7 @@ proptest! {
         match dfa.shortest_accepted() {
             None => {
                 prop_assert!(dfa.is_dead(dfa.start()));
-                for w in all_strings(&alphabet, 4) {
+                for w in strings_up_to(alphabet.symbols(), 4) {
                     prop_assert!(!r.matches_naive(&w));
                 }
             }
@@ -112,7 +95,7 @@ proptest! {
                 prop_assert!(r.matches_naive(&w), "{} should accept {:?}", r, w);
                 prop_assert_eq!(dfa.distance_to_accept(dfa.start()), Some(w.chars().count()));
                 // No shorter string is accepted.
-                for v in all_strings(&alphabet, w.chars().count().saturating_sub(1)) {
+                for v in strings_up_to(alphabet.symbols(), w.chars().count().saturating_sub(1)) {
                     prop_assert!(v.len() >= w.len() || !r.matches_naive(&v));
                 }
             }
@@ -146,14 +129,14 @@ proptest! {
             Some(w) => {
                 prop_assert_ne!(r1.matches_naive(w), r2.matches_naive(w), "witness {:?}", w);
                 // Shortest: every shorter string is treated alike.
-                for v in all_strings(&alphabet, w.chars().count().saturating_sub(1)) {
+                for v in strings_up_to(alphabet.symbols(), w.chars().count().saturating_sub(1)) {
                     prop_assert!(
                         v.len() >= w.len() || r1.matches_naive(&v) == r2.matches_naive(&v)
                     );
                 }
             }
             None => {
-                for v in all_strings(&alphabet, 5) {
+                for v in strings_up_to(alphabet.symbols(), 5) {
                     prop_assert_eq!(r1.matches_naive(&v), r2.matches_naive(&v));
                 }
             }
