@@ -109,26 +109,43 @@ impl ClsDims {
         fwd: &mut Cache,
         bwd: &mut Cache,
     ) -> [f32; 2] {
-        let [w_ih, w_hh, b_ih, b_hh, rw_ih, rw_hh, rb_ih, rb_hh, w_fc, b_fc] =
-            kernel::split(params, self.sizes());
-        let wf = LstmWeights {
-            w_ih,
-            w_hh,
-            b_ih,
-            b_hh,
-        };
-        let wb = LstmWeights {
-            w_ih: rw_ih,
-            w_hh: rw_hh,
-            b_ih: rb_ih,
-            b_hh: rb_hh,
-        };
+        let ClsWeights { wf, wb, w_fc, b_fc } = self.weights(params);
         fwd.set_bias(&wf);
         bwd.set_bias(&wb);
         kernel::forward(&wf, self.symbols, tokens, fwd);
         kernel::forward(&wb, self.symbols, reversed, bwd);
         classify(w_fc, b_fc, fwd.h_final(tokens.len()), bwd.h_final(tokens.len()))
     }
+
+    /// `params` cut into the two directions' weights and the head.
+    fn weights<'a>(&self, params: &'a [f32]) -> ClsWeights<'a> {
+        let [w_ih, w_hh, b_ih, b_hh, rw_ih, rw_hh, rb_ih, rb_hh, w_fc, b_fc] =
+            kernel::split(params, self.sizes());
+        ClsWeights {
+            wf: LstmWeights {
+                w_ih,
+                w_hh,
+                b_ih,
+                b_hh,
+            },
+            wb: LstmWeights {
+                w_ih: rw_ih,
+                w_hh: rw_hh,
+                b_ih: rb_ih,
+                b_hh: rb_hh,
+            },
+            w_fc,
+            b_fc,
+        }
+    }
+}
+
+/// The parameters of LSTM-CLS by part: the forward and the backward direction, the linear head.
+struct ClsWeights<'a> {
+    wf: LstmWeights<'a>,
+    wb: LstmWeights<'a>,
+    w_fc: &'a [f32],
+    b_fc: &'a [f32],
 }
 
 /// `log_softmax(W [h_f; h_b] + b)` for the two classes.
@@ -198,23 +215,10 @@ impl Objective for ClsObjective {
         let dims = self.dims;
         let hs = dims.hidden;
         let v = dims.symbols;
-        let sizes = dims.sizes();
         grads.fill(0.0);
-        let [w_ih, w_hh, b_ih, b_hh, rw_ih, rw_hh, rb_ih, rb_hh, w_fc, b_fc] = kernel::split(params, sizes);
+        let ClsWeights { wf, wb, w_fc, b_fc } = dims.weights(params);
         let [gw_ih, gw_hh, gb_ih, gb_hh, grw_ih, grw_hh, grb_ih, grb_hh, gw_fc, gb_fc] =
-            kernel::split_mut(grads, sizes);
-        let wf = LstmWeights {
-            w_ih,
-            w_hh,
-            b_ih,
-            b_hh,
-        };
-        let wb = LstmWeights {
-            w_ih: rw_ih,
-            w_hh: rw_hh,
-            b_ih: rb_ih,
-            b_hh: rb_hh,
-        };
+            kernel::split_mut(grads, dims.sizes());
         let mut gf = LstmGrads {
             w_ih: gw_ih,
             w_hh: gw_hh,

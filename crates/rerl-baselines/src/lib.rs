@@ -125,7 +125,7 @@ mod lstm;
 mod params;
 pub mod reference;
 
-pub use automata::{Edsm, EdsmConfig, LearnedDfa, MergeOrder, Rpni, RpniConfig};
+pub use automata::{DfaLearner, DfaReward, Edsm, EdsmConfig, LearnedDfa, MergeOrder, Rpni, RpniConfig};
 pub use bandit::{
     Classifier, ContextEncoder, DecisionTree, DecisionTreeModel, Learner, Logistic, LogisticRegressionModel,
     MlpConfig, MlpModel, RandomForest, RandomForestModel, RandomModel,

@@ -381,30 +381,33 @@ mod tests {
         })
     }
 
-    #[test]
-    fn lm_gradient_matches_candle_autograd() {
-        let (alphabet, data) = benchmark_batch(1);
+    type GradientError = fn(&Alphabet, &[Labelled], u64, usize) -> (f32, f32);
+
+    /// On the benchmark batch of `batch`, before and after a warm-up: `model`'s fused gradient
+    /// within 1e-4 of autograd's, and large enough for that to mean something.
+    fn assert_gradients_match(model: &str, error: GradientError, batch: u64, seed: u64) {
+        let (alphabet, data) = benchmark_batch(batch);
         for warmup in [0, 25] {
-            let (err, largest) = lm_gradient_error(&alphabet, &data, 3, warmup);
+            let (err, largest) = error(&alphabet, &data, seed, warmup);
             println!(
-                "LSTM-LM gradient, after {warmup} steps: max abs error {err:e} (largest entry {largest:e})"
+                "{model} gradient, after {warmup} steps: max abs error {err:e} (largest entry {largest:e})"
             );
-            assert!(err < 1e-4, "max abs gradient error {err}");
-            assert!(largest > 1e-3, "gradient too small to test anything: {largest}");
+            assert!(err < 1e-4, "{model}: max abs gradient error {err}");
+            assert!(
+                largest > 1e-3,
+                "{model}: gradient too small to test anything: {largest}"
+            );
         }
     }
 
     #[test]
+    fn lm_gradient_matches_candle_autograd() {
+        assert_gradients_match("LSTM-LM", lm_gradient_error, 1, 3);
+    }
+
+    #[test]
     fn cls_gradient_matches_candle_autograd() {
-        let (alphabet, data) = benchmark_batch(2);
-        for warmup in [0, 25] {
-            let (err, largest) = cls_gradient_error(&alphabet, &data, 4, warmup);
-            println!(
-                "LSTM-CLS gradient, after {warmup} steps: max abs error {err:e} (largest entry {largest:e})"
-            );
-            assert!(err < 1e-4, "max abs gradient error {err}");
-            assert!(largest > 1e-3, "gradient too small to test anything: {largest}");
-        }
+        assert_gradients_match("LSTM-CLS", cls_gradient_error, 2, 4);
     }
 
     #[test]

@@ -1,11 +1,12 @@
 //! EDSM: of all compatible red-blue merges, make the one with the most evidence.
 
-use rerl_reward::{Labelled, RewardError, RewardModel, ScoreKind};
+use rerl_reward::{Labelled, RewardError};
 
-use super::pta::{Blue, Hypothesis, Merge, Tree};
-use super::{finish, LearnedDfa, MergeOrder, Step};
+use super::pta::{Blue, Merge};
+use super::{run, Choice, DfaLearner, LearnedDfa, MergeOrder, Step};
 
-/// The settings of [`Edsm`].
+/// EDSM's settings, and the learner [`Edsm`](super::Edsm) runs: of all compatible red-blue merges make the
+/// one with the most evidence, promote a blue state that no red state takes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct EdsmConfig {
     /// The order that breaks ties: between blue states that cannot be merged (the least is
@@ -14,72 +15,16 @@ pub struct EdsmConfig {
     pub order: MergeOrder,
 }
 
-/// Evidence-driven state merging (Lang, Pearlmutter & Price 1998, the blue-fringe version) as a
-/// reward model, scoring 1 where the learned DFA accepts and 0 elsewhere. See the
-/// [module documentation](super) for the algorithm.
-///
-/// ```
-/// use rerl_baselines::automata::Edsm;
-/// use rerl_reward::{Labelled, RewardModel};
-///
-/// // Strings over {a, b} that end in b.
-/// let data = [
-///     Labelled::new("", false),
-///     Labelled::new("a", false),
-///     Labelled::new("b", true),
-///     Labelled::new("ab", true),
-///     Labelled::new("ba", false),
-///     Labelled::new("bb", true),
-///     Labelled::new("aab", true),
-///     Labelled::new("bba", false),
-/// ];
-/// let mut edsm = Edsm::default();
-/// edsm.fit(&data)?;
-/// assert_eq!(edsm.dfa().map(|d| d.len()), Some(2));
-/// assert_eq!(edsm.score("abab")?, 1.0);
-/// assert_eq!(edsm.score("abba")?, 0.0);
-/// # Ok::<(), rerl_reward::RewardError>(())
-/// ```
-#[derive(Debug, Clone, Default)]
-pub struct Edsm {
-    config: EdsmConfig,
-    learned: Option<(LearnedDfa, Vec<Step>)>,
-}
+impl DfaLearner for EdsmConfig {
+    const NAME: &'static str = "EDSM";
 
-impl Edsm {
-    /// An unfitted learner.
-    pub fn new(config: EdsmConfig) -> Self {
-        Edsm {
-            config,
-            learned: None,
-        }
-    }
-
-    /// The DFA of the last fit.
-    pub fn dfa(&self) -> Option<&LearnedDfa> {
-        self.learned.as_ref().map(|(dfa, _)| dfa)
-    }
-
-    /// The merges and promotions of the last fit, in the order they were made.
-    pub fn steps(&self) -> &[Step] {
-        self.learned.as_ref().map_or(&[], |(_, steps)| steps)
-    }
-
-    /// Learns a DFA consistent with `data` (a string labelled both ways is an error).
-    pub fn learn(&self, data: &[Labelled]) -> Result<(LearnedDfa, Vec<Step>), RewardError> {
-        let tree = Tree::build("EDSM", data)?;
-        let order = self.config.order;
-        let mut hypothesis = Hypothesis::new(&tree);
-        let mut steps = Vec::new();
-        loop {
+    fn learn(&self, data: &[Labelled]) -> Result<(LearnedDfa, Vec<Step>), RewardError> {
+        let order = self.order;
+        run(Self::NAME, order, data, |hypothesis| {
             let mut blue = hypothesis.blue();
-            if blue.is_empty() {
-                break;
-            }
-            order.sort(&hypothesis, &mut blue);
-            let reds = order.reds(&hypothesis);
+            order.sort(hypothesis, &mut blue);
+            let reds = order.reds(hypothesis);
             let mut best: Option<(usize, Blue, Merge)> = None;
-            let mut stuck = None;
             for &b in &blue {
                 let mut mergeable = false;
                 for &red in &reds {
@@ -92,41 +37,11 @@ impl Edsm {
                     }
                 }
                 if !mergeable {
-                    stuck = Some(b);
-                    break;
+                    return Some(Choice::Promote(b));
                 }
             }
-            if let Some(b) = stuck {
-                steps.push(Step::promote(order, &hypothesis, b.node));
-                hypothesis.promote(b);
-            } else {
-                let (red, b, merge) = best.expect("every blue state has a compatible merge");
-                steps.push(Step::merge(order, &hypothesis, red, b.node));
-                hypothesis.commit(merge);
-            }
-        }
-        Ok((finish(&hypothesis), steps))
-    }
-}
-
-impl RewardModel for Edsm {
-    fn name(&self) -> String {
-        "EDSM".into()
-    }
-
-    fn fit(&mut self, data: &[Labelled]) -> Result<(), RewardError> {
-        self.learned = Some(self.learn(data)?);
-        Ok(())
-    }
-
-    fn score(&self, trajectory: &str) -> Result<f64, RewardError> {
-        let dfa = self
-            .dfa()
-            .ok_or_else(|| RewardError::NotFitted { model: self.name() })?;
-        Ok(if dfa.accepts(trajectory) { 1.0 } else { 0.0 })
-    }
-
-    fn score_kind(&self) -> ScoreKind {
-        ScoreKind::Probability
+            // No blue state left, or every one has a merge: the best of them.
+            best.map(|(red, b, merge)| Choice::Merge(red, b, merge))
+        })
     }
 }

@@ -93,10 +93,167 @@ mod rpni;
 
 use std::cmp::Ordering;
 
-pub use edsm::{Edsm, EdsmConfig};
-pub use rpni::{Rpni, RpniConfig};
+pub use edsm::EdsmConfig;
+pub use rpni::RpniConfig;
 
-use pta::{shortlex, Blue, Hypothesis};
+use rerl_reward::{Labelled, RewardError, RewardModel, ScoreKind};
+
+use pta::{shortlex, Blue, Hypothesis, Merge, Tree};
+
+/// A passive DFA learner: from a labelled sample, a DFA consistent with it and the steps that
+/// built it. [`RpniConfig`] and [`EdsmConfig`] are the two; [`DfaReward`] makes either a reward
+/// model.
+pub trait DfaLearner {
+    /// The model's name in tables and records, and in its errors.
+    const NAME: &'static str;
+
+    /// Learns a DFA consistent with `data` (no data, or a string labelled both ways, is an
+    /// error naming the model).
+    fn learn(&self, data: &[Labelled]) -> Result<(LearnedDfa, Vec<Step>), RewardError>;
+}
+
+/// A DFA learner as a reward model, scoring 1 where the DFA of the last fit accepts and 0
+/// elsewhere ([`ScoreKind::Probability`]). See the [module documentation](self) for the
+/// learners.
+///
+/// ```
+/// use rerl_baselines::automata::Rpni;
+/// use rerl_reward::{Labelled, RewardModel};
+///
+/// // Strings over {a, b} with an even number of a's.
+/// let data = [
+///     Labelled::new("", true),
+///     Labelled::new("a", false),
+///     Labelled::new("aa", true),
+///     Labelled::new("b", true),
+///     Labelled::new("ab", false),
+///     Labelled::new("aba", true),
+/// ];
+/// let mut rpni = Rpni::default();
+/// rpni.fit(&data)?;
+/// assert_eq!(rpni.dfa().map(|d| d.len()), Some(2));
+/// assert_eq!(rpni.score("abbab")?, 1.0);
+/// assert_eq!(rpni.score("bbba")?, 0.0);
+/// assert_eq!(rpni.score("ac")?, 0.0); // a symbol never seen is rejected
+/// # Ok::<(), rerl_reward::RewardError>(())
+/// ```
+///
+/// ```
+/// use rerl_baselines::automata::Edsm;
+/// use rerl_reward::{Labelled, RewardModel};
+///
+/// // Strings over {a, b} that end in b.
+/// let data = [
+///     Labelled::new("", false),
+///     Labelled::new("a", false),
+///     Labelled::new("b", true),
+///     Labelled::new("ab", true),
+///     Labelled::new("ba", false),
+///     Labelled::new("bb", true),
+///     Labelled::new("aab", true),
+///     Labelled::new("bba", false),
+/// ];
+/// let mut edsm = Edsm::default();
+/// edsm.fit(&data)?;
+/// assert_eq!(edsm.dfa().map(|d| d.len()), Some(2));
+/// assert_eq!(edsm.score("abab")?, 1.0);
+/// assert_eq!(edsm.score("abba")?, 0.0);
+/// # Ok::<(), rerl_reward::RewardError>(())
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct DfaReward<L> {
+    learner: L,
+    learned: Option<(LearnedDfa, Vec<Step>)>,
+}
+
+/// RPNI (Oncina & García 1992) in the red-blue framework as a reward model.
+pub type Rpni = DfaReward<RpniConfig>;
+
+/// Evidence-driven state merging (Lang, Pearlmutter & Price 1998, the blue-fringe version) as a
+/// reward model.
+pub type Edsm = DfaReward<EdsmConfig>;
+
+impl<L: DfaLearner> DfaReward<L> {
+    /// An unfitted model that learns with `learner`.
+    pub fn new(learner: L) -> Self {
+        DfaReward {
+            learner,
+            learned: None,
+        }
+    }
+
+    /// The DFA of the last fit.
+    pub fn dfa(&self) -> Option<&LearnedDfa> {
+        self.learned.as_ref().map(|(dfa, _)| dfa)
+    }
+
+    /// The merges and promotions of the last fit, in the order they were made.
+    pub fn steps(&self) -> &[Step] {
+        self.learned.as_ref().map_or(&[], |(_, steps)| steps)
+    }
+
+    /// Learns a DFA consistent with `data` (a string labelled both ways is an error), leaving
+    /// the model as it was.
+    pub fn learn(&self, data: &[Labelled]) -> Result<(LearnedDfa, Vec<Step>), RewardError> {
+        self.learner.learn(data)
+    }
+}
+
+impl<L: DfaLearner> RewardModel for DfaReward<L> {
+    fn name(&self) -> String {
+        L::NAME.into()
+    }
+
+    fn fit(&mut self, data: &[Labelled]) -> Result<(), RewardError> {
+        self.learned = Some(self.learner.learn(data)?);
+        Ok(())
+    }
+
+    fn score(&self, trajectory: &str) -> Result<f64, RewardError> {
+        let dfa = self
+            .dfa()
+            .ok_or_else(|| RewardError::NotFitted { model: self.name() })?;
+        Ok(if dfa.accepts(trajectory) { 1.0 } else { 0.0 })
+    }
+
+    fn score_kind(&self) -> ScoreKind {
+        ScoreKind::Probability
+    }
+}
+
+/// What a learner does next with a blue state.
+enum Choice {
+    /// Merge the blue state into the red state, as the merge computed.
+    Merge(usize, Blue, Merge),
+    /// Make the blue state red.
+    Promote(Blue),
+}
+
+/// A red-blue run on the prefix tree of `data`: `next` chooses each step until it has none
+/// (no blue state is left); each step is recorded in `order`'s names before it is made.
+fn run(
+    model: &str,
+    order: MergeOrder,
+    data: &[Labelled],
+    mut next: impl FnMut(&Hypothesis<'_>) -> Option<Choice>,
+) -> Result<(LearnedDfa, Vec<Step>), RewardError> {
+    let tree = Tree::build(model, data)?;
+    let mut hypothesis = Hypothesis::new(&tree);
+    let mut steps = Vec::new();
+    while let Some(choice) = next(&hypothesis) {
+        match choice {
+            Choice::Merge(red, blue, merge) => {
+                steps.push(Step::merge(order, &hypothesis, red, blue.node));
+                hypothesis.commit(merge);
+            }
+            Choice::Promote(blue) => {
+                steps.push(Step::promote(order, &hypothesis, blue.node));
+                hypothesis.promote(blue);
+            }
+        }
+    }
+    Ok((finish(&hypothesis), steps))
+}
 
 /// The finished automaton of a run: the red states, numbered in promotion order, an unlabelled
 /// state rejecting. Called when no blue state is left.
