@@ -202,11 +202,7 @@ impl GridWorld for Collection {
     }
 
     fn tokens(&self, trajectory: &str) -> Result<Vec<ObjectKind>, EnvError> {
-        let fail = |position, reason: String| EnvError::NotATrajectory {
-            trajectory: trajectory.to_string(),
-            position,
-            reason,
-        };
+        let fail = |position, reason| EnvError::not_a_trajectory(trajectory, position, reason);
         let chars: Vec<char> = trajectory.chars().collect();
         if chars.is_empty() {
             return Err(fail(0, "a trajectory is not empty".into()));

@@ -156,3 +156,14 @@ pub enum EnvError {
     #[error(transparent)]
     Lang(#[from] rerl_lang::LangError),
 }
+
+impl EnvError {
+    /// [`EnvError::NotATrajectory`]: `trajectory` cannot be read at character `position`.
+    pub(crate) fn not_a_trajectory(trajectory: &str, position: usize, reason: String) -> EnvError {
+        EnvError::NotATrajectory {
+            trajectory: trajectory.to_string(),
+            position,
+            reason,
+        }
+    }
+}

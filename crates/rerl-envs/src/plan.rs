@@ -278,13 +278,7 @@ fn pose_distances(grid: &Grid, from: AgentState, removed: ObjectSet) -> HashMap<
 mod tests {
     use super::*;
     use crate::grid::{Direction, Object};
-
-    fn o(kind: ObjectKind, x: usize, y: usize) -> Object {
-        Object {
-            kind,
-            pos: Position::new(x, y),
-        }
-    }
+    use ObjectKind::{Gem, Iron, Station, Wood};
 
     fn start(x: usize, y: usize, dir: Direction) -> AgentState {
         AgentState {
@@ -293,9 +287,21 @@ mod tests {
         }
     }
 
+    /// A grid with `objects` (kind, x, y) and the agent at `agent`.
+    fn grid(objects: &[(ObjectKind, usize, usize)], agent: AgentState) -> Grid {
+        let objects = objects
+            .iter()
+            .map(|&(kind, x, y)| Object {
+                kind,
+                pos: Position::new(x, y),
+            })
+            .collect();
+        Grid::new(objects, agent).unwrap()
+    }
+
     #[test]
     fn empty_sequence_is_empty_route() {
-        let g = Grid::new(vec![], start(3, 3, Direction::Up)).unwrap();
+        let g = grid(&[], start(3, 3, Direction::Up));
         let r = plan(&g, &[]).unwrap();
         assert_eq!(r.steps(), 0);
         assert_eq!(r.cells(), vec![Position::new(3, 3)]);
@@ -303,13 +309,11 @@ mod tests {
 
     #[test]
     fn picks_the_nearer_duplicate_and_reuses_the_station() {
-        let objects = vec![
-            o(ObjectKind::Wood, 10, 1),
-            o(ObjectKind::Wood, 3, 1),
-            o(ObjectKind::Station, 1, 2),
-        ];
-        let g = Grid::new(objects, start(1, 1, Direction::Right)).unwrap();
-        let r = plan(&g, &[ObjectKind::Wood, ObjectKind::Station, ObjectKind::Station]).unwrap();
+        let g = grid(
+            &[(Wood, 10, 1), (Wood, 3, 1), (Station, 1, 2)],
+            start(1, 1, Direction::Right),
+        );
+        let r = plan(&g, &[Wood, Station, Station]).unwrap();
         assert_eq!(r.interactions, vec![1, 2, 2]);
         // forward, pickup, right, forward to (2, 2), right (facing the station), toggle, toggle.
         assert_eq!(r.steps(), 7);
@@ -320,23 +324,21 @@ mod tests {
     #[test]
     fn collected_objects_no_longer_block() {
         // The gem sits in the corner behind a wood: the wood must go first.
-        let objects = vec![
-            o(ObjectKind::Gem, 1, 1),
-            o(ObjectKind::Wood, 2, 1),
-            o(ObjectKind::Wood, 1, 2),
-        ];
-        let g = Grid::new(objects, start(5, 5, Direction::Left)).unwrap();
-        let e = plan(&g, &[ObjectKind::Gem]).unwrap_err();
+        let g = grid(
+            &[(Gem, 1, 1), (Wood, 2, 1), (Wood, 1, 2)],
+            start(5, 5, Direction::Left),
+        );
+        let e = plan(&g, &[Gem]).unwrap_err();
         assert!(matches!(e, EnvError::Unreachable { step: 0, ref symbol, .. } if symbol == "G"));
-        let r = plan(&g, &[ObjectKind::Wood, ObjectKind::Gem]).unwrap();
+        let r = plan(&g, &[Wood, Gem]).unwrap();
         assert_eq!(r.interactions.len(), 2);
         assert_eq!(r.interactions[1], 0);
     }
 
     #[test]
     fn running_out_names_the_step() {
-        let g = Grid::new(vec![o(ObjectKind::Iron, 4, 4)], start(1, 1, Direction::Up)).unwrap();
-        let e = plan(&g, &[ObjectKind::Iron, ObjectKind::Iron]).unwrap_err();
+        let g = grid(&[(Iron, 4, 4)], start(1, 1, Direction::Up));
+        let e = plan(&g, &[Iron, Iron]).unwrap_err();
         assert_eq!(
             e,
             EnvError::Unreachable {
@@ -349,7 +351,7 @@ mod tests {
 
     #[test]
     fn legs_list_every_side_cheapest_first() {
-        let g = Grid::new(vec![o(ObjectKind::Gem, 5, 5)], start(5, 3, Direction::Down)).unwrap();
+        let g = grid(&[(Gem, 5, 5)], start(5, 3, Direction::Down));
         let ls = legs(&g, g.agent(), ObjectSet::EMPTY, 0);
         assert_eq!(ls.len(), 4);
         assert_eq!(ls[0].cost, 2, "forward then pickup");

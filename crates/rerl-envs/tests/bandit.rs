@@ -8,6 +8,9 @@ use rerl_envs::bandit::{
 };
 use rerl_envs::EnvError;
 
+mod common;
+use common::data_dir;
+
 #[test]
 fn table_one_has_twelve_arms_with_their_counts() {
     assert_eq!(ARMS.len(), 12);
@@ -111,12 +114,11 @@ fn both_example_file_formats_parse() {
 
 #[test]
 fn reads_the_original_problem_files() {
-    let Ok(dir) = std::env::var("RERL_BENCHMARKS") else {
-        eprintln!("RERL_BENCHMARKS unset: skipping the AlphaRegex problem files");
+    let Some(dir) = data_dir("RERL_BENCHMARKS", "the AlphaRegex problem files") else {
         return;
     };
     for sub in ["alpharegex", "alpharegex/raw"] {
-        let dir = std::path::Path::new(&dir).join(sub);
+        let dir = dir.join(sub);
         let b = Bandit::from_example_dir(&ARMS, &dir).expect("the 12 problem files");
         for (i, (spec, ex)) in ARMS.iter().zip(b.examples()).enumerate() {
             if sub == "alpharegex" {

@@ -3,9 +3,12 @@
 use proptest::prelude::*;
 use rerl_envs::overcooked::{
     rollout, Action, Direction, EventKind, GreedyAgent, Item, Layout, NoisyGreedyAgent, Overcooked,
-    OvercookedState, Pos, RandomAgent, RolloutConfig, Tile, FEATURE_LEN,
+    OvercookedState, Pos, RandomAgent, Tile, FEATURE_LEN,
 };
 use rerl_envs::EnvError;
+
+mod common;
+use common::{data_dir, recorded, steps, CRAMPED_ROOM};
 
 /// cramped_room, as in Overcooked-AI's `cramped_room.layout` (copied as the file writes it).
 const CRAMPED_ROOM_FILE: &str = r#"{
@@ -39,43 +42,40 @@ fn parses_the_layout_file_format() {
     );
     assert_eq!(l.positions_of(Tile::DishDispenser), vec![Pos::new(1, 3)]);
     assert_eq!(l.positions_of(Tile::Serve), vec![Pos::new(3, 3)]);
-    assert_eq!(l.rows(), vec!["XXPXX", "O  2O", "X1  X", "XDXSX"]);
-    assert_eq!(Layout::from_rows("cramped_room", &l.rows()).expect("rows"), *l);
+    assert_eq!(l.rows(), CRAMPED_ROOM);
+    assert_eq!(
+        Layout::from_rows("cramped_room", &CRAMPED_ROOM).expect("rows"),
+        *l
+    );
 }
 
 #[test]
 fn rejects_bad_layouts_naming_the_row() {
-    let err = |rows: &[&str]| Layout::from_rows("bad", rows).expect_err("must fail");
-    assert!(matches!(
-        err(&["XXPXX", "O 2O", "X1  X"]),
-        EnvError::BadLayout { line: 2, .. }
-    ));
-    assert!(matches!(
-        err(&["XXPXX", "O  2O", "X1 QX", "XXXXX"]),
-        EnvError::BadLayout { line: 3, .. }
-    ));
-    assert!(matches!(
-        err(&["XXPXX", "O   O", "X1  X", "XXXXX"]),
-        EnvError::BadLayout { line: 0, .. }
-    ));
-    assert!(matches!(
-        err(&["XXPXX", "T  2O", "X1  X", "XXXXX"]),
-        EnvError::BadLayout { line: 2, .. }
-    ));
-    assert!(matches!(
-        err(&["XXPXX", "   2O", "X1  X", "XXXXX"]),
-        EnvError::BadLayout { line: 2, .. }
-    ));
+    // (rows, the line the error names): a short row, an unknown tile, no second chef, a tomato
+    // dispenser, an open border.
+    let bad: [(&[&str], usize); 5] = [
+        (&["XXPXX", "O 2O", "X1  X"], 2),
+        (&["XXPXX", "O  2O", "X1 QX", "XXXXX"], 3),
+        (&["XXPXX", "O   O", "X1  X", "XXXXX"], 0),
+        (&["XXPXX", "T  2O", "X1  X", "XXXXX"], 2),
+        (&["XXPXX", "   2O", "X1  X", "XXXXX"], 2),
+    ];
+    for (rows, line) in bad {
+        let err = Layout::from_rows("bad", rows).expect_err("must fail");
+        assert!(
+            matches!(err, EnvError::BadLayout { line: l, .. } if l == line),
+            "{rows:?}: {err:?}"
+        );
+    }
     assert!(Layout::parse("bad", "{\"grid\": \"\"\"XXX").is_err());
 }
 
 #[test]
 fn reads_every_onion_layout_of_the_shared_data() {
-    let Ok(dir) = std::env::var("RERL_DATA") else {
-        eprintln!("RERL_DATA unset: skipping the shared layout files");
+    let Some(dir) = data_dir("RERL_DATA", "the Overcooked-AI layout files") else {
         return;
     };
-    let dir = std::path::Path::new(&dir).join("overcooked/layouts");
+    let dir = dir.join("overcooked/layouts");
     let mut parsed = 0;
     for entry in std::fs::read_dir(&dir).expect("layout folder") {
         let path = entry.expect("entry").path();
@@ -224,10 +224,7 @@ fn counters_hold_one_item_and_events_are_x() {
 #[test]
 fn the_greedy_pair_serves_in_cramped_room_within_fifty_steps() {
     let env = cramped();
-    let config = RolloutConfig {
-        steps: 200,
-        ..RolloutConfig::default()
-    };
+    let config = steps(200);
     for seed in 0..10 {
         let r = rollout(&env, [&mut GreedyAgent, &mut GreedyAgent], &config, seed);
         let first = r.first_serve.expect("serves");
@@ -251,10 +248,7 @@ fn the_greedy_pair_keeps_serving_in_a_ring_kitchen() {
     )
     .expect("ring");
     let env = Overcooked::new(layout);
-    let config = RolloutConfig {
-        steps: 300,
-        ..RolloutConfig::default()
-    };
+    let config = steps(300);
     for seed in 0..5 {
         let r = rollout(&env, [&mut GreedyAgent, &mut GreedyAgent], &config, seed);
         assert!(
@@ -272,10 +266,7 @@ fn the_greedy_pair_hands_items_over_in_a_split_kitchen() {
     // window on the right, a wall of counters between the chefs.
     let rows = ["XXXPX", "O X1P", "O2X X", "D X X", "XXXSX"];
     let env = Overcooked::new(Layout::from_rows("forced_coordination", &rows).expect("layout"));
-    let config = RolloutConfig {
-        steps: 200,
-        ..RolloutConfig::default()
-    };
+    let config = steps(200);
     let r = rollout(&env, [&mut GreedyAgent, &mut GreedyAgent], &config, 0);
     assert!(
         r.last.served >= 3,
@@ -294,10 +285,7 @@ fn the_greedy_pair_hands_items_over_in_a_split_kitchen() {
 #[test]
 fn rollouts_are_reproducible_and_labelled_by_the_first_serve() {
     let env = cramped();
-    let config = RolloutConfig {
-        steps: 80,
-        ..RolloutConfig::default()
-    };
+    let config = steps(80);
     let a = rollout(
         &env,
         [&mut NoisyGreedyAgent::new(0.3), &mut RandomAgent],
@@ -322,12 +310,7 @@ fn rollouts_are_reproducible_and_labelled_by_the_first_serve() {
 #[test]
 fn features_have_a_fixed_length() {
     let env = cramped();
-    let config = RolloutConfig {
-        steps: 60,
-        record: true,
-        ..RolloutConfig::default()
-    };
-    let r = rollout(&env, [&mut GreedyAgent, &mut RandomAgent], &config, 5);
+    let r = rollout(&env, [&mut GreedyAgent, &mut RandomAgent], &recorded(60), 5);
     for (s, _) in &r.steps {
         for chef in 0..2 {
             let f = env.features(s, chef);

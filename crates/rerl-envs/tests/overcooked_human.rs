@@ -7,24 +7,17 @@
 use std::path::Path;
 
 use rerl_envs::overcooked::human::{load_trials, windows, write_trials, TrialRecord, WindowScope};
-use rerl_envs::overcooked::{
-    rollout, GreedyAgent, Layout, NoisyGreedyAgent, Overcooked, RandomAgent, RolloutConfig,
-};
+use rerl_envs::overcooked::{rollout, GreedyAgent, NoisyGreedyAgent, Overcooked, RandomAgent};
 use rerl_envs::EnvError;
+
+mod common;
+use common::{cramped, recorded};
 
 const FIXTURE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/overcooked_fixture.jsonl");
 
-fn cramped() -> Overcooked {
-    Overcooked::new(Layout::from_rows("cramped_room", &["XXPXX", "O  2O", "X1  X", "XDXSX"]).expect("layout"))
-}
-
 fn fixture_trials() -> Vec<TrialRecord> {
     let env = cramped();
-    let config = RolloutConfig {
-        steps: 60,
-        record: true,
-        ..RolloutConfig::default()
-    };
+    let config = recorded(60);
     let greedy = rollout(&env, [&mut GreedyAgent, &mut GreedyAgent], &config, 1);
     let noisy = rollout(
         &env,
