@@ -1,32 +1,59 @@
 //! Golden values from scikit-learn and scipy.
 //!
-//! Everything between the markers below is the output (reflowed by rustfmt) of
-//! `crates/rerl-eval/scripts/golden_sklearn.py` (run by hand; its first line names the versions).
-//! Floats were printed with Python's `repr`, so each literal is the exact f64 scikit-learn
-//! computed. `NAN` marks a value rerl-eval defines as undefined; the comment above the case keeps
-//! scikit-learn's own answer there.
+//! `tests/golden/sklearn.json` is the output of `crates/rerl-eval/scripts/golden_sklearn.py`
+//! (run by hand; its `generated_by` names the versions). Floats were written with Python's
+//! `repr`, so each number is the exact f64 scikit-learn computed (serde_json reads it back to
+//! within an ulp, far inside the tolerances). `null` marks a value rerl-eval defines as undefined
+//! (NaN); the case's `sklearn_notes` keep scikit-learn's own answer there.
+
+use std::sync::LazyLock;
 
 use rerl_eval::{average_precision, pr_auc_trapezoid, pr_curve, roc_auc, student_t_quantile};
+use serde::Deserialize;
 
-const NAN: f64 = f64::NAN;
+#[derive(Deserialize)]
+struct Golden {
+    cases: Vec<Case>,
+    curves: Vec<CurveCase>,
+    /// `scipy.stats.t.ppf(0.975, df)`: (df, quantile).
+    t975: Vec<(f64, f64)>,
+    /// `scipy.stats.t.ppf(p, df)` at other points: (p, df, quantile).
+    t_other: Vec<(f64, f64, f64)>,
+}
 
+#[derive(Deserialize)]
 struct Case {
-    name: &'static str,
-    scores: &'static [f64],
-    labels: &'static [bool],
+    name: String,
+    scores: Vec<f64>,
+    labels: Vec<bool>,
+    #[serde(deserialize_with = "nan_if_null")]
     average_precision: f64,
+    #[serde(deserialize_with = "nan_if_null")]
     pr_auc_trapezoid: f64,
+    #[serde(deserialize_with = "nan_if_null")]
     roc_auc: f64,
 }
 
+#[derive(Deserialize)]
 struct CurveCase {
-    name: &'static str,
-    scores: &'static [f64],
-    labels: &'static [bool],
-    precision: &'static [f64],
-    recall: &'static [f64],
-    thresholds: &'static [f64],
+    name: String,
+    scores: Vec<f64>,
+    labels: Vec<bool>,
+    precision: Vec<f64>,
+    recall: Vec<f64>,
+    thresholds: Vec<f64>,
 }
+
+/// JSON has no NaN: the script writes an undefined value as `null`.
+fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+static GOLDEN: LazyLock<Golden> = LazyLock::new(|| {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/sklearn.json");
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{path}: {e}"))
+});
 
 fn close(ours: f64, expected: f64, tolerance: f64) -> bool {
     if expected.is_nan() {
@@ -45,21 +72,21 @@ fn check_slice(case: &str, what: &str, ours: &[f64], expected: &[f64]) {
 
 #[test]
 fn scalar_metrics_match_sklearn() {
-    assert!(CASES.len() >= 30);
+    assert!(GOLDEN.cases.len() >= 30);
     let mut table = String::from("case | metric | ours | sklearn | |diff|\n");
-    for case in CASES {
+    for case in &GOLDEN.cases {
         let ours = [
             (
                 "average_precision",
-                average_precision(case.scores, case.labels),
+                average_precision(&case.scores, &case.labels),
                 case.average_precision,
             ),
             (
                 "pr_auc_trapezoid",
-                pr_auc_trapezoid(case.scores, case.labels),
+                pr_auc_trapezoid(&case.scores, &case.labels),
                 case.pr_auc_trapezoid,
             ),
-            ("roc_auc", roc_auc(case.scores, case.labels), case.roc_auc),
+            ("roc_auc", roc_auc(&case.scores, &case.labels), case.roc_auc),
         ];
         for (metric, got, expected) in ours {
             table.push_str(&format!(
@@ -80,18 +107,19 @@ fn scalar_metrics_match_sklearn() {
 
 #[test]
 fn pr_curves_match_sklearn() {
-    assert!(!CURVES.is_empty());
-    for case in CURVES {
-        let curve = pr_curve(case.scores, case.labels).expect("golden curves have a positive");
-        check_slice(case.name, "precision", &curve.precision, case.precision);
-        check_slice(case.name, "recall", &curve.recall, case.recall);
-        check_slice(case.name, "thresholds", &curve.thresholds, case.thresholds);
+    assert!(!GOLDEN.curves.is_empty());
+    for case in &GOLDEN.curves {
+        let curve = pr_curve(&case.scores, &case.labels).expect("golden curves have a positive");
+        check_slice(&case.name, "precision", &curve.precision, &case.precision);
+        check_slice(&case.name, "recall", &curve.recall, &case.recall);
+        check_slice(&case.name, "thresholds", &curve.thresholds, &case.thresholds);
     }
 }
 
 #[test]
 fn t_quantile_975_matches_scipy() {
-    for &(df, expected) in T975 {
+    assert_eq!(GOLDEN.t975.len(), 42);
+    for &(df, expected) in &GOLDEN.t975 {
         let got = student_t_quantile(0.975, df);
         assert!(
             (got - expected).abs() <= 1e-12 * expected.abs(),
@@ -102,7 +130,8 @@ fn t_quantile_975_matches_scipy() {
 
 #[test]
 fn t_quantile_matches_scipy_elsewhere() {
-    for &(p, df, expected) in T_OTHER {
+    assert_eq!(GOLDEN.t_other.len(), 64);
+    for &(p, df, expected) in &GOLDEN.t_other {
         let got = student_t_quantile(p, df);
         // At df = 1e6 the continued fraction runs close to its switch point and keeps about 11
         // digits; confidence intervals over runs never get there.
@@ -113,699 +142,3 @@ fn t_quantile_matches_scipy_elsewhere() {
         );
     }
 }
-
-// ---- begin output of scripts/golden_sklearn.py ----
-// Generated by crates/rerl-eval/scripts/golden_sklearn.py with scikit-learn 1.9.1, scipy 1.17.1, numpy 2.4.6.
-const CASES: &[Case] = &[
-    Case {
-        name: "sklearn_doc_example",
-        scores: &[0.1, 0.4, 0.35, 0.8],
-        labels: &[false, false, true, true],
-        average_precision: 0.8333333333333333,
-        pr_auc_trapezoid: 0.7916666666666666,
-        roc_auc: 0.75,
-    },
-    Case {
-        name: "perfect_ranking",
-        scores: &[0.9, 0.8, 0.7, 0.2, 0.1],
-        labels: &[true, true, true, false, false],
-        average_precision: 1.0,
-        pr_auc_trapezoid: 1.0,
-        roc_auc: 1.0,
-    },
-    Case {
-        name: "worst_ranking",
-        scores: &[0.1, 0.2, 0.7, 0.8, 0.9],
-        labels: &[true, true, true, false, false],
-        average_precision: 0.4777777777777778,
-        pr_auc_trapezoid: 0.37777777777777777,
-        roc_auc: 0.0,
-    },
-    Case {
-        name: "all_tied_half",
-        scores: &[0.5, 0.5, 0.5, 0.5, 0.5, 0.5],
-        labels: &[true, false, true, false, false, false],
-        average_precision: 0.3333333333333333,
-        pr_auc_trapezoid: 0.6666666666666666,
-        roc_auc: 0.5,
-    },
-    Case {
-        name: "all_tied_one_pos",
-        scores: &[0.3, 0.3, 0.3, 0.3, 0.3],
-        labels: &[false, false, false, true, false],
-        average_precision: 0.2,
-        pr_auc_trapezoid: 0.6,
-        roc_auc: 0.5,
-    },
-    Case {
-        name: "constant_zero_scores",
-        scores: &[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        labels: &[true, true, false, false, false, false, false],
-        average_precision: 0.2857142857142857,
-        pr_auc_trapezoid: 0.6428571428571428,
-        roc_auc: 0.5,
-    },
-    Case {
-        name: "constant_one_scores",
-        scores: &[1.0, 1.0, 1.0, 1.0],
-        labels: &[false, true, false, false],
-        average_precision: 0.25,
-        pr_auc_trapezoid: 0.625,
-        roc_auc: 0.5,
-    },
-    Case {
-        name: "binary_k1_good",
-        scores: &[1.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0],
-        labels: &[true, true, false, false, false, false, false, true],
-        average_precision: 0.5694444444444444,
-        pr_auc_trapezoid: 0.7291666666666665,
-        roc_auc: 0.7333333333333333,
-    },
-    Case {
-        name: "binary_k1_exact",
-        scores: &[1.0, 0.0, 1.0, 0.0, 0.0, 0.0],
-        labels: &[true, false, true, false, false, false],
-        average_precision: 1.0,
-        pr_auc_trapezoid: 1.0,
-        roc_auc: 1.0,
-    },
-    Case {
-        name: "binary_k1_inverted",
-        scores: &[0.0, 1.0, 0.0, 1.0, 1.0],
-        labels: &[true, false, true, false, false],
-        average_precision: 0.4,
-        pr_auc_trapezoid: 0.2,
-        roc_auc: 0.0,
-    },
-    Case {
-        name: "binary_k1_overgeneral",
-        scores: &[1.0, 1.0, 1.0, 1.0, 0.0, 1.0],
-        labels: &[true, false, true, false, false, false],
-        average_precision: 0.4,
-        pr_auc_trapezoid: 0.7,
-        roc_auc: 0.625,
-    },
-    Case {
-        name: "single_positive_top",
-        scores: &[0.9, 0.5, 0.4, 0.3],
-        labels: &[true, false, false, false],
-        average_precision: 1.0,
-        pr_auc_trapezoid: 1.0,
-        roc_auc: 1.0,
-    },
-    Case {
-        name: "single_positive_bottom",
-        scores: &[0.9, 0.5, 0.4, 0.3],
-        labels: &[false, false, false, true],
-        average_precision: 0.25,
-        pr_auc_trapezoid: 0.125,
-        roc_auc: 0.0,
-    },
-    Case {
-        name: "single_positive_tied_top",
-        scores: &[0.9, 0.9, 0.9, 0.3],
-        labels: &[false, true, false, false],
-        average_precision: 0.3333333333333333,
-        pr_auc_trapezoid: 0.6666666666666666,
-        roc_auc: 0.6666666666666667,
-    },
-    // sklearn: roc_auc_score = nan (warned)
-    Case {
-        name: "single_example_pos",
-        scores: &[0.7],
-        labels: &[true],
-        average_precision: 1.0,
-        pr_auc_trapezoid: 1.0,
-        roc_auc: NAN,
-    },
-    // sklearn: roc_auc_score = nan (warned)
-    Case {
-        name: "all_positive_distinct",
-        scores: &[0.1, 0.5, 0.3, 0.9],
-        labels: &[true, true, true, true],
-        average_precision: 1.0,
-        pr_auc_trapezoid: 1.0,
-        roc_auc: NAN,
-    },
-    // sklearn: roc_auc_score = nan (warned)
-    Case {
-        name: "all_positive_tied",
-        scores: &[0.2, 0.2, 0.2],
-        labels: &[true, true, true],
-        average_precision: 1.0,
-        pr_auc_trapezoid: 1.0,
-        roc_auc: NAN,
-    },
-    // sklearn: average_precision_score = 0.0, auc = 0.5 (warned)
-    // sklearn: roc_auc_score = nan (warned)
-    Case {
-        name: "no_positive",
-        scores: &[0.1, 0.5, 0.5, 0.2],
-        labels: &[false, false, false, false],
-        average_precision: NAN,
-        pr_auc_trapezoid: NAN,
-        roc_auc: NAN,
-    },
-    Case {
-        name: "ties_mixed",
-        scores: &[0.5, 0.5, 0.2, 0.2, 0.9, 0.9, 0.1],
-        labels: &[true, false, true, false, true, true, false],
-        average_precision: 0.8541666666666666,
-        pr_auc_trapezoid: 0.8958333333333333,
-        roc_auc: 0.8333333333333334,
-    },
-    Case {
-        name: "ties_across_groups",
-        scores: &[3.0, 3.0, 3.0, 2.0, 2.0, 1.0, 1.0, 1.0, 0.0],
-        labels: &[true, false, false, true, true, false, true, false, false],
-        average_precision: 0.5083333333333333,
-        pr_auc_trapezoid: 0.5375,
-        roc_auc: 0.6,
-    },
-    Case {
-        name: "negative_scores",
-        scores: &[-1.5, -0.2, -3.0, -0.2, -7.25],
-        labels: &[false, true, false, false, true],
-        average_precision: 0.45,
-        pr_auc_trapezoid: 0.5375,
-        roc_auc: 0.4166666666666667,
-    },
-    Case {
-        name: "large_magnitude",
-        scores: &[1e+300, -1e+300, 5e-300, 0.0, 10000000000.0],
-        labels: &[true, false, true, false, true],
-        average_precision: 1.0,
-        pr_auc_trapezoid: 1.0,
-        roc_auc: 1.0,
-    },
-    Case {
-        name: "two_points_pos_neg",
-        scores: &[0.2, 0.8],
-        labels: &[true, false],
-        average_precision: 0.5,
-        pr_auc_trapezoid: 0.25,
-        roc_auc: 0.0,
-    },
-    Case {
-        name: "random_n10_dist_0",
-        scores: &[
-            0.18964089720394417,
-            0.9998713285912085,
-            0.586660898821824,
-            0.8351005220246496,
-            0.26571219117472955,
-            0.1124812376026858,
-            0.7860251925366624,
-            0.5199421137002211,
-            0.9362641121324758,
-            0.6444869489314018,
-        ],
-        labels: &[true, false, false, false, true, false, false, false, false, true],
-        average_precision: 0.2611111111111111,
-        pr_auc_trapezoid: 0.196031746031746,
-        roc_auc: 0.23809523809523814,
-    },
-    Case {
-        name: "random_n20_dist_1",
-        scores: &[
-            0.9337985145515808,
-            0.646330199106327,
-            0.1281046483754401,
-            0.9221905762097976,
-            0.8979572747590316,
-            0.34565300267713406,
-            0.8854837788549317,
-            0.2783949338979522,
-            0.6934790173271421,
-            0.05458783368899334,
-            0.32186723915285986,
-            0.29504050610818056,
-            0.9231495384588826,
-            0.14734594138493995,
-            0.22088282607657062,
-            0.4673308024297077,
-            0.9906354506801505,
-            0.5463451815807078,
-            0.05907070028127104,
-            0.5016866089796417,
-        ],
-        labels: &[
-            false, true, false, false, true, true, false, false, false, false, false, false, true, true,
-            true, true, false, false, true, false,
-        ],
-        average_precision: 0.387056712637208,
-        pr_auc_trapezoid: 0.33706416079190843,
-        roc_auc: 0.42708333333333337,
-    },
-    Case {
-        name: "random_n30_round1_2",
-        scores: &[
-            0.9, 0.9, 0.2, 0.8, 0.1, 0.8, 0.5, 0.4, 0.7, 0.6, 0.8, 0.8, 0.3, 0.7, 0.2, 0.5, 0.3, 0.4, 0.8,
-            0.4, 1.0, 0.2, 0.4, 0.1, 0.0, 0.5, 0.5, 0.4, 0.3, 0.0,
-        ],
-        labels: &[
-            true, false, true, true, false, false, false, false, false, true, false, false, true, false,
-            true, false, true, false, false, false, true, false, false, false, true, true, true, false, true,
-            false,
-        ],
-        average_precision: 0.4687808266612615,
-        pr_auc_trapezoid: 0.47478229801599364,
-        roc_auc: 0.4675925925925926,
-    },
-    Case {
-        name: "random_n40_dist_3",
-        scores: &[
-            0.8365876294369671,
-            0.05773076397900401,
-            0.5999893304127262,
-            0.5667317909814924,
-            0.26372743818098066,
-            0.5477786580526496,
-            0.4900023556701917,
-            0.6891290428427381,
-            0.6837516939926245,
-            0.6376096944155135,
-            0.2777318875605017,
-            0.06774016959431572,
-            0.6915045595155804,
-            0.34260697020967645,
-            0.572818919419306,
-            0.2878254072295756,
-            0.4251581556450632,
-            0.5059642356261418,
-            0.19614183239556848,
-            0.2949096288602363,
-            0.06768511531496124,
-            0.5142065288953691,
-            0.2743614445352007,
-            0.8091457172264112,
-            0.6050416500717901,
-            0.8481147635449351,
-            0.9696072148063769,
-            0.5819526549872489,
-            0.9099060174412326,
-            0.26262369916849726,
-            0.8908998988676076,
-            0.46246940959849037,
-            0.48496954512915214,
-            0.12928987446228402,
-            0.11966492130833406,
-            0.31915153764118076,
-            0.785633721591476,
-            0.017994680579953792,
-            0.9303139099703539,
-            0.10241681394368263,
-        ],
-        labels: &[
-            true, false, false, false, false, false, true, true, true, true, false, true, true, true, false,
-            false, false, false, true, true, true, true, false, false, true, false, false, true, true, false,
-            false, false, true, true, false, false, true, false, true, false,
-        ],
-        average_precision: 0.5690738127303224,
-        pr_auc_trapezoid: 0.5371535894094759,
-        roc_auc: 0.6115288220551379,
-    },
-    Case {
-        name: "random_n50_round1_4",
-        scores: &[
-            0.4, 0.5, 0.2, 0.4, 0.6, 1.0, 0.9, 0.3, 0.5, 0.6, 0.3, 0.3, 0.0, 0.5, 0.3, 0.3, 0.5, 0.3, 0.8,
-            0.1, 0.1, 0.8, 0.5, 0.7, 0.8, 0.3, 0.7, 0.7, 0.4, 0.5, 0.4, 0.8, 0.5, 0.4, 0.6, 0.3, 0.3, 0.6,
-            0.8, 0.4, 0.4, 0.4, 0.8, 0.6, 0.0, 0.8, 0.6, 0.1, 0.2, 1.0,
-        ],
-        labels: &[
-            true, true, false, true, true, true, true, false, true, false, true, false, false, false, true,
-            true, true, false, true, true, true, false, true, false, true, false, false, true, true, false,
-            false, false, false, false, false, true, false, false, false, false, true, true, false, false,
-            true, false, false, false, true, true,
-        ],
-        average_precision: 0.5266947291344747,
-        pr_auc_trapezoid: 0.5406510418108963,
-        roc_auc: 0.45993589743589747,
-    },
-    Case {
-        name: "random_n50_dist_5",
-        scores: &[
-            0.6018789886478307,
-            0.5418981356732899,
-            0.3198276808566072,
-            0.4123950773032189,
-            0.45664078109487416,
-            0.4365813823072622,
-            0.4313015877492351,
-            0.9654728618769695,
-            0.5136097721210964,
-            0.8622633183676808,
-            0.22281662504217004,
-            0.4705191127733057,
-            0.8033304098003169,
-            0.2892016654653391,
-            0.6275774244827901,
-            0.9228355371253985,
-            0.6157571334184031,
-            0.05165261818038036,
-            0.2504660940326068,
-            0.30073501042439166,
-            0.7896411172837536,
-            0.2369922196903167,
-            0.25838055037625374,
-            0.5122278559435745,
-            0.6252702507736723,
-            0.8706275807734116,
-            0.3721018932221235,
-            0.25083321369739076,
-            0.5291808331647928,
-            0.9051361980764087,
-            0.046430286998082604,
-            0.7183587574405355,
-            0.07125206775395587,
-            0.3731155663474821,
-            0.6949347242138983,
-            0.8326837198553058,
-            0.543381744906467,
-            0.3896286382828176,
-            0.7736180939039717,
-            0.27311158085064213,
-            0.301406844178981,
-            0.9752644289919286,
-            0.27920941128243826,
-            0.025263309385315957,
-            0.21926583139504374,
-            0.6287045655891187,
-            0.9694118711918928,
-            0.7284304310703708,
-            0.7939517126856785,
-            0.9620164632523877,
-        ],
-        labels: &[
-            false, false, false, false, false, false, false, true, false, false, true, true, false, false,
-            true, false, false, false, true, true, true, false, true, false, true, false, false, true, true,
-            true, true, false, false, true, false, false, true, true, true, false, true, true, false, false,
-            false, true, false, false, false, false,
-        ],
-        average_precision: 0.44439463494222725,
-        pr_auc_trapezoid: 0.42675604258196326,
-        roc_auc: 0.4833333333333334,
-    },
-    Case {
-        name: "random_n25_round2_6",
-        scores: &[
-            0.49, 0.49, 0.72, 0.38, 0.2, 0.0, 0.09, 0.13, 0.98, 0.61, 0.71, 0.07, 0.04, 0.91, 0.77, 0.53,
-            0.34, 0.12, 0.1, 0.82, 0.87, 0.63, 0.99, 0.37, 0.19,
-        ],
-        labels: &[
-            false, true, false, true, true, false, false, true, false, true, false, false, true, false,
-            false, false, true, false, false, false, true, false, false, true, true,
-        ],
-        average_precision: 0.34213768773366293,
-        pr_auc_trapezoid: 0.3093318259117828,
-        roc_auc: 0.37,
-    },
-    Case {
-        name: "random_n50_round0_7",
-        scores: &[
-            1.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0, 1.0, 1.0, 0.0,
-            1.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0,
-            0.0, 1.0, 0.0, 1.0, 1.0, 1.0, 0.0, 1.0, 1.0, 1.0, 1.0, 0.0,
-        ],
-        labels: &[
-            true, false, true, false, true, false, false, false, false, true, false, false, false, false,
-            false, true, false, false, false, true, false, false, true, false, false, false, false, false,
-            false, false, true, false, false, true, false, false, false, false, false, true, false, false,
-            false, true, true, true, false, false, true, false,
-        ],
-        average_precision: 0.29582417582417586,
-        pr_auc_trapezoid: 0.4995604395604396,
-        roc_auc: 0.5357142857142857,
-    },
-    Case {
-        name: "random_n50_signal",
-        scores: &[
-            0.7644719759731754,
-            -0.767274687779154,
-            -0.24385327306572677,
-            -0.154914528031677,
-            -0.14944610832439412,
-            0.1477814359405799,
-            -0.2374105354123946,
-            0.11329554574374885,
-            0.7731702936916286,
-            0.769313621258601,
-            -0.2993400321034556,
-            0.6831186246397404,
-            0.3381184781889568,
-            -0.24130164549979605,
-            -0.31507532318893466,
-            0.2321049275836644,
-            0.44956667166030434,
-            -0.5679343008272627,
-            -0.5016401815074469,
-            0.3955308399787406,
-            -0.08107686522978151,
-            1.8592431817947963,
-            0.9698099604809403,
-            0.21197164318276643,
-            0.2439086012678684,
-            0.3959190055381649,
-            0.7676409281322294,
-            0.6158156909954358,
-            1.647183811958334,
-            -0.8391818262410912,
-            0.7152135353075085,
-            0.2593607711026301,
-            -0.21472759886419368,
-            0.41809936708347384,
-            -0.5030060320210756,
-            -0.7422949770824634,
-            0.23746307141095846,
-            0.230328701705106,
-            -0.06130978831306,
-            0.47521240118604224,
-            0.13063471124137094,
-            0.8526433238129464,
-            0.7894560062734413,
-            0.8757737678157169,
-            0.7336118873466089,
-            0.3629546437516726,
-            -0.10079588555503927,
-            0.1315350210068265,
-            0.332391072318599,
-            0.527498814112882,
-        ],
-        labels: &[
-            false, false, false, false, false, false, false, false, false, false, false, true, false, false,
-            false, true, true, false, false, true, false, true, false, false, false, false, true, true, true,
-            false, false, true, true, false, false, true, false, false, false, false, true, true, false,
-            true, true, true, false, false, true, true,
-        ],
-        average_precision: 0.6158648773631723,
-        pr_auc_trapezoid: 0.6018527655769015,
-        roc_auc: 0.7326388888888888,
-    },
-];
-
-const CURVES: &[CurveCase] = &[
-    CurveCase {
-        name: "sklearn_doc_example",
-        scores: &[0.1, 0.4, 0.35, 0.8],
-        labels: &[false, false, true, true],
-        precision: &[0.5, 0.6666666666666666, 0.5, 1.0, 1.0],
-        recall: &[1.0, 1.0, 0.5, 0.5, 0.0],
-        thresholds: &[0.1, 0.35, 0.4, 0.8],
-    },
-    CurveCase {
-        name: "all_tied_half",
-        scores: &[0.5, 0.5, 0.5, 0.5, 0.5, 0.5],
-        labels: &[true, false, true, false, false, false],
-        precision: &[0.3333333333333333, 1.0],
-        recall: &[1.0, 0.0],
-        thresholds: &[0.5],
-    },
-    CurveCase {
-        name: "binary_k1_good",
-        scores: &[1.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0],
-        labels: &[true, true, false, false, false, false, false, true],
-        precision: &[0.375, 0.6666666666666666, 1.0],
-        recall: &[1.0, 0.6666666666666666, 0.0],
-        thresholds: &[0.0, 1.0],
-    },
-    CurveCase {
-        name: "single_positive_tied_top",
-        scores: &[0.9, 0.9, 0.9, 0.3],
-        labels: &[false, true, false, false],
-        precision: &[0.25, 0.3333333333333333, 1.0],
-        recall: &[1.0, 1.0, 0.0],
-        thresholds: &[0.3, 0.9],
-    },
-    CurveCase {
-        name: "all_positive_distinct",
-        scores: &[0.1, 0.5, 0.3, 0.9],
-        labels: &[true, true, true, true],
-        precision: &[1.0, 1.0, 1.0, 1.0, 1.0],
-        recall: &[1.0, 0.75, 0.5, 0.25, 0.0],
-        thresholds: &[0.1, 0.3, 0.5, 0.9],
-    },
-    CurveCase {
-        name: "ties_across_groups",
-        scores: &[3.0, 3.0, 3.0, 2.0, 2.0, 1.0, 1.0, 1.0, 0.0],
-        labels: &[true, false, false, true, true, false, true, false, false],
-        precision: &[0.4444444444444444, 0.5, 0.6, 0.3333333333333333, 1.0],
-        recall: &[1.0, 1.0, 0.75, 0.25, 0.0],
-        thresholds: &[0.0, 1.0, 2.0, 3.0],
-    },
-    CurveCase {
-        name: "random_n30_round1_2",
-        scores: &[
-            0.9, 0.9, 0.2, 0.8, 0.1, 0.8, 0.5, 0.4, 0.7, 0.6, 0.8, 0.8, 0.3, 0.7, 0.2, 0.5, 0.3, 0.4, 0.8,
-            0.4, 1.0, 0.2, 0.4, 0.1, 0.0, 0.5, 0.5, 0.4, 0.3, 0.0,
-        ],
-        labels: &[
-            true, false, true, true, false, false, false, false, false, true, false, false, true, false,
-            true, false, true, false, false, false, true, false, false, false, true, true, true, false, true,
-            false,
-        ],
-        precision: &[
-            0.4,
-            0.39285714285714285,
-            0.4230769230769231,
-            0.391304347826087,
-            0.3,
-            0.4,
-            0.36363636363636365,
-            0.3,
-            0.375,
-            0.6666666666666666,
-            1.0,
-            1.0,
-        ],
-        recall: &[
-            1.0,
-            0.9166666666666666,
-            0.9166666666666666,
-            0.75,
-            0.5,
-            0.5,
-            0.3333333333333333,
-            0.25,
-            0.25,
-            0.16666666666666666,
-            0.08333333333333333,
-            0.0,
-        ],
-        thresholds: &[0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0],
-    },
-];
-
-/// `scipy.stats.t.ppf(0.975, df)`.
-const T975: &[(f64, f64)] = &[
-    (1.0, 12.706204736174694),
-    (2.0, 4.302652729749462),
-    (3.0, 3.1824463052837078),
-    (4.0, 2.7764451051977934),
-    (5.0, 2.5705818356363146),
-    (6.0, 2.4469118511449786),
-    (7.0, 2.364624251592784),
-    (8.0, 2.306004135204166),
-    (9.0, 2.262157162798205),
-    (10.0, 2.228138851986274),
-    (11.0, 2.200985160091639),
-    (12.0, 2.1788128296672284),
-    (13.0, 2.1603686564627913),
-    (14.0, 2.144786687917804),
-    (15.0, 2.131449545559776),
-    (16.0, 2.1199052992212546),
-    (17.0, 2.1098155778333156),
-    (18.0, 2.1009220402410382),
-    (19.0, 2.0930240544083087),
-    (20.0, 2.085963447265864),
-    (21.0, 2.0796138447276795),
-    (22.0, 2.0738730679040254),
-    (23.0, 2.0686576104190486),
-    (24.0, 2.0638985616280245),
-    (25.0, 2.0595385527532972),
-    (26.0, 2.0555294386428735),
-    (27.0, 2.0518305164802846),
-    (28.0, 2.0484071417952454),
-    (29.0, 2.045229642132703),
-    (30.0, 2.0422724563012378),
-    (31.0, 2.039513446396408),
-    (32.0, 2.0369333434601016),
-    (33.0, 2.0345152974493383),
-    (34.0, 2.0322445093177186),
-    (35.0, 2.030107928250343),
-    (36.0, 2.0280940009804502),
-    (37.0, 2.0261924630291093),
-    (38.0, 2.0243941639119694),
-    (39.0, 2.022690920036761),
-    (40.0, 2.021075390306273),
-    (60.0, 2.0002978220142604),
-    (120.0, 1.9799304050824402),
-];
-
-/// `scipy.stats.t.ppf(p, df)` at other points: (p, df, quantile).
-const T_OTHER: &[(f64, f64, f64)] = &[
-    (0.5, 1.0, 0.0),
-    (0.5, 2.0, 0.0),
-    (0.5, 3.0, 0.0),
-    (0.5, 4.5, 0.0),
-    (0.5, 10.0, 0.0),
-    (0.5, 30.0, 0.0),
-    (0.5, 250.0, 0.0),
-    (0.5, 1000000.0, 0.0),
-    (0.6, 1.0, 0.32491969623290634),
-    (0.6, 2.0, 0.2886751345948128),
-    (0.6, 3.0, 0.2766706623326898),
-    (0.6, 4.5, 0.2687518355421751),
-    (0.6, 10.0, 0.2601848294920803),
-    (0.6, 30.0, 0.2556053649519128),
-    (0.6, 250.0, 0.2536168815819393),
-    (0.6, 1000000.0, 0.25334717053784184),
-    (0.9, 1.0, 3.0776835371752544),
-    (0.9, 2.0, 1.8856180831641272),
-    (0.9, 3.0, 1.637744353696209),
-    (0.9, 4.5, 1.5008853175085577),
-    (0.9, 10.0, 1.372183641110336),
-    (0.9, 30.0, 1.3104150253913955),
-    (0.9, 250.0, 1.2849470554222564),
-    (0.9, 1000000.0, 1.281552412129939),
-    (0.95, 1.0, 6.313751514675037),
-    (0.95, 2.0, 2.9199855803537242),
-    (0.95, 3.0, 2.3533634348018233),
-    (0.95, 4.5, 2.065575888878524),
-    (0.95, 10.0, 1.8124611228116756),
-    (0.95, 30.0, 1.697260886593957),
-    (0.95, 250.0, 1.650971489812858),
-    (0.95, 1000000.0, 1.6448551507220404),
-    (0.995, 1.0, 63.656741162871526),
-    (0.995, 2.0, 9.924843200918287),
-    (0.995, 3.0, 5.840909309733355),
-    (0.995, 4.5, 4.272823993011293),
-    (0.995, 10.0, 3.16927267261695),
-    (0.995, 30.0, 2.7499956535672254),
-    (0.995, 250.0, 2.5956376304661806),
-    (0.995, 1000000.0, 2.5758342201053344),
-    (0.9995, 1.0, 636.6192487687897),
-    (0.9995, 2.0, 31.599054576445365),
-    (0.9995, 3.0, 12.923978636687961),
-    (0.9995, 4.5, 7.580740499372756),
-    (0.9995, 10.0, 4.586893858702708),
-    (0.9995, 30.0, 3.6459586350420627),
-    (0.9995, 250.0, 3.329867205673151),
-    (0.9995, 1000000.0, 3.2905364612487222),
-    (0.025, 1.0, -12.706204736174705),
-    (0.025, 2.0, -4.302652729749464),
-    (0.025, 3.0, -3.1824463052837086),
-    (0.025, 4.5, -2.658912347204404),
-    (0.025, 10.0, -2.2281388519862753),
-    (0.025, 30.0, -2.042272456301238),
-    (0.025, 250.0, -1.9694983934211538),
-    (0.025, 1000000.0, -1.9599663568141072),
-    (0.1, 1.0, -3.0776835371752536),
-    (0.1, 2.0, -1.8856180831641267),
-    (0.1, 3.0, -1.6377443536962089),
-    (0.1, 4.5, -1.5008853175085575),
-    (0.1, 10.0, -1.3721836411103359),
-    (0.1, 30.0, -1.3104150253913955),
-    (0.1, 250.0, -1.2849470554222562),
-    (0.1, 1000000.0, -1.2815524121299389),
-];
-// ---- end output of scripts/golden_sklearn.py ----
