@@ -21,33 +21,55 @@ const LAYERS: &[(&str, u32)] = &[
     ("tests", 6),
 ];
 
-fn metadata() -> serde_json::Value {
+/// What `cargo ARGS` prints, run in the workspace; a failure fails the test with cargo's stderr.
+fn cargo(args: &[&str]) -> Vec<u8> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let out = Command::new(cargo)
-        .args(["metadata", "--format-version", "1", "--no-deps", "--offline"])
+        .args(args)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
-        .expect("cargo metadata runs");
+        .expect("cargo runs");
     assert!(
         out.status.success(),
-        "cargo metadata failed: {}",
+        "cargo {} failed: {}",
+        args.join(" "),
         String::from_utf8_lossy(&out.stderr)
     );
-    serde_json::from_slice(&out.stdout).expect("cargo metadata prints JSON")
+    out.stdout
+}
+
+fn metadata() -> serde_json::Value {
+    let out = cargo(&["metadata", "--format-version", "1", "--no-deps", "--offline"]);
+    serde_json::from_slice(&out).expect("cargo metadata prints JSON")
+}
+
+/// The workspace's packages in `cargo metadata`'s answer.
+fn packages(meta: &serde_json::Value) -> &[serde_json::Value] {
+    meta["packages"].as_array().expect("packages")
+}
+
+/// The dependencies of a package of [`packages`].
+fn dependencies(package: &serde_json::Value) -> &[serde_json::Value] {
+    package["dependencies"].as_array().expect("dependencies")
+}
+
+/// The name of a package or a dependency.
+fn name(entry: &serde_json::Value) -> &str {
+    entry["name"].as_str().expect("name")
 }
 
 /// Every edge `from -> to` between workspace crates that breaks the table (same or higher layer),
 /// including dev- and build-dependencies.
 fn violations(meta: &serde_json::Value, layers: &BTreeMap<&str, u32>) -> Vec<String> {
     let mut bad = Vec::new();
-    for package in meta["packages"].as_array().expect("packages") {
-        let from = package["name"].as_str().expect("name");
+    for package in packages(meta) {
+        let from = name(package);
         let Some(&from_layer) = layers.get(from) else {
             bad.push(format!("crate {from} is not in the layer table"));
             continue;
         };
-        for dep in package["dependencies"].as_array().expect("dependencies") {
-            let to = dep["name"].as_str().expect("dependency name");
+        for dep in dependencies(package) {
+            let to = name(dep);
             if let Some(&to_layer) = layers.get(to) {
                 if to_layer >= from_layer {
                     bad.push(format!("{from} (layer {from_layer}) -> {to} (layer {to_layer})"));
@@ -81,12 +103,7 @@ fn the_check_catches_an_upward_edge() {
 #[test]
 fn every_workspace_crate_is_in_the_table() {
     let meta = metadata();
-    let names: Vec<&str> = meta["packages"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|p| p["name"].as_str().unwrap())
-        .collect();
+    let names: Vec<&str> = packages(&meta).iter().map(name).collect();
     for (name, _) in LAYERS {
         assert!(
             names.contains(name),
@@ -169,10 +186,10 @@ const WITHOUT_PLOTTERS: &[&str] = &[
 /// Every dependency edge on a heavy dependency that [`HOMES`] does not allow.
 fn misplaced(meta: &serde_json::Value) -> Vec<String> {
     let mut bad = Vec::new();
-    for package in meta["packages"].as_array().expect("packages") {
-        let from = package["name"].as_str().expect("name");
-        for dep in package["dependencies"].as_array().expect("dependencies") {
-            let to = dep["name"].as_str().expect("dependency name");
+    for package in packages(meta) {
+        let from = name(package);
+        for dep in dependencies(package) {
+            let to = name(dep);
             let Some((_, homes)) = HOMES.iter().find(|(name, _)| *name == to) else {
                 continue;
             };
@@ -292,35 +309,20 @@ fn architecture_md_states_the_same_homes() {
 #[test]
 fn libraries_below_the_binaries_do_not_compile_plotters() {
     let meta = metadata();
-    let names: Vec<&str> = meta["packages"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|p| p["name"].as_str().unwrap())
-        .collect();
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let names: Vec<&str> = packages(&meta).iter().map(name).collect();
     for krate in WITHOUT_PLOTTERS.iter().filter(|c| names.contains(c)) {
         // One crate at a time: features are resolved as `cargo build -p CRATE` would.
-        let out = Command::new(&cargo)
-            .args([
-                "tree",
-                "--offline",
-                "-e",
-                "normal,build",
-                "--prefix",
-                "none",
-                "-p",
-                krate,
-            ])
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .output()
-            .expect("cargo tree runs");
-        assert!(
-            out.status.success(),
-            "cargo tree -p {krate} failed: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let tree = String::from_utf8_lossy(&out.stdout);
+        let out = cargo(&[
+            "tree",
+            "--offline",
+            "-e",
+            "normal,build",
+            "--prefix",
+            "none",
+            "-p",
+            krate,
+        ]);
+        let tree = String::from_utf8_lossy(&out);
         assert!(
             !tree.lines().any(|l| l.starts_with("plotters ")),
             "{krate} compiles plotters (a rerl-envs dependency without `default-features = false`?)"

@@ -302,12 +302,19 @@ fn help_shows_examples() {
     }
 }
 
+/// `rerl infer` with `flags` on (01)^5000: 20,000 infixes and about 10^8 splits, refused
+/// before any table is built; it must exit 1.
+fn infer_too_large(flags: &[&str]) -> Output {
+    let input = format!("+ {}\n- 1\n", "01".repeat(5000));
+    let args = [&["infer"], flags, &["-"]].concat();
+    let o = rerl_stdin(&args, &input);
+    assert_eq!(o.status.code(), Some(1), "stderr {}", stderr(&o));
+    o
+}
+
 #[test]
 fn tables_too_large_for_memory_exit_1_with_the_numbers() {
-    // (01)^5000: 20,000 infixes and about 10^8 splits, refused before any table is built.
-    let input = format!("+ {}\n- 1\n", "01".repeat(5000));
-    let o = rerl_stdin(&["infer", "--timeout", "5", "-"], &input);
-    assert_eq!(o.status.code(), Some(1), "stderr {}", stderr(&o));
+    let o = infer_too_large(&["--timeout", "5"]);
     let err = stderr(&o);
     assert!(
         err.contains("20000 distinct infixes") && err.contains("MiB") && err.contains("768 MiB"),
@@ -371,8 +378,6 @@ fn incremental_flag_keeps_the_cost_and_says_what_was_searched() {
 
 #[test]
 fn max_memory_flag_sets_the_limit() {
-    let input = format!("+ {}\n- 1\n", "01".repeat(5000));
-    let o = rerl_stdin(&["infer", "--max-memory", "100", "-"], &input);
-    assert_eq!(o.status.code(), Some(1), "stderr {}", stderr(&o));
+    let o = infer_too_large(&["--max-memory", "100"]);
     assert!(stderr(&o).contains("limit of 100 MiB"), "{}", stderr(&o));
 }

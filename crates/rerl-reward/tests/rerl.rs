@@ -4,6 +4,11 @@ use rerl_envs::{sample_demos, GridWorld, Task, World};
 use rerl_lang::CostModel;
 use rerl_reward::{Labelled, Rerl, RerlConfig, RewardModel};
 
+/// `(trajectory, label)` pairs as training data.
+fn examples(pairs: &[(&str, bool)]) -> Vec<Labelled> {
+    pairs.iter().map(|&(t, label)| Labelled::new(t, label)).collect()
+}
+
 fn labelled(task: &Task, n: usize, seed: u64) -> (Vec<Labelled>, World) {
     let demos = sample_demos(task, n, seed).unwrap();
     let data = demos
@@ -69,12 +74,7 @@ fn top_k_posterior_on_a_test_universe() {
 
 #[test]
 fn contradiction_names_the_string_and_noise_tolerance_fits() {
-    let data = vec![
-        Labelled::new("WIS", true),
-        Labelled::new("WIS", false),
-        Labelled::new("IWS", true),
-        Labelled::new("SG", false),
-    ];
+    let data = examples(&[("WIS", true), ("WIS", false), ("IWS", true), ("SG", false)]);
     let err = Rerl::new(RerlConfig::default())
         .fit(&data)
         .unwrap_err()
@@ -84,26 +84,29 @@ fn contradiction_names_the_string_and_noise_tolerance_fits() {
         noise_lambda: Some(50),
         ..RerlConfig::default()
     });
-    let noisy = vec![
-        Labelled::new("WIS", true),
-        Labelled::new("IWS", true),
-        Labelled::new("WWS", true),
-        Labelled::new("SG", false),
-        Labelled::new("GS", false),
-        Labelled::new("IIS", true), // mislabelled outlier
-    ];
+    let noisy = examples(&[
+        ("WIS", true),
+        ("IWS", true),
+        ("WWS", true),
+        ("SG", false),
+        ("GS", false),
+        ("IIS", true),
+    ]);
     tolerant.fit(&noisy).unwrap();
     let ex = tolerant.explain();
-    assert!(ex[0].errors <= 1, "{ex:?}");
+    // IIS is no outlier: (I|W)*S (Table 4: 10 + 10 + 20 + 20 + 10 + 5 = 75) fits all six. An
+    // erring regex pays 50 an error on top of its own cost, so it would have to cost under 25:
+    // a lone symbol, ε or ∅, which accept no string of three symbols. The fit has no error.
+    assert_eq!(ex.len(), 1, "{ex:?}");
+    assert_eq!(
+        (ex[0].regex.as_str(), ex[0].cost, ex[0].errors),
+        ("(I|W)*S", 75, 0)
+    );
 }
 
 #[test]
 fn degree_of_match_rewards_progress() {
-    let data = vec![
-        Labelled::new("WISG", true),
-        Labelled::new("WIS", false),
-        Labelled::new("G", false),
-    ];
+    let data = examples(&[("WISG", true), ("WIS", false), ("G", false)]);
     let mut model = Rerl::new(RerlConfig::default());
     model.fit(&data).unwrap();
     let full = model.degree_of_match("WISG").unwrap();
