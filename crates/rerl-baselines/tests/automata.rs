@@ -182,6 +182,12 @@ proptest! {
                 prop_assert_eq!(model.score(&d.trajectory).unwrap(), want, "{} on {:?}", model.name(), d);
             }
             prop_assert_eq!(model.score("abz").unwrap(), 0.0);
+            // The automaton an agent acts on is the learned DFA: it accepts exactly where the
+            // model scores 1.
+            let automaton = model.automaton().expect("a fitted DFA learner has an automaton");
+            for s in strings_up_to(&['a', 'b', 'c'], 4) {
+                prop_assert_eq!(automaton.accepts(&s), model.score(&s).unwrap() == 1.0, "on {:?}", s);
+            }
         }
     }
 

@@ -219,6 +219,26 @@ impl<L: DfaLearner> RewardModel for DfaReward<L> {
     fn score_kind(&self) -> ScoreKind {
         ScoreKind::Probability
     }
+
+    /// The learned DFA: it scores 1 exactly where it accepts, so an agent acts on it by an
+    /// exact search (`rerl_reward::act_model`).
+    fn automaton(&self) -> Option<&dyn rerl_reward::Automaton> {
+        self.dfa().map(|dfa| dfa as &dyn rerl_reward::Automaton)
+    }
+}
+
+impl rerl_reward::Automaton for LearnedDfa {
+    fn start(&self) -> usize {
+        0
+    }
+
+    fn next(&self, state: usize, symbol: char) -> Option<usize> {
+        self.states[state].next(symbol)
+    }
+
+    fn is_accepting(&self, state: usize) -> bool {
+        self.states[state].is_accepting()
+    }
 }
 
 /// What a learner does next with a blue state.
