@@ -393,8 +393,7 @@ mod tests {
     #[test]
     fn plan_to_takes_the_given_object_and_only_it() {
         // Two woods in a row: the far one is reached around the near one, never through it.
-        let objects = vec![o(ObjectKind::Wood, 3, 1), o(ObjectKind::Wood, 6, 1)];
-        let g = Grid::new(objects, start(1, 1, Direction::Right)).unwrap();
+        let g = grid(&[(Wood, 3, 1), (Wood, 6, 1)], start(1, 1, Direction::Right));
         let near = plan_to(&g, 0).unwrap();
         assert_eq!((near.interactions.clone(), near.steps()), (vec![0], 2));
         let far = plan_to(&g, 1).unwrap();
