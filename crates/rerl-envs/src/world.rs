@@ -10,7 +10,7 @@ use crate::grid::{Grid, ObjectKind};
 use crate::gridworld::GridWorld;
 
 /// The two gridworlds of section 3.1, by name.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum WorldKind {
     /// The crafting world.

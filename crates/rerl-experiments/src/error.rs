@@ -2,19 +2,22 @@
 
 use std::path::PathBuf;
 
+use crate::check::SpecProblem;
+
 /// What went wrong in reading a spec, running a cell, or reading and writing records.
 #[derive(Debug, thiserror::Error)]
 pub enum ExperimentError {
     /// A spec file is not valid: an unknown key, a wrong type, a missing key, or a value out of
     /// range. `key` names the key when it is known.
-    #[error("{}: {}{message}", file.display(), key.as_ref().map(|k| format!("key `{k}`: ")).unwrap_or_default())]
+    #[error("{}: {}{problem}", file.display(), key.as_ref().map(|k| format!("key `{k}`: ")).unwrap_or_default())]
     Spec {
         /// The spec file.
         file: PathBuf,
         /// The offending key (dotted path), when known.
         key: Option<String>,
-        /// What is wrong.
-        message: String,
+        /// What is wrong (its message is part of this one's, so it is not repeated as a
+        /// source; its own sources are).
+        problem: SpecProblem,
     },
     /// A file could not be read or written.
     #[error("{}: {source}", path.display())]
@@ -32,6 +35,15 @@ pub enum ExperimentError {
         path: PathBuf,
         /// 1-based line number.
         line: usize,
+        /// Why it did not parse.
+        #[source]
+        source: serde_json::Error,
+    },
+    /// A manifest file is not a manifest.
+    #[error("{}: not a manifest", path.display())]
+    Manifest {
+        /// The manifest file.
+        path: PathBuf,
         /// Why it did not parse.
         #[source]
         source: serde_json::Error,
@@ -84,7 +96,18 @@ pub enum ExperimentError {
         #[source]
         source: Box<ExperimentError>,
     },
-    /// Input data an experiment needs is missing or unusable.
+    /// A data set a cell reads is not there: the cell cannot run (it never falls back to other
+    /// data, which would record a different computation under the same cell).
+    #[error("{what}: {} is missing ({how})", path.display())]
+    MissingData {
+        /// Which data ("fig5 human trials", "layout asymmetric_advantages").
+        what: String,
+        /// The file or folder looked for.
+        path: PathBuf,
+        /// How to get it.
+        how: String,
+    },
+    /// Input data an experiment needs is unusable.
     #[error("{what}: {detail}")]
     Data {
         /// Which data ("fig5 human trials", "layout cramped_room").
@@ -118,6 +141,15 @@ pub enum ExperimentError {
 }
 
 impl ExperimentError {
+    /// A spec error in `file`: `invalid`'s key and problem.
+    pub fn spec(file: &std::path::Path, invalid: crate::check::Invalid) -> ExperimentError {
+        ExperimentError::Spec {
+            file: file.to_path_buf(),
+            key: Some(invalid.key),
+            problem: invalid.problem,
+        }
+    }
+
     /// An I/O error on `path`.
     pub fn io(path: impl Into<PathBuf>) -> impl FnOnce(std::io::Error) -> ExperimentError {
         let path = path.into();

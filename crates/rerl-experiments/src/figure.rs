@@ -59,7 +59,7 @@ pub fn render(spec: &Spec, records: &[Record], figures: &Path) -> Result<Vec<Pat
             _ => None,
         }
     }
-    match spec.protocol() {
+    match &spec.protocol {
         Protocol::Bars(p) => grid::render_bars(p, title, &measured(records, fit), &base),
         Protocol::DataEfficiency(p) => grid::render_data_efficiency(p, title, &measured(records, fit), &base),
         Protocol::Interactive(p) => {

@@ -68,6 +68,73 @@ pub struct Manifest {
     pub previous_runs: Vec<Value>,
 }
 
+/// What the report reads of one run in a manifest, by type. Manifests of earlier shapes
+/// (before spec files) lack some of these fields, which read as their defaults.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(default)]
+pub struct RunSummary {
+    /// Cells in the run's slice.
+    pub cells_total: usize,
+    /// Cells the run finished.
+    pub cells_run: usize,
+    /// Seconds from start to end.
+    pub wall_seconds: f64,
+    /// `git rev-parse HEAD` of the checkout, or "unknown".
+    pub git_revision: String,
+    /// Whether the checkout had uncommitted changes.
+    pub git_dirty: bool,
+}
+
+impl Default for RunSummary {
+    fn default() -> Self {
+        RunSummary {
+            cells_total: 0,
+            cells_run: 0,
+            wall_seconds: 0.0,
+            git_revision: "unknown".to_string(),
+            git_dirty: false,
+        }
+    }
+}
+
+/// A manifest file read back: its last run and the earlier runs it keeps, oldest first.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct History {
+    /// The last run into the folder.
+    #[serde(flatten)]
+    pub last: RunSummary,
+    /// The runs before it.
+    #[serde(default)]
+    pub previous_runs: Vec<RunSummary>,
+}
+
+impl History {
+    /// The manifest at `path`; `None` when there is none.
+    pub fn read(path: &Path) -> Result<Option<History>> {
+        let text = match std::fs::read_to_string(path) {
+            Ok(text) => text,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(source) => {
+                return Err(ExperimentError::Io {
+                    path: path.to_path_buf(),
+                    source,
+                })
+            }
+        };
+        serde_json::from_str(&text)
+            .map(Some)
+            .map_err(|source| ExperimentError::Manifest {
+                path: path.to_path_buf(),
+                source,
+            })
+    }
+
+    /// Every run, oldest first.
+    pub fn runs(&self) -> impl Iterator<Item = &RunSummary> {
+        self.previous_runs.iter().chain([&self.last])
+    }
+}
+
 fn command_output(program: &str, args: &[&str], dir: &Path) -> Option<String> {
     let out = Command::new(program).args(args).current_dir(dir).output().ok()?;
     out.status

@@ -37,21 +37,21 @@ pub fn legacy_params(cell: &CellSpec) -> BTreeMap<String, Value> {
     };
     match cell {
         CellSpec::Bars(c) => {
-            put("world", c.world.clone().into());
+            put("world", c.world.name().into());
             put("task", c.task.clone().into());
             put("n", c.n.into());
             put("train", c.train.into());
             put("model", c.model.name().into());
         }
         CellSpec::DataEfficiency(c) => {
-            put("world", c.world.clone().into());
+            put("world", c.world.name().into());
             put("task", c.task.clone().into());
             put("k", c.k.unwrap_or(0).into());
             put("train", c.train.into());
             put("model", c.model.name().into());
         }
         CellSpec::Interactive(c) => {
-            put("world", c.cell.world.clone().into());
+            put("world", c.cell.world.name().into());
             put("task", c.cell.task.clone().into());
             put("run", c.cell.train.into());
             put("model", c.cell.model.name().into());

@@ -13,7 +13,7 @@ use rerl_baselines::{
     LstmClsConfig, LstmLm, LstmLmConfig, MergeOrder, MlpConfig, MlpModel, MomentumSgdConfig,
     RandomForestModel, RandomModel, Rpni, RpniConfig,
 };
-use rerl_lang::{Alphabet, CostModel};
+use rerl_lang::{Alphabet, CostModel, LangError};
 use rerl_reward::{Labelled, Rerl, RerlConfig, RewardError, RewardModel};
 use rerl_synth::{Limits, StopReason};
 use serde::{Deserialize, Serialize};
@@ -56,13 +56,118 @@ pub enum ModelSpec {
     Edsm(AutomatonSpec),
 }
 
+/// Which model a [`ModelSpec`] is, without its settings: the identity that keys, tables and
+/// legends name and that figures compare.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum ModelKind {
+    /// [`ModelSpec::Rerl`].
+    Rerl,
+    /// [`ModelSpec::LstmLm`].
+    LstmLm,
+    /// [`ModelSpec::LstmCls`].
+    LstmCls,
+    /// [`ModelSpec::LogisticRegression`].
+    LogisticRegression,
+    /// [`ModelSpec::DecisionTree`].
+    DecisionTree,
+    /// [`ModelSpec::RandomForest`].
+    RandomForest,
+    /// [`ModelSpec::Mlp`].
+    Mlp,
+    /// [`ModelSpec::Random`].
+    Random,
+    /// [`ModelSpec::Rpni`].
+    Rpni,
+    /// [`ModelSpec::Edsm`].
+    Edsm,
+}
+
+impl ModelKind {
+    /// The LSTM baselines of the paper.
+    pub const LSTMS: [ModelKind; 2] = [ModelKind::LstmLm, ModelKind::LstmCls];
+    /// The state-merging DFA learners.
+    pub const AUTOMATA: [ModelKind; 2] = [ModelKind::Rpni, ModelKind::Edsm];
+
+    /// The name in keys, records, tables and legends (the spec's `model = ...`).
+    pub fn name(self) -> &'static str {
+        match self {
+            ModelKind::Rerl => "RERL",
+            ModelKind::LstmLm => "LSTM-LM",
+            ModelKind::LstmCls => "LSTM-CLS",
+            ModelKind::LogisticRegression => "Logistic regression",
+            ModelKind::DecisionTree => "Decision tree",
+            ModelKind::RandomForest => "Random forest",
+            ModelKind::Mlp => "MLP",
+            ModelKind::Random => "Random",
+            ModelKind::Rpni => "RPNI",
+            ModelKind::Edsm => "EDSM",
+        }
+    }
+}
+
+impl std::fmt::Display for ModelKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A cost model as a spec spells it (a preset, `table2`, `table4`, `uniform`, or the textual
+/// form `symbol=10,concat=5,...`), parsed once, when it is read. It serialises as spelt, so a
+/// spec's hash does not change; a resolved cell spells it out in the textual form.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cost {
+    spelling: String,
+    model: CostModel,
+}
+
+impl Cost {
+    /// Parses `spelling`.
+    pub fn parse(spelling: &str) -> Result<Cost, LangError> {
+        Ok(Cost {
+            spelling: spelling.to_string(),
+            model: CostModel::parse(spelling)?,
+        })
+    }
+
+    /// The parsed cost model.
+    pub fn model(&self) -> &CostModel {
+        &self.model
+    }
+
+    /// As the spec spelt it.
+    pub fn spelling(&self) -> &str {
+        &self.spelling
+    }
+
+    /// The same cost model in its textual form (what cells hold).
+    fn spelt_out(&self) -> Cost {
+        Cost {
+            spelling: self.model.to_string(),
+            model: self.model.clone(),
+        }
+    }
+}
+
+impl Serialize for Cost {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(&self.spelling)
+    }
+}
+
+impl<'de> Deserialize<'de> for Cost {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Cost, D::Error> {
+        let spelling = String::deserialize(deserializer)?;
+        Cost::parse(&spelling).map_err(|e| serde::de::Error::custom(format!("cost {spelling:?}: {e}")))
+    }
+}
+
 /// RERL's settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RerlSpec {
     /// The cost model: a preset (`table2`, `table4`, `uniform`) or the textual form
     /// `symbol=10,concat=5,...`; a cell holds the textual form.
-    pub cost: String,
+    pub cost: Cost,
     /// K, the regexes of the posterior.
     pub k: usize,
     /// Penalty per misclassified demonstration (noise tolerance); none: every demonstration
@@ -86,7 +191,10 @@ fn is_default_memory(mib: &u64) -> bool {
 impl Default for RerlSpec {
     fn default() -> Self {
         RerlSpec {
-            cost: "table4".to_string(),
+            cost: Cost {
+                spelling: "table4".to_string(),
+                model: CostModel::table4(),
+            },
             k: 1,
             noise_lambda: None,
             time_limit_s: 60,
@@ -220,36 +328,35 @@ pub struct ModelInput<'a> {
 }
 
 impl ModelSpec {
+    /// Which model this is.
+    pub fn kind(&self) -> ModelKind {
+        match self {
+            ModelSpec::Rerl(_) => ModelKind::Rerl,
+            ModelSpec::LstmLm(_) => ModelKind::LstmLm,
+            ModelSpec::LstmCls(_) => ModelKind::LstmCls,
+            ModelSpec::LogisticRegression(_) => ModelKind::LogisticRegression,
+            ModelSpec::DecisionTree(_) => ModelKind::DecisionTree,
+            ModelSpec::RandomForest(_) => ModelKind::RandomForest,
+            ModelSpec::Mlp(_) => ModelKind::Mlp,
+            ModelSpec::Random(_) => ModelKind::Random,
+            ModelSpec::Rpni(_) => ModelKind::Rpni,
+            ModelSpec::Edsm(_) => ModelKind::Edsm,
+        }
+    }
+
     /// The name in keys, records, tables and legends.
     pub fn name(&self) -> &'static str {
-        match self {
-            ModelSpec::Rerl(_) => "RERL",
-            ModelSpec::LstmLm(_) => "LSTM-LM",
-            ModelSpec::LstmCls(_) => "LSTM-CLS",
-            ModelSpec::LogisticRegression(_) => "Logistic regression",
-            ModelSpec::DecisionTree(_) => "Decision tree",
-            ModelSpec::RandomForest(_) => "Random forest",
-            ModelSpec::Mlp(_) => "MLP",
-            ModelSpec::Random(_) => "Random",
-            ModelSpec::Rpni(_) => "RPNI",
-            ModelSpec::Edsm(_) => "EDSM",
-        }
+        self.kind().name()
     }
 
     /// The settings with every default made explicit (presets as their textual form, the
     /// LSTMs' learning rates), so that a cell's hash does not depend on how the spec spelt them.
-    pub fn resolve(&self) -> Result<ModelSpec, String> {
-        Ok(match self {
-            ModelSpec::Rerl(r) => {
-                let cost = CostModel::parse(&r.cost).map_err(|e| format!("cost {:?}: {e}", r.cost))?;
-                if r.k == 0 {
-                    return Err("k must be at least 1".into());
-                }
-                ModelSpec::Rerl(RerlSpec {
-                    cost: cost.to_string(),
-                    ..r.clone()
-                })
-            }
+    pub fn resolve(&self) -> ModelSpec {
+        match self {
+            ModelSpec::Rerl(r) => ModelSpec::Rerl(RerlSpec {
+                cost: r.cost.spelt_out(),
+                ..r.clone()
+            }),
             ModelSpec::LstmLm(l) => ModelSpec::LstmLm(LstmSpec {
                 learning_rate: Some(
                     l.learning_rate
@@ -265,7 +372,7 @@ impl ModelSpec {
                 ..l.clone()
             }),
             other => other.clone(),
-        })
+        }
     }
 
     /// A fresh, unfitted model seeded with `seed`.
@@ -278,7 +385,7 @@ impl ModelSpec {
         };
         Ok(match self {
             ModelSpec::Rerl(r) => Model::Rerl(Box::new(Rerl::new(RerlConfig {
-                cost: CostModel::parse(&r.cost)?,
+                cost: r.cost.model().clone(),
                 k: r.k,
                 limits: Limits {
                     timeout: Some(Duration::from_secs(r.time_limit_s)),
@@ -377,11 +484,11 @@ impl Model {
         matches!(self, Model::Rerl(_))
     }
 
-    /// RERL's cheapest regex after a fit (empty for other models).
-    pub fn regex(&self) -> String {
+    /// RERL's cheapest regex after a fit (none for other models).
+    pub fn regex(&self) -> Option<String> {
         match self {
-            Model::Rerl(m) => m.explain().first().map(|e| e.regex.clone()).unwrap_or_default(),
-            Model::Other(_) => String::new(),
+            Model::Rerl(m) => m.explain().first().map(|e| e.regex.clone()),
+            Model::Other(_) => None,
         }
     }
 
@@ -396,11 +503,7 @@ impl Model {
                 status = FitStatus::Partial { stop };
             }
         }
-        let regex = if status.is_fitted() {
-            self.regex()
-        } else {
-            String::new()
-        };
+        let regex = self.regex().filter(|_| status.is_fitted());
         FitNote { status, regex }
     }
 
@@ -523,12 +626,30 @@ pub struct FitNote {
     /// How the fit ended (a failed fit scores every trajectory 0).
     #[serde(flatten)]
     pub status: FitStatus,
-    /// RERL's regex (empty for the others and after a failed fit).
-    pub regex: String,
+    /// RERL's regex (none for the others and after a failed fit; recorded as `""` then, the
+    /// shape of every record).
+    #[serde(with = "empty_is_none")]
+    pub regex: Option<String>,
+}
+
+/// `None` as the empty string, the record shape from before the regex was optional.
+mod empty_is_none {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(regex: &Option<String>, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(regex.as_deref().unwrap_or(""))
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<String>, D::Error> {
+        let text = String::deserialize(d)?;
+        Ok((!text.is_empty()).then_some(text))
+    }
 }
 
 #[cfg(test)]
 mod tests {
+    use rerl_lang::Regex;
+
     use super::*;
 
     #[test]
@@ -572,7 +693,7 @@ mod tests {
                 model.scores(
                     &FitNote {
                         status: FitStatus::Ok,
-                        regex: String::new(),
+                        regex: None,
                     },
                     &["ab".to_string()],
                 ),
@@ -593,8 +714,15 @@ mod tests {
         assert!(tally
             .partial_note()
             .starts_with(" 1 RERL fit(s) ended on a search limit"));
-        assert!(!cut.regex.is_empty(), "a partial fit keeps its regex");
-        assert!(scores.is_ok());
+        assert!(cut.regex.is_some(), "a partial fit keeps its regex");
+        // The regex the cut search scores with is the cheapest it had found: its score of "ab"
+        // is exact (1 where the regex accepts, else 0).
+        let accepts = Regex::parse(cut.regex.as_deref().unwrap_or_default(), &alphabet)
+            .unwrap()
+            .compile(&alphabet)
+            .unwrap()
+            .is_match("ab");
+        assert_eq!(scores.unwrap(), vec![f64::from(u8::from(accepts))]);
         let text = serde_json::to_string(&cut).unwrap();
         assert!(text.contains("\"status\":\"partial\""), "{text}");
     }
@@ -662,7 +790,7 @@ mod tests {
     fn fit_status_keeps_the_old_record_shape() {
         let ok = FitNote {
             status: FitStatus::Ok,
-            regex: "I(W|S)*".into(),
+            regex: Some("I(W|S)*".into()),
         };
         let text = r#"{"regex":"I(W|S)*","status":"ok"}"#;
         assert_eq!(serde_json::from_str::<FitNote>(text).unwrap(), ok);
@@ -679,10 +807,13 @@ mod tests {
         );
         let json = serde_json::to_string(&FitNote {
             status: limit,
-            regex: String::new(),
+            regex: None,
         })
         .unwrap();
         assert!(json.contains(r#""status":"limit""#) && json.contains(r#""stop":"timeout""#));
+        assert!(json.contains(r#""regex":"""#), "{json}");
+        let none: FitNote = serde_json::from_str(&json).unwrap();
+        assert_eq!(none.regex, None);
         let failed: FitStatus = Err(RewardError::fit("RERL", "a contradiction")).into();
         assert_eq!(
             failed,
@@ -694,11 +825,12 @@ mod tests {
 
     #[test]
     fn resolve_spells_presets_out() {
-        let r = ModelSpec::Rerl(RerlSpec::default()).resolve().unwrap();
+        let r = ModelSpec::Rerl(RerlSpec::default()).resolve();
         let ModelSpec::Rerl(r) = r else { panic!() };
-        assert_eq!(CostModel::parse(&r.cost).unwrap(), CostModel::table4());
-        assert!(r.cost.contains("symbol=10"));
-        let l = ModelSpec::LstmCls(LstmSpec::default()).resolve().unwrap();
+        assert_eq!(*r.cost.model(), CostModel::table4());
+        assert!(r.cost.spelling().contains("symbol=10"));
+        assert_eq!(serde_json::to_value(&r.cost).unwrap(), r.cost.spelling());
+        let l = ModelSpec::LstmCls(LstmSpec::default()).resolve();
         assert_eq!(
             l,
             ModelSpec::LstmCls(LstmSpec {

@@ -12,19 +12,49 @@ use std::path::{Path, PathBuf};
 
 use crate::aggregate::{format_ci, summarise, Table};
 use crate::chart;
+use crate::check::{Invalid, SpecProblem};
 use crate::figure::current_records;
+use crate::manifest::History;
 use crate::protocol::grid::BarsMetrics;
 use crate::protocol::overcooked::OvercookedMetrics;
 use crate::protocol::CellSpec;
+use crate::registry::ModelKind;
 use crate::spec::{Spec, SpecFile};
 use crate::store::load_records;
 use crate::variants::VariantList;
 use crate::Result;
+use rerl_envs::WorldKind;
 
-/// The LSTM baselines the claims name.
-const LSTMS: [&str; 2] = ["LSTM-LM", "LSTM-CLS"];
-/// The DFA learners of the added line.
-const AUTOMATA: [&str; 2] = ["RPNI", "EDSM"];
+/// A column of a claim's table: a model's values, or what the claim derives from them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Column {
+    /// The model's values.
+    Model(ModelKind),
+    /// The model trained on K times the data (figure 3's `Kx`).
+    Data(ModelKind, usize),
+    /// RERL after the first round of figure 4.
+    FirstRound,
+    /// RERL after the last round of figure 4.
+    LastRound,
+}
+
+impl std::fmt::Display for Column {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Column::Model(m) => write!(f, "{m}"),
+            Column::Data(m, k) => write!(f, "{m} {k}x"),
+            Column::FirstRound => write!(f, "{} first round", ModelKind::Rerl),
+            Column::LastRound => write!(f, "{} last round", ModelKind::Rerl),
+        }
+    }
+}
+
+const RERL: Column = Column::Model(ModelKind::Rerl);
+
+/// The columns of `models`.
+fn of_models(models: &[ModelKind]) -> Vec<Column> {
+    models.iter().copied().map(Column::Model).collect()
+}
 
 /// How a claim fares under one reading.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -70,14 +100,14 @@ impl Verdict {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Measure {
     /// Figures 2 and 7: per (task, 2N) of a world, RERL's mean AP above both LSTMs'.
-    Bars(&'static str),
+    Bars(WorldKind),
     /// Figure 5: per demonstration count, RERL's mean AP above both LSTMs'.
     Overcooked,
     /// Figure 3: per task, RERL with 1x data at least both LSTMs with 2x.
     DataEfficiency,
     /// Figure 4: per task of a world, RERL's mean AP after the last round of queries above the
     /// first round's by more than the first round's 95% half-width.
-    Interactive(&'static str),
+    Interactive(WorldKind),
     /// Figure 6: per number of arms, RERL's mean regret over the last window below every
     /// baseline's.
     Bandit,
@@ -124,17 +154,17 @@ pub struct Claim {
 pub const CLAIMS: [Claim; 7] = [
     Claim {
         figure: "fig2",
-        measure: Measure::Bars("crafting"),
+        measure: Measure::Bars(WorldKind::Crafting),
         quote: "RERL outperforms baseline models in most tasks. (Figure 2, crafting world)",
     },
     Claim {
         figure: "fig2",
-        measure: Measure::Bars("collection"),
+        measure: Measure::Bars(WorldKind::Collection),
         quote: "RERL outperforms baseline models in most tasks. (Figure 2, object collection)",
     },
     Claim {
         figure: "fig7",
-        measure: Measure::Bars("crafting"),
+        measure: Measure::Bars(WorldKind::Crafting),
         quote: "Figure 7 shows that even though the performance of all the methods drop, RERL \
                 outperforms all the baseline models. (Figure 7, non-structured crafting tasks)",
     },
@@ -151,7 +181,7 @@ pub const CLAIMS: [Claim; 7] = [
     },
     Claim {
         figure: "fig4",
-        measure: Measure::Interactive("crafting"),
+        measure: Measure::Interactive(WorldKind::Crafting),
         quote: "For the crafting tasks, the benefit of using interactive learning is salient. \
                 [...] the performance of RERL improves significantly when the trajectories are \
                 proposed and labeled. (Figure 4)",
@@ -218,35 +248,32 @@ impl Claim {
     }
 
     /// The table's columns: keys of [`values`], pooled over the groups.
-    fn columns(&self) -> Vec<String> {
-        let names = |v: &[&str]| v.iter().map(|s| s.to_string()).collect();
+    fn columns(&self) -> Vec<Column> {
+        use ModelKind::*;
         match self.measure {
-            Measure::Bars(_) => names(&["RERL", "LSTM-LM", "LSTM-CLS", "RPNI", "EDSM"]),
-            Measure::Overcooked => names(&["RERL", "LSTM-LM", "LSTM-CLS"]),
-            Measure::DataEfficiency => names(&["RERL 1x", "LSTM-LM 2x", "LSTM-CLS 2x"]),
-            Measure::Interactive(_) => names(&["RERL first round", "RERL last round"]),
-            Measure::Bandit => names(&[
-                "RERL",
-                "Logistic regression",
-                "Decision tree",
-                "Random forest",
-                "MLP",
-                "Random",
-            ]),
+            Measure::Bars(_) => of_models(&[Rerl, LstmLm, LstmCls, Rpni, Edsm]),
+            Measure::Overcooked => of_models(&[Rerl, LstmLm, LstmCls]),
+            Measure::DataEfficiency => DATA_EFFICIENCY.to_vec(),
+            Measure::Interactive(_) => vec![Column::FirstRound, Column::LastRound],
+            Measure::Bandit => {
+                of_models(&[Rerl, LogisticRegression, DecisionTree, RandomForest, Mlp, Random])
+            }
         }
     }
 
     /// Groups that count for RERL, of the groups measured.
     fn wins(&self, values: &Aps) -> (usize, usize) {
         match self.measure {
-            Measure::Bars(_) | Measure::Overcooked => wins(values, "RERL", &LSTMS, |r, o| r > o),
-            Measure::DataEfficiency => wins(values, "RERL 1x", &["LSTM-LM 2x", "LSTM-CLS 2x"], |r, o| r >= o),
+            Measure::Bars(_) | Measure::Overcooked => {
+                wins(values, RERL, &of_models(&ModelKind::LSTMS), |r, o| r > o)
+            }
+            Measure::DataEfficiency => wins(values, DATA_EFFICIENCY[0], &DATA_EFFICIENCY[1..], |r, o| r >= o),
             Measure::Interactive(_) => {
                 let groups: BTreeSet<&String> = values.keys().map(|(g, _)| g).collect();
                 let (mut won, mut of) = (0, 0);
                 for g in groups {
-                    let get = |m: &str| values.get(&(g.clone(), m.to_string())).map(|v| summarise(v));
-                    let (Some(first), Some(last)) = (get("RERL first round"), get("RERL last round")) else {
+                    let get = |c: Column| values.get(&(g.clone(), c)).map(|v| summarise(v));
+                    let (Some(first), Some(last)) = (get(Column::FirstRound), get(Column::LastRound)) else {
                         continue;
                     };
                     if !(first.mean.is_finite() && last.mean.is_finite()) {
@@ -263,26 +290,30 @@ impl Claim {
                 (won, of)
             }
             Measure::Bandit => {
-                let rivals: BTreeSet<&String> = values
-                    .keys()
-                    .map(|(_, m)| m)
-                    .filter(|m| m.as_str() != "RERL")
-                    .collect();
-                let rivals: Vec<&str> = rivals.into_iter().map(String::as_str).collect();
-                wins(values, "RERL", &rivals, |r, o| r < o)
+                let rivals: BTreeSet<Column> =
+                    values.keys().map(|(_, c)| *c).filter(|c| *c != RERL).collect();
+                let rivals: Vec<Column> = rivals.into_iter().collect();
+                wins(values, RERL, &rivals, |r, o| r < o)
             }
         }
     }
 }
 
-/// APs by (group, model): group = (task, 2N) for the grid figures, (count) for figure 5.
-type Aps = BTreeMap<(String, String), Vec<f64>>;
+/// Figure 3's claim: RERL with 1x data against both LSTMs with 2x.
+const DATA_EFFICIENCY: [Column; 3] = [
+    Column::Data(ModelKind::Rerl, 1),
+    Column::Data(ModelKind::LstmLm, 2),
+    Column::Data(ModelKind::LstmCls, 2),
+];
+
+/// APs by (group, column): group = (task, 2N) for the grid figures, (count) for figure 5.
+type Aps = BTreeMap<(String, Column), Vec<f64>>;
 
 /// The values a claim compares, from `records` (already the current cells of their spec), by
 /// (group, column).
 fn values(records: &[crate::store::Record], measure: Measure, metric: Metric) -> Result<Aps> {
     let mut out = Aps::new();
-    let name = |m: &crate::ModelSpec| m.name().to_string();
+    let column = |m: &crate::ModelSpec| Column::Model(m.kind());
     for r in records {
         match (&r.params, measure) {
             (CellSpec::Bars(c), Measure::Bars(w)) if c.world == w => {
@@ -292,7 +323,7 @@ fn values(records: &[crate::store::Record], measure: Measure, metric: Metric) ->
                     Metric::RocAuc => &m.roc_auc,
                     Metric::Trapezoid => &m.trapezoid,
                 };
-                out.entry((format!("{} 2N={}", c.task, 2 * c.n), name(&c.model)))
+                out.entry((format!("{} 2N={}", c.task, 2 * c.n), column(&c.model)))
                     .or_default()
                     .extend(area);
             }
@@ -303,36 +334,34 @@ fn values(records: &[crate::store::Record], measure: Measure, metric: Metric) ->
                     Metric::RocAuc => m.roc_auc.unwrap_or(f64::NAN),
                     Metric::Trapezoid => m.trapezoid,
                 };
-                out.entry((format!("{:>4} demonstrations", c.count), name(&c.model)))
+                out.entry((format!("{:>4} demonstrations", c.count), column(&c.model)))
                     .or_default()
                     .push(area);
             }
             (CellSpec::DataEfficiency(c), Measure::DataEfficiency) => {
                 let m: BarsMetrics = r.metrics_as()?;
                 let k = c.k.unwrap_or(1);
-                out.entry((c.task.clone(), format!("{} {k}x", name(&c.model))))
+                out.entry((c.task.clone(), Column::Data(c.model.kind(), k)))
                     .or_default()
                     .extend(&m.ap);
             }
             (CellSpec::Interactive(c), Measure::Interactive(w))
-                if c.cell.world == w && name(&c.cell.model) == "RERL" =>
+                if c.cell.world == w && c.cell.model.kind() == ModelKind::Rerl =>
             {
                 let m: crate::protocol::grid::InteractiveMetrics = r.metrics_as()?;
                 if let (Some(&first), Some(&last)) = (m.ap.first(), m.ap.last()) {
                     let task = c.cell.task.clone();
-                    out.entry((task.clone(), "RERL first round".into()))
+                    out.entry((task.clone(), Column::FirstRound))
                         .or_default()
                         .push(first);
-                    out.entry((task, "RERL last round".into()))
-                        .or_default()
-                        .push(last);
+                    out.entry((task, Column::LastRound)).or_default().push(last);
                 }
             }
             (CellSpec::Bandit(c), Measure::Bandit) => {
                 let m: crate::protocol::bandit::BanditMetrics = r.metrics_as()?;
                 let tail = &m.regret[m.regret.len().saturating_sub(m.window.max(1))..];
                 if !tail.is_empty() {
-                    out.entry((format!("k = {}", c.k), name(&c.model)))
+                    out.entry((format!("k = {}", c.k), column(&c.model)))
                         .or_default()
                         .push(tail.iter().sum::<f64>() / tail.len() as f64);
                 }
@@ -347,11 +376,11 @@ fn values(records: &[crate::store::Record], measure: Measure, metric: Metric) ->
 /// it has.
 fn merged(paper: &Aps, variant: &Aps) -> Aps {
     let groups: BTreeSet<&String> = variant.keys().map(|(g, _)| g).collect();
-    let models: BTreeSet<&String> = variant.keys().map(|(_, m)| m).collect();
+    let models: BTreeSet<&Column> = variant.keys().map(|(_, m)| m).collect();
     let mut out = variant.clone();
     for ((g, m), v) in paper {
         if groups.contains(g) && !models.contains(m) {
-            out.insert((g.clone(), m.clone()), v.clone());
+            out.insert((g.clone(), *m), v.clone());
         }
     }
     out
@@ -377,21 +406,21 @@ struct Row {
     cells: Vec<String>,
 }
 
-fn mean(aps: &Aps, group: &str, model: &str) -> Option<f64> {
-    let ci = summarise(aps.get(&(group.to_string(), model.to_string()))?);
+fn mean(aps: &Aps, group: &str, column: Column) -> Option<f64> {
+    let ci = summarise(aps.get(&(group.to_string(), column))?);
     ci.mean.is_finite().then_some(ci.mean)
 }
 
 /// Groups where `us` beats (`better`) every column of `rivals`, and how many groups have them
 /// all.
-fn wins(aps: &Aps, us: &str, rivals: &[&str], better: impl Fn(f64, f64) -> bool) -> (usize, usize) {
+fn wins(aps: &Aps, us: Column, rivals: &[Column], better: impl Fn(f64, f64) -> bool) -> (usize, usize) {
     let groups: BTreeSet<&String> = aps.keys().map(|(g, _)| g).collect();
     let (mut won, mut of) = (0, 0);
     for g in groups {
         let Some(ours) = mean(aps, g, us) else {
             continue;
         };
-        let others: Vec<f64> = rivals.iter().filter_map(|m| mean(aps, g, m)).collect();
+        let others: Vec<f64> = rivals.iter().filter_map(|&m| mean(aps, g, m)).collect();
         if rivals.is_empty() || others.len() < rivals.len() {
             continue;
         }
@@ -403,10 +432,10 @@ fn wins(aps: &Aps, us: &str, rivals: &[&str], better: impl Fn(f64, f64) -> bool)
 
 /// `mean ± half-width (n N)`, with the values that are not defined (a test environment without
 /// a positive has no AP) counted: `(n N; U undefined)`.
-fn pooled(aps: &Aps, model: &str) -> String {
+fn pooled(aps: &Aps, column: Column) -> String {
     let all: Vec<f64> = aps
         .iter()
-        .filter(|((_, m), _)| m == model)
+        .filter(|((_, m), _)| *m == column)
         .flat_map(|(_, v)| v.iter().copied())
         .collect();
     let ci = summarise(&all);
@@ -438,11 +467,11 @@ fn row(claim: &Claim, reading: &str, by: Option<&ByMetric>) -> Row {
     } else {
         [claim.verdict(won, of), Verdict::NotRun, Verdict::NotRun]
     };
-    let mut cells: Vec<String> = claim.columns().iter().map(|m| pooled(aps, m)).collect();
+    let mut cells: Vec<String> = claim.columns().iter().map(|&m| pooled(aps, m)).collect();
     cells.push(format!("{won}/{of}"));
     cells.push(match claim.measure {
         Measure::Bars(_) | Measure::Overcooked => {
-            let (auto_won, auto_of) = wins(aps, "RERL", &AUTOMATA, |r, o| r > o);
+            let (auto_won, auto_of) = wins(aps, RERL, &of_models(&ModelKind::AUTOMATA), |r, o| r > o);
             if auto_of == 0 {
                 "–".into()
             } else {
@@ -474,38 +503,27 @@ fn records_of(spec: &Spec, root: &Path) -> Result<Option<Vec<crate::store::Recor
 }
 
 /// How the records of a folder were made: cells, seconds of every run into it, and the
-/// revisions (short, `+dirty` for a checkout with changes) of the runs that ran cells.
-fn provenance(dir: &Path) -> Option<(usize, f64, String)> {
-    use serde_json::Value;
-    let path = dir.join(crate::manifest::manifest_file_name(None));
-    let text = std::fs::read_to_string(path).ok()?;
-    // Read loosely: manifests of earlier shapes (before spec files) lack some fields.
-    let mut last: Value = serde_json::from_str(&text).ok()?;
-    let cells = last.get("cells_total").and_then(Value::as_u64).unwrap_or(0) as usize;
-    let earlier = match last.get_mut("previous_runs").map(Value::take) {
-        Some(Value::Array(runs)) => runs,
-        _ => Vec::new(),
+/// revisions (short, `+dirty` for a checkout with changes) of the runs that ran cells; `None`
+/// without a manifest.
+fn provenance(dir: &Path) -> Result<Option<(usize, f64, String)>> {
+    let Some(history) = History::read(&dir.join(crate::manifest::manifest_file_name(None)))? else {
+        return Ok(None);
     };
     let mut seconds = 0.0;
     let mut revisions: Vec<String> = Vec::new();
-    for run in earlier.iter().chain([&last]) {
-        seconds += run.get("wall_seconds").and_then(Value::as_f64).unwrap_or(0.0);
-        let ran = run.get("cells_run").and_then(Value::as_u64).unwrap_or(0);
-        let revision = run
-            .get("git_revision")
-            .and_then(Value::as_str)
-            .unwrap_or("unknown");
-        let dirty = run.get("git_dirty").and_then(Value::as_bool).unwrap_or(false);
+    for run in history.runs() {
+        seconds += run.wall_seconds;
+        let revision = &run.git_revision;
         let short = format!(
             "{}{}",
             &revision[..revision.len().min(7)],
-            if dirty { "+dirty" } else { "" }
+            if run.git_dirty { "+dirty" } else { "" }
         );
-        if ran > 0 && !revisions.contains(&short) {
+        if run.cells_run > 0 && !revisions.contains(&short) {
             revisions.push(short);
         }
     }
-    Some((cells, seconds, revisions.join(", ")))
+    Ok(Some((history.last.cells_total, seconds, revisions.join(", "))))
 }
 
 /// How the fits of a records folder ended (records without a fit, or unreadable, count as none).
@@ -523,82 +541,83 @@ fn fit_counts(dir: &Path) -> crate::registry::FitTally {
     tally
 }
 
-/// Writes `report.with_extension("md")` and the summary figure `sensitivity/summary.{png,svg}`
-/// beside it from the records under `records_root`; returns the paths written.
-pub fn report(list: &VariantList, records_root: &Path, report: &Path) -> Result<Vec<PathBuf>> {
+/// The report's opening paragraph.
+const INTRODUCTION: &str = "# Sensitivity: which readings of the paper reproduce which of its claims\n\n\
+     Generated by `cargo xtask plot sensitivity` from the records (`cargo xtask reproduce \
+     sensitivity` runs the variants of `experiments/sensitivity.toml`). Each reading differs \
+     from the paper spec of its figure in one choice; a variant that runs only RERL takes \
+     the other models from the paper records of the same cells. Numbers: mean AP ± 95% \
+     interval half-width (n = runs x test environments pooled over the claim's tasks and \
+     N; \"undefined\": test environments without a positive, which have no AP, counted and \
+     left out of the mean); \"counts for RERL\" counts the groups where RERL's mean AP is \
+     above both LSTMs'; \"RERL vs DFA learners\" the same against RPNI and EDSM; \"by ROC-AUC \
+     / trapezoid\" the verdict when the same rule is applied to the ROC-AUC or the \
+     trapezoidal PR-AUC the records keep beside AP. The verdict column is by AP, the \
+     paper's measure.\n";
+
+/// Every conclusion of `list` is about a claim the report has.
+fn check_conclusions(list: &VariantList) -> Result<()> {
     for (i, c) in list.conclusions.iter().enumerate() {
         if !CLAIMS.iter().any(|k| k.title() == c.claim) {
-            return Err(crate::ExperimentError::Spec {
-                file: list.path.clone(),
-                key: Some(format!("conclusions[{i}].claim")),
-                message: format!(
-                    "no claim is called {:?} (claims: {})",
-                    c.claim,
-                    CLAIMS.iter().map(Claim::title).collect::<Vec<_>>().join(", ")
+            return Err(crate::ExperimentError::spec(
+                &list.path,
+                Invalid::at(
+                    format!("conclusions[{i}].claim"),
+                    SpecProblem::NoSuchClaim {
+                        claim: c.claim.clone(),
+                        known: CLAIMS.iter().map(Claim::title).collect::<Vec<_>>().join(", "),
+                    },
                 ),
-            });
+            ));
         }
     }
-    let specs: Vec<SpecFile> = list
-        .specs()
-        .iter()
-        .map(|p| SpecFile::read(p))
-        .collect::<Result<_>>()?;
-    let mut text = String::from(
-        "# Sensitivity: which readings of the paper reproduce which of its claims\n\n\
-         Generated by `cargo xtask plot sensitivity` from the records (`cargo xtask reproduce \
-         sensitivity` runs the variants of `experiments/sensitivity.toml`). Each reading differs \
-         from the paper spec of its figure in one choice; a variant that runs only RERL takes \
-         the other models from the paper records of the same cells. Numbers: mean AP ± 95% \
-         interval half-width (n = runs x test environments pooled over the claim's tasks and \
-         N; \"undefined\": test environments without a positive, which have no AP, counted and \
-         left out of the mean); \"counts for RERL\" counts the groups where RERL's mean AP is \
-         above both LSTMs'; \"RERL vs DFA learners\" the same against RPNI and EDSM; \"by ROC-AUC \
-         / trapezoid\" the verdict when the same rule is applied to the ROC-AUC or the \
-         trapezoidal PR-AUC the records keep beside AP. The verdict column is by AP, the \
-         paper's measure.\n",
-    );
-    let mut grid: Vec<Vec<Verdict>> = Vec::new();
-    let mut columns: Vec<String> = vec![
-        "paper".into(),
-        "paper (ROC-AUC)".into(),
-        "paper (trapezoid)".into(),
-    ];
-    for s in &specs {
-        if !columns.contains(&s.spec.name) {
-            columns.push(s.spec.name.clone());
+    Ok(())
+}
+
+/// What the report is made from: the variant list, its specs, the records' root, and the
+/// records folders measured so far (for the runs table).
+struct Sweep<'a> {
+    list: &'a VariantList,
+    specs: Vec<SpecFile>,
+    records_root: &'a Path,
+    /// The readings' columns of the summary figure: the paper's three, then each variant's.
+    columns: Vec<String>,
+    provenance: Vec<(String, PathBuf)>,
+}
+
+impl Sweep<'_> {
+    fn note_folder(&mut self, name: String, dir: PathBuf) {
+        if !self.provenance.iter().any(|(_, d)| *d == dir) {
+            self.provenance.push((name, dir));
         }
     }
-    let mut provenance_rows: Vec<(String, PathBuf)> = Vec::new();
-    for claim in &CLAIMS {
-        let paper_path = list
+
+    /// A claim's section of the report, and its verdicts by reading (the summary's row).
+    fn claim_section(&mut self, claim: &Claim) -> Result<(String, Vec<Verdict>)> {
+        let paper_path = self
+            .list
             .path
             .parent()
             .unwrap_or_else(|| Path::new(""))
             .join(claim.figure)
             .join("paper.toml");
         let paper = SpecFile::read(&paper_path)?;
-        let paper_dir = paper.spec.records_dir(records_root);
-        if !provenance_rows.iter().any(|(_, d)| *d == paper_dir) {
-            provenance_rows.push((format!("{}/paper", claim.figure), paper_dir));
-        }
-        let paper_by = records_of(&paper.spec, records_root)?
+        self.note_folder(
+            format!("{}/paper", claim.figure),
+            paper.spec.records_dir(self.records_root),
+        );
+        let paper_by = records_of(&paper.spec, self.records_root)?
             .map(|r| measured(&r, claim.measure))
             .transpose()?;
-        let mut table = Table::new(["reading".to_string()].into_iter().chain(claim.columns()).chain([
-            "counts for RERL".into(),
-            "RERL vs DFA learners".into(),
-            "by ROC-AUC / trapezoid".into(),
-            "verdict".into(),
-        ]));
-        let mut verdicts = vec![Verdict::NotRun; columns.len()];
+        let mut verdicts = vec![Verdict::NotRun; self.columns.len()];
         let mut rows = vec![row(claim, "paper (our reading)", paper_by.as_ref())];
         verdicts[..3].copy_from_slice(&rows[0].verdicts);
-        for (s, path) in specs.iter().zip(list.specs()) {
+        let specs = std::mem::take(&mut self.specs);
+        for (s, path) in specs.iter().zip(self.list.specs()) {
             if s.spec.figure != claim.figure {
                 continue;
             }
-            let variant = records_of(&s.spec, records_root)?
+            let variant = records_of(&s.spec, self.records_root)?
                 .map(|r| measured(&r, claim.measure))
                 .transpose()?;
             // A variant of other tasks only does not bear on this claim.
@@ -617,110 +636,167 @@ pub fn report(list: &VariantList, records_root: &Path, report: &Path) -> Result<
                 .and_then(|x| x.to_str())
                 .unwrap_or("?")
                 .to_string();
-            let dir = s.spec.records_dir(records_root);
-            if !provenance_rows.iter().any(|(_, d)| *d == dir) {
-                provenance_rows.push((format!("{}/{name}", claim.figure), dir));
-            }
+            self.note_folder(
+                format!("{}/{name}", claim.figure),
+                s.spec.records_dir(self.records_root),
+            );
             let r = row(claim, &name, by.as_ref());
-            if let Some(i) = columns.iter().position(|c| *c == name) {
+            if let Some(i) = self.columns.iter().position(|c| *c == name) {
                 verdicts[i] = r.verdicts[0];
             }
             rows.push(r);
         }
-        for r in &rows {
-            table.row(
-                [r.reading.clone()]
-                    .into_iter()
-                    .chain(r.cells.iter().cloned())
-                    .chain([r.verdicts[0].word().to_string()]),
-            );
-        }
-        let run: Vec<Verdict> = rows
-            .iter()
-            .map(|r| r.verdicts[0])
-            .filter(|v| *v != Verdict::NotRun)
-            .collect();
-        let pending = rows.len() - run.len();
-        let conclusion = if rows.len() == 1 && run.len() == 1 {
-            format!(
-                "**Not varied**: measured under our reading of the paper only ({}); the sweep has \
-                 no variant of this figure.",
-                run[0].word()
-            )
-        } else if run.len() < rows.len() {
-            format!(
-                "**Pending**: {pending} of {} readings have no records yet; no conclusion is drawn.",
-                rows.len()
-            )
-        } else if run.iter().all(|v| *v == Verdict::Holds) {
-            "**Robust**: the claim holds under every reading measured.".to_string()
-        } else if run.contains(&Verdict::Holds) {
-            "**Fragile**: the claim holds only under the readings marked holds.".to_string()
-        } else {
-            "**Not reproduced**: the claim holds under none of the readings measured.".to_string()
-        };
-        let written: String = list
-            .conclusions
-            .iter()
-            .filter(|c| c.claim == claim.title())
-            .map(|c| format!("\n{}\n", c.text.trim()))
-            .collect();
-        text.push_str(&format!(
-            "\n## {}\n\n> {}\n\nRule: {}\n\n{}\n{conclusion}\n{written}",
+        self.specs = specs;
+        let text = format!(
+            "\n## {}\n\n> {}\n\nRule: {}\n\n{}\n{}\n{}",
             claim.title(),
             claim.quote,
             claim.rule(),
-            table.to_markdown()
-        ));
-        grid.push(verdicts);
+            claim_table(claim, &rows).to_markdown(),
+            conclusion(&rows),
+            self.list
+                .conclusions
+                .iter()
+                .filter(|c| c.claim == claim.title())
+                .map(|c| format!("\n{}\n", c.text.trim()))
+                .collect::<String>()
+        );
+        Ok((text, verdicts))
     }
-    let mut runs = Table::new([
-        "records",
-        "cells",
-        "seconds (every run)",
-        "revision",
-        "fits partial / limit / failed",
-    ]);
-    for (name, dir) in &provenance_rows {
-        let t = fit_counts(dir);
-        let fits = format!("{} / {} / {}", t.partial, t.limit, t.failed);
-        match provenance(dir) {
-            Some((cells, seconds, revisions)) => runs.row([
-                name.clone(),
-                cells.to_string(),
-                format!("{seconds:.0}"),
-                revisions,
-                fits,
+
+    /// The runs section: where each row's records came from.
+    fn runs_section(&self) -> Result<String> {
+        let mut runs = Table::new([
+            "records",
+            "cells",
+            "seconds (every run)",
+            "revision",
+            "fits partial / limit / failed",
+        ]);
+        for (name, dir) in &self.provenance {
+            let t = fit_counts(dir);
+            let fits = format!("{} / {} / {}", t.partial, t.limit, t.failed);
+            match provenance(dir)? {
+                Some((cells, seconds, revisions)) => runs.row([
+                    name.clone(),
+                    cells.to_string(),
+                    format!("{seconds:.0}"),
+                    revisions,
+                    fits,
+                ]),
+                None => runs.row([name.clone(), "–".into(), "–".into(), "no manifest".into(), fits]),
+            }
+        }
+        Ok(format!(
+            "\n## Runs\n\nThe records each row above was measured from, from their `manifest.json` \
+             (seconds summed over every run into the folder, at `--jobs` as recorded there). Fits: \
+             *partial* = RERL's search ended on a limit after finding regexes (with noise \
+             tolerance the best found so far, not proven the cheapest; with K > 1 fewer than K), \
+             scored with those; *limit* = it ended on a limit with none; *failed* = an error; both \
+             of the last score every trajectory 0.\n\n{}",
+            runs.to_markdown()
+        ))
+    }
+}
+
+/// A claim's table: a row per reading.
+fn claim_table(claim: &Claim, rows: &[Row]) -> Table {
+    let mut table = Table::new(
+        ["reading".to_string()]
+            .into_iter()
+            .chain(claim.columns().iter().map(Column::to_string))
+            .chain([
+                "counts for RERL".into(),
+                "RERL vs DFA learners".into(),
+                "by ROC-AUC / trapezoid".into(),
+                "verdict".into(),
             ]),
-            None => runs.row([name.clone(), "–".into(), "–".into(), "no manifest".into(), fits]),
+    );
+    for r in rows {
+        table.row(
+            [r.reading.clone()]
+                .into_iter()
+                .chain(r.cells.iter().cloned())
+                .chain([r.verdicts[0].word().to_string()]),
+        );
+    }
+    table
+}
+
+/// What a claim's verdicts over the readings say.
+fn conclusion(rows: &[Row]) -> String {
+    let run: Vec<Verdict> = rows
+        .iter()
+        .map(|r| r.verdicts[0])
+        .filter(|v| *v != Verdict::NotRun)
+        .collect();
+    let pending = rows.len() - run.len();
+    if rows.len() == 1 && run.len() == 1 {
+        format!(
+            "**Not varied**: measured under our reading of the paper only ({}); the sweep has \
+             no variant of this figure.",
+            run[0].word()
+        )
+    } else if run.len() < rows.len() {
+        format!(
+            "**Pending**: {pending} of {} readings have no records yet; no conclusion is drawn.",
+            rows.len()
+        )
+    } else if run.iter().all(|v| *v == Verdict::Holds) {
+        "**Robust**: the claim holds under every reading measured.".to_string()
+    } else if run.contains(&Verdict::Holds) {
+        "**Fragile**: the claim holds only under the readings marked holds.".to_string()
+    } else {
+        "**Not reproduced**: the claim holds under none of the readings measured.".to_string()
+    }
+}
+
+/// Writes `report.with_extension("md")` and the summary figure `sensitivity/summary.{png,svg}`
+/// beside it from the records under `records_root`; returns the paths written.
+pub fn report(list: &VariantList, records_root: &Path, report: &Path) -> Result<Vec<PathBuf>> {
+    check_conclusions(list)?;
+    let specs: Vec<SpecFile> = list
+        .specs()
+        .iter()
+        .map(|p| SpecFile::read(p))
+        .collect::<Result<_>>()?;
+    let mut columns: Vec<String> = vec![
+        "paper".into(),
+        "paper (ROC-AUC)".into(),
+        "paper (trapezoid)".into(),
+    ];
+    for s in &specs {
+        if !columns.contains(&s.spec.name) {
+            columns.push(s.spec.name.clone());
         }
     }
-    text.push_str(&format!(
-        "\n## Runs\n\nThe records each row above was measured from, from their `manifest.json` \
-         (seconds summed over every run into the folder, at `--jobs` as recorded there). Fits: \
-         *partial* = RERL's search ended on a limit after finding regexes (with noise \
-         tolerance the best found so far, not proven the cheapest; with K > 1 fewer than K), \
-         scored with those; *limit* = it ended on a limit with none; *failed* = an error; both \
-         of the last score every trajectory 0.\n\n{}",
-        runs.to_markdown()
-    ));
+    let mut sweep = Sweep {
+        list,
+        specs,
+        records_root,
+        columns,
+        provenance: Vec::new(),
+    };
+    let mut text = String::from(INTRODUCTION);
+    let mut grid: Vec<Vec<u8>> = Vec::new();
+    for claim in &CLAIMS {
+        let (section, verdicts) = sweep.claim_section(claim)?;
+        text.push_str(&section);
+        grid.push(verdicts.iter().map(|v| *v as u8).collect());
+    }
+    text.push_str(&sweep.runs_section()?);
     let dir = report
         .parent()
         .unwrap_or_else(|| Path::new("."))
         .join("sensitivity");
     std::fs::create_dir_all(&dir).map_err(crate::ExperimentError::io(&dir))?;
-    let summary = dir.join("summary");
     let rows: Vec<String> = CLAIMS.iter().map(Claim::title).collect();
-    let cells: Vec<Vec<u8>> = grid
-        .iter()
-        .map(|r| r.iter().map(|v| *v as u8).collect())
-        .collect();
     let mut written = chart::verdict_grid(
-        &summary,
+        &dir.join("summary"),
         "Claims x readings (green holds, amber partly, red does not, grey not run or not affected)",
         &rows,
-        &columns,
-        &cells,
+        &sweep.columns,
+        &grid,
     )?;
     text.push_str("\n## Summary\n\n![claims x readings](sensitivity/summary.png)\n");
     let md = report.with_extension("md");
@@ -766,10 +842,10 @@ mod tests {
     #[test]
     fn undefined_values_are_counted_and_left_out() {
         let mut aps = Aps::new();
-        aps.insert(("c1 2N=6".into(), "RERL".into()), vec![0.5, f64::NAN, 0.7]);
-        aps.insert(("c2 2N=6".into(), "RERL".into()), vec![f64::NAN]);
-        assert_eq!(pooled(&aps, "RERL"), "0.600 ± 1.271 (n 2; 2 undefined)");
-        assert_eq!(pooled(&aps, "LSTM-LM"), "–");
+        aps.insert(("c1 2N=6".into(), RERL), vec![0.5, f64::NAN, 0.7]);
+        aps.insert(("c2 2N=6".into(), RERL), vec![f64::NAN]);
+        assert_eq!(pooled(&aps, RERL), "0.600 ± 1.271 (n 2; 2 undefined)");
+        assert_eq!(pooled(&aps, Column::Model(ModelKind::LstmLm)), "–");
     }
 
     #[test]
@@ -790,25 +866,27 @@ mod tests {
     #[test]
     fn wins_and_borrowed_models() {
         let mut paper = Aps::new();
-        let put = |aps: &mut Aps, g: &str, m: &str, v: f64| {
-            aps.insert((g.to_string(), m.to_string()), vec![v, v]);
+        let put = |aps: &mut Aps, g: &str, m: ModelKind, v: f64| {
+            aps.insert((g.to_string(), Column::Model(m)), vec![v, v]);
         };
         for (g, r, lm, cls) in [
             ("c1", 0.9, 0.1, 0.2),
             ("c2", 0.1, 0.5, 0.2),
             ("c3", 0.5, 0.4, 0.6),
         ] {
-            put(&mut paper, g, "RERL", r);
-            put(&mut paper, g, "LSTM-LM", lm);
-            put(&mut paper, g, "LSTM-CLS", cls);
+            put(&mut paper, g, ModelKind::Rerl, r);
+            put(&mut paper, g, ModelKind::LstmLm, lm);
+            put(&mut paper, g, ModelKind::LstmCls, cls);
         }
         assert_eq!(CLAIMS[0].wins(&paper), (1, 3));
         // A RERL-only variant on c2 and c3 borrows the LSTMs there.
         let mut variant = Aps::new();
-        put(&mut variant, "c2", "RERL", 0.9);
-        put(&mut variant, "c3", "RERL", 0.9);
+        put(&mut variant, "c2", ModelKind::Rerl, 0.9);
+        put(&mut variant, "c3", ModelKind::Rerl, 0.9);
         let both = merged(&paper, &variant);
         assert_eq!(CLAIMS[0].wins(&both), (2, 2));
-        assert!(!both.contains_key(&("c1".to_string(), "LSTM-LM".to_string())));
+        assert!(!both.contains_key(&("c1".to_string(), Column::Model(ModelKind::LstmLm))));
+        assert_eq!(Column::Data(ModelKind::Rerl, 1).to_string(), "RERL 1x");
+        assert_eq!(Column::LastRound.to_string(), "RERL last round");
     }
 }

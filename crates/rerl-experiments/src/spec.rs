@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::check::{Check, Invalid, SpecProblem};
 use crate::protocol::bandit::BanditSpec;
 use crate::protocol::grid::{BarsSpec, DataEfficiencySpec, InteractiveSpec};
 use crate::protocol::overcooked::OvercookedSpec;
@@ -19,58 +20,137 @@ use crate::{ExperimentError, Result};
 /// The default figure seed (any fixed number; recorded in every manifest).
 pub const DEFAULT_SEED: u64 = 20_210_000;
 
-fn default_seed() -> u64 {
-    DEFAULT_SEED
-}
-
 /// A parsed spec file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Spec {
     /// The figure ("fig2"): the first part of every cell key and of the records folder.
     pub figure: String,
     /// The spec's name ("paper", "smoke"): records go to `experiments/records/<figure>/<name>/`.
     pub name: String,
     /// The figure seed every cell seed derives from.
-    #[serde(default = "default_seed")]
     pub seed: u64,
     /// The figure's title (a default per protocol when absent).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub title: Option<String>,
     /// Where the table and plots go when no `--out` is given, relative to the repository root
     /// (default: the records folder).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub figures: Option<PathBuf>,
-    /// Figures 2 and 7: fit once on 2N demonstrations, AUC on test environments.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub bars: Option<BarsSpec>,
-    /// Figure 3: more demonstrations for the LSTMs.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub data_efficiency: Option<DataEfficiencySpec>,
-    /// Figure 4: the interactive setting.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub interactive: Option<InteractiveSpec>,
-    /// Figure 5: Overcooked.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub overcooked: Option<OvercookedSpec>,
-    /// Figure 6: the contextual bandit.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub bandit: Option<BanditSpec>,
+    /// The spec's one protocol table (serialised under its table's name).
+    #[serde(flatten)]
+    pub protocol: Protocol,
 }
 
-/// The one protocol of a spec.
-#[derive(Debug, Clone, Copy)]
-pub enum Protocol<'a> {
-    /// `[bars]`.
-    Bars(&'a BarsSpec),
-    /// `[data_efficiency]`.
-    DataEfficiency(&'a DataEfficiencySpec),
-    /// `[interactive]`.
-    Interactive(&'a InteractiveSpec),
-    /// `[overcooked]`.
-    Overcooked(&'a OvercookedSpec),
-    /// `[bandit]`.
-    Bandit(&'a BanditSpec),
+/// The protocol of a spec: which table it has, with its settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Protocol {
+    /// `[bars]`: figures 2 and 7, fit once on 2N demonstrations, AUC on test environments.
+    Bars(BarsSpec),
+    /// `[data_efficiency]`: figure 3, more demonstrations for the LSTMs.
+    DataEfficiency(DataEfficiencySpec),
+    /// `[interactive]`: figure 4, the interactive setting.
+    Interactive(InteractiveSpec),
+    /// `[overcooked]`: figure 5, Overcooked.
+    Overcooked(OvercookedSpec),
+    /// `[bandit]`: figure 6, the contextual bandit.
+    Bandit(BanditSpec),
+}
+
+impl Protocol {
+    /// The name of its table in a spec file.
+    pub fn table(&self) -> &'static str {
+        match self {
+            Protocol::Bars(_) => "bars",
+            Protocol::DataEfficiency(_) => "data_efficiency",
+            Protocol::Interactive(_) => "interactive",
+            Protocol::Overcooked(_) => "overcooked",
+            Protocol::Bandit(_) => "bandit",
+        }
+    }
+
+    fn validate(&self) -> Check {
+        match self {
+            Protocol::Bars(p) => p.validate(),
+            Protocol::DataEfficiency(p) => p.validate(),
+            Protocol::Interactive(p) => p.validate(),
+            Protocol::Overcooked(p) => p.validate(),
+            Protocol::Bandit(p) => p.validate(),
+        }
+        .map_err(|e| e.under(self.table()))
+    }
+}
+
+/// A spec file's tables as read, before the check that it has exactly one protocol. Read key
+/// by key (not through `#[serde(flatten)]`, which would buffer the protocol's table and lose
+/// the lines that toml's errors point at).
+struct Tables {
+    figure: String,
+    name: String,
+    seed: u64,
+    title: Option<String>,
+    figures: Option<PathBuf>,
+    protocols: Vec<Protocol>,
+}
+
+impl<'de> Deserialize<'de> for Tables {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> std::result::Result<Tables, D::Error> {
+        use serde::de::{Error, MapAccess, Visitor};
+
+        #[derive(Deserialize)]
+        #[serde(field_identifier, rename_all = "snake_case")]
+        enum Key {
+            Figure,
+            Name,
+            Seed,
+            Title,
+            Figures,
+            Bars,
+            DataEfficiency,
+            Interactive,
+            Overcooked,
+            Bandit,
+        }
+
+        struct TablesVisitor;
+
+        impl<'de> Visitor<'de> for TablesVisitor {
+            type Value = Tables;
+
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a protocol spec")
+            }
+
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> std::result::Result<Tables, A::Error> {
+                let (mut figure, mut name, mut seed, mut title, mut figures) = (None, None, None, None, None);
+                let mut protocols = Vec::new();
+                while let Some(key) = map.next_key::<Key>()? {
+                    match key {
+                        Key::Figure => figure = Some(map.next_value()?),
+                        Key::Name => name = Some(map.next_value()?),
+                        Key::Seed => seed = Some(map.next_value()?),
+                        Key::Title => title = Some(map.next_value()?),
+                        Key::Figures => figures = Some(map.next_value()?),
+                        Key::Bars => protocols.push(Protocol::Bars(map.next_value()?)),
+                        Key::DataEfficiency => protocols.push(Protocol::DataEfficiency(map.next_value()?)),
+                        Key::Interactive => protocols.push(Protocol::Interactive(map.next_value()?)),
+                        Key::Overcooked => protocols.push(Protocol::Overcooked(map.next_value()?)),
+                        Key::Bandit => protocols.push(Protocol::Bandit(map.next_value()?)),
+                    }
+                }
+                Ok(Tables {
+                    figure: figure.ok_or_else(|| A::Error::missing_field("figure"))?,
+                    name: name.ok_or_else(|| A::Error::missing_field("name"))?,
+                    seed: seed.unwrap_or(DEFAULT_SEED),
+                    title,
+                    figures,
+                    protocols,
+                })
+            }
+        }
+
+        deserializer.deserialize_map(TablesVisitor)
+    }
 }
 
 /// A spec as read from a file: the text, verbatim, and its parsed form.
@@ -139,78 +219,46 @@ fn error_key(message: &str, lines: &[&str], line_no: Option<usize>) -> Option<St
 impl Spec {
     /// Parses and validates spec `text`; errors name `file` and the key.
     pub fn parse(text: &str, file: &Path) -> Result<Spec> {
-        let spec: Spec = toml::from_str(text).map_err(|e| {
-            let line_no = e
+        let tables: Tables = toml::from_str(text).map_err(|source| {
+            let line = source
                 .span()
                 .map(|span| text[..span.start.min(text.len())].matches('\n').count());
             let lines: Vec<&str> = text.lines().collect();
-            let message = e.message().trim().to_string();
             ExperimentError::Spec {
                 file: file.to_path_buf(),
-                key: error_key(&message, &lines, line_no),
-                message: match line_no {
-                    Some(n) => format!("line {}: {message}", n + 1),
-                    None => message,
-                },
+                key: error_key(source.message().trim(), &lines, line),
+                problem: SpecProblem::Toml { line, source },
             }
         })?;
-        spec.validate().map_err(|(key, message)| ExperimentError::Spec {
-            file: file.to_path_buf(),
-            key: Some(key),
-            message,
-        })?;
+        let spec = Spec::from_tables(tables).map_err(|e| ExperimentError::spec(file, e))?;
+        spec.validate().map_err(|e| ExperimentError::spec(file, e))?;
         Ok(spec)
     }
 
-    fn validate(&self) -> Result<(), (String, String)> {
-        let count = [
-            self.bars.is_some(),
-            self.data_efficiency.is_some(),
-            self.interactive.is_some(),
-            self.overcooked.is_some(),
-            self.bandit.is_some(),
-        ]
-        .iter()
-        .filter(|&&b| b)
-        .count();
-        if count != 1 {
-            return Err((
-                "protocol".into(),
-                format!(
-                    "a spec has exactly one protocol table ([bars], [data_efficiency], \
-                     [interactive], [overcooked] or [bandit]); this one has {count}"
-                ),
+    fn from_tables(mut tables: Tables) -> std::result::Result<Spec, Invalid> {
+        if tables.protocols.len() != 1 {
+            return Err(Invalid::at(
+                "protocol",
+                SpecProblem::Protocols(tables.protocols.len()),
             ));
         }
-        for (key, value) in [("figure", &self.figure), ("name", &self.name)] {
-            if value.is_empty() || value.contains(['/', '\\']) || value.starts_with('.') {
-                return Err((key.into(), format!("{value:?} is not a folder name")));
-            }
-        }
-        match self.protocol() {
-            Protocol::Bars(p) => p.validate().map_err(|(k, m)| (format!("bars.{k}"), m)),
-            Protocol::DataEfficiency(p) => p.validate().map_err(|(k, m)| (format!("data_efficiency.{k}"), m)),
-            Protocol::Interactive(p) => p.validate().map_err(|(k, m)| (format!("interactive.{k}"), m)),
-            Protocol::Overcooked(p) => p.validate().map_err(|(k, m)| (format!("overcooked.{k}"), m)),
-            Protocol::Bandit(p) => p.validate().map_err(|(k, m)| (format!("bandit.{k}"), m)),
-        }
+        Ok(Spec {
+            figure: tables.figure,
+            name: tables.name,
+            seed: tables.seed,
+            title: tables.title,
+            figures: tables.figures,
+            protocol: tables.protocols.remove(0),
+        })
     }
 
-    /// The spec's protocol (exactly one, by validation).
-    pub fn protocol(&self) -> Protocol<'_> {
-        if let Some(p) = &self.bars {
-            Protocol::Bars(p)
-        } else if let Some(p) = &self.data_efficiency {
-            Protocol::DataEfficiency(p)
-        } else if let Some(p) = &self.interactive {
-            Protocol::Interactive(p)
-        } else if let Some(p) = &self.overcooked {
-            Protocol::Overcooked(p)
-        } else if let Some(p) = &self.bandit {
-            Protocol::Bandit(p)
-        } else {
-            unreachable!("validated: a spec has one protocol")
+    fn validate(&self) -> Check {
+        for (key, value) in [("figure", &self.figure), ("name", &self.name)] {
+            if value.is_empty() || value.contains(['/', '\\']) || value.starts_with('.') {
+                return Err(Invalid::at(key, SpecProblem::FolderName(value.clone())));
+            }
         }
+        self.protocol.validate()
     }
 
     /// The hash of the parsed spec (FNV-1a of its JSON form), as 16 hex digits.

@@ -18,6 +18,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
+use crate::check::{Invalid, SpecProblem};
 use crate::{ExperimentError, Result};
 
 /// One variant: its spec file and what it changes.
@@ -76,29 +77,33 @@ impl VariantList {
 
     /// Parses the text of the list file `path`.
     pub fn parse(text: &str, path: &Path) -> Result<VariantList> {
-        let spec_error = |key: Option<String>, message: String| ExperimentError::Spec {
+        let raw: Raw = toml::from_str(text).map_err(|source| ExperimentError::Spec {
             file: path.to_path_buf(),
-            key,
-            message,
-        };
-        let raw: Raw = toml::from_str(text).map_err(|e| spec_error(None, e.message().trim().to_string()))?;
+            key: None,
+            problem: SpecProblem::Toml { line: None, source },
+        })?;
         for (i, v) in raw.variants.iter().enumerate() {
             if raw.variants[..i].iter().any(|w| w.spec == v.spec) {
-                return Err(spec_error(
-                    Some("variants.spec".into()),
-                    format!("{} is listed twice", v.spec.display()),
+                return Err(ExperimentError::spec(
+                    path,
+                    Invalid::at(
+                        "variants.spec",
+                        SpecProblem::SpecListedTwice(v.spec.display().to_string()),
+                    ),
                 ));
             }
         }
         for (i, v) in raw.variants.iter().enumerate() {
             for c in &v.combines {
                 if !raw.variants.iter().any(|w| w.spec == *c && w.combines.is_empty()) {
-                    return Err(spec_error(
-                        Some(format!("variants[{i}].combines")),
-                        format!(
-                            "{} combines {}, which is not a single-choice variant of the list",
-                            v.spec.display(),
-                            c.display()
+                    return Err(ExperimentError::spec(
+                        path,
+                        Invalid::at(
+                            format!("variants[{i}].combines"),
+                            SpecProblem::NotCombinable {
+                                variant: v.spec.display().to_string(),
+                                combined: c.display().to_string(),
+                            },
                         ),
                     ));
                 }

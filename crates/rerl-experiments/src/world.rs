@@ -3,7 +3,7 @@
 
 use rerl_envs::{
     sample_demos_with, CollectionOptions, CraftingOptions, DemoOptions, GemRule, GridWorld, Resample, Task,
-    TrajectoryRule, DEFAULT_STATION_VISITS, OBJECTS,
+    TrajectoryRule, WorldKind, DEFAULT_STATION_VISITS, OBJECTS,
 };
 use rerl_lang::Alphabet;
 use rerl_reward::Labelled;
@@ -128,9 +128,9 @@ impl GridTask {
         self.task.id
     }
 
-    /// "crafting" or "collection".
-    pub fn world(&self) -> &'static str {
-        self.task.world.name()
+    /// The task's world.
+    pub fn world(&self) -> WorldKind {
+        self.task.world
     }
 
     /// The intent in the paper's notation.

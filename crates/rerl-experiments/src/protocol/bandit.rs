@@ -16,8 +16,8 @@ use serde::{Deserialize, Serialize};
 use crate::aggregate::{document, estimate, write_markdown, Table};
 use crate::cell::{Keyed, Measured};
 use crate::chart::{self, Layout, LinePanel, LineSeries};
-use crate::check::{non_empty, positive, valid_models, Check};
-use crate::registry::{Model, ModelInput, ModelSpec};
+use crate::check::{non_empty, positive, probability, valid_models, Check, Invalid, SpecProblem};
+use crate::registry::{Model, ModelInput, ModelKind, ModelSpec};
 use crate::seed::derive_seed;
 use crate::{ExperimentError, Result};
 
@@ -65,18 +65,19 @@ impl BanditSpec {
         non_empty("ks", &self.ks)?;
         for &k in &self.ks {
             if !(1..=ARMS.len()).contains(&k) {
-                return Err((
-                    "ks".into(),
-                    format!("{k} arms: between 1 and {} (Table 1)", ARMS.len()),
+                return Err(Invalid::at(
+                    "ks",
+                    SpecProblem::Arms {
+                        arms: k,
+                        max: ARMS.len(),
+                    },
                 ));
             }
         }
         positive("rounds_per_arm", self.rounds_per_arm)?;
         positive("runs", self.runs)?;
         positive("window", self.window)?;
-        if !(0.0..=1.0).contains(&self.epsilon) {
-            return Err(("epsilon".into(), "must lie in [0, 1]".into()));
-        }
+        probability("epsilon", self.epsilon)?;
         valid_models("models", &self.models)
     }
 
@@ -97,7 +98,7 @@ impl BanditSpec {
                         cell: BanditCell {
                             k,
                             run,
-                            model: model.resolve().unwrap_or_else(|_| model.clone()),
+                            model: model.resolve(),
                             rounds_per_arm: self.rounds_per_arm,
                             epsilon: self.epsilon,
                             window: self.window,
@@ -246,15 +247,15 @@ pub fn render(
     let mut epsilon = 0.1;
     let mut rounds_per_arm: BTreeMap<usize, usize> = BTreeMap::new();
     // (k, model) -> windowed regret of each run.
-    let mut curves: BTreeMap<(usize, String), Vec<Vec<f64>>> = BTreeMap::new();
-    let mut fits: BTreeMap<(usize, String), (usize, usize)> = BTreeMap::new();
+    let mut curves: BTreeMap<(usize, ModelKind), Vec<Vec<f64>>> = BTreeMap::new();
+    let mut fits: BTreeMap<(usize, ModelKind), (usize, usize)> = BTreeMap::new();
     for record in records {
         let m: BanditMetrics = record.metrics_as()?;
         window = m.window.max(1);
         let cell = record.cell;
         rounds_per_arm.insert(cell.k, cell.rounds_per_arm);
         epsilon = cell.epsilon;
-        let key = (cell.k, cell.model.name().to_string());
+        let key = (cell.k, cell.model.kind());
         curves
             .entry(key.clone())
             .or_default()
@@ -275,8 +276,8 @@ pub fn render(
     ]);
     for &k in &ks {
         let mut series = Vec::new();
-        for (colour, model) in spec.models.iter().map(ModelSpec::name).enumerate() {
-            let Some(runs) = curves.get(&(k, model.to_string())) else {
+        for (colour, model) in spec.models.iter().map(ModelSpec::kind).enumerate() {
+            let Some(runs) = curves.get(&(k, model)) else {
                 continue;
             };
             let per_window = mean_ci95_per_index(runs);
@@ -288,7 +289,7 @@ pub fn render(
             let overall: f64 =
                 runs.iter().flatten().sum::<f64>() / runs.iter().map(Vec::len).sum::<usize>().max(1) as f64;
             let windows: Vec<String> = per_window.iter().map(|ci| format!("{:.3}", ci.mean)).collect();
-            let (fit_count, failed) = fits[&(k, model.to_string())];
+            let (fit_count, failed) = fits[&(k, model)];
             table.row([
                 k.to_string(),
                 model.to_string(),

@@ -95,7 +95,7 @@ fn wrap<T>(cells: Vec<Keyed<T>>, variant: impl Fn(T) -> CellSpec) -> Vec<Cell> {
 /// The cells of `spec`, in a fixed order (shards slice by index).
 pub fn expand(spec: &Spec) -> Result<Vec<Cell>> {
     let (figure, seed) = (spec.figure.as_str(), spec.seed);
-    Ok(match spec.protocol() {
+    Ok(match &spec.protocol {
         Protocol::Bars(p) => wrap(p.expand(figure, seed)?, CellSpec::Bars),
         Protocol::DataEfficiency(p) => wrap(p.expand(figure, seed)?, CellSpec::DataEfficiency),
         Protocol::Interactive(p) => wrap(p.expand(figure, seed)?, CellSpec::Interactive),

@@ -117,12 +117,10 @@ pub struct HumanCell {
 fn load_windows(path: &Path, cell: &HumanCell) -> Result<Vec<Labelled>> {
     let layout = cell.layout.as_str();
     if !path.exists() {
-        return Err(ExperimentError::Data {
+        return Err(ExperimentError::MissingData {
             what: "fig5 human trials".into(),
-            detail: format!(
-                "{} is missing (run `cargo xtask data overcooked`)",
-                path.display()
-            ),
+            path: path.to_path_buf(),
+            how: "run `cargo xtask data overcooked`".into(),
         });
     }
     let trials = load_trials(path)?;
@@ -263,20 +261,22 @@ pub(super) fn summary(models: &[ModelSpec], records: &[Measured<'_, HumanCell>])
     let mut trap: BTreeMap<(String, usize), Vec<f64>> = BTreeMap::new();
     let mut fits = crate::registry::FitTally::default();
     let mut window = default_window();
+    let mut layout = String::new();
+    let mut events = (WindowEvents::Joint, false);
     let mut sizes = (0, 0, 0);
     let mut regexes: BTreeSet<String> = BTreeSet::new();
     for record in records {
         let m: HumanMetrics = record.metrics_as()?;
         let cell = record.cell;
         window = cell.window;
+        layout.clone_from(&cell.layout);
+        events = (cell.events, cell.counter_events);
         let key = (cell.model.name().to_string(), cell.count);
         ap.entry(key.clone()).or_default().push(m.ap);
         trap.entry(key).or_default().push(m.trapezoid);
         fits.add(&m.fit.status);
         sizes = (m.train_windows, m.test, m.test_positives);
-        if !m.fit.regex.is_empty() {
-            regexes.insert(m.fit.regex.clone());
-        }
+        regexes.extend(m.fit.regex);
     }
     let mut table = Table::new(["model", "demonstrations", "AP (test windows)", "trapezoid", "n"]);
     let mut series = Vec::new();
@@ -290,9 +290,14 @@ pub(super) fn summary(models: &[ModelSpec], records: &[Measured<'_, HumanCell>])
         ));
     }
     let regex_list: Vec<String> = regexes.iter().take(8).map(|r| format!("`{r}`")).collect();
+    let whose = match events.0 {
+        WindowEvents::Joint => "both chefs'",
+        WindowEvents::EachChef => "each chef's",
+    };
+    let counters = if events.1 { "kept" } else { "dropped" };
     let about = format!(
-        "Windows of {window} timesteps of the 2019 human trials in cramped_room (both chefs' \
-         events, counter events dropped; positive = the window holds a serve). Demonstrations \
+        "Windows of {window} timesteps of the 2019 human trials in {layout} ({whose} \
+         events, counter events {counters}; positive = the window holds a serve). Demonstrations \
          are drawn from the {} windows of the train split, half positive where possible; the \
          test set is all {} windows of the test split ({} positive). Same models, metric and \
          RERL noise tolerance as above. {} fit(s) failed and scored 0.{} Some RERL \

@@ -1,41 +1,35 @@
 //! Figure 5: Overcooked (section 3.2, appendix B.6). A trajectory is both chefs' interaction
-//! string over `O P D S`; it is positive when a soup is served within 50 timesteps.
+//! string over `O P D S`; it is positive when a soup is served within `steps` (50) timesteps.
 //!
-//! The paper's demonstrator is a behaviour-cloned policy of human play. Without the imported
-//! human data the noisy greedy pair stands in for it (its failures are the negatives, as the
-//! cloned policy's are), and the figure's title says so.
+//! The paper's demonstrator is a behaviour-cloned policy of human play ([`data`]). When it
+//! serves too rarely, or the spec asks for it, the noisy greedy pair stands in for it (its
+//! failures are the negatives, as the cloned policy's are), and the figure's title says so;
+//! human trials that are not imported are an error naming them.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-use rand::seq::{IndexedRandom, SliceRandom};
+use rand::seq::IndexedRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rerl_baselines::{ClonedPolicy, CloningConfig};
-use rerl_envs::overcooked::human::load_trials;
-use rerl_envs::overcooked::{
-    rollout, GreedyAgent, Layout, NoisyGreedyAgent, RandomAgent, Rollout, RolloutConfig,
-};
-use rerl_envs::{Overcooked, Policy};
 use rerl_reward::Labelled;
 use serde::{Deserialize, Serialize};
 
 use crate::aggregate::{document, format_ci, summarise, write_markdown, Table};
 use crate::cell::{nan, Keyed, Measured, RunContext};
 use crate::chart::{self, Layout as PlotLayout, LinePanel};
-use crate::check::{non_empty, positive, valid_models, Check};
-use crate::registry::{FitNote, ModelInput, ModelSpec};
+use crate::check::{non_empty, positive, valid_models, Check, Invalid, SpecProblem};
+use crate::registry::{FitNote, FitTally, ModelInput, ModelSpec};
 use crate::seed::derive_seed;
 use crate::seed::hash_of;
-use crate::{ExperimentError, Result};
+use crate::Result;
 
+pub mod data;
 pub mod human;
 
+use data::{default_episode_steps, default_ladder_steps, is_default_ladder_steps};
+pub use data::{DemonstratorNote, RolloutData};
 use human::HumanCell;
-
-/// cramped_room of the Overcooked-AI layouts (NOTES.md section 3), used when `RERL_DATA` does not
-/// point at the layout files.
-const CRAMPED_ROOM: [&str; 4] = ["XXPXX", "O  2O", "X1  X", "XDXSX"];
 
 fn default_trials() -> PathBuf {
     PathBuf::from("experiments/data/overcooked")
@@ -68,16 +62,8 @@ pub enum Demonstrator {
     GreedyLadder,
 }
 
-fn default_episode_steps() -> u32 {
-    400
-}
-
 fn is_default<T: Default + PartialEq>(value: &T) -> bool {
     *value == T::default()
-}
-
-fn is_default_episode(steps: &u32) -> bool {
-    *steps == default_episode_steps()
 }
 
 fn default_min_serve_rate() -> f64 {
@@ -98,8 +84,8 @@ pub struct OvercookedSpec {
     /// Random-pair rollouts (more negatives).
     pub random_rollouts: usize,
     /// Probability of a random action of the noisy greedy demonstrator (when it stands in for
-    /// the cloned policy): rollout i uses the i-th step (mod 10) of a ladder from the first to
-    /// the second value, a demonstrator of varying skill that sometimes fails.
+    /// the cloned policy): rollout i uses the i-th step (mod `ladder_steps`) of a ladder from the
+    /// first to the second value, a demonstrator of varying skill that sometimes fails.
     pub demonstrator_epsilon: [f64; 2],
     /// Out-of-distribution heuristic rollouts added to the test set (greedy chef paired with a
     /// chef of noise `heuristic_epsilon`).
@@ -113,8 +99,9 @@ pub struct OvercookedSpec {
     /// Epochs of behaviour cloning (when the human trials are imported).
     pub cloning_epochs: usize,
     /// Folder of the imported human trials (`cargo xtask data overcooked`), relative to the
-    /// repository root. The policy cloned from them is the demonstrator when they are there and
-    /// it serves in time often enough; else the noisy greedy pair stands in.
+    /// repository root. The policy cloned from them is the demonstrator when it serves in time
+    /// often enough; else the noisy greedy pair stands in. Without them a cell with
+    /// `demonstrator = "cloned"` is an error naming the missing file.
     #[serde(default = "default_trials")]
     pub trials: PathBuf,
     /// The smallest share of served-in-time rollouts for which the cloned policy is used.
@@ -130,49 +117,22 @@ pub struct OvercookedSpec {
     /// Who demonstrates (default: the cloned policy, see [`Demonstrator`]).
     #[serde(default)]
     pub demonstrator: Demonstrator,
+    /// The folder of Overcooked-AI `.layout` files, relative to the repository root (default:
+    /// none, the layout built in, cramped_room).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub layouts: Option<PathBuf>,
+    /// Steps of the epsilon ladders (default 10: rollout i takes step i mod 10).
+    #[serde(
+        default = "default_ladder_steps",
+        skip_serializing_if = "is_default_ladder_steps"
+    )]
+    pub ladder_steps: usize,
     /// The second experiment, on windows of the human trials themselves (absent: not run).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub human: Option<human::HumanSpec>,
     /// The models, in legend order (RERL with noise tolerance: human-like demonstrations
     /// contradict each other).
     pub models: Vec<ModelSpec>,
-}
-
-/// Everything the data set of figure 5 depends on (cells with the same data share it).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RolloutData {
-    /// The layout.
-    pub layout: String,
-    /// Timesteps per rollout.
-    pub steps: u32,
-    /// Demonstrator rollouts.
-    pub demonstrator_rollouts: usize,
-    /// Random-pair rollouts.
-    pub random_rollouts: usize,
-    /// The noisy greedy demonstrator's epsilon ladder.
-    pub demonstrator_epsilon: [f64; 2],
-    /// Heuristic rollouts.
-    pub heuristic_rollouts: usize,
-    /// The heuristic partner's epsilon ladder.
-    pub heuristic_epsilon: [f64; 2],
-    /// Epochs of behaviour cloning.
-    pub cloning_epochs: usize,
-    /// The human trials' folder.
-    pub trials: PathBuf,
-    /// The cloned policy's smallest serve rate.
-    pub min_serve_rate: f64,
-    /// Which string of a rollout is its trajectory (left out of cells at its default, so that
-    /// recorded cell hashes stay).
-    #[serde(default, skip_serializing_if = "is_default")]
-    pub trajectories: RolloutTrajectory,
-    /// Timesteps of a whole episode (only with [`RolloutTrajectory::Episode`]).
-    #[serde(default = "default_episode_steps", skip_serializing_if = "is_default_episode")]
-    pub episode_steps: u32,
-    /// Who demonstrates.
-    #[serde(default, skip_serializing_if = "is_default")]
-    pub demonstrator: Demonstrator,
-    /// The data set's seed.
-    pub seed: u64,
 }
 
 /// A figure-5 cell on rollouts: `count` demonstrations drawn from the training pool.
@@ -196,12 +156,18 @@ impl OvercookedSpec {
         positive("runs", self.runs)?;
         positive("steps", self.steps as usize)?;
         if self.trajectories == RolloutTrajectory::Episode && self.episode_steps < self.steps {
-            return Err((
-                "episode_steps".into(),
-                format!(
-                    "{} is shorter than the labelled window (steps = {})",
-                    self.episode_steps, self.steps
-                ),
+            return Err(Invalid::at(
+                "episode_steps",
+                SpecProblem::ShortEpisode {
+                    episode: self.episode_steps,
+                    steps: self.steps,
+                },
+            ));
+        }
+        if self.ladder_steps < 2 {
+            return Err(Invalid::at(
+                "ladder_steps",
+                SpecProblem::Ladder(self.ladder_steps),
             ));
         }
         if let Some(h) = &self.human {
@@ -230,6 +196,8 @@ impl OvercookedSpec {
                 default_episode_steps()
             },
             demonstrator: self.demonstrator,
+            layouts: self.layouts.clone(),
+            ladder_steps: self.ladder_steps,
             seed: derive_seed(figure_seed, &format!("{figure}/data")),
         };
         let mut cells = Vec::new();
@@ -244,7 +212,7 @@ impl OvercookedSpec {
                         cell: RolloutCell {
                             count,
                             run,
-                            model: model.resolve().unwrap_or_else(|_| model.clone()),
+                            model: model.resolve(),
                             demo_seed,
                             data: data.clone(),
                         },
@@ -273,7 +241,7 @@ impl OvercookedSpec {
                         cell: HumanCell {
                             count,
                             run,
-                            model: model.resolve().unwrap_or_else(|_| model.clone()),
+                            model: model.resolve(),
                             demo_seed,
                             layout: self.layout.clone(),
                             window: human.window,
@@ -287,212 +255,6 @@ impl OvercookedSpec {
         }
         cells
     }
-}
-
-fn layout(name: &str) -> Result<Layout> {
-    if let Some(dir) = std::env::var_os("RERL_DATA") {
-        let path = Path::new(&dir)
-            .join("overcooked/layouts")
-            .join(format!("{name}.layout"));
-        if path.exists() {
-            return Ok(Layout::load(&path)?);
-        }
-    }
-    if name != "cramped_room" {
-        return Err(ExperimentError::Data {
-            what: format!("layout {name}"),
-            detail: "only cramped_room is built in; set RERL_DATA to the folder with overcooked/layouts/"
-                .into(),
-        });
-    }
-    Ok(Layout::from_rows(name, &CRAMPED_ROOM)?)
-}
-
-/// Labelled rollouts of a policy pair, each with its own seed.
-fn rollouts(
-    env: &Overcooked,
-    make: &dyn Fn(usize) -> [Box<dyn Policy>; 2],
-    count: usize,
-    data: &RolloutData,
-    tag: &str,
-) -> Vec<Labelled> {
-    let config = match data.trajectories {
-        RolloutTrajectory::Window | RolloutTrajectory::ToFirstServe => RolloutConfig {
-            steps: data.steps,
-            ..RolloutConfig::default()
-        },
-        RolloutTrajectory::Episode => RolloutConfig {
-            steps: data.episode_steps,
-            label_horizon: data.steps,
-            ..RolloutConfig::default()
-        },
-    };
-    (0..count)
-        .map(|i| {
-            let [mut a, mut b] = make(i);
-            let out = rollout(
-                env,
-                [a.as_mut(), b.as_mut()],
-                &config,
-                derive_seed(data.seed, &format!("{tag}{i}")),
-            );
-            Labelled::new(trajectory_of(&out, data.trajectories), out.label)
-        })
-        .collect()
-}
-
-/// The trajectory string of a rollout under `rule`.
-fn trajectory_of(out: &Rollout, rule: RolloutTrajectory) -> String {
-    let mut string = out.string(false);
-    if rule == RolloutTrajectory::ToFirstServe && out.label {
-        if let Some(at) = string.find('S') {
-            string.truncate(at + 1);
-        }
-    }
-    string
-}
-
-/// The data set of figure 5: training pool, in-distribution test set, out-of-distribution set.
-struct DataSet {
-    train: Vec<Labelled>,
-    test: Vec<Labelled>,
-    heuristic: Vec<Labelled>,
-    demonstrator: String,
-}
-
-/// Step `i % 10` of a ladder of ten values from `range.0` to `range.1`.
-fn ladder(range: (f64, f64), i: usize) -> f64 {
-    range.0 + (range.1 - range.0) * (i % 10) as f64 / 9.0
-}
-
-/// The paper's demonstrator: a policy cloned from the human trials of the layout, when they are
-/// imported.
-fn cloned_policy(
-    config: &RolloutData,
-    context: &RunContext,
-    env: &Overcooked,
-    seed: u64,
-) -> Result<Option<ClonedPolicy>> {
-    let path = context.path(&config.trials).join("train_trials.jsonl");
-    if !path.exists() {
-        return Ok(None);
-    }
-    let trials = load_trials(&path)?;
-    let mut examples = Vec::new();
-    for trial in trials.iter().filter(|t| t.layout == config.layout) {
-        let transitions = trial.transitions(env)?;
-        examples.extend(rerl_baselines::demonstrations(env, &transitions));
-    }
-    if examples.is_empty() {
-        return Ok(None);
-    }
-    let policy = ClonedPolicy::fit(
-        &examples,
-        &CloningConfig {
-            seed,
-            epochs: config.cloning_epochs,
-            ..CloningConfig::default()
-        },
-    )?;
-    Ok(Some(policy))
-}
-
-fn data_set(config: &RolloutData, context: &RunContext) -> Result<DataSet> {
-    let seed = config.seed;
-    let env = Overcooked::new(layout(&config.layout)?);
-    let eps = (config.demonstrator_epsilon[0], config.demonstrator_epsilon[1]);
-    let cloned = match config.demonstrator {
-        Demonstrator::Cloned => cloned_policy(config, context, &env, derive_seed(seed, "cloning"))?,
-        Demonstrator::GreedyLadder => None,
-    };
-    let cloned_pool = cloned.as_ref().map(|policy| {
-        rollouts(
-            &env,
-            &|_| [Box::new(policy.clone()), Box::new(policy.clone())],
-            config.demonstrator_rollouts,
-            config,
-            "demonstrator",
-        )
-    });
-    let served = |pool: &[Labelled]| pool.iter().filter(|l| l.label).count();
-    // The cloned policy is the paper's demonstrator, but only if it succeeds often enough to
-    // give positives; otherwise the noisy greedy pair stands in, and the note says why.
-    let (mut pool, demonstrator) = match cloned_pool {
-        Some(pool) if served(&pool) as f64 >= config.min_serve_rate * pool.len() as f64 => {
-            let note = format!(
-                "behaviour-cloned policy of the human trials ({} of {} rollouts served within 50 \
-                 timesteps)",
-                served(&pool),
-                pool.len()
-            );
-            (pool, note)
-        }
-        other => {
-            let why = match &other {
-                Some(pool) => format!(
-                    "the policy cloned from the human trials served within 50 timesteps in only {} \
-                     of {} rollouts",
-                    served(pool),
-                    pool.len()
-                ),
-                None if config.demonstrator == Demonstrator::GreedyLadder => {
-                    "the spec asks for it (`demonstrator = \"greedy_ladder\"`)".into()
-                }
-                None => "the human trials are not imported (`cargo xtask data overcooked`)".into(),
-            };
-            let pool = rollouts(
-                &env,
-                &|i| {
-                    let e = ladder(eps, i);
-                    [
-                        Box::new(NoisyGreedyAgent::new(e)),
-                        Box::new(NoisyGreedyAgent::new(e)),
-                    ]
-                },
-                config.demonstrator_rollouts,
-                config,
-                "demonstrator",
-            );
-            let note = format!(
-                "noisy greedy pair (epsilon {} to {}; {} of {} rollouts served within 50 timesteps) \
-                 standing in for the cloned policy, because {why}",
-                eps.0,
-                eps.1,
-                served(&pool),
-                pool.len()
-            );
-            (pool, note)
-        }
-    };
-    pool.extend(rollouts(
-        &env,
-        &|_| [Box::new(RandomAgent), Box::new(RandomAgent)],
-        config.random_rollouts,
-        config,
-        "random",
-    ));
-    let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, "split"));
-    pool.shuffle(&mut rng);
-    let test = pool.split_off(pool.len() / 2);
-    let h = (config.heuristic_epsilon[0], config.heuristic_epsilon[1]);
-    let heuristic = rollouts(
-        &env,
-        &|i| {
-            [
-                Box::new(GreedyAgent),
-                Box::new(NoisyGreedyAgent::new(ladder(h, i))),
-            ]
-        },
-        config.heuristic_rollouts,
-        config,
-        "heuristic",
-    );
-    Ok(DataSet {
-        train: pool,
-        test,
-        heuristic,
-        demonstrator,
-    })
 }
 
 /// What a figure-5 cell records.
@@ -523,7 +285,7 @@ pub struct OvercookedMetrics {
     /// Positive test trajectories.
     pub test_positives: usize,
     /// Which policy produced the demonstrations.
-    pub demonstrator: String,
+    pub demonstrator: DemonstratorNote,
     /// The fit.
     pub fit: FitNote,
 }
@@ -533,7 +295,7 @@ impl RolloutCell {
     pub fn run(&self, seed: u64, context: &RunContext) -> Result<OvercookedMetrics> {
         // Built once (cloning and rollouts) and shared by every cell with the same data.
         let data = context.cached(&format!("overcooked/{}", hash_of(&self.data)), || {
-            data_set(&self.data, context)
+            data::data_set(&self.data, context)
         })?;
         let mut rng = ChaCha8Rng::seed_from_u64(self.demo_seed);
         let demos: Vec<Labelled> = data
@@ -573,6 +335,80 @@ impl RolloutCell {
     }
 }
 
+/// Figure 5's rollout records by (model, count), with what the figure's text says of them.
+#[derive(Default)]
+struct Rollouts {
+    ap: BTreeMap<(String, usize), Vec<f64>>,
+    trapezoid: BTreeMap<(String, usize), Vec<f64>>,
+    ap_in: BTreeMap<(String, usize), Vec<f64>>,
+    ap_ood: BTreeMap<(String, usize), Vec<f64>>,
+    fits: FitTally,
+    demonstrator: Option<DemonstratorNote>,
+    regexes: BTreeSet<String>,
+}
+
+impl Rollouts {
+    fn of(records: &[Measured<'_, RolloutCell>]) -> Result<Rollouts> {
+        let mut out = Rollouts::default();
+        for record in records {
+            let m: OvercookedMetrics = record.metrics_as()?;
+            let key = (record.cell.model.name().to_string(), record.cell.count);
+            out.ap.entry(key.clone()).or_default().push(m.ap);
+            out.trapezoid.entry(key.clone()).or_default().push(m.trapezoid);
+            out.ap_in
+                .entry(key.clone())
+                .or_default()
+                .push(m.ap_in_distribution);
+            out.ap_ood.entry(key).or_default().push(m.ap_heuristic);
+            out.fits.add(&m.fit.status);
+            out.regexes.extend(m.fit.regex);
+            out.demonstrator = Some(m.demonstrator);
+        }
+        Ok(out)
+    }
+
+    /// The results table and a curve per model, in legend order.
+    fn table_and_series(&self, spec: &OvercookedSpec) -> (Table, Vec<chart::LineSeries>) {
+        let mut table = Table::new([
+            "model",
+            "demonstrations",
+            "AP (all test)",
+            "trapezoid",
+            "AP in-distribution",
+            "AP heuristic (OOD)",
+            "n",
+        ]);
+        let mut series = Vec::new();
+        for (colour, model) in spec.models.iter().enumerate() {
+            series.extend(crate::aggregate::count_curve(
+                model.name(),
+                &self.ap,
+                colour,
+                &mut table,
+                |key| {
+                    [&self.trapezoid, &self.ap_in, &self.ap_ood]
+                        .map(|m| format_ci(&summarise(&m[key])))
+                        .to_vec()
+                },
+            ));
+        }
+        (table, series)
+    }
+}
+
+/// A panel of AP against the number of demonstrations.
+fn count_panel(title: String, series: Vec<chart::LineSeries>) -> LinePanel {
+    LinePanel {
+        title,
+        x_label: "demonstrations".into(),
+        y_label: "AUC (AP)".into(),
+        series,
+        y_range: Some((0.0, 1.05)),
+        clip: Some((0.0, 1.0)),
+        integer_x: true,
+    }
+}
+
 /// Table and plots of figure 5.
 pub fn render(
     spec: &OvercookedSpec,
@@ -581,86 +417,38 @@ pub fn render(
     human_records: &[Measured<'_, HumanCell>],
     base: &Path,
 ) -> Result<Vec<PathBuf>> {
-    type Key = (String, usize);
-    let mut ap: BTreeMap<Key, Vec<f64>> = BTreeMap::new();
-    let mut trap: BTreeMap<Key, Vec<f64>> = BTreeMap::new();
-    let mut ap_in: BTreeMap<Key, Vec<f64>> = BTreeMap::new();
-    let mut ap_ood: BTreeMap<Key, Vec<f64>> = BTreeMap::new();
-    let mut fits = crate::registry::FitTally::default();
-    let mut demonstrator = String::new();
-    let mut regexes: BTreeSet<String> = BTreeSet::new();
-    for record in records {
-        let m: OvercookedMetrics = record.metrics_as()?;
-        let cell = record.cell;
-        let key = (cell.model.name().to_string(), cell.count);
-        ap.entry(key.clone()).or_default().push(m.ap);
-        trap.entry(key.clone()).or_default().push(m.trapezoid);
-        ap_in.entry(key.clone()).or_default().push(m.ap_in_distribution);
-        ap_ood.entry(key).or_default().push(m.ap_heuristic);
-        fits.add(&m.fit.status);
-        demonstrator.clone_from(&m.demonstrator);
-        if !m.fit.regex.is_empty() {
-            regexes.insert(m.fit.regex.clone());
-        }
-    }
-    let mut table = Table::new([
-        "model",
-        "demonstrations",
-        "AP (all test)",
-        "trapezoid",
-        "AP in-distribution",
-        "AP heuristic (OOD)",
-        "n",
-    ]);
-    let mut series = Vec::new();
-    for (colour, model) in spec.models.iter().enumerate() {
-        series.extend(crate::aggregate::count_curve(
-            model.name(),
-            &ap,
-            colour,
-            &mut table,
-            |key| {
-                [&trap, &ap_in, &ap_ood]
-                    .map(|m| format_ci(&summarise(&m[key])))
-                    .to_vec()
-            },
-        ));
-    }
+    let rollouts = Rollouts::of(records)?;
+    let (table, series) = rollouts.table_and_series(spec);
     let legend: Vec<(String, usize, bool)> = spec
         .models
         .iter()
         .enumerate()
         .map(|(i, m)| (m.name().to_string(), i, false))
         .collect();
-    let title = if let Some(title) = title {
-        title.to_string()
-    } else if demonstrator.starts_with("behaviour-cloned") {
-        "Figure 5: Overcooked, demonstrations from the behaviour-cloned policy".to_string()
-    } else {
-        "Figure 5: Overcooked (noisy greedy demonstrator standing in for the cloned policy)".to_string()
+    let cloned = rollouts.demonstrator.as_ref().is_some_and(|d| d.cloned);
+    let title = match (title, cloned) {
+        (Some(title), _) => title,
+        (None, true) => "Figure 5: Overcooked, demonstrations from the behaviour-cloned policy",
+        (None, false) => "Figure 5: Overcooked (noisy greedy demonstrator standing in for the cloned policy)",
     };
-    let title = title.as_str();
-    let mut panels = vec![LinePanel {
-        title: "cramped_room rollouts, positive = soup served within 50 timesteps".into(),
-        x_label: "demonstrations".into(),
-        y_label: "AUC (AP)".into(),
+    let mut panels = vec![count_panel(
+        format!(
+            "{} rollouts, positive = soup served within {} timesteps",
+            spec.layout, spec.steps
+        ),
         series,
-        y_range: Some((0.0, 1.05)),
-        clip: Some((0.0, 1.0)),
-        integer_x: true,
-    }];
+    )];
     let human = human::summary(&spec.models, human_records)?;
     let mut sections = vec![("Results".to_string(), table.to_markdown())];
     if let Some(h) = &human {
-        panels.push(LinePanel {
-            title: "windows of the human trials (cramped_room, 50 timesteps)".into(),
-            x_label: "demonstrations".into(),
-            y_label: "AUC (AP)".into(),
-            series: h.series.clone(),
-            y_range: Some((0.0, 1.05)),
-            clip: Some((0.0, 1.0)),
-            integer_x: true,
-        });
+        let window = spec.human.as_ref().map_or(spec.steps, |h| h.window);
+        panels.push(count_panel(
+            format!(
+                "windows of the human trials ({}, {window} timesteps)",
+                spec.layout
+            ),
+            h.series.clone(),
+        ));
         sections.push((
             "Windows of the human trials".to_string(),
             format!("{}\n\n{}", h.about, h.table.to_markdown()),
@@ -676,110 +464,26 @@ pub fn render(
         },
         &panels,
     )?;
-    let regex_list: Vec<String> = regexes.iter().take(8).map(|r| format!("`{r}`")).collect();
+    let regex_list: Vec<String> = rollouts
+        .regexes
+        .iter()
+        .take(8)
+        .map(|r| format!("`{r}`"))
+        .collect();
     let about = format!(
-        "Demonstrator: {demonstrator}. Its served-in-time rollouts are positives, its \
+        "Demonstrator: {}. Its served-in-time rollouts are positives, its \
          failures negatives; a random pair adds negatives. The pool is split in halves, training \
          and test; the test set is augmented with rollouts of a heuristic pair (a greedy chef \
          with a noisier partner), out of distribution. AP = average precision (headline AUC), \
          mean ± 95% interval over n runs (different demonstration samples). RERL runs with noise \
          tolerance (cost + lambda x misclassified). {} fit(s) failed and scored 0.{} Some \
          RERL regexes: {}",
-        fits.unfitted(),
-        fits.partial_note(),
+        rollouts.demonstrator.as_ref().map_or("", |d| d.text.as_str()),
+        rollouts.fits.unfitted(),
+        rollouts.fits.partial_note(),
         regex_list.join(", ")
     );
     let md = document(title, &about, &sections);
     write_markdown(base, &md, &mut written)?;
     Ok(written)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn data(trajectories: RolloutTrajectory) -> RolloutData {
-        RolloutData {
-            layout: "cramped_room".into(),
-            steps: 50,
-            demonstrator_rollouts: 0,
-            random_rollouts: 0,
-            demonstrator_epsilon: [0.1, 0.7],
-            heuristic_rollouts: 0,
-            heuristic_epsilon: [0.0, 0.9],
-            cloning_epochs: 0,
-            trials: default_trials(),
-            min_serve_rate: default_min_serve_rate(),
-            trajectories,
-            episode_steps: if trajectories == RolloutTrajectory::Episode {
-                200
-            } else {
-                default_episode_steps()
-            },
-            demonstrator: Demonstrator::GreedyLadder,
-            seed: 7,
-        }
-    }
-
-    #[test]
-    fn trajectory_rules_cut_the_same_rollouts() {
-        let env = Overcooked::new(layout("cramped_room").unwrap());
-        let pool = |rule| {
-            rollouts(
-                &env,
-                &|i| {
-                    let e = ladder((0.0, 0.5), i);
-                    [
-                        Box::new(NoisyGreedyAgent::new(e)),
-                        Box::new(NoisyGreedyAgent::new(e)),
-                    ]
-                },
-                20,
-                &data(rule),
-                "demonstrator",
-            )
-        };
-        let window = pool(RolloutTrajectory::Window);
-        let cut = pool(RolloutTrajectory::ToFirstServe);
-        let episode = pool(RolloutTrajectory::Episode);
-        assert!(window.iter().any(|l| l.label) && window.iter().any(|l| !l.label));
-        let mut longer = 0;
-        for ((w, c), e) in window.iter().zip(&cut).zip(&episode) {
-            // Same seeds, same first 50 timesteps, same labels.
-            assert_eq!((w.label, c.label, e.label), (w.label, w.label, w.label));
-            assert!(
-                e.trajectory.starts_with(&w.trajectory),
-                "{} / {}",
-                w.trajectory,
-                e.trajectory
-            );
-            assert!(w.trajectory.starts_with(&c.trajectory));
-            if w.label {
-                assert!(
-                    c.trajectory.ends_with('S') && c.trajectory.matches('S').count() == 1,
-                    "{}",
-                    c.trajectory
-                );
-            } else {
-                assert_eq!(c.trajectory, w.trajectory);
-            }
-            longer += usize::from(e.trajectory.len() > w.trajectory.len());
-        }
-        assert!(longer > 0, "no episode went on past its window");
-    }
-
-    #[test]
-    fn defaults_stay_out_of_the_cell() {
-        let mut d = data(RolloutTrajectory::Window);
-        d.demonstrator = Demonstrator::Cloned;
-        let json = serde_json::to_value(d).unwrap();
-        assert!(json.get("trajectories").is_none() && json.get("episode_steps").is_none());
-        assert!(json.get("demonstrator").is_none());
-        let mut d = data(RolloutTrajectory::Episode);
-        d.demonstrator = Demonstrator::Cloned;
-        let json = serde_json::to_value(d).unwrap();
-        assert_eq!(json["trajectories"], "episode");
-        assert_eq!(json["episode_steps"], 200);
-        assert!(json.get("demonstrator").is_none());
-    }
 }
