@@ -838,11 +838,12 @@ mod tests {
                 ..LstmSpec::default()
             })
         );
-        assert!(ModelSpec::Rerl(RerlSpec {
+        let zero = [ModelSpec::Rerl(RerlSpec {
             k: 0,
             ..RerlSpec::default()
-        })
-        .resolve()
-        .is_err());
+        })];
+        let e = crate::check::valid_models("models", &zero).unwrap_err();
+        assert_eq!(e.key, "models[0]");
+        assert!(matches!(e.problem, crate::check::SpecProblem::NoRegexes));
     }
 }

@@ -40,7 +40,26 @@ mod tests {
         // recorded cell) fails here first.
         assert_eq!(fnv1a64(""), 0xcbf2_9ce4_8422_2325);
         assert_eq!(fnv1a64("a"), 0xaf63_dc4c_8601_ec8c);
-        assert_eq!(derive_seed(7, "x"), derive_seed(7, "x"));
+        // The derived seeds themselves, from this Python transcription of the three functions
+        // above (so that a change to `mix` or to how the figure seed enters fails too):
+        //   M = (1 << 64) - 1
+        //   def fnv(s):
+        //       h = 0xcbf29ce484222325
+        //       for b in s.encode(): h = ((h ^ b) * 0x100000001b3) & M
+        //       return h
+        //   def mix(z):
+        //       z = ((z ^ (z >> 30)) * 0xbf58476d1ce4e5b9) & M
+        //       z = ((z ^ (z >> 27)) * 0x94d049bb133111eb) & M
+        //       return z ^ (z >> 31)
+        //   def derive(seed, key): return mix(((seed + 0x9e3779b97f4a7c15) & M) ^ fnv(key))
+        assert_eq!(derive_seed(7, "x"), 0xde0f_3dfe_707e_c6bf);
+        assert_eq!(derive_seed(0, ""), 0xe9d3_2759_6b86_9820);
+        assert_eq!(derive_seed(20_210_000, "fig2/c1/train0"), 0xf772_b326_c723_d80c);
+        // The seed recorded for this key in experiments/records/fig6/paper/records.jsonl.
+        assert_eq!(
+            derive_seed(20_210_000, "fig6/k2/run0/Random"),
+            8_866_776_330_061_662_599
+        );
         assert_ne!(derive_seed(7, "x"), derive_seed(8, "x"));
         assert_ne!(derive_seed(7, "x"), derive_seed(7, "y"));
     }

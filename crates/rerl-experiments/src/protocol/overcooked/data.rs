@@ -434,6 +434,50 @@ mod tests {
     }
 
     #[test]
+    fn a_cloned_demonstrator_without_the_trials_is_an_error_naming_them() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut d = data(RolloutTrajectory::Window);
+        d.demonstrator = Demonstrator::Cloned;
+        match data_set(&d, &RunContext::new(dir.path())) {
+            Err(ExperimentError::MissingData { path, .. }) => {
+                assert_eq!(
+                    path,
+                    dir.path().join("experiments/data/overcooked/train_trials.jsonl")
+                );
+            }
+            Err(e) => panic!("{e}"),
+            Ok(_) => panic!("a data set without the human trials"),
+        }
+        // A layout that is not built in, without a folder to read it from, is refused too.
+        let d = RolloutData {
+            layout: "asymmetric_advantages".into(),
+            ..data(RolloutTrajectory::Window)
+        };
+        assert!(layout(&d, &RunContext::new(dir.path())).is_err());
+        let d = RolloutData {
+            layouts: Some("layouts".into()),
+            ..d
+        };
+        assert!(matches!(
+            layout(&d, &RunContext::new(dir.path())),
+            Err(ExperimentError::MissingData { .. })
+        ));
+    }
+
+    #[test]
+    fn demonstrator_notes_keep_the_record_shape() {
+        let note: DemonstratorNote =
+            serde_json::from_str(&format!("\"{CLONED} (1 of 2 rollouts)\"")).unwrap();
+        assert!(note.cloned);
+        assert_eq!(
+            serde_json::to_string(&note).unwrap(),
+            format!("\"{CLONED} (1 of 2 rollouts)\"")
+        );
+        let note: DemonstratorNote = serde_json::from_str("\"noisy greedy pair\"").unwrap();
+        assert!(!note.cloned);
+    }
+
+    #[test]
     fn defaults_stay_out_of_the_cell() {
         let mut d = data(RolloutTrajectory::Window);
         d.demonstrator = Demonstrator::Cloned;
