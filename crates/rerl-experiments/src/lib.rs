@@ -59,6 +59,7 @@ pub mod chart;
 pub mod check;
 mod error;
 pub mod figure;
+pub mod fit;
 pub mod manifest;
 pub mod migrate;
 pub mod protocol;
