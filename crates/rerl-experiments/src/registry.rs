@@ -144,7 +144,7 @@ impl Cost {
     fn spelt_out(&self) -> Cost {
         Cost {
             spelling: self.model.to_string(),
-            model: self.model.clone(),
+            model: self.model,
         }
     }
 }
@@ -386,7 +386,7 @@ impl ModelSpec {
         };
         Ok(match self {
             ModelSpec::Rerl(r) => Model::Rerl(Box::new(Rerl::new(RerlConfig {
-                cost: r.cost.model().clone(),
+                cost: *r.cost.model(),
                 k: r.k,
                 limits: Limits {
                     timeout: Some(Duration::from_secs(r.time_limit_s)),

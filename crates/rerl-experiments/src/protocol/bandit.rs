@@ -257,7 +257,7 @@ pub fn render(
         epsilon = cell.epsilon;
         let key = (cell.k, cell.model.kind());
         curves
-            .entry(key.clone())
+            .entry(key)
             .or_default()
             .push(windowed_average(&m.regret, window));
         let f = fits.entry(key).or_default();
