@@ -1,0 +1,565 @@
+//! The sensitivity report: the paper's claims under every reading of `experiments/sensitivity.toml`.
+//!
+//! Each claim is measured from the records of the paper spec and of every variant of its
+//! figure. A variant that runs only some models (say RERL with K = 3) borrows the other models'
+//! numbers from the paper records of the same cells (same keys, same seeds); a variant that runs
+//! only some tasks is judged on those. A verdict follows a rule stated once per claim from the
+//! claim's own words (see [`Claim::rule`]); the claims are about RERL against the LSTM
+//! baselines, and a line per claim adds RERL against the DFA learners where they ran.
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use rerl_envs::WorldKind;
+
+use crate::aggregate::{format_ci, summarise};
+use crate::protocol::grid::BarsMetrics;
+use crate::protocol::overcooked::OvercookedMetrics;
+use crate::protocol::CellSpec;
+use crate::registry::ModelKind;
+use crate::Result;
+
+mod report;
+
+pub use report::report;
+
+/// A column of a claim's table: a model's values, or what the claim derives from them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Column {
+    /// The model's values.
+    Model(ModelKind),
+    /// The model trained on K times the data (figure 3's `Kx`).
+    Data(ModelKind, usize),
+    /// RERL after the first round of figure 4.
+    FirstRound,
+    /// RERL after the last round of figure 4.
+    LastRound,
+}
+
+impl std::fmt::Display for Column {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Column::Model(m) => write!(f, "{m}"),
+            Column::Data(m, k) => write!(f, "{m} {k}x"),
+            Column::FirstRound => write!(f, "{} first round", ModelKind::Rerl),
+            Column::LastRound => write!(f, "{} last round", ModelKind::Rerl),
+        }
+    }
+}
+
+const RERL: Column = Column::Model(ModelKind::Rerl);
+
+/// The columns of `models`.
+fn of_models(models: &[ModelKind]) -> Vec<Column> {
+    models.iter().copied().map(Column::Model).collect()
+}
+
+/// How a claim fares under one reading.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// The claim holds, by its rule.
+    Holds,
+    /// It holds in part.
+    Partly,
+    /// It does not hold.
+    DoesNot,
+    /// The reading's records are not there yet.
+    NotRun,
+}
+
+impl Verdict {
+    /// The word in tables.
+    pub fn word(self) -> &'static str {
+        match self {
+            Verdict::Holds => "holds",
+            Verdict::Partly => "partly",
+            Verdict::DoesNot => "does not",
+            Verdict::NotRun => "not run",
+        }
+    }
+
+    /// `won` of `of` against the thresholds `holds` (more than) and `partly` (at least).
+    fn of_share(won: usize, of: usize, holds: f64, partly: f64) -> Verdict {
+        if of == 0 {
+            return Verdict::NotRun;
+        }
+        let share = won as f64 / of as f64;
+        if share > holds || (holds >= 1.0 && won == of) {
+            Verdict::Holds
+        } else if share >= partly {
+            Verdict::Partly
+        } else {
+            Verdict::DoesNot
+        }
+    }
+}
+
+/// What a claim compares, in its figure's records.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Measure {
+    /// Figures 2 and 7: per (task, 2N) of a world, RERL's mean AP above both LSTMs'.
+    Bars(WorldKind),
+    /// Figure 5: per demonstration count, RERL's mean AP above both LSTMs'.
+    Overcooked,
+    /// Figure 3: per task, RERL with 1x data at least both LSTMs with 2x.
+    DataEfficiency,
+    /// Figure 4: per task of a world, RERL's mean AP after the last round of queries above the
+    /// first round's by more than the first round's 95% half-width.
+    Interactive(WorldKind),
+    /// Figure 6: per number of arms, RERL's mean regret over the last window below every
+    /// baseline's.
+    Bandit,
+}
+
+/// Which area under a curve a table compares: the grid and Overcooked records keep all three, so
+/// a reading of the metric needs no rerun.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Metric {
+    /// Average precision (the paper's "AUC", the headline).
+    Ap,
+    /// ROC-AUC.
+    RocAuc,
+    /// The trapezoidal area under the precision-recall curve.
+    Trapezoid,
+}
+
+impl Metric {
+    /// Every metric, the headline first.
+    pub const ALL: [Metric; 3] = [Metric::Ap, Metric::RocAuc, Metric::Trapezoid];
+
+    /// Its name in tables.
+    pub fn label(self) -> &'static str {
+        match self {
+            Metric::Ap => "AP",
+            Metric::RocAuc => "ROC-AUC",
+            Metric::Trapezoid => "trapezoid",
+        }
+    }
+}
+
+/// A claim of the paper, measured on one figure.
+#[derive(Debug, Clone)]
+pub struct Claim {
+    /// The figure whose records measure it.
+    pub figure: &'static str,
+    /// What it compares.
+    pub measure: Measure,
+    /// The paper's words.
+    pub quote: &'static str,
+}
+
+/// The claims the sweep measures.
+pub const CLAIMS: [Claim; 7] = [
+    Claim {
+        figure: "fig2",
+        measure: Measure::Bars(WorldKind::Crafting),
+        quote: "RERL outperforms baseline models in most tasks. (Figure 2, crafting world)",
+    },
+    Claim {
+        figure: "fig2",
+        measure: Measure::Bars(WorldKind::Collection),
+        quote: "RERL outperforms baseline models in most tasks. (Figure 2, object collection)",
+    },
+    Claim {
+        figure: "fig7",
+        measure: Measure::Bars(WorldKind::Crafting),
+        quote: "Figure 7 shows that even though the performance of all the methods drop, RERL \
+                outperforms all the baseline models. (Figure 7, non-structured crafting tasks)",
+    },
+    Claim {
+        figure: "fig5",
+        measure: Measure::Overcooked,
+        quote: "RERL outperforms LSTM models at all numbers of demonstration. (Figure 5, Overcooked)",
+    },
+    Claim {
+        figure: "fig3",
+        measure: Measure::DataEfficiency,
+        quote: "In more than half of the tasks, baseline models do not perform better than RERL, \
+                even with a double amount of RERL's training data. (Figure 3)",
+    },
+    Claim {
+        figure: "fig4",
+        measure: Measure::Interactive(WorldKind::Crafting),
+        quote: "For the crafting tasks, the benefit of using interactive learning is salient. \
+                [...] the performance of RERL improves significantly when the trajectories are \
+                proposed and labeled. (Figure 4)",
+    },
+    Claim {
+        figure: "fig6",
+        measure: Measure::Bandit,
+        quote: "RERL learns the fastest and achieves the lowest regret compared to all the \
+                baselines. (Figure 6)",
+    },
+];
+
+impl Claim {
+    /// The rule, stated once.
+    pub fn rule(&self) -> &'static str {
+        match self.measure {
+            Measure::Bars(_) => {
+                "A (task, 2N) pair counts for RERL when its mean AP is above both LSTMs'. \
+                 Holds: RERL is best in more than half of the pairs; partly: in at least a third; \
+                 does not: below a third."
+            }
+            Measure::Overcooked => {
+                "A demonstration count counts for RERL when its mean AP is above both LSTMs'. \
+                 Holds: at every count; partly: at more than half of them; does not: otherwise."
+            }
+            Measure::DataEfficiency => {
+                "A task counts for RERL when its mean AP with 1x data (10 demonstrations) is at \
+                 least both LSTMs' with 2x (20). Holds: in more than half of the tasks; partly: \
+                 in at least a third; does not: below a third."
+            }
+            Measure::Interactive(_) => {
+                "A task counts when RERL's mean AP after the last round of queries is above the \
+                 first round's by more than the first round's 95% half-width. Holds: in more than \
+                 half of the tasks; partly: in at least a third; does not: below a third."
+            }
+            Measure::Bandit => {
+                "A number of arms counts for RERL when its mean regret over the last window is \
+                 below every baseline's. Holds: at every number of arms; partly: at more than \
+                 half of them; does not: otherwise."
+            }
+        }
+    }
+
+    fn verdict(&self, won: usize, of: usize) -> Verdict {
+        match self.measure {
+            Measure::Bars(_) | Measure::DataEfficiency | Measure::Interactive(_) => {
+                Verdict::of_share(won, of, 0.5, 1.0 / 3.0)
+            }
+            Measure::Overcooked | Measure::Bandit => Verdict::of_share(won, of, 1.0, 0.5 + f64::EPSILON),
+        }
+    }
+
+    /// Whether its records keep ROC-AUC and the trapezoid beside AP.
+    fn has_metrics(&self) -> bool {
+        matches!(self.measure, Measure::Bars(_) | Measure::Overcooked)
+    }
+
+    /// Its name in tables and in the summary figure (`fig2 crafting`, `fig5`).
+    pub fn title(&self) -> String {
+        match self.measure {
+            Measure::Bars(w) | Measure::Interactive(w) => format!("{} {w}", self.figure),
+            _ => self.figure.to_string(),
+        }
+    }
+
+    /// The table's columns: keys of [`values`], pooled over the groups.
+    fn columns(&self) -> Vec<Column> {
+        use ModelKind::*;
+        match self.measure {
+            Measure::Bars(_) => of_models(&[Rerl, LstmLm, LstmCls, Rpni, Edsm]),
+            Measure::Overcooked => of_models(&[Rerl, LstmLm, LstmCls]),
+            Measure::DataEfficiency => DATA_EFFICIENCY.to_vec(),
+            Measure::Interactive(_) => vec![Column::FirstRound, Column::LastRound],
+            Measure::Bandit => {
+                of_models(&[Rerl, LogisticRegression, DecisionTree, RandomForest, Mlp, Random])
+            }
+        }
+    }
+
+    /// Groups that count for RERL, of the groups measured.
+    fn wins(&self, values: &Aps) -> (usize, usize) {
+        match self.measure {
+            Measure::Bars(_) | Measure::Overcooked => {
+                wins(values, RERL, &of_models(&ModelKind::LSTMS), |r, o| r > o)
+            }
+            Measure::DataEfficiency => wins(values, DATA_EFFICIENCY[0], &DATA_EFFICIENCY[1..], |r, o| r >= o),
+            Measure::Interactive(_) => {
+                let groups: BTreeSet<&String> = values.keys().map(|(g, _)| g).collect();
+                let (mut won, mut of) = (0, 0);
+                for g in groups {
+                    let get = |c: Column| values.get(&(g.clone(), c)).map(|v| summarise(v));
+                    let (Some(first), Some(last)) = (get(Column::FirstRound), get(Column::LastRound)) else {
+                        continue;
+                    };
+                    if !(first.mean.is_finite() && last.mean.is_finite()) {
+                        continue;
+                    }
+                    of += 1;
+                    let margin = if first.half_width.is_finite() {
+                        first.half_width
+                    } else {
+                        0.0
+                    };
+                    won += usize::from(last.mean - first.mean > margin);
+                }
+                (won, of)
+            }
+            Measure::Bandit => {
+                let rivals: BTreeSet<Column> =
+                    values.keys().map(|(_, c)| *c).filter(|c| *c != RERL).collect();
+                let rivals: Vec<Column> = rivals.into_iter().collect();
+                wins(values, RERL, &rivals, |r, o| r < o)
+            }
+        }
+    }
+}
+
+/// Figure 3's claim: RERL with 1x data against both LSTMs with 2x.
+const DATA_EFFICIENCY: [Column; 3] = [
+    Column::Data(ModelKind::Rerl, 1),
+    Column::Data(ModelKind::LstmLm, 2),
+    Column::Data(ModelKind::LstmCls, 2),
+];
+
+/// APs by (group, column): group = (task, 2N) for the grid figures, (count) for figure 5.
+type Aps = BTreeMap<(String, Column), Vec<f64>>;
+
+/// The values a claim compares, from `records` (already the current cells of their spec), by
+/// (group, column).
+fn values(records: &[crate::store::Record], measure: Measure, metric: Metric) -> Result<Aps> {
+    let mut out = Aps::new();
+    let column = |m: &crate::ModelSpec| Column::Model(m.kind());
+    for r in records {
+        match (&r.params, measure) {
+            (CellSpec::Bars(c), Measure::Bars(w)) if c.world == w => {
+                let m: BarsMetrics = r.metrics_as()?;
+                let area = match metric {
+                    Metric::Ap => &m.ap,
+                    Metric::RocAuc => &m.roc_auc,
+                    Metric::Trapezoid => &m.trapezoid,
+                };
+                out.entry((format!("{} 2N={}", c.task, 2 * c.n), column(&c.model)))
+                    .or_default()
+                    .extend(area);
+            }
+            (CellSpec::OvercookedRollouts(c), Measure::Overcooked) => {
+                let m: OvercookedMetrics = r.metrics_as()?;
+                let area = match metric {
+                    Metric::Ap => m.ap,
+                    Metric::RocAuc => m.roc_auc.unwrap_or(f64::NAN),
+                    Metric::Trapezoid => m.trapezoid,
+                };
+                out.entry((format!("{:>4} demonstrations", c.count), column(&c.model)))
+                    .or_default()
+                    .push(area);
+            }
+            (CellSpec::DataEfficiency(c), Measure::DataEfficiency) => {
+                let m: BarsMetrics = r.metrics_as()?;
+                let k = c.k.unwrap_or(1);
+                out.entry((c.task.clone(), Column::Data(c.model.kind(), k)))
+                    .or_default()
+                    .extend(&m.ap);
+            }
+            (CellSpec::Interactive(c), Measure::Interactive(w))
+                if c.cell.world == w && c.cell.model.kind() == ModelKind::Rerl =>
+            {
+                let m: crate::protocol::grid::InteractiveMetrics = r.metrics_as()?;
+                if let (Some(&first), Some(&last)) = (m.ap.first(), m.ap.last()) {
+                    let task = c.cell.task.clone();
+                    out.entry((task.clone(), Column::FirstRound))
+                        .or_default()
+                        .push(first);
+                    out.entry((task, Column::LastRound)).or_default().push(last);
+                }
+            }
+            (CellSpec::Bandit(c), Measure::Bandit) => {
+                let m: crate::protocol::bandit::BanditMetrics = r.metrics_as()?;
+                let tail = &m.regret[m.regret.len().saturating_sub(m.window.max(1))..];
+                if !tail.is_empty() {
+                    out.entry((format!("k = {}", c.k), column(&c.model)))
+                        .or_default()
+                        .push(tail.iter().sum::<f64>() / tail.len() as f64);
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(out)
+}
+
+/// The variant's APs, with the models it does not run taken from the paper's for the groups
+/// it has.
+fn merged(paper: &Aps, variant: &Aps) -> Aps {
+    let groups: BTreeSet<&String> = variant.keys().map(|(g, _)| g).collect();
+    let models: BTreeSet<&Column> = variant.keys().map(|(_, m)| m).collect();
+    let mut out = variant.clone();
+    for ((g, m), v) in paper {
+        if groups.contains(g) && !models.contains(m) {
+            out.insert((g.clone(), *m), v.clone());
+        }
+    }
+    out
+}
+
+/// A reading's values under each metric, in the order of [`Metric::ALL`].
+type ByMetric = [Aps; 3];
+
+fn measured(records: &[crate::store::Record], measure: Measure) -> Result<ByMetric> {
+    Ok([
+        values(records, measure, Metric::Ap)?,
+        values(records, measure, Metric::RocAuc)?,
+        values(records, measure, Metric::Trapezoid)?,
+    ])
+}
+
+/// One row of a claim's table.
+struct Row {
+    reading: String,
+    /// The verdict by AP, ROC-AUC and the trapezoid (the last two only where the claim's
+    /// records have them).
+    verdicts: [Verdict; 3],
+    cells: Vec<String>,
+}
+
+fn mean(aps: &Aps, group: &str, column: Column) -> Option<f64> {
+    let ci = summarise(aps.get(&(group.to_string(), column))?);
+    ci.mean.is_finite().then_some(ci.mean)
+}
+
+/// Groups where `us` beats (`better`) every column of `rivals`, and how many groups have them
+/// all.
+fn wins(aps: &Aps, us: Column, rivals: &[Column], better: impl Fn(f64, f64) -> bool) -> (usize, usize) {
+    let groups: BTreeSet<&String> = aps.keys().map(|(g, _)| g).collect();
+    let (mut won, mut of) = (0, 0);
+    for g in groups {
+        let Some(ours) = mean(aps, g, us) else {
+            continue;
+        };
+        let others: Vec<f64> = rivals.iter().filter_map(|&m| mean(aps, g, m)).collect();
+        if rivals.is_empty() || others.len() < rivals.len() {
+            continue;
+        }
+        of += 1;
+        won += usize::from(others.iter().all(|&o| better(ours, o)));
+    }
+    (won, of)
+}
+
+/// `mean ± half-width (n N)`, with the values that are not defined (a test environment without
+/// a positive has no AP) counted: `(n N; U undefined)`.
+fn pooled(aps: &Aps, column: Column) -> String {
+    let all: Vec<f64> = aps
+        .iter()
+        .filter(|((_, m), _)| *m == column)
+        .flat_map(|(_, v)| v.iter().copied())
+        .collect();
+    let ci = summarise(&all);
+    let undefined = all.len() - ci.n;
+    match (ci.n, undefined) {
+        (0, 0) => "–".to_string(),
+        (0, u) => format!("– (n 0; {u} undefined)"),
+        (n, 0) => format!("{} (n {n})", format_ci(&ci)),
+        (n, u) => format!("{} (n {n}; {u} undefined)", format_ci(&ci)),
+    }
+}
+
+fn row(claim: &Claim, reading: &str, by: Option<&ByMetric>) -> Row {
+    let Some(by) = by else {
+        return Row {
+            reading: reading.to_string(),
+            verdicts: [Verdict::NotRun; 3],
+            cells: vec!["–".into(); claim.columns().len() + 3],
+        };
+    };
+    let aps = &by[0];
+    let verdict_of = |values: &Aps| {
+        let (won, of) = claim.wins(values);
+        claim.verdict(won, of)
+    };
+    let (won, of) = claim.wins(aps);
+    let verdicts = if claim.has_metrics() {
+        [claim.verdict(won, of), verdict_of(&by[1]), verdict_of(&by[2])]
+    } else {
+        [claim.verdict(won, of), Verdict::NotRun, Verdict::NotRun]
+    };
+    let mut cells: Vec<String> = claim.columns().iter().map(|&m| pooled(aps, m)).collect();
+    cells.push(format!("{won}/{of}"));
+    cells.push(match claim.measure {
+        Measure::Bars(_) | Measure::Overcooked => {
+            let (auto_won, auto_of) = wins(aps, RERL, &of_models(&ModelKind::AUTOMATA), |r, o| r > o);
+            if auto_of == 0 {
+                "–".into()
+            } else {
+                format!("{auto_won}/{auto_of}")
+            }
+        }
+        _ => "–".into(),
+    });
+    cells.push(if claim.has_metrics() {
+        format!("{} / {}", verdicts[1].word(), verdicts[2].word())
+    } else {
+        "–".into()
+    });
+    Row {
+        reading: reading.to_string(),
+        verdicts,
+        cells,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use super::*;
+    use crate::variants::VariantList;
+
+    #[test]
+    fn verdict_rules() {
+        let grid = &CLAIMS[0];
+        assert_eq!(grid.verdict(8, 15), Verdict::Holds);
+        assert_eq!(grid.verdict(7, 15), Verdict::Partly);
+        assert_eq!(grid.verdict(5, 15), Verdict::Partly);
+        assert_eq!(grid.verdict(4, 15), Verdict::DoesNot);
+        assert_eq!(grid.verdict(0, 0), Verdict::NotRun);
+        assert_eq!(CLAIMS[6].verdict(3, 3), Verdict::Holds);
+        assert_eq!(CLAIMS[4].verdict(6, 10), Verdict::Holds);
+        let fig5 = &CLAIMS[3];
+        assert_eq!(fig5.verdict(4, 4), Verdict::Holds);
+        assert_eq!(fig5.verdict(3, 4), Verdict::Partly);
+        assert_eq!(fig5.verdict(2, 4), Verdict::DoesNot);
+    }
+
+    #[test]
+    fn undefined_values_are_counted_and_left_out() {
+        let mut aps = Aps::new();
+        aps.insert(("c1 2N=6".into(), RERL), vec![0.5, f64::NAN, 0.7]);
+        aps.insert(("c2 2N=6".into(), RERL), vec![f64::NAN]);
+        assert_eq!(pooled(&aps, RERL), "0.600 ± 1.271 (n 2; 2 undefined)");
+        assert_eq!(pooled(&aps, Column::Model(ModelKind::LstmLm)), "–");
+    }
+
+    #[test]
+    fn a_conclusion_about_no_claim_is_an_error_naming_it() {
+        let text = "[[variants]]\nspec = \"fig2/rerl-k3.toml\"\nchoice = \"RERL\"\nreading = \"K = 3\"\n\n\
+                    [[conclusions]]\nclaim = \"fig9 crafting\"\ntext = \"...\"\n";
+        let list = VariantList::parse(text, Path::new("experiments/sensitivity.toml")).unwrap();
+        let dir = std::env::temp_dir();
+        let e = report(&list, &dir, &dir.join("SENSITIVITY.md"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("fig9 crafting") && e.contains("sensitivity.toml"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn wins_and_borrowed_models() {
+        let mut paper = Aps::new();
+        let put = |aps: &mut Aps, g: &str, m: ModelKind, v: f64| {
+            aps.insert((g.to_string(), Column::Model(m)), vec![v, v]);
+        };
+        for (g, r, lm, cls) in [
+            ("c1", 0.9, 0.1, 0.2),
+            ("c2", 0.1, 0.5, 0.2),
+            ("c3", 0.5, 0.4, 0.6),
+        ] {
+            put(&mut paper, g, ModelKind::Rerl, r);
+            put(&mut paper, g, ModelKind::LstmLm, lm);
+            put(&mut paper, g, ModelKind::LstmCls, cls);
+        }
+        assert_eq!(CLAIMS[0].wins(&paper), (1, 3));
+        // A RERL-only variant on c2 and c3 borrows the LSTMs there.
+        let mut variant = Aps::new();
+        put(&mut variant, "c2", ModelKind::Rerl, 0.9);
+        put(&mut variant, "c3", ModelKind::Rerl, 0.9);
+        let both = merged(&paper, &variant);
+        assert_eq!(CLAIMS[0].wins(&both), (2, 2));
+        assert!(!both.contains_key(&("c1".to_string(), Column::Model(ModelKind::LstmLm))));
+        assert_eq!(Column::Data(ModelKind::Rerl, 1).to_string(), "RERL 1x");
+        assert_eq!(Column::LastRound.to_string(), "RERL last round");
+    }
+}
