@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use crate::check::SpecProblem;
+use crate::problem::SpecProblem;
 
 /// What went wrong in reading a spec, running a cell, or reading and writing records.
 #[derive(Debug, thiserror::Error)]
@@ -210,7 +210,7 @@ pub enum ExperimentError {
 
 impl ExperimentError {
     /// A spec error in `file`: `invalid`'s key and problem.
-    pub fn spec(file: &std::path::Path, invalid: crate::check::Invalid) -> ExperimentError {
+    pub fn spec(file: &std::path::Path, invalid: crate::problem::Invalid) -> ExperimentError {
         ExperimentError::Spec {
             file: file.to_path_buf(),
             key: Some(invalid.key),

@@ -63,6 +63,8 @@ pub mod fit;
 pub mod lock;
 pub mod manifest;
 pub mod migrate;
+pub mod model_kind;
+pub mod problem;
 pub mod protocol;
 pub mod registry;
 pub mod runner;

@@ -19,6 +19,7 @@ use rerl_synth::Limits;
 use serde::{Deserialize, Serialize};
 
 pub use crate::fit::{FitNote, FitStatus, FitTally};
+pub use crate::model_kind::ModelKind;
 use crate::Result;
 
 /// A model and its settings. Serialised with the model's name under `model`.
@@ -55,61 +56,6 @@ pub enum ModelSpec {
     /// EDSM: a DFA learned by evidence-driven state merging (scores 1 where it accepts, else 0).
     #[serde(rename = "EDSM")]
     Edsm(AutomatonSpec),
-}
-
-/// Which model a [`ModelSpec`] is, without its settings: the identity that keys, tables and
-/// legends name and that figures compare.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum ModelKind {
-    /// [`ModelSpec::Rerl`].
-    Rerl,
-    /// [`ModelSpec::LstmLm`].
-    LstmLm,
-    /// [`ModelSpec::LstmCls`].
-    LstmCls,
-    /// [`ModelSpec::LogisticRegression`].
-    LogisticRegression,
-    /// [`ModelSpec::DecisionTree`].
-    DecisionTree,
-    /// [`ModelSpec::RandomForest`].
-    RandomForest,
-    /// [`ModelSpec::Mlp`].
-    Mlp,
-    /// [`ModelSpec::Random`].
-    Random,
-    /// [`ModelSpec::Rpni`].
-    Rpni,
-    /// [`ModelSpec::Edsm`].
-    Edsm,
-}
-
-impl ModelKind {
-    /// The LSTM baselines of the paper.
-    pub const LSTMS: [ModelKind; 2] = [ModelKind::LstmLm, ModelKind::LstmCls];
-    /// The state-merging DFA learners.
-    pub const AUTOMATA: [ModelKind; 2] = [ModelKind::Rpni, ModelKind::Edsm];
-
-    /// The name in keys, records, tables and legends (the spec's `model = ...`).
-    pub fn name(self) -> &'static str {
-        match self {
-            ModelKind::Rerl => "RERL",
-            ModelKind::LstmLm => "LSTM-LM",
-            ModelKind::LstmCls => "LSTM-CLS",
-            ModelKind::LogisticRegression => "Logistic regression",
-            ModelKind::DecisionTree => "Decision tree",
-            ModelKind::RandomForest => "Random forest",
-            ModelKind::Mlp => "MLP",
-            ModelKind::Random => "Random",
-            ModelKind::Rpni => "RPNI",
-            ModelKind::Edsm => "EDSM",
-        }
-    }
-}
-
-impl std::fmt::Display for ModelKind {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
 }
 
 /// A cost model as a spec spells it (a preset, `table2`, `table4`, `uniform`, or the textual

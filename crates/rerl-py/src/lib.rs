@@ -64,7 +64,7 @@ fn _rerl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<regex::Dfa>()?;
     m.add_class::<model::Rerl>()?;
     m.add_class::<refine::RefineResult>()?;
-    m.add_function(wrap_pyfunction!(refine::act, m)?)?;
+    m.add_function(wrap_pyfunction!(model::act, m)?)?;
     m.add_class::<world::GridEpisode>()?;
     m.add_function(wrap_pyfunction!(world::tasks, m)?)?;
     m.add_function(wrap_pyfunction!(world::sample_demos, m)?)?;

@@ -619,3 +619,18 @@ impl Rerl {
         }
     }
 }
+
+/// The trajectory that an agent maximising `model`'s reward takes in the environment of `seed`
+/// in `world` (rerl-reward's `act_model`: for a regex model, the cheapest feasible accepted
+/// trajectory in grid steps, ties by the string); `None` when the model rewards nothing feasible.
+#[pyfunction]
+#[pyo3(signature = (model, *, world = "crafting", seed))]
+pub fn act(py: Python<'_>, model: PyRef<'_, Rerl>, world: &str, seed: u64) -> PyResult<Option<String>> {
+    guard(|| {
+        let fitted = model.fitted()?;
+        let envs = worlds(world, &[seed])?;
+        rerl_reward::act_model(&envs[0], fitted)
+            .map(|plan| plan.map(|p| p.trajectory))
+            .map_err(|e| reward_error(py, e, "act"))
+    })
+}

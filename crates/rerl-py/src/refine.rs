@@ -1,6 +1,6 @@
 //! Refinement and acting from Python: `Rerl.refine` (a Python callable as `rerl-reward`'s
 //! [`Demonstrator`], the loop itself `rerl-reward`'s [`refine`](rerl_reward::refine)) and
-//! `rerl.act` (`rerl-reward`'s [`act_model`]).
+//! `rerl.act` (`rerl-reward`'s [`act_model`](rerl_reward::act_model), in `model.rs`).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -9,10 +9,7 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use rerl_envs::{World, WorldKind};
-use rerl_reward::{act_model, Ask, Demonstrator, Query, RefineStop, Refinement, Reply, RewardError};
-
-use crate::guard::{guard, reward_error};
-use crate::model::Rerl;
+use rerl_reward::{Ask, Demonstrator, Query, RefineStop, Refinement, Reply, RewardError};
 
 /// The environments of `seeds` in `world` (`crafting` or `collection`), sampled as
 /// `GridEpisode(world, seed)` and the gymnasium environments sample them.
@@ -183,19 +180,4 @@ impl RefineResult {
             self.stop_reason
         ))
     }
-}
-
-/// The trajectory that an agent maximising `model`'s reward takes in the environment of `seed`
-/// in `world` (rerl-reward's `act_model`: for a regex model, the cheapest feasible accepted
-/// trajectory in grid steps, ties by the string); `None` when the model rewards nothing feasible.
-#[pyfunction]
-#[pyo3(signature = (model, *, world = "crafting", seed))]
-pub fn act(py: Python<'_>, model: PyRef<'_, Rerl>, world: &str, seed: u64) -> PyResult<Option<String>> {
-    guard(|| {
-        let fitted = model.fitted()?;
-        let envs = worlds(world, &[seed])?;
-        act_model(&envs[0], fitted)
-            .map(|plan| plan.map(|p| p.trajectory))
-            .map_err(|e| reward_error(py, e, "act"))
-    })
 }
