@@ -3,40 +3,17 @@
 //!
 //! Expected costs were worked out by hand and are stated in the fixture files' comments.
 
-use std::io::Write;
-use std::path::PathBuf;
-use std::process::{Command, Output, Stdio};
+mod common;
 
-fn fixture(name: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fixtures")
-        .join(name)
-        .display()
-        .to_string()
-}
+use std::process::{Command, Output};
+
+use common::{fixture, rerl_stdin};
 
 fn rerl(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_rerl"))
         .args(args)
         .output()
         .expect("the rerl binary runs")
-}
-
-fn rerl_stdin(args: &[&str], input: &str) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_rerl"))
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the rerl binary runs");
-    child
-        .stdin
-        .take()
-        .expect("stdin")
-        .write_all(input.as_bytes())
-        .expect("write stdin");
-    child.wait_with_output().expect("rerl finishes")
 }
 
 fn stdout(o: &Output) -> String {

@@ -2,32 +2,14 @@
 //! (repeats counted, a string may carry both labels), and the misclassified lines it reports,
 //! checked against `rerl match` on the file's own lines.
 
-use std::io::Write;
-use std::path::PathBuf;
-use std::process::{Command, Output, Stdio};
+mod common;
 
-fn fixture(name: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fixtures")
-        .join(name)
-        .display()
-        .to_string()
-}
+use std::process::Output;
+
+use common::fixture;
 
 fn rerl(args: &[&str], input: Option<&str>) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_rerl"))
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the rerl binary runs");
-    let mut stdin = child.stdin.take().expect("stdin");
-    stdin
-        .write_all(input.unwrap_or("").as_bytes())
-        .expect("write stdin");
-    drop(stdin);
-    child.wait_with_output().expect("rerl finishes")
+    common::rerl_stdin(args, input.unwrap_or(""))
 }
 
 fn text(bytes: &[u8]) -> String {
