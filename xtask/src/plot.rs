@@ -14,7 +14,7 @@ use crate::reproduce::{self, Scale, Target};
     override_usage = "cargo xtask plot <FIGURE> [DIR] [OPTIONS]\n       cargo xtask plot --spec <FILE> [DIR] [OPTIONS]"
 )]
 pub struct Args {
-    /// The figure to redraw (fig2 ... fig7, all, sensitivity: its `paper.toml`, or `smoke.toml` with
+    /// The figure to redraw (fig2 ... fig7, agent, all, sensitivity: its `paper.toml`, or `smoke.toml` with
     /// `--scale smoke`), then the folder of the records (default: the spec's records folder).
     /// With `--spec`, the only positional argument is the records folder.
     #[arg(value_name = "FIGURE|DIR", num_args = 0..=2, required_unless_present = "spec")]
@@ -48,7 +48,9 @@ impl Args {
         } else {
             let name = rest.next().context("a FIGURE or --spec FILE is required")?;
             Some(Target::from_str(name, true).map_err(|_| {
-                anyhow!("unknown figure {name:?} (fig2 ... fig7, all, sensitivity), or give --spec FILE")
+                anyhow!(
+                    "unknown figure {name:?} (fig2 ... fig7, agent, all, sensitivity), or give --spec FILE"
+                )
             })?)
         };
         let dir = rest.next().map(PathBuf::from);

@@ -13,8 +13,9 @@ use rerl_experiments::SpecFile;
 
 pub use crate::process::repo_root;
 
-/// The figures of the paper, in the order `all` runs them.
-pub const FIGURES: [&str; 6] = ["fig2", "fig7", "fig3", "fig4", "fig6", "fig5"];
+/// The figures of the paper, then the project's own (`agent`, issue 21), in the order `all` runs
+/// them.
+pub const FIGURES: [&str; 7] = ["fig2", "fig7", "fig3", "fig4", "fig6", "fig5", "agent"];
 
 /// What `reproduce` runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -31,6 +32,8 @@ pub enum Target {
     Fig6,
     /// Figure 7.
     Fig7,
+    /// An agent on the inferred reward (not a figure of the paper: issue 21).
+    Agent,
     /// Every figure.
     All,
     /// Every variant spec of the sensitivity sweep (`experiments/sensitivity.toml`).
@@ -47,6 +50,7 @@ impl Target {
             Target::Fig5 => vec!["fig5"],
             Target::Fig6 => vec!["fig6"],
             Target::Fig7 => vec!["fig7"],
+            Target::Agent => vec!["agent"],
             Target::All => FIGURES.to_vec(),
             Target::Sensitivity => Vec::new(),
         }

@@ -47,7 +47,7 @@ pub fn valid_models(key: &str, models: &[ModelSpec]) -> Check {
     non_empty(key, models)?;
     let mut seen = BTreeSet::new();
     for (i, model) in models.iter().enumerate() {
-        if let ModelSpec::Rerl(r) = model {
+        if let ModelSpec::Rerl(r) | ModelSpec::RerlUnanimous(r) = model {
             if r.k == 0 {
                 return Err(Invalid::at(format!("{key}[{i}]"), SpecProblem::NoRegexes));
             }

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use crate::cell::Measured;
 use crate::chart::Heading;
-use crate::protocol::{bandit, expand, grid, overcooked, CellSpec};
+use crate::protocol::{agent, bandit, expand, grid, overcooked, CellSpec};
 use crate::spec::{Protocol, Spec};
 use crate::store::Record;
 use crate::{ExperimentError, Result};
@@ -140,6 +140,13 @@ pub fn render(spec: &Spec, records: &[Record], figures: &Path) -> Result<Vec<Pat
                 _ => None,
             });
             bandit::render(p, title, &cells, &base)
+        }
+        Protocol::Agent(p) => {
+            let cells = measured(records, |c| match c {
+                CellSpec::Agent(c) => Some(c),
+                _ => None,
+            });
+            agent::render(p, title, &cells, &base)
         }
     }
 }

@@ -72,6 +72,13 @@ pub fn legacy_params(cell: &CellSpec) -> BTreeMap<String, Value> {
             put("run", c.run.into());
             put("model", c.model.name().into());
         }
+        // Recorded only in the current shape; the fields an earlier build would have keyed on.
+        CellSpec::Agent(c) => {
+            put("world", c.world.name().into());
+            put("task", c.task.clone().into());
+            put("train", c.train.into());
+            put("model", c.model.name().into());
+        }
     }
     out
 }

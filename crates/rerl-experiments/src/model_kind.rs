@@ -25,6 +25,8 @@ pub enum ModelKind {
     Rpni,
     /// [`ModelSpec::Edsm`](crate::registry::ModelSpec::Edsm).
     Edsm,
+    /// [`ModelSpec::RerlUnanimous`](crate::registry::ModelSpec::RerlUnanimous).
+    RerlUnanimous,
 }
 
 impl ModelKind {
@@ -46,6 +48,7 @@ impl ModelKind {
             ModelKind::Random => "Random",
             ModelKind::Rpni => "RPNI",
             ModelKind::Edsm => "EDSM",
+            ModelKind::RerlUnanimous => "RERL-unanimous",
         }
     }
 }

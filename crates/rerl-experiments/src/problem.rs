@@ -51,13 +51,16 @@ pub enum SpecProblem {
         /// `steps`.
         steps: u32,
     },
+    /// A list that must increase strictly does not (the budgets of the agent figure).
+    #[error("must increase strictly")]
+    NotIncreasing,
     /// A ladder of fewer than two steps.
     #[error("{0} steps: a ladder has at least 2")]
     Ladder(usize),
     /// A spec without exactly one protocol table.
     #[error(
         "a spec has exactly one protocol table ([bars], [data_efficiency], [interactive], \
-         [overcooked] or [bandit]); this one has {0}"
+         [overcooked], [bandit] or [agent]); this one has {0}"
     )]
     Protocols(usize),
     /// A `figure` or `name` that cannot be a folder name.

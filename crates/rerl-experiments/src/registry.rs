@@ -14,7 +14,7 @@ use rerl_baselines::{
     RandomForestModel, RandomModel, Rpni, RpniConfig,
 };
 use rerl_lang::{Alphabet, CostModel, LangError};
-use rerl_reward::{Labelled, Rerl, RerlConfig, RewardModel};
+use rerl_reward::{Labelled, Rerl, RerlConfig, RewardModel, Unanimous};
 use rerl_synth::Limits;
 use serde::{Deserialize, Serialize};
 
@@ -56,6 +56,10 @@ pub enum ModelSpec {
     /// EDSM: a DFA learned by evidence-driven state merging (scores 1 where it accepts, else 0).
     #[serde(rename = "EDSM")]
     Edsm(AutomatonSpec),
+    /// RERL rewarding only what all of its K cheapest consistent regexes accept
+    /// (`rerl_reward::Unanimous`; they differ on the demonstrations' infixes, never on test data).
+    #[serde(rename = "RERL-unanimous")]
+    RerlUnanimous(RerlSpec),
 }
 
 /// A cost model as a spec spells it (a preset, `table2`, `table4`, `uniform`, or the textual
@@ -133,6 +137,30 @@ const DEFAULT_MEMORY_MIB: u64 = 768;
 
 fn is_default_memory(mib: &u64) -> bool {
     *mib == DEFAULT_MEMORY_MIB
+}
+
+impl RerlSpec {
+    /// RERL's configuration over `alphabet`, its K > 1 solutions distinct on `universe` too.
+    fn config(&self, alphabet: &Alphabet, universe: &[String]) -> RerlConfig {
+        RerlConfig {
+            cost: *self.cost.model(),
+            k: self.k,
+            limits: Limits {
+                timeout: Some(Duration::from_secs(self.time_limit_s)),
+                max_bytes: usize::try_from(self.memory_mib)
+                    .ok()
+                    .and_then(|mib| mib.checked_mul(1 << 20)),
+                ..Limits::default()
+            },
+            alphabet: Some(alphabet.clone()),
+            noise_lambda: self.noise_lambda,
+            universe: universe.to_vec(),
+            // One synthesis thread per cell (cells run in parallel with --jobs): a search that
+            // ends on its memory limit depends on the thread count, and a record must not depend
+            // on the machine's cores.
+            threads: Some(1),
+        }
+    }
 }
 
 impl Default for RerlSpec {
@@ -288,6 +316,7 @@ impl ModelSpec {
             ModelSpec::Random(_) => ModelKind::Random,
             ModelSpec::Rpni(_) => ModelKind::Rpni,
             ModelSpec::Edsm(_) => ModelKind::Edsm,
+            ModelSpec::RerlUnanimous(_) => ModelKind::RerlUnanimous,
         }
     }
 
@@ -301,6 +330,10 @@ impl ModelSpec {
     pub fn resolve(&self) -> ModelSpec {
         match self {
             ModelSpec::Rerl(r) => ModelSpec::Rerl(RerlSpec {
+                cost: r.cost.spelt_out(),
+                ..r.clone()
+            }),
+            ModelSpec::RerlUnanimous(r) => ModelSpec::RerlUnanimous(RerlSpec {
                 cost: r.cost.spelt_out(),
                 ..r.clone()
             }),
@@ -331,28 +364,13 @@ impl ModelSpec {
             momentum: l.momentum,
         };
         Ok(match self {
-            ModelSpec::Rerl(r) => Model::Rerl(Box::new(Rerl::new(RerlConfig {
-                cost: *r.cost.model(),
-                k: r.k,
-                limits: Limits {
-                    timeout: Some(Duration::from_secs(r.time_limit_s)),
-                    max_bytes: usize::try_from(r.memory_mib)
-                        .ok()
-                        .and_then(|mib| mib.checked_mul(1 << 20)),
-                    ..Limits::default()
-                },
-                alphabet: Some(alphabet.clone()),
-                noise_lambda: r.noise_lambda,
-                universe: if r.k > 1 {
-                    input.universe.to_vec()
-                } else {
-                    Vec::new()
-                },
-                // One synthesis thread per cell (cells run in parallel with --jobs): a search
-                // that ends on its memory limit depends on the thread count, and a record must
-                // not depend on the machine's cores.
-                threads: Some(1),
-            }))),
+            ModelSpec::Rerl(r) => Model::Rerl(Box::new(Rerl::new(
+                r.config(&alphabet, if r.k > 1 { input.universe } else { &[] }),
+            ))),
+            // The K regexes differ on the demonstrations' infixes only: no test data.
+            ModelSpec::RerlUnanimous(r) => {
+                Model::Unanimous(Box::new(Unanimous::new(r.config(&alphabet, &[]))))
+            }
             ModelSpec::LstmLm(l) => Model::Other(Box::new(LstmLm::with_alphabet(
                 LstmLmConfig {
                     hidden: l.hidden,
@@ -406,6 +424,9 @@ impl ModelSpec {
 pub enum Model {
     /// RERL (boxed: it is much larger than the other variant).
     Rerl(Box<Rerl>),
+    /// RERL rewarding what all of its K regexes accept (typed, like RERL, so that a search cut
+    /// by a limit is recorded as partial).
+    Unanimous(Box<Unanimous>),
     /// Any other reward model.
     Other(Box<dyn RewardModel>),
 }
@@ -415,6 +436,7 @@ impl Model {
     pub fn as_dyn(&self) -> &dyn RewardModel {
         match self {
             Model::Rerl(m) => m.as_ref(),
+            Model::Unanimous(m) => m.as_ref(),
             Model::Other(m) => m.as_ref(),
         }
     }
@@ -422,6 +444,7 @@ impl Model {
     fn as_dyn_mut(&mut self) -> &mut dyn RewardModel {
         match self {
             Model::Rerl(m) => m.as_mut(),
+            Model::Unanimous(m) => m.as_mut(),
             Model::Other(m) => m.as_mut(),
         }
     }
@@ -435,6 +458,7 @@ impl Model {
     pub fn regex(&self) -> Option<String> {
         match self {
             Model::Rerl(m) => m.explain().first().map(|e| e.regex.clone()),
+            Model::Unanimous(m) => m.rerl().explain().first().map(|e| e.regex.clone()),
             Model::Other(_) => None,
         }
     }
@@ -445,7 +469,12 @@ impl Model {
         let inner = self.as_dyn_mut();
         let outcome = if refit { inner.refit(data) } else { inner.fit(data) };
         let mut status = FitStatus::from(outcome);
-        if let (FitStatus::Ok, Model::Rerl(m)) = (&status, &*self) {
+        let rerl = match &*self {
+            Model::Rerl(m) => Some(m.as_ref()),
+            Model::Unanimous(m) => Some(m.rerl()),
+            Model::Other(_) => None,
+        };
+        if let (FitStatus::Ok, Some(m)) = (&status, rerl) {
             if let Some(stop) = m.last_stop_reason().filter(|_| !m.fit_is_proven()) {
                 status = FitStatus::Partial { stop };
             }
@@ -599,6 +628,10 @@ mod tests {
             ModelSpec::Rpni(AutomatonSpec::default()),
             ModelSpec::Edsm(AutomatonSpec {
                 order: MergeOrderSpec::FirstSeen,
+            }),
+            ModelSpec::RerlUnanimous(RerlSpec {
+                k: 5,
+                ..RerlSpec::default()
             }),
         ] {
             let json = serde_json::to_value(&spec).unwrap();

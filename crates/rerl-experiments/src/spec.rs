@@ -2,7 +2,7 @@
 //!
 //! A spec names its figure and its records folder (`figure`, `name`), the figure seed, and
 //! exactly one protocol table (`[bars]`, `[data_efficiency]`, `[interactive]`, `[overcooked]`,
-//! `[bandit]`). Unknown keys, wrong types and missing required keys are errors that name the key
+//! `[bandit]`, `[agent]`). Unknown keys, wrong types and missing required keys are errors that name the key
 //! and the file. Its hash ([`Spec::hash`]) is taken over the parsed form, so comments and layout
 //! do not count.
 
@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::check::{Check, Invalid, SpecProblem};
+use crate::protocol::agent::AgentSpec;
 use crate::protocol::bandit::BanditSpec;
 use crate::protocol::grid::{BarsSpec, DataEfficiencySpec, InteractiveSpec};
 use crate::protocol::overcooked::OvercookedSpec;
@@ -55,6 +56,8 @@ pub enum Protocol {
     Overcooked(OvercookedSpec),
     /// `[bandit]`: figure 6, the contextual bandit.
     Bandit(BanditSpec),
+    /// `[agent]`: an agent on the inferred reward, refined by the demonstrator (issue 21).
+    Agent(AgentSpec),
 }
 
 impl Protocol {
@@ -66,6 +69,7 @@ impl Protocol {
             Protocol::Interactive(_) => "interactive",
             Protocol::Overcooked(_) => "overcooked",
             Protocol::Bandit(_) => "bandit",
+            Protocol::Agent(_) => "agent",
         }
     }
 
@@ -76,6 +80,7 @@ impl Protocol {
             Protocol::Interactive(p) => p.validate(),
             Protocol::Overcooked(p) => p.validate(),
             Protocol::Bandit(p) => p.validate(),
+            Protocol::Agent(p) => p.validate(),
         }
         .map_err(|e| e.under(self.table()))
     }
@@ -110,6 +115,7 @@ impl<'de> Deserialize<'de> for Tables {
             Interactive,
             Overcooked,
             Bandit,
+            Agent,
         }
 
         struct TablesVisitor;
@@ -136,6 +142,7 @@ impl<'de> Deserialize<'de> for Tables {
                         Key::Interactive => protocols.push(Protocol::Interactive(map.next_value()?)),
                         Key::Overcooked => protocols.push(Protocol::Overcooked(map.next_value()?)),
                         Key::Bandit => protocols.push(Protocol::Bandit(map.next_value()?)),
+                        Key::Agent => protocols.push(Protocol::Agent(map.next_value()?)),
                     }
                 }
                 Ok(Tables {

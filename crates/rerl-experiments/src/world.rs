@@ -186,6 +186,39 @@ impl GridTask {
             .sample(n, env_seed, options, options.train_environments.resample())?
             .1)
     }
+
+    /// [`GridTask::demonstrations`] with the training environment itself (for an agent to act
+    /// in); with `n = 0`, an environment drawn as the training environments are.
+    pub fn training_world(
+        &self,
+        n: usize,
+        env_seed: u64,
+        options: &WorldOptions,
+    ) -> Result<(rerl_envs::World, Vec<Labelled>)> {
+        let demos = sample_demos_with(
+            self.task,
+            n,
+            env_seed,
+            &options.demo_options(options.train_environments.resample()),
+        )?;
+        let labelled = demos
+            .demos
+            .into_iter()
+            .map(|d| Labelled::new(d.trajectory, d.positive))
+            .collect();
+        Ok((demos.world, labelled))
+    }
+
+    /// The test environment of `seed` itself (the one [`GridTask::test_environment`] lists).
+    pub fn test_world(&self, seed: u64, options: &WorldOptions) -> Result<rerl_envs::World> {
+        let resample = options.test_environments.resample();
+        Ok(sample_demos_with(self.task, 0, seed, &options.demo_options(resample))?.world)
+    }
+
+    /// The task's regex, parsed over its world's alphabet.
+    pub fn parsed_regex(&self) -> Result<rerl_lang::Regex> {
+        Ok(self.task.regex()?)
+    }
 }
 
 impl std::fmt::Debug for GridTask {

@@ -138,7 +138,8 @@ class Rerl:
     ) -> Refinement:
         """Refines the model on its demonstrations plus ``labeler``'s labels of the optimal
         agent's trajectories in the environments of ``env_seeds`` (rerl-reward's ``refine``);
-        ``demonstrate(env_seed)`` is asked where the model rewards nothing feasible. An
+        ``demonstrate(env_seed)`` is asked where the model rewards nothing feasible (without
+        it such environments are skipped, and not counted against ``max_queries``). An
         exception from a callable leaves the model unchanged."""
     @property
     def demonstrations(self) -> Optional[List[Tuple[str, bool]]]:

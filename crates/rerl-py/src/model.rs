@@ -349,7 +349,8 @@ impl Rerl {
     /// `max_queries` questions were asked. Where the model rewards nothing feasible,
     /// `demonstrate(env_seed) -> Optional[str]` is asked for a trajectory that does the task (a
     /// query too, recorded in `rounds` with `trajectory` None when it gives none); without it
-    /// such environments are skipped. A model made without an alphabet takes the world's.
+    /// such environments are skipped (nothing asked, no query counted against `max_queries`).
+    /// A model made without an alphabet takes the world's.
     /// Returns a `rerl.Refinement` and leaves the model refined; an exception from a callable
     /// (or Ctrl-C) leaves it unchanged.
     #[pyo3(signature = (labeler, *, world = "crafting", env_seeds, max_queries = 8, demonstrate = None))]

@@ -100,6 +100,12 @@ impl Demonstrator for PyDemonstrator {
         });
         answer.map(Reply::Answer).map_err(|e| self.fail(e))
     }
+
+    /// Without `demonstrate`, an environment where the model rewards nothing feasible is
+    /// skipped: nothing is asked and no query counted.
+    fn demonstrates(&self) -> bool {
+        self.demonstrate.is_some()
+    }
 }
 
 /// The result of `Rerl.refine`.

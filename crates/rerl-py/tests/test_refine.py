@@ -154,7 +154,8 @@ def test_without_demonstrate_such_environments_are_skipped() -> None:
 
     result = model.refine(labeler, env_seeds=[3])
     assert calls == [] and result.queries == [] and result.stop_reason == "nothing_to_ask"
-    assert [r["trajectory"] for r in result.rounds] == [None]
+    # Skipped: nothing asked there, so no round and no query counted against max_queries.
+    assert result.rounds == []
     assert result.agent == [None]
 
 

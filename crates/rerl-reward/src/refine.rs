@@ -43,6 +43,13 @@ pub trait Demonstrator {
         let _ = ask;
         Ok(Reply::Answer(None))
     }
+
+    /// Whether this demonstrator is asked for demonstrations at all. When false, an environment
+    /// where the model rewards nothing feasible is skipped: nothing is asked there and no query
+    /// is counted (Python's `Rerl.refine` without `demonstrate`). The default is true.
+    fn demonstrates(&self) -> bool {
+        true
+    }
 }
 
 /// The demonstrator of the experiments: the task's regex labels, and demonstrates with the
@@ -214,7 +221,8 @@ fn labels(data: &[Labelled]) -> HashMap<&str, bool> {
 /// trajectory is not yet labelled; the answer joins the training data and the model is refitted
 /// (one label per refit). Where the model rewards nothing feasible in an environment, the
 /// demonstrator is asked for a positive trajectory there (a demonstration, counted as a query),
-/// so that an over-specific model can widen too.
+/// so that an over-specific model can widen too; a demonstrator that gives none
+/// ([`Demonstrator::demonstrates`] false) is not asked, and such an environment is skipped.
 ///
 /// The loop stops ([`RefineStop`]) when every environment's agent trajectory is labelled
 /// positive, when the query budget is spent, when nothing is left to ask, or when the
@@ -275,7 +283,7 @@ where
             .all(|t| t.as_deref().and_then(|t| known.get(t)) == Some(&true));
         let next = snapshot.agent.iter().enumerate().find(|(env, t)| match t {
             Some(t) => !known.contains_key(t.as_str()),
-            None => !demonstration_asked[*env],
+            None => demonstrator.demonstrates() && !demonstration_asked[*env],
         });
         let asked = match next {
             _ if all_positive => Err(RefineStop::AllPositive),

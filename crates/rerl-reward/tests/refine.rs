@@ -7,7 +7,7 @@ use rerl_envs::{crafting_alphabet, Collection, Crafting, GridWorld, World};
 use rerl_lang::{Alphabet, Regex};
 use rerl_reward::{
     act_model, act_scored, refine, Ask, Demonstrator, Labelled, Query, RefineOptions, RefineStop, Refinement,
-    RegexDemonstrator, Reply, Rerl, RerlConfig, RewardError, RewardModel, Unanimous,
+    RegexDemonstrator, Reply, Rerl, RerlConfig, RewardError, RewardModel, Round, Unanimous,
 };
 
 fn config(alphabet: &Alphabet) -> RerlConfig {
@@ -290,6 +290,65 @@ fn a_labeler_that_always_says_yes_stops_after_one_round() {
     let run = refine(&mut model, &demos, &envs, &mut yes, &RefineOptions::default()).unwrap();
     assert_eq!(run.stop, RefineStop::AllPositive);
     assert!(run.queries() <= envs.len() && run.queries() == yes.0);
+}
+
+/// Says yes to everything and gives no demonstrations.
+struct YesWithoutDemonstrations;
+
+impl Demonstrator for YesWithoutDemonstrations {
+    fn label(&mut self, _ask: &Ask<'_>, _trajectory: &str) -> Result<Reply<bool>, RewardError> {
+        Ok(Reply::Answer(true))
+    }
+
+    fn demonstrates(&self) -> bool {
+        false
+    }
+}
+
+#[test]
+fn without_demonstrations_an_environment_with_nothing_to_do_is_skipped_and_not_counted() {
+    let alphabet = crafting_alphabet();
+    // No gem in the first environment: the regex, which wants one, accepts nothing feasible there.
+    let envs = [
+        Crafting::with_counts(1, 1, 0, 0).unwrap(),
+        Crafting::with_counts(2, 1, 1, 4).unwrap(),
+    ];
+    let demos = [
+        Labelled::new("WISG", true),
+        Labelled::new("IWSG", true),
+        Labelled::new("WIG", false),
+    ];
+    let mut model = Rerl::new(config(&alphabet));
+    model.fit(&demos).unwrap();
+    assert_eq!(
+        act_model(&envs[0], &model).unwrap(),
+        None,
+        "{:?}",
+        model.regex_strings()
+    );
+    let one = RefineOptions { max_queries: 1 };
+    let run = refine(&mut model, &demos, &envs, &mut YesWithoutDemonstrations, &one).unwrap();
+    assert!(
+        matches!(
+            run.rounds[..],
+            [Round {
+                query: Query::Label { env: 1, .. },
+                ..
+            }]
+        ),
+        "{run:#?}"
+    );
+    assert_eq!(run.stop, RefineStop::NothingToAsk);
+    // A demonstrator that demonstrates (here: gives none) is asked there first, and that counts.
+    let run = refine(&mut model, &demos, &envs, &mut Yes(0), &one).unwrap();
+    assert_eq!(
+        run.rounds.iter().map(|r| r.query.clone()).collect::<Vec<_>>(),
+        vec![Query::Demonstration {
+            env: 0,
+            trajectory: None
+        }]
+    );
+    assert_eq!(run.stop, RefineStop::Budget);
 }
 
 /// Answers once, then stops; or gives a demonstration the environment does not allow.

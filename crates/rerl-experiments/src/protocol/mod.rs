@@ -11,6 +11,7 @@ use crate::seed::hash_of;
 use crate::spec::{Protocol, Spec};
 use crate::Result;
 
+pub mod agent;
 pub mod bandit;
 pub mod grid;
 pub mod overcooked;
@@ -32,6 +33,8 @@ pub enum CellSpec {
     OvercookedHuman(overcooked::human::HumanCell),
     /// Figure 6: a contextual bandit run.
     Bandit(bandit::BanditCell),
+    /// The agent figure: a refinement run and the optimal agent in test environments.
+    Agent(agent::AgentCell),
 }
 
 /// A cell of a sweep: its stable key, its seed and what it computes.
@@ -66,6 +69,8 @@ pub enum Metrics {
     Human(overcooked::human::HumanMetrics),
     /// Figure 6.
     Bandit(bandit::BanditMetrics),
+    /// The agent figure.
+    Agent(agent::AgentMetrics),
 }
 
 impl CellSpec {
@@ -77,6 +82,7 @@ impl CellSpec {
             CellSpec::OvercookedRollouts(c) => c.run(seed, context).map(Metrics::Overcooked),
             CellSpec::OvercookedHuman(c) => c.run(seed, context).map(Metrics::Human),
             CellSpec::Bandit(c) => c.run(seed).map(Metrics::Bandit),
+            CellSpec::Agent(c) => c.run(seed).map(Metrics::Agent),
         }
     }
 }
@@ -105,5 +111,6 @@ pub fn expand(spec: &Spec) -> Result<Vec<Cell>> {
             cells
         }
         Protocol::Bandit(p) => wrap(p.expand(figure, seed), CellSpec::Bandit),
+        Protocol::Agent(p) => wrap(p.expand(figure, seed)?, CellSpec::Agent),
     })
 }

@@ -45,7 +45,7 @@ fn ordered_tasks<'a>(cells: impl Iterator<Item = &'a FitCell>) -> Vec<String> {
         .collect()
 }
 
-fn task_rows(tasks: &[String]) -> String {
+pub(crate) fn task_rows(tasks: &[String]) -> String {
     let mut table = Table::new(["task", "world", "intent (regex)", "description"]);
     for id in tasks {
         if let Ok(task) = GridTask::get(id) {
@@ -61,11 +61,11 @@ fn task_rows(tasks: &[String]) -> String {
 }
 
 /// `c1: ISW*S`, the title of a task's panel.
-fn panel_title(id: &str) -> String {
+pub(crate) fn panel_title(id: &str) -> String {
     GridTask::get(id).map_or_else(|_| id.to_string(), |t| format!("{id}: {}", t.regex()))
 }
 
-fn world_title(world: WorldKind) -> &'static str {
+pub(crate) fn world_title(world: WorldKind) -> &'static str {
     match world {
         WorldKind::Crafting => "Crafting",
         WorldKind::Collection => "Object collection",
