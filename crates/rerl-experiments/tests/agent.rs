@@ -26,6 +26,7 @@ train_envs = 1
 shown_envs = 2
 test_envs = 3
 budgets = [0, 1, 3]
+solved = 0.95
 [agent.world]
 test_environments = "first"
 [[agent.models]]
@@ -191,4 +192,28 @@ fn budgets_must_increase_and_models_are_checked() {
         .demonstrations(3, c.env_seed, &c.world_options)
         .unwrap();
     assert_eq!(demos.len(), 6);
+}
+
+/// `cargo xtask reproduce agent` in a fresh clone runs no cell: every cell of the paper spec is
+/// recorded under its key with the same cell and seed.
+#[test]
+fn the_committed_records_hold_every_agent_paper_cell() {
+    let spec = SpecFile::read(&repo().join("experiments/agent/paper.toml"))
+        .unwrap()
+        .spec;
+    let dir = spec.records_dir(&repo().join("experiments/records"));
+    let records = rerl_experiments::store::load_records(&dir).unwrap();
+    let cells = expand(&spec).unwrap();
+    assert_eq!(cells.len(), 15 * 8 * 4);
+    let current = rerl_experiments::current_records(&spec, records.clone()).unwrap();
+    assert_eq!(current.len(), cells.len(), "cells without a current record");
+    for cell in &cells {
+        let record = records.iter().find(|r| r.key == cell.key).unwrap();
+        assert_eq!(
+            (record.seed, &record.params),
+            (cell.seed, &cell.spec),
+            "{}",
+            cell.key
+        );
+    }
 }

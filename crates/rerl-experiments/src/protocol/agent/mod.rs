@@ -13,7 +13,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::cell::Keyed;
-use crate::check::{known_tasks, non_empty, positive, valid_models, Check, Invalid, SpecProblem};
+use crate::check::{
+    known_tasks, non_empty, positive, probability, valid_models, Check, Invalid, SpecProblem,
+};
 use crate::registry::ModelSpec;
 use crate::seed::derive_seed;
 use crate::world::{GridTask, WorldOptions};
@@ -45,6 +47,8 @@ pub struct AgentSpec {
     /// The query budgets recorded, increasing: a run of the largest, whose prefixes are the
     /// smaller ones.
     pub budgets: Vec<usize>,
+    /// Success at which the figure's tables count a task as solved (issue 21's target: 0.95).
+    pub solved: f64,
     /// World choices.
     #[serde(default)]
     pub world: WorldOptions,
@@ -59,6 +63,7 @@ impl AgentSpec {
         positive("train_envs", self.train_envs)?;
         positive("test_envs", self.test_envs)?;
         non_empty("budgets", &self.budgets)?;
+        probability("solved", self.solved)?;
         if self.budgets.windows(2).any(|w| w[0] >= w[1]) {
             return Err(Invalid::at("budgets", SpecProblem::NotIncreasing));
         }

@@ -16,9 +16,6 @@ use crate::registry::{FitTally, ModelKind};
 use crate::world::{GridTask, TABLE3, TABLE5};
 use crate::Result;
 
-/// Success is at least this share in a task counted as solved (issue 21's target).
-const SOLVED: f64 = 0.95;
-
 /// Successes and test environments with a positive, pooled over a task's training environments.
 #[derive(Debug, Clone, Copy, Default)]
 struct Pooled {
@@ -158,12 +155,12 @@ pub fn render(
             for (b, &budget) in budgets.iter().enumerate() {
                 let values: Vec<f64> = in_world.iter().map(|t| rates(t, b)).collect();
                 let ci = summarise(&values);
-                let solved = values.iter().filter(|v| **v >= SOLVED).count();
+                let solved = values.iter().filter(|v| **v >= spec.solved).count();
                 cells.push(format!(
                     "{:.1}% ({solved}/{} tasks ≥ {:.0}%)",
                     100.0 * ci.mean,
                     values.len(),
-                    100.0 * SOLVED
+                    100.0 * spec.solved
                 ));
                 if let Some(e) = estimate(&ci) {
                     points.push((budget as f64, e));
@@ -299,7 +296,7 @@ pub fn render(
         2 * spec.n,
         spec.shown_envs,
         spec.test_envs,
-        100.0 * SOLVED,
+        100.0 * spec.solved,
         fits.partial_note(),
         fit_note,
         task_rows(&tasks)
