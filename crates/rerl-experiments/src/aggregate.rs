@@ -6,7 +6,8 @@ use std::path::{Path, PathBuf};
 
 use rerl_eval::{mean_ci95, MeanCi};
 
-use crate::chart::{Estimate, LineSeries};
+use crate::chart::{self, Estimate, Layout, LinePanel, LineSeries};
+use crate::model_kind::ModelKind;
 use crate::{ExperimentError, Result};
 
 /// Mean and 95% Student t interval of `values`; NaN values (an undefined AUC, for example a test
@@ -90,19 +91,41 @@ pub fn write_markdown(base: &Path, text: &str, written: &mut Vec<PathBuf>) -> Re
     Ok(())
 }
 
+/// Draws `panels` into `base`.{png,svg} and writes `base.md` beside them: the layout's title,
+/// `about`, and `table` as the results; returns the paths written.
+pub fn line_figure(
+    base: &Path,
+    layout: &Layout<'_>,
+    panels: &[LinePanel],
+    about: &str,
+    table: &Table,
+) -> Result<Vec<PathBuf>> {
+    let mut written = chart::lines(base, layout, panels)?;
+    let md = document(
+        layout.title,
+        about,
+        &[("Results".to_string(), table.to_markdown())],
+    );
+    write_markdown(base, &md, &mut written)?;
+    Ok(written)
+}
+
+/// Values by (model, demonstration count).
+pub type ByCount = BTreeMap<(ModelKind, usize), Vec<f64>>;
+
 /// One model's curve over demonstration counts: a row of `table` per count (model, count, AP,
 /// then the columns `extra` gives for the count's key, then n) and the line of its mean APs.
 pub fn count_curve(
-    name: &str,
-    ap: &BTreeMap<(String, usize), Vec<f64>>,
+    model: ModelKind,
+    ap: &ByCount,
     colour: usize,
     table: &mut Table,
-    extra: impl Fn(&(String, usize)) -> Vec<String>,
+    extra: impl Fn(&(ModelKind, usize)) -> Vec<String>,
 ) -> Option<LineSeries> {
     let mut points = Vec::new();
-    for (key, values) in ap.range((name.to_string(), 0)..=(name.to_string(), usize::MAX)) {
+    for (key, values) in ap.range((model, 0)..=(model, usize::MAX)) {
         let ci = summarise(values);
-        let mut row = vec![name.to_string(), key.1.to_string(), format_ci(&ci)];
+        let mut row = vec![model.name().to_string(), key.1.to_string(), format_ci(&ci)];
         row.extend(extra(key));
         row.push(ci.n.to_string());
         table.row(row);

@@ -9,7 +9,7 @@ use std::sync::{Arc, Mutex};
 
 use serde_json::Value;
 
-use crate::{ExperimentError, Result};
+use crate::{DataProblem, ExperimentError, Result};
 
 /// A protocol's cell with its key and seed.
 #[derive(Debug, Clone, PartialEq)]
@@ -20,6 +20,17 @@ pub struct Keyed<T> {
     pub seed: u64,
     /// The cell.
     pub cell: T,
+}
+
+impl<T> Keyed<T> {
+    /// `cell` under `key`, with the seed a sweep of `figure_seed` gives that key.
+    pub fn new(figure_seed: u64, key: String, cell: T) -> Keyed<T> {
+        Keyed {
+            seed: crate::seed::derive_seed(figure_seed, &key),
+            key,
+            cell,
+        }
+    }
 }
 
 /// A recorded cell as a figure reads it: its key, its typed parameters and its metrics.
@@ -91,7 +102,7 @@ impl RunContext {
     ) -> Result<Arc<T>> {
         let mut cache = self.cache.lock().map_err(|_| ExperimentError::Data {
             what: "the data-set cache".into(),
-            detail: "a cell panicked while building a data set".into(),
+            detail: DataProblem::Panicked("a cell building a data set"),
         })?;
         if let Some(value) = cache.get(key) {
             if let Ok(value) = Arc::clone(value).downcast::<T>() {

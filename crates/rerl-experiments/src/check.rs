@@ -9,6 +9,20 @@ use crate::registry::ModelSpec;
 /// The outcome of a check.
 pub type Check = std::result::Result<(), Invalid>;
 
+/// The keys of a table that none of its fields takes. A table with a flattened part (its
+/// protocol's own settings) collects them here and its validation refuses them: serde's
+/// `deny_unknown_fields` cannot see through a flattened struct, and reports what it finds
+/// only as a sentence.
+pub type UnknownKeys = std::collections::BTreeMap<String, toml::Value>;
+
+/// No unknown key.
+pub fn no_unknown_keys(unknown: &UnknownKeys) -> Check {
+    match unknown.keys().next() {
+        Some(key) => Err(Invalid::at(key.as_str(), SpecProblem::UnknownKey)),
+        None => Ok(()),
+    }
+}
+
 /// A non-empty list.
 pub fn non_empty<T>(key: &str, values: &[T]) -> Check {
     if values.is_empty() {

@@ -181,7 +181,7 @@ pub enum ExperimentError {
         /// Which data ("fig5 human trials", "layout cramped_room").
         what: String,
         /// What is wrong with it.
-        detail: String,
+        detail: DataProblem,
     },
     /// Drawing a figure failed.
     #[error("drawing {}: {message}", path.display())]
@@ -206,6 +206,90 @@ pub enum ExperimentError {
     /// A value did not serialise.
     #[error("serialising: {0}")]
     Json(#[from] serde_json::Error),
+}
+
+/// What is wrong with input data ([`ExperimentError::Data`]).
+#[derive(Debug, thiserror::Error)]
+pub enum DataProblem {
+    /// A figure has no records of its spec's current cells.
+    #[error("no records of the current protocol")]
+    NoRecords,
+    /// The bandit has no context or no arm.
+    #[error("no context or no arm to draw from")]
+    NoArm,
+    /// A layout that is not built in, with no `layouts` folder to read it from.
+    #[error(
+        "only {built_in} is built in; name the folder of the Overcooked-AI .layout files with `layouts`"
+    )]
+    LayoutNotBuiltIn {
+        /// The one layout built in.
+        built_in: &'static str,
+    },
+    /// The human trials hold no trial of the layout.
+    #[error("{}: no {layout} trials", file.display())]
+    NoTrials {
+        /// The trials file.
+        file: PathBuf,
+        /// The layout.
+        layout: String,
+    },
+    /// The human trials hold no window of the layout.
+    #[error("{}: no {layout} windows", file.display())]
+    NoWindows {
+        /// The trials file.
+        file: PathBuf,
+        /// The layout.
+        layout: String,
+    },
+    /// A records folder's sweep file does not parse.
+    #[error("not a sweep file: {0}")]
+    NotSweepFile(#[source] serde_json::Error),
+    /// A thread panicked while holding what is named (a lock, a worker).
+    #[error("{0} panicked")]
+    Panicked(&'static str),
+    /// A record of an earlier shape lacks a field.
+    #[error("no field {0:?}")]
+    NoField(&'static str),
+    /// A record of an earlier shape has a seed that is not a u64.
+    #[error("seed is not a u64")]
+    SeedNotU64,
+    /// A record's seed is not the one its spec gives the cell.
+    #[error("key {key}: recorded seed {recorded}, the spec gives {expected}")]
+    SeedDiffers {
+        /// The cell key.
+        key: String,
+        /// The recorded seed.
+        recorded: u64,
+        /// The spec's seed for the cell.
+        expected: u64,
+    },
+    /// A record's params do not parse.
+    #[error("params: {0}")]
+    Params(#[source] serde_json::Error),
+    /// A record's params are not those of the spec's cell.
+    #[error("key {key}: recorded params {recorded} differ from the spec's cell {expected}")]
+    ParamsDiffer {
+        /// The cell key.
+        key: String,
+        /// The recorded params.
+        recorded: serde_json::Value,
+        /// The spec's cell's params.
+        expected: serde_json::Value,
+    },
+    /// A record line is not a JSON object.
+    #[error("not a JSON object")]
+    NotObject,
+    /// A record's key is in none of the specs given.
+    #[error("key {key:?} is in none of the specs given for {}", dir.display())]
+    UnknownKey {
+        /// The key.
+        key: String,
+        /// The records folder.
+        dir: PathBuf,
+    },
+    /// A record's metrics would change in migration.
+    #[error("key {0}: metrics changed in migration")]
+    MetricsChanged(String),
 }
 
 impl ExperimentError {

@@ -9,7 +9,7 @@ use crate::chart::Heading;
 use crate::protocol::{bandit, expand, grid, overcooked, CellSpec};
 use crate::spec::{Protocol, Spec};
 use crate::store::Record;
-use crate::{ExperimentError, Result};
+use crate::{DataProblem, ExperimentError, Result};
 
 /// The records of `spec`'s current cells (same key and same cell hash), in file order; records
 /// of cells the spec no longer has (kept for provenance) are left out.
@@ -97,7 +97,7 @@ pub fn render(spec: &Spec, records: &[Record], figures: &Path) -> Result<Vec<Pat
     if records.is_empty() {
         return Err(ExperimentError::Data {
             what: format!("figure {}", spec.figure),
-            detail: "no records of the current protocol".into(),
+            detail: DataProblem::NoRecords,
         });
     }
     std::fs::create_dir_all(figures).map_err(ExperimentError::io(figures))?;

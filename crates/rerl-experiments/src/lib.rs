@@ -72,11 +72,12 @@ pub mod seed;
 pub mod sensitivity;
 pub mod spec;
 pub mod store;
+pub mod toml_read;
 pub mod variants;
 pub mod world;
 
 pub use cell::RunContext;
-pub use error::{ExperimentError, Result};
+pub use error::{DataProblem, ExperimentError, Result};
 pub use figure::{current_records, render, Completeness};
 pub use protocol::{expand, Cell, CellSpec, Metrics};
 pub use registry::{FitNote, FitStatus, ModelSpec};
@@ -136,7 +137,7 @@ pub fn reproduce(request: &Request<'_>) -> Result<Outcome> {
         figure: spec.figure.clone(),
         name: spec.name.clone(),
         spec_file: spec_file.display().to_string(),
-        spec_text: request.spec.text.clone(),
+        spec_text: Some(request.spec.text.clone()),
         spec_hash: spec.hash(),
         seed: spec.seed,
         shard: request.shard.map(|(i, n)| format!("{i}/{n}")),
@@ -146,7 +147,7 @@ pub fn reproduce(request: &Request<'_>) -> Result<Outcome> {
         rustc: manifest::rustc_version(&request.root),
         machine: manifest::machine(),
         command_line: std::env::args().collect(),
-        config: serde_json::to_value(spec)?,
+        config: Some(serde_json::to_value(spec)?),
         started: manifest::now_rfc3339(),
         finished: String::new(),
         cells_total: 0,
@@ -154,6 +155,7 @@ pub fn reproduce(request: &Request<'_>) -> Result<Outcome> {
         cells_run: 0,
         wall_seconds: 0.0,
         previous_runs: manifest::previous_runs(&manifest_path),
+        earlier: std::collections::BTreeMap::new(),
     };
     manifest::write(&record, &manifest_path)?;
     let context = RunContext::new(&request.root);

@@ -1,5 +1,6 @@
 //! `manifest.json`: where and how a run happened, so that a record can be traced to its code.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::Command;
 use std::time::{SystemTime, UNIX_EPOCH};
@@ -20,18 +21,24 @@ pub struct Machine {
     pub cpu: String,
 }
 
-/// One run's provenance.
+/// One run's provenance. Manifests from before spec files lack the spec's name, file, text and
+/// hash (read as empty) and have fields since dropped ([`Manifest::earlier`]).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Manifest {
     /// The spec's figure.
     pub figure: String,
     /// The spec's name.
+    #[serde(default)]
     pub name: String,
     /// The spec file, as given.
+    #[serde(default)]
     pub spec_file: String,
-    /// The spec file's text, verbatim.
-    pub spec_text: String,
+    /// The spec file's text, verbatim (`None` in [`Manifest::previous_runs`]: the spec's
+    /// text is kept once, with the last run).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spec_text: Option<String>,
     /// The hash of the parsed spec (comments and layout do not count).
+    #[serde(default)]
     pub spec_hash: String,
     /// The figure seed every cell seed derives from.
     pub seed: u64,
@@ -49,8 +56,9 @@ pub struct Manifest {
     pub machine: Machine,
     /// The command line.
     pub command_line: Vec<String>,
-    /// The parsed spec the cells were built from.
-    pub config: Value,
+    /// The parsed spec the cells were built from (`None` in [`Manifest::previous_runs`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub config: Option<Value>,
     /// Start, UTC, RFC 3339.
     pub started: String,
     /// End, UTC, RFC 3339 (empty while running).
@@ -64,8 +72,11 @@ pub struct Manifest {
     /// Seconds from start to end.
     pub wall_seconds: f64,
     /// The manifests of earlier runs into the same folder (resumed runs), oldest first.
-    #[serde(default)]
-    pub previous_runs: Vec<Value>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub previous_runs: Vec<Manifest>,
+    /// Fields of manifests of earlier shapes (`scale`), kept as read.
+    #[serde(flatten)]
+    pub earlier: BTreeMap<String, Value>,
 }
 
 /// What the report reads of one run in a manifest, by type. Manifests of earlier shapes
@@ -228,24 +239,19 @@ pub fn manifest_file_name(shard: Option<(usize, usize)>) -> String {
     }
 }
 
-/// Earlier runs' manifests in `path` (the previous file, flattened), for `previous_runs`.
-pub fn previous_runs(path: &Path) -> Vec<Value> {
-    let Ok(text) = std::fs::read_to_string(path) else {
+/// Earlier runs' manifests in `path` (the previous file, flattened, without the spec's text and
+/// parsed form), for `previous_runs`; none when there is no readable manifest.
+pub fn previous_runs(path: &Path) -> Vec<Manifest> {
+    let Some(mut last) = std::fs::read_to_string(path)
+        .ok()
+        .and_then(|text| serde_json::from_str::<Manifest>(&text).ok())
+    else {
         return Vec::new();
     };
-    let Ok(mut value) = serde_json::from_str::<Value>(&text) else {
-        return Vec::new();
-    };
-    let mut runs = match value.get_mut("previous_runs").map(Value::take) {
-        Some(Value::Array(runs)) => runs,
-        _ => Vec::new(),
-    };
-    if let Value::Object(map) = &mut value {
-        map.remove("previous_runs");
-        map.remove("config");
-        map.remove("spec_text");
-    }
-    runs.push(value);
+    let mut runs = std::mem::take(&mut last.previous_runs);
+    last.spec_text = None;
+    last.config = None;
+    runs.push(last);
     runs
 }
 

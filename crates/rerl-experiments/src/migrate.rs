@@ -16,7 +16,7 @@ use serde_json::{Map, Value};
 use crate::protocol::{expand, Cell, CellSpec};
 use crate::spec::Spec;
 use crate::store::{read_lines, records_files, Record};
-use crate::{ExperimentError, Result};
+use crate::{DataProblem, ExperimentError, Result};
 
 /// What a migration did to one folder.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
@@ -76,7 +76,7 @@ pub fn legacy_params(cell: &CellSpec) -> BTreeMap<String, Value> {
     out
 }
 
-fn bad(path: &Path, line: usize, detail: String) -> ExperimentError {
+fn bad(path: &Path, line: usize, detail: DataProblem) -> ExperimentError {
     ExperimentError::Data {
         what: format!("{}:{line}", path.display()),
         detail,
@@ -91,36 +91,33 @@ fn migrate_record(
     path: &Path,
     line: usize,
 ) -> Result<Record> {
-    let field = |k: &str| {
-        old.get(k)
-            .ok_or_else(|| bad(path, line, format!("no field {k:?}")))
-    };
+    let field = |k: &'static str| old.get(k).ok_or_else(|| bad(path, line, DataProblem::NoField(k)));
     let seed = field("seed")?
         .as_u64()
-        .ok_or_else(|| bad(path, line, "seed is not a u64".into()))?;
+        .ok_or_else(|| bad(path, line, DataProblem::SeedNotU64))?;
     if seed != cell.seed {
         return Err(bad(
             path,
             line,
-            format!(
-                "key {}: recorded seed {seed}, the spec gives {}",
-                cell.key, cell.seed
-            ),
+            DataProblem::SeedDiffers {
+                key: cell.key.clone(),
+                recorded: seed,
+                expected: cell.seed,
+            },
         ));
     }
     let params: BTreeMap<String, Value> = serde_json::from_value(field("params")?.clone())
-        .map_err(|e| bad(path, line, format!("params: {e}")))?;
+        .map_err(|e| bad(path, line, DataProblem::Params(e)))?;
     let expected = legacy_params(&cell.spec);
     if params != expected {
         return Err(bad(
             path,
             line,
-            format!(
-                "key {}: recorded params {} differ from the spec's cell {}",
-                cell.key,
-                Value::from(Map::from_iter(params)),
-                Value::from(Map::from_iter(expected))
-            ),
+            DataProblem::ParamsDiffer {
+                key: cell.key.clone(),
+                recorded: Value::from(Map::from_iter(params)),
+                expected: Value::from(Map::from_iter(expected)),
+            },
         ));
     }
     Ok(Record {
@@ -156,7 +153,7 @@ pub fn migrate_dir(dir: &Path, specs: &[Spec]) -> Result<Report> {
                 source,
             })?;
             let Value::Object(old) = value else {
-                return Err(bad(&path, line, "not a JSON object".into()));
+                return Err(bad(&path, line, DataProblem::NotObject));
             };
             if old.contains_key("cell_hash") {
                 serde_json::from_str::<Record>(&text).map_err(|source| ExperimentError::Record {
@@ -174,7 +171,10 @@ pub fn migrate_dir(dir: &Path, specs: &[Spec]) -> Result<Report> {
                 return Err(bad(
                     &path,
                     line,
-                    format!("key {key:?} is in none of the specs given for {}", dir.display()),
+                    DataProblem::UnknownKey {
+                        key: key.to_string(),
+                        dir: dir.to_path_buf(),
+                    },
                 ));
             };
             let record = migrate_record(&old, cell, spec, &path, line)?;
@@ -182,11 +182,7 @@ pub fn migrate_dir(dir: &Path, specs: &[Spec]) -> Result<Report> {
             let text = serde_json::to_string(&record)?;
             let back: Record = serde_json::from_str(&text)?;
             if Some(&back.metrics) != old.get("metrics") {
-                return Err(bad(
-                    &path,
-                    line,
-                    format!("key {key}: metrics changed in migration"),
-                ));
+                return Err(bad(&path, line, DataProblem::MetricsChanged(key.to_string())));
             }
             out.push_str(&text);
             out.push('\n');

@@ -8,7 +8,7 @@ use crate::model_kind::ModelKind;
 /// the file and the key.
 #[derive(Debug, thiserror::Error)]
 pub enum SpecProblem {
-    /// The file is not TOML of the expected shape (an unknown key, a wrong type, a missing key).
+    /// The file is not TOML.
     #[error("{}{}", line.map(|n| format!("line {}: ", n + 1)).unwrap_or_default(), source.message().trim())]
     Toml {
         /// The 0-based line the error points at, when it points at one.
@@ -17,6 +17,18 @@ pub enum SpecProblem {
         #[source]
         source: toml::de::Error,
     },
+    /// The file is TOML of another shape: an unknown key, a wrong type, a missing key.
+    #[error("{}{source}", line.map(|n| format!("line {}: ", n + 1)).unwrap_or_default())]
+    Shape {
+        /// The 0-based line the error points at, when it points at one.
+        line: Option<usize>,
+        /// What is wrong, and where.
+        #[source]
+        source: crate::toml_read::ReadError,
+    },
+    /// A key that no field of its table takes.
+    #[error("unknown key")]
+    UnknownKey,
     /// A list that must have entries has none.
     #[error("must not be empty")]
     Empty,

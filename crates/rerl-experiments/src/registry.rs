@@ -9,8 +9,8 @@
 use std::time::Duration;
 
 use rerl_baselines::{
-    Cls, ContextEncoder, DecisionTreeModel, Edsm, EdsmConfig, Lm, LogisticRegressionModel, LstmCls,
-    LstmClsConfig, LstmLm, LstmLmConfig, MergeOrder, MlpConfig, MlpModel, MomentumSgdConfig,
+    Cls, ContextEncoder, DecisionTreeModel, Edsm, EdsmConfig, Head, Lm, LogisticRegressionModel, Lstm,
+    LstmClsConfig, LstmConfig, LstmLmConfig, MergeOrder, MlpConfig, MlpModel, MomentumSgdConfig,
     RandomForestModel, RandomModel, Rpni, RpniConfig,
 };
 use rerl_lang::{Alphabet, CostModel, LangError};
@@ -165,6 +165,27 @@ pub struct LstmSpec {
     pub iterations: usize,
 }
 
+impl LstmSpec {
+    /// The LSTM of head `H` with these settings (the head's learning rate from the paper when
+    /// none is given).
+    fn build<H: Head>(&self, seed: u64, alphabet: &Alphabet) -> Lstm<H> {
+        Lstm::with_alphabet(
+            LstmConfig {
+                hidden: self.hidden,
+                iterations: self.iterations,
+                refit_iterations: self.iterations,
+                sgd: MomentumSgdConfig {
+                    learning_rate: self.learning_rate.unwrap_or(H::SGD.learning_rate),
+                    momentum: self.momentum,
+                },
+                seed,
+                head: H::default(),
+            },
+            alphabet.clone(),
+        )
+    }
+}
+
 impl Default for LstmSpec {
     fn default() -> Self {
         LstmSpec {
@@ -274,6 +295,17 @@ pub struct ModelInput<'a> {
     pub universe: &'a [String],
 }
 
+impl<'a> ModelInput<'a> {
+    /// The input of a model of trajectories (no bandit contexts).
+    pub fn trajectories(alphabet: &'a Alphabet, universe: &'a [String]) -> ModelInput<'a> {
+        ModelInput {
+            alphabet,
+            contexts: &[],
+            universe,
+        }
+    }
+}
+
 impl ModelSpec {
     /// Which model this is.
     pub fn kind(&self) -> ModelKind {
@@ -326,10 +358,6 @@ impl ModelSpec {
     pub fn build(&self, input: &ModelInput<'_>, seed: u64) -> Result<Model> {
         let alphabet = input.alphabet.clone();
         let encoder = || ContextEncoder::for_contexts(alphabet.clone(), input.contexts);
-        let sgd = |l: &LstmSpec, default: MomentumSgdConfig| MomentumSgdConfig {
-            learning_rate: l.learning_rate.unwrap_or(default.learning_rate),
-            momentum: l.momentum,
-        };
         Ok(match self {
             ModelSpec::Rerl(r) => Model::Rerl(Box::new(Rerl::new(RerlConfig {
                 cost: *r.cost.model(),
@@ -353,28 +381,8 @@ impl ModelSpec {
                 // not depend on the machine's cores.
                 threads: Some(1),
             }))),
-            ModelSpec::LstmLm(l) => Model::Other(Box::new(LstmLm::with_alphabet(
-                LstmLmConfig {
-                    hidden: l.hidden,
-                    iterations: l.iterations,
-                    refit_iterations: l.iterations,
-                    sgd: sgd(l, LstmLmConfig::default().sgd),
-                    seed,
-                    head: Lm,
-                },
-                alphabet.clone(),
-            ))),
-            ModelSpec::LstmCls(l) => Model::Other(Box::new(LstmCls::with_alphabet(
-                LstmClsConfig {
-                    hidden: l.hidden,
-                    iterations: l.iterations,
-                    refit_iterations: l.iterations,
-                    sgd: sgd(l, LstmClsConfig::default().sgd),
-                    seed,
-                    head: Cls,
-                },
-                alphabet.clone(),
-            ))),
+            ModelSpec::LstmLm(l) => Model::Other(Box::new(l.build::<Lm>(seed, &alphabet))),
+            ModelSpec::LstmCls(l) => Model::Other(Box::new(l.build::<Cls>(seed, &alphabet))),
             ModelSpec::LogisticRegression(s) => {
                 Model::Other(Box::new(LogisticRegressionModel::new(encoder(), s.alpha)))
             }

@@ -11,7 +11,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use crate::cell::RunContext;
 use crate::protocol::Cell;
 use crate::store::{Record, Store};
-use crate::{ExperimentError, Result};
+use crate::{DataProblem, ExperimentError, Result};
 
 /// How to run.
 pub struct RunOptions {
@@ -131,7 +131,7 @@ pub fn run_cells(
         }),
         Err(_) => Err(ExperimentError::Data {
             what: "the runner".into(),
-            detail: "a worker thread panicked".into(),
+            detail: DataProblem::Panicked("a worker thread"),
         }),
     }
 }

@@ -15,6 +15,7 @@ use crate::protocol::bandit::BanditSpec;
 use crate::protocol::grid::{BarsSpec, DataEfficiencySpec, InteractiveSpec};
 use crate::protocol::overcooked::OvercookedSpec;
 use crate::seed::hash_of;
+use crate::toml_read::{self, Failure};
 use crate::{ExperimentError, Result};
 
 /// The default figure seed (any fixed number; recorded in every manifest).
@@ -83,7 +84,7 @@ impl Protocol {
 
 /// A spec file's tables as read, before the check that it has exactly one protocol. Read key
 /// by key (not through `#[serde(flatten)]`, which would buffer the protocol's table and lose
-/// the lines that toml's errors point at).
+/// the key paths and lines its errors point at).
 struct Tables {
     figure: String,
     name: String,
@@ -177,59 +178,40 @@ impl SpecFile {
     }
 }
 
-/// The key a TOML error is about: the backquoted name of "unknown field `x`" or "missing field
-/// `x`", else the key at the start of the line the error points at. A model table (`model =
-/// ...` picks its type) is read as a whole, so an error in it points at its header: then the key
-/// is the table's line whose value the message quotes ("invalid type: string \"one\"").
-fn error_key(message: &str, lines: &[&str], line_no: Option<usize>) -> Option<String> {
-    for marker in ["unknown field `", "missing field `", "duplicate key `"] {
-        if let Some(rest) = message.split(marker).nth(1) {
-            return rest.split('`').next().map(str::to_string);
+/// Reads a `T` from the TOML `text` of `file`; an error names the file, the line and the key.
+pub(crate) fn read_toml<T: serde::de::DeserializeOwned>(text: &str, file: &Path) -> Result<T> {
+    toml_read::from_str(text).map_err(|failure| {
+        let line = |span: Option<std::ops::Range<usize>>| {
+            span.map(|span| text[..span.start.min(text.len())].matches('\n').count())
+        };
+        let (key, problem) = match failure {
+            Failure::Syntax(source) => (
+                None,
+                SpecProblem::Toml {
+                    line: line(source.span()),
+                    source,
+                },
+            ),
+            Failure::Shape(source) => (
+                source.key(),
+                SpecProblem::Shape {
+                    line: line(source.span.clone()),
+                    source,
+                },
+            ),
+        };
+        ExperimentError::Spec {
+            file: file.to_path_buf(),
+            key,
+            problem,
         }
-    }
-    let key_of = |line: &str| -> Option<(String, String)> {
-        let line = line.split('#').next().unwrap_or("").trim();
-        let (key, value) = line.split_once('=')?;
-        let key = key.trim().trim_matches('"');
-        (!key.is_empty() && !key.starts_with('[')).then(|| (key.to_string(), value.trim().to_string()))
-    };
-    let at = line_no?;
-    let line = lines.get(at)?.trim();
-    if !line.starts_with('[') {
-        return key_of(line).map(|(k, _)| k);
-    }
-    // The value the message quotes: `string "one"`, `integer `5``, ...
-    let quoted = message.split_once("invalid type: ").map(|(_, rest)| {
-        let rest = rest.split(", expected").next().unwrap_or(rest);
-        rest.split_once(' ')
-            .map_or(rest, |(_, v)| v)
-            .trim_matches('`')
-            .to_string()
-    })?;
-    let table = line.trim_matches(|c| c == '[' || c == ']').to_string();
-    lines[at + 1..]
-        .iter()
-        .take_while(|l| !l.trim().starts_with('['))
-        .filter_map(|l| key_of(l))
-        .find(|(_, value)| *value == quoted)
-        .map(|(key, _)| format!("{table}.{key}"))
-        .or(Some(table))
+    })
 }
 
 impl Spec {
     /// Parses and validates spec `text`; errors name `file` and the key.
     pub fn parse(text: &str, file: &Path) -> Result<Spec> {
-        let tables: Tables = toml::from_str(text).map_err(|source| {
-            let line = source
-                .span()
-                .map(|span| text[..span.start.min(text.len())].matches('\n').count());
-            let lines: Vec<&str> = text.lines().collect();
-            ExperimentError::Spec {
-                file: file.to_path_buf(),
-                key: error_key(source.message().trim(), &lines, line),
-                problem: SpecProblem::Toml { line, source },
-            }
-        })?;
+        let tables: Tables = read_toml(text, file)?;
         let spec = Spec::from_tables(tables).map_err(|e| ExperimentError::spec(file, e))?;
         spec.validate().map_err(|e| ExperimentError::spec(file, e))?;
         Ok(spec)

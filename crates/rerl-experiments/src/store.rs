@@ -18,7 +18,7 @@ use serde_json::Value;
 
 use crate::lock::{Holder, Judgement, Lock};
 use crate::protocol::{Cell, CellSpec};
-use crate::{ExperimentError, Result};
+use crate::{DataProblem, ExperimentError, Result};
 
 /// One finished cell.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -163,7 +163,7 @@ pub fn recorded_shards(dir: &Path) -> Result<Option<(usize, String)>> {
         Ok(text) => {
             let parsed: Sweep = serde_json::from_str(&text).map_err(|e| ExperimentError::Data {
                 what: sweep.display().to_string(),
-                detail: format!("not a sweep file: {e}"),
+                detail: DataProblem::NotSweepFile(e),
             })?;
             return Ok(Some((parsed.shards, SWEEP_FILE.to_string())));
         }
@@ -297,7 +297,7 @@ impl Store {
         line.push('\n');
         let mut file = self.file.lock().map_err(|_| ExperimentError::Data {
             what: self.path.display().to_string(),
-            detail: "a writer panicked".into(),
+            detail: DataProblem::Panicked("a writer"),
         })?;
         file.write_all(line.as_bytes())
             .and_then(|()| file.flush())

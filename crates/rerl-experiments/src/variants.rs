@@ -48,8 +48,40 @@ pub struct Conclusion {
     pub text: String,
 }
 
+/// The thresholds of the report's verdicts (`[rules]` of the list file; each absent key keeps
+/// the value below, which the report's rules have always stated).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Rules {
+    /// A claim about most of its cases (figures 2, 3, 4 and 7) holds when RERL wins more than
+    /// this share of them (default 1/2)...
+    pub most_holds: f64,
+    /// ... and holds partly when it wins at least this share (default 1/3).
+    pub most_partly: f64,
+    /// A claim about every case (figures 5 and 6) holds when RERL wins all of them, and partly
+    /// when it wins more than this share (default 1/2).
+    pub every_partly: f64,
+    /// Figure 3's claim: RERL with this many times K x `demos_per_k` demonstrations per class
+    /// (default 1)...
+    pub rerl_data: usize,
+    /// ... against both LSTMs with this many times (default 2: "a double amount").
+    pub lstm_data: usize,
+}
+
+impl Default for Rules {
+    fn default() -> Rules {
+        Rules {
+            most_holds: 0.5,
+            most_partly: 1.0 / 3.0,
+            every_partly: 0.5,
+            rerl_data: 1,
+            lstm_data: 2,
+        }
+    }
+}
+
 /// A sensitivity sweep: its variants in order.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct VariantList {
     /// The list file.
     pub path: PathBuf,
@@ -57,6 +89,8 @@ pub struct VariantList {
     pub variants: Vec<Variant>,
     /// The written conclusions, by claim.
     pub conclusions: Vec<Conclusion>,
+    /// The verdicts' thresholds.
+    pub rules: Rules,
 }
 
 #[derive(Deserialize)]
@@ -65,6 +99,8 @@ struct Raw {
     variants: Vec<Variant>,
     #[serde(default)]
     conclusions: Vec<Conclusion>,
+    #[serde(default)]
+    rules: Rules,
 }
 
 impl VariantList {
@@ -77,11 +113,7 @@ impl VariantList {
 
     /// Parses the text of the list file `path`.
     pub fn parse(text: &str, path: &Path) -> Result<VariantList> {
-        let raw: Raw = toml::from_str(text).map_err(|source| ExperimentError::Spec {
-            file: path.to_path_buf(),
-            key: None,
-            problem: SpecProblem::Toml { line: None, source },
-        })?;
+        let raw: Raw = crate::spec::read_toml(text, path)?;
         for (i, v) in raw.variants.iter().enumerate() {
             if raw.variants[..i].iter().any(|w| w.spec == v.spec) {
                 return Err(ExperimentError::spec(
@@ -113,6 +145,7 @@ impl VariantList {
             path: path.to_path_buf(),
             variants: raw.variants,
             conclusions: raw.conclusions,
+            rules: raw.rules,
         })
     }
 

@@ -137,21 +137,21 @@ fn bad_specs_name_the_key_and_the_file() {
     assert!(Spec::parse(GOOD, Path::new("good.toml")).is_ok());
     // Unknown key.
     let (key, message) = parse_error(&GOOD.replace("runs = 1", "runs = 1\nrunz = 2"));
-    assert_eq!(key.as_deref(), Some("runz"), "{message}");
+    assert_eq!(key.as_deref(), Some("bandit.runz"), "{message}");
     // Wrong type.
     let (key, message) = parse_error(&GOOD.replace("runs = 1", "runs = \"one\""));
-    assert_eq!(key.as_deref(), Some("runs"), "{message}");
+    assert_eq!(key.as_deref(), Some("bandit.runs"), "{message}");
     assert!(message.contains("line "), "{message}");
     // Missing key.
     let (key, message) = parse_error(&GOOD.replace("window = 5\n", ""));
-    assert_eq!(key.as_deref(), Some("window"), "{message}");
+    assert_eq!(key.as_deref(), Some("bandit.window"), "{message}");
     // Unknown key inside a model's table.
     let (key, message) = parse_error(&GOOD.replace("model = \"Random\"", "model = \"MLP\"\nhiden = 3"));
-    assert_eq!(key.as_deref(), Some("hiden"), "{message}");
-    // A wrong type inside a model's table (read as a whole: the error points at its header).
+    assert_eq!(key.as_deref(), Some("bandit.models[0].hiden"), "{message}");
+    // A wrong type inside a model's table (read as a whole: the key is found by its value).
     let (key, message) =
         parse_error(&GOOD.replace("model = \"Random\"", "model = \"MLP\"\nhidden = \"many\""));
-    assert_eq!(key.as_deref(), Some("bandit.models.hidden"), "{message}");
+    assert_eq!(key.as_deref(), Some("bandit.models[0].hidden"), "{message}");
     // An unknown model.
     let (_, message) = parse_error(&GOOD.replace("\"Random\"", "\"Rndm\""));
     assert!(message.contains("Rndm"), "{message}");

@@ -13,13 +13,13 @@ use rerl_lang::Alphabet;
 use rerl_reward::Labelled;
 use serde::{Deserialize, Serialize};
 
-use crate::aggregate::{document, estimate, write_markdown, Table};
+use crate::aggregate::{estimate, line_figure, Table};
 use crate::cell::{Keyed, Measured};
 use crate::chart::{self, Heading, Layout, LinePanel, LineSeries};
 use crate::check::{non_empty, positive, probability, valid_models, Check, Invalid, SpecProblem};
 use crate::registry::{Model, ModelInput, ModelKind, ModelSpec};
 use crate::seed::derive_seed;
-use crate::{ExperimentError, Result};
+use crate::{DataProblem, ExperimentError, Result};
 
 /// `[bandit]`: the protocol of figure 6.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -92,10 +92,10 @@ impl BanditSpec {
                 let run_seed = derive_seed(figure_seed, &format!("{figure}/k{k}/run{run}"));
                 for model in &self.models {
                     let key = format!("{figure}/k{k}/run{run}/{}", model.name());
-                    cells.push(Keyed {
-                        seed: derive_seed(figure_seed, &key),
+                    cells.push(Keyed::new(
+                        figure_seed,
                         key,
-                        cell: BanditCell {
+                        BanditCell {
                             k,
                             run,
                             model: model.resolve(),
@@ -105,7 +105,7 @@ impl BanditSpec {
                             problem_seed,
                             run_seed,
                         },
-                    });
+                    ));
                 }
             }
         }
@@ -208,7 +208,7 @@ impl BanditCell {
         let skip_consistent = matches!(&self.model, ModelSpec::Rerl(r) if r.k == 1);
         let no_arm = || ExperimentError::Data {
             what: "the bandit".into(),
-            detail: "no context or no arm to draw from".into(),
+            detail: DataProblem::NoArm,
         };
         let mut regret = Vec::with_capacity(self.rounds_per_arm * k);
         for _ in 0..self.rounds_per_arm * k {
@@ -243,18 +243,18 @@ pub fn render(
     records: &[Measured<'_, BanditCell>],
     base: &Path,
 ) -> Result<Vec<PathBuf>> {
-    let mut window = 50;
-    let mut epsilon = 0.1;
+    // The records are the spec's current cells, whose window (positive, by validation) and
+    // rate are the spec's.
+    let window = spec.window;
+    let epsilon = spec.epsilon;
     let mut rounds_per_arm: BTreeMap<usize, usize> = BTreeMap::new();
     // (k, model) -> windowed regret of each run.
     let mut curves: BTreeMap<(usize, ModelKind), Vec<Vec<f64>>> = BTreeMap::new();
     let mut fits: BTreeMap<(usize, ModelKind), (usize, usize)> = BTreeMap::new();
     for record in records {
         let m: BanditMetrics = record.metrics_as()?;
-        window = m.window.max(1);
         let cell = record.cell;
         rounds_per_arm.insert(cell.k, cell.rounds_per_arm);
-        epsilon = cell.epsilon;
         let key = (cell.k, cell.model.kind());
         curves
             .entry(key)
@@ -325,23 +325,16 @@ pub fn render(
         .map(|(i, m)| (m.to_string(), i, false))
         .collect();
     let title = heading.text("Contextual bandit regret (window means, 95% band)");
-    let title = title.as_str();
-    let mut written = chart::lines(
-        base,
-        &Layout {
-            title,
-            legend: &legend,
-            columns: 3,
-            panel_size: (480, 340),
-        },
-        &panels,
-    )?;
     let about = format!(
         "Regret of a round = the best arm's reward minus the pulled arm's; each point is the mean \
          over runs of the regret averaged over a window of m = {window} rounds, with the 95% \
          Student t interval as a band. Epsilon-greedy with epsilon = {epsilon} for every model."
     );
-    let md = document(title, &about, &[("Results".to_string(), table.to_markdown())]);
-    write_markdown(base, &md, &mut written)?;
-    Ok(written)
+    let layout = Layout {
+        title: &title,
+        legend: &legend,
+        columns: 3,
+        panel_size: (480, 340),
+    };
+    line_figure(base, &layout, &panels, &about, &table)
 }

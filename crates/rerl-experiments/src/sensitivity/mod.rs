@@ -12,10 +12,11 @@ use std::collections::{BTreeMap, BTreeSet};
 use rerl_envs::WorldKind;
 
 use crate::aggregate::{format_ci, summarise};
-use crate::protocol::grid::BarsMetrics;
+use crate::protocol::grid::{BarsMetrics, PAPER_DEMOS_PER_K};
 use crate::protocol::overcooked::OvercookedMetrics;
 use crate::protocol::CellSpec;
 use crate::registry::ModelKind;
+use crate::variants::Rules;
 use crate::Result;
 
 mod report;
@@ -76,21 +77,21 @@ impl Verdict {
             Verdict::NotRun => "not run",
         }
     }
+}
 
-    /// `won` of `of` against the thresholds `holds` (more than) and `partly` (at least).
-    fn of_share(won: usize, of: usize, holds: f64, partly: f64) -> Verdict {
-        if of == 0 {
-            return Verdict::NotRun;
-        }
-        let share = won as f64 / of as f64;
-        if share > holds || (holds >= 1.0 && won == of) {
-            Verdict::Holds
-        } else if share >= partly {
-            Verdict::Partly
-        } else {
-            Verdict::DoesNot
-        }
-    }
+/// A share as the rules say it: "half", "a third", else a percentage.
+fn share_words(share: f64) -> String {
+    const WORDS: [(f64, &str); 5] = [
+        (1.0 / 2.0, "half"),
+        (1.0 / 3.0, "a third"),
+        (2.0 / 3.0, "two thirds"),
+        (1.0 / 4.0, "a quarter"),
+        (3.0 / 4.0, "three quarters"),
+    ];
+    WORDS
+        .iter()
+        .find(|(x, _)| (x - share).abs() < 1e-9)
+        .map_or_else(|| format!("{:.0}%", share * 100.0), |(_, w)| w.to_string())
 }
 
 /// What a claim compares, in its figure's records.
@@ -193,41 +194,73 @@ pub const CLAIMS: [Claim; 7] = [
 
 impl Claim {
     /// The rule, stated once.
-    pub fn rule(&self) -> &'static str {
+    pub fn rule(&self, rules: &Rules) -> String {
+        let most = format!(
+            "in more than {} of the {{}}; partly: in at least {p}; does not: below {p}.",
+            share_words(rules.most_holds),
+            p = share_words(rules.most_partly)
+        );
+        let every = |cases: &str| {
+            format!(
+                "Holds: at every {cases}; partly: at more than {} of them; does not: otherwise.",
+                share_words(rules.every_partly)
+            )
+        };
         match self.measure {
-            Measure::Bars(_) => {
-                "A (task, 2N) pair counts for RERL when its mean AP is above both LSTMs'. \
-                 Holds: RERL is best in more than half of the pairs; partly: in at least a third; \
-                 does not: below a third."
-            }
-            Measure::Overcooked => {
-                "A demonstration count counts for RERL when its mean AP is above both LSTMs'. \
-                 Holds: at every count; partly: at more than half of them; does not: otherwise."
-            }
+            Measure::Bars(_) => format!(
+                "A (task, 2N) pair counts for RERL when its mean AP is above both LSTMs'. Holds: \
+                 RERL is best {}",
+                most.replace("{}", "pairs")
+            ),
+            Measure::Overcooked => format!(
+                "A demonstration count counts for RERL when its mean AP is above both LSTMs'. {}",
+                every("count")
+            ),
             Measure::DataEfficiency => {
-                "A task counts for RERL when its mean AP with 1x data (10 demonstrations) is at \
-                 least both LSTMs' with 2x (20). Holds: in more than half of the tasks; partly: \
-                 in at least a third; does not: below a third."
+                let demos = |times: usize| 2 * PAPER_DEMOS_PER_K * times;
+                format!(
+                    "A task counts for RERL when its mean AP with {}x data ({} demonstrations) is \
+                     at least both LSTMs' with {}x ({}). Holds: {}",
+                    rules.rerl_data,
+                    demos(rules.rerl_data),
+                    rules.lstm_data,
+                    demos(rules.lstm_data),
+                    most.replace("{}", "tasks")
+                )
             }
-            Measure::Interactive(_) => {
+            Measure::Interactive(_) => format!(
                 "A task counts when RERL's mean AP after the last round of queries is above the \
-                 first round's by more than the first round's 95% half-width. Holds: in more than \
-                 half of the tasks; partly: in at least a third; does not: below a third."
-            }
-            Measure::Bandit => {
+                 first round's by more than the first round's 95% half-width. Holds: {}",
+                most.replace("{}", "tasks")
+            ),
+            Measure::Bandit => format!(
                 "A number of arms counts for RERL when its mean regret over the last window is \
-                 below every baseline's. Holds: at every number of arms; partly: at more than \
-                 half of them; does not: otherwise."
-            }
+                 below every baseline's. {}",
+                every("number of arms")
+            ),
         }
     }
 
-    fn verdict(&self, won: usize, of: usize) -> Verdict {
-        match self.measure {
+    /// `won` of `of` cases by the rules: a claim about most cases against the shares of
+    /// `most_holds` (more than) and `most_partly` (at least), one about every case against all of
+    /// them and `every_partly` (more than).
+    fn verdict(&self, rules: &Rules, won: usize, of: usize) -> Verdict {
+        if of == 0 {
+            return Verdict::NotRun;
+        }
+        let share = won as f64 / of as f64;
+        let (holds, partly) = match self.measure {
             Measure::Bars(_) | Measure::DataEfficiency | Measure::Interactive(_) => {
-                Verdict::of_share(won, of, 0.5, 1.0 / 3.0)
+                (share > rules.most_holds, share >= rules.most_partly)
             }
-            Measure::Overcooked | Measure::Bandit => Verdict::of_share(won, of, 1.0, 0.5 + f64::EPSILON),
+            Measure::Overcooked | Measure::Bandit => (won == of, share > rules.every_partly),
+        };
+        if holds {
+            Verdict::Holds
+        } else if partly {
+            Verdict::Partly
+        } else {
+            Verdict::DoesNot
         }
     }
 
@@ -245,12 +278,12 @@ impl Claim {
     }
 
     /// The table's columns: keys of [`values`], pooled over the groups.
-    fn columns(&self) -> Vec<Column> {
+    fn columns(&self, rules: &Rules) -> Vec<Column> {
         use ModelKind::*;
         match self.measure {
             Measure::Bars(_) => of_models(&[Rerl, LstmLm, LstmCls, Rpni, Edsm]),
             Measure::Overcooked => of_models(&[Rerl, LstmLm, LstmCls]),
-            Measure::DataEfficiency => DATA_EFFICIENCY.to_vec(),
+            Measure::DataEfficiency => data_efficiency(rules).to_vec(),
             Measure::Interactive(_) => vec![Column::FirstRound, Column::LastRound],
             Measure::Bandit => {
                 of_models(&[Rerl, LogisticRegression, DecisionTree, RandomForest, Mlp, Random])
@@ -259,12 +292,15 @@ impl Claim {
     }
 
     /// Groups that count for RERL, of the groups measured.
-    fn wins(&self, values: &Aps) -> (usize, usize) {
+    fn wins(&self, rules: &Rules, values: &Aps) -> (usize, usize) {
         match self.measure {
             Measure::Bars(_) | Measure::Overcooked => {
                 wins(values, RERL, &of_models(&ModelKind::LSTMS), |r, o| r > o)
             }
-            Measure::DataEfficiency => wins(values, DATA_EFFICIENCY[0], &DATA_EFFICIENCY[1..], |r, o| r >= o),
+            Measure::DataEfficiency => {
+                let [rerl, lstms @ ..] = data_efficiency(rules);
+                wins(values, rerl, &lstms, |r, o| r >= o)
+            }
             Measure::Interactive(_) => {
                 let groups: BTreeSet<&String> = values.keys().map(|(g, _)| g).collect();
                 let (mut won, mut of) = (0, 0);
@@ -296,12 +332,14 @@ impl Claim {
     }
 }
 
-/// Figure 3's claim: RERL with 1x data against both LSTMs with 2x.
-const DATA_EFFICIENCY: [Column; 3] = [
-    Column::Data(ModelKind::Rerl, 1),
-    Column::Data(ModelKind::LstmLm, 2),
-    Column::Data(ModelKind::LstmCls, 2),
-];
+/// Figure 3's claim: RERL with `rerl_data` x data against both LSTMs with `lstm_data` x.
+fn data_efficiency(rules: &Rules) -> [Column; 3] {
+    [
+        Column::Data(ModelKind::Rerl, rules.rerl_data),
+        Column::Data(ModelKind::LstmLm, rules.lstm_data),
+        Column::Data(ModelKind::LstmCls, rules.lstm_data),
+    ]
+}
 
 /// APs by (group, column): group = (task, 2N) for the grid figures, (count) for figure 5.
 type Aps = BTreeMap<(String, Column), Vec<f64>>;
@@ -445,26 +483,30 @@ fn pooled(aps: &Aps, column: Column) -> String {
     }
 }
 
-fn row(claim: &Claim, reading: &str, by: Option<&ByMetric>) -> Row {
+fn row(claim: &Claim, rules: &Rules, reading: &str, by: Option<&ByMetric>) -> Row {
     let Some(by) = by else {
         return Row {
             reading: reading.to_string(),
             verdicts: [Verdict::NotRun; 3],
-            cells: vec!["–".into(); claim.columns().len() + 3],
+            cells: vec!["–".into(); claim.columns(rules).len() + 3],
         };
     };
     let aps = &by[0];
     let verdict_of = |values: &Aps| {
-        let (won, of) = claim.wins(values);
-        claim.verdict(won, of)
+        let (won, of) = claim.wins(rules, values);
+        claim.verdict(rules, won, of)
     };
-    let (won, of) = claim.wins(aps);
+    let (won, of) = claim.wins(rules, aps);
     let verdicts = if claim.has_metrics() {
-        [claim.verdict(won, of), verdict_of(&by[1]), verdict_of(&by[2])]
+        [
+            claim.verdict(rules, won, of),
+            verdict_of(&by[1]),
+            verdict_of(&by[2]),
+        ]
     } else {
-        [claim.verdict(won, of), Verdict::NotRun, Verdict::NotRun]
+        [claim.verdict(rules, won, of), Verdict::NotRun, Verdict::NotRun]
     };
-    let mut cells: Vec<String> = claim.columns().iter().map(|&m| pooled(aps, m)).collect();
+    let mut cells: Vec<String> = claim.columns(rules).iter().map(|&m| pooled(aps, m)).collect();
     cells.push(format!("{won}/{of}"));
     cells.push(match claim.measure {
         Measure::Bars(_) | Measure::Overcooked => {
@@ -498,18 +540,41 @@ mod tests {
 
     #[test]
     fn verdict_rules() {
-        let grid = &CLAIMS[0];
-        assert_eq!(grid.verdict(8, 15), Verdict::Holds);
-        assert_eq!(grid.verdict(7, 15), Verdict::Partly);
-        assert_eq!(grid.verdict(5, 15), Verdict::Partly);
-        assert_eq!(grid.verdict(4, 15), Verdict::DoesNot);
-        assert_eq!(grid.verdict(0, 0), Verdict::NotRun);
-        assert_eq!(CLAIMS[6].verdict(3, 3), Verdict::Holds);
-        assert_eq!(CLAIMS[4].verdict(6, 10), Verdict::Holds);
-        let fig5 = &CLAIMS[3];
-        assert_eq!(fig5.verdict(4, 4), Verdict::Holds);
-        assert_eq!(fig5.verdict(3, 4), Verdict::Partly);
-        assert_eq!(fig5.verdict(2, 4), Verdict::DoesNot);
+        let rules = Rules::default();
+        let (grid, fig5) = (&CLAIMS[0], &CLAIMS[3]);
+        for (claim, won, of, verdict) in [
+            (grid, 8, 15, Verdict::Holds),
+            (grid, 7, 15, Verdict::Partly),
+            (grid, 5, 15, Verdict::Partly),
+            (grid, 4, 15, Verdict::DoesNot),
+            (grid, 0, 0, Verdict::NotRun),
+            (&CLAIMS[6], 3, 3, Verdict::Holds),
+            (&CLAIMS[4], 6, 10, Verdict::Holds),
+            (fig5, 4, 4, Verdict::Holds),
+            (fig5, 3, 4, Verdict::Partly),
+            (fig5, 2, 4, Verdict::DoesNot),
+        ] {
+            assert_eq!(
+                claim.verdict(&rules, won, of),
+                verdict,
+                "{} {won}/{of}",
+                claim.title()
+            );
+        }
+        // Other thresholds move the verdicts and say so in the rule.
+        let strict = Rules {
+            most_holds: 0.75,
+            most_partly: 0.5,
+            ..Rules::default()
+        };
+        assert_eq!(grid.verdict(&strict, 8, 15), Verdict::Partly);
+        assert_eq!(grid.verdict(&strict, 7, 15), Verdict::DoesNot);
+        assert!(grid
+            .rule(&strict)
+            .contains("more than three quarters of the pairs; partly: in at least half"));
+        assert!(grid
+            .rule(&Rules::default())
+            .contains("more than half of the pairs; partly: in at least a third"));
     }
 
     #[test]
@@ -551,13 +616,14 @@ mod tests {
             put(&mut paper, g, ModelKind::LstmLm, lm);
             put(&mut paper, g, ModelKind::LstmCls, cls);
         }
-        assert_eq!(CLAIMS[0].wins(&paper), (1, 3));
+        let rules = Rules::default();
+        assert_eq!(CLAIMS[0].wins(&rules, &paper), (1, 3));
         // A RERL-only variant on c2 and c3 borrows the LSTMs there.
         let mut variant = Aps::new();
         put(&mut variant, "c2", ModelKind::Rerl, 0.9);
         put(&mut variant, "c3", ModelKind::Rerl, 0.9);
         let both = merged(&paper, &variant);
-        assert_eq!(CLAIMS[0].wins(&both), (2, 2));
+        assert_eq!(CLAIMS[0].wins(&rules, &both), (2, 2));
         assert!(!both.contains_key(&("c1".to_string(), Column::Model(ModelKind::LstmLm))));
         assert_eq!(Column::Data(ModelKind::Rerl, 1).to_string(), "RERL 1x");
         assert_eq!(Column::LastRound.to_string(), "RERL last round");

@@ -11,7 +11,7 @@ use crate::manifest::History;
 use crate::protocol::CellSpec;
 use crate::spec::{Spec, SpecFile};
 use crate::store::load_records;
-use crate::variants::VariantList;
+use crate::variants::{Rules, VariantList};
 use crate::Result;
 
 /// The records of `spec` under `root`, or `None` when it has none yet.
@@ -48,16 +48,19 @@ fn provenance(dir: &Path) -> Result<Option<(usize, f64, String)>> {
     Ok(Some((history.last.cells_total, seconds, revisions.join(", "))))
 }
 
+/// The part of a record's metrics the fit tally reads: every protocol's metrics but the
+/// bandit's have a fit.
+#[derive(serde::Deserialize)]
+struct FitOf {
+    fit: crate::FitNote,
+}
+
 /// How the fits of a records folder ended (records without a fit, or unreadable, count as none).
 fn fit_counts(dir: &Path) -> crate::registry::FitTally {
     let mut tally = crate::registry::FitTally::default();
     for r in load_records(dir).unwrap_or_default() {
-        if let Some(note) = r
-            .metrics
-            .get("fit")
-            .and_then(|f| serde_json::from_value::<crate::FitNote>(f.clone()).ok())
-        {
-            tally.add(&note.status);
+        if let Ok(FitOf { fit }) = r.metrics_as::<FitOf>() {
+            tally.add(&fit.status);
         }
     }
     tally
@@ -132,7 +135,8 @@ impl Sweep<'_> {
             .map(|r| measured(&r, claim.measure))
             .transpose()?;
         let mut verdicts = vec![Verdict::NotRun; self.columns.len()];
-        let mut rows = vec![row(claim, "paper (our reading)", paper_by.as_ref())];
+        let rules = &self.list.rules;
+        let mut rows = vec![row(claim, rules, "paper (our reading)", paper_by.as_ref())];
         verdicts[..3].copy_from_slice(&rows[0].verdicts);
         let specs = std::mem::take(&mut self.specs);
         for (s, path) in specs.iter().zip(self.list.specs()) {
@@ -162,7 +166,7 @@ impl Sweep<'_> {
                 format!("{}/{name}", claim.figure),
                 s.spec.records_dir(self.records_root),
             );
-            let r = row(claim, &name, by.as_ref());
+            let r = row(claim, rules, &name, by.as_ref());
             if let Some(i) = self.columns.iter().position(|c| *c == name) {
                 verdicts[i] = r.verdicts[0];
             }
@@ -173,8 +177,8 @@ impl Sweep<'_> {
             "\n## {}\n\n> {}\n\nRule: {}\n\n{}\n{}\n{}",
             claim.title(),
             claim.quote,
-            claim.rule(),
-            claim_table(claim, &rows).to_markdown(),
+            claim.rule(rules),
+            claim_table(claim, rules, &rows).to_markdown(),
             conclusion(&rows),
             self.list
                 .conclusions
@@ -222,11 +226,11 @@ impl Sweep<'_> {
 }
 
 /// A claim's table: a row per reading.
-fn claim_table(claim: &Claim, rows: &[Row]) -> Table {
+fn claim_table(claim: &Claim, rules: &Rules, rows: &[Row]) -> Table {
     let mut table = Table::new(
         ["reading".to_string()]
             .into_iter()
-            .chain(claim.columns().iter().map(Column::to_string))
+            .chain(claim.columns(rules).iter().map(Column::to_string))
             .chain([
                 "counts for RERL".into(),
                 "RERL vs DFA learners".into(),

@@ -81,14 +81,9 @@ impl FitCell {
         universe.sort_unstable();
         universe.dedup();
         let alphabet = task.alphabet();
-        let model = self.model.build(
-            &ModelInput {
-                alphabet: &alphabet,
-                contexts: &[],
-                universe: &universe,
-            },
-            seed,
-        )?;
+        let model = self
+            .model
+            .build(&ModelInput::trajectories(&alphabet, &universe), seed)?;
         Ok((task, demos, tests, model))
     }
 

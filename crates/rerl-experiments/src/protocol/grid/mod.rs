@@ -6,9 +6,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::cell::Keyed;
-use crate::check::{known_tasks, non_empty, positive, valid_models, Check};
+use crate::check::{known_tasks, no_unknown_keys, non_empty, positive, valid_models, Check, UnknownKeys};
 use crate::registry::{ModelKind, ModelSpec};
-use crate::seed::derive_seed;
 use crate::world::{GridTask, WorldOptions};
 use crate::Result;
 
@@ -18,31 +17,47 @@ pub mod render;
 pub use cell::{BarsMetrics, FitCell, InteractiveCell, InteractiveMetrics};
 pub use render::{render_bars, render_data_efficiency, render_interactive};
 
-/// `[bars]`: the protocol of figures 2 and 7.
+/// A gridworld protocol: the tasks, the protocol's own settings `P` (keys of the same table),
+/// the world choices and the models. Serialised in that order, the order of the spec files.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct BarsSpec {
+pub struct GridSpec<P> {
     /// Task ids (Table 3 or Table 5).
     pub tasks: Vec<String>,
+    /// The protocol's own settings.
+    #[serde(flatten)]
+    pub settings: P,
+    /// World choices.
+    #[serde(default)]
+    pub world: WorldOptions,
+    /// The models, in legend order (figure 3: RERL runs at `rerl_ks`, the others at `ks`;
+    /// figure 4: the LSTMs train `iterations` at the start and after each query round).
+    pub models: Vec<ModelSpec>,
+    /// Keys none of the above takes (refused by validation).
+    #[serde(flatten, skip_serializing)]
+    pub unknown: UnknownKeys,
+}
+
+/// `[bars]`: the protocol of figures 2 and 7.
+pub type BarsSpec = GridSpec<Bars>;
+/// `[data_efficiency]`: the protocol of figure 3.
+pub type DataEfficiencySpec = GridSpec<DataEfficiency>;
+/// `[interactive]`: the protocol of figure 4 (appendix B.5).
+pub type InteractiveSpec = GridSpec<Interactive>;
+
+/// Figures 2 and 7's own settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Bars {
     /// Demonstrations per class: 2N demonstrations in all.
     pub ns: Vec<usize>,
     /// Training environments per task.
     pub train_envs: usize,
     /// Test environments per training environment.
     pub test_envs: usize,
-    /// World choices.
-    #[serde(default)]
-    pub world: WorldOptions,
-    /// The models, in legend order.
-    pub models: Vec<ModelSpec>,
 }
 
-/// `[data_efficiency]`: the protocol of figure 3.
+/// Figure 3's own settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DataEfficiencySpec {
-    /// Task ids.
-    pub tasks: Vec<String>,
+pub struct DataEfficiency {
     /// The models other than RERL get 2 x `demos_per_k` x K demonstrations for each K here.
     pub ks: Vec<usize>,
     /// RERL's reference lines: 2 x `demos_per_k` x K demonstrations for each K here (1x and
@@ -58,19 +73,11 @@ pub struct DataEfficiencySpec {
     pub train_envs: usize,
     /// Test environments per training environment.
     pub test_envs: usize,
-    /// World choices.
-    #[serde(default)]
-    pub world: WorldOptions,
-    /// The models (RERL runs at `rerl_ks`, the others at `ks`).
-    pub models: Vec<ModelSpec>,
 }
 
-/// `[interactive]`: the protocol of figure 4 (appendix B.5).
+/// Figure 4's own settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct InteractiveSpec {
-    /// Task ids.
-    pub tasks: Vec<String>,
+pub struct Interactive {
     /// Initial demonstrations per class (2N = 6).
     pub n: usize,
     /// Trajectories proposed and labelled after each test environment.
@@ -79,28 +86,41 @@ pub struct InteractiveSpec {
     pub rounds: usize,
     /// Independent runs per task (a training environment and its sequence of test environments).
     pub runs: usize,
-    /// World choices.
-    #[serde(default)]
-    pub world: WorldOptions,
-    /// The models (the LSTMs train `iterations` at the start and after each query round).
-    pub models: Vec<ModelSpec>,
 }
 
+/// Demonstrations per class for each K in the paper (appendix B.4), `demos_per_k`'s default.
+pub const PAPER_DEMOS_PER_K: usize = 5;
+
 fn default_demos_per_k() -> usize {
-    5
+    PAPER_DEMOS_PER_K
 }
 
 fn is_default_demos_per_k(n: &usize) -> bool {
     *n == default_demos_per_k()
 }
 
+impl<P> GridSpec<P> {
+    /// The checks every gridworld protocol shares, around `own`, the protocol's.
+    fn validate_with(&self, own: impl FnOnce(&P) -> Check) -> Check {
+        no_unknown_keys(&self.unknown)?;
+        known_tasks("tasks", &self.tasks)?;
+        own(&self.settings)?;
+        valid_models("models", &self.models)
+    }
+}
+
+/// Positive counts of training and test environments.
+fn environments(train_envs: usize, test_envs: usize) -> Check {
+    positive("train_envs", train_envs)?;
+    positive("test_envs", test_envs)
+}
+
 impl BarsSpec {
     pub(crate) fn validate(&self) -> Check {
-        known_tasks("tasks", &self.tasks)?;
-        non_empty("ns", &self.ns)?;
-        positive("train_envs", self.train_envs)?;
-        positive("test_envs", self.test_envs)?;
-        valid_models("models", &self.models)
+        self.validate_with(|p| {
+            non_empty("ns", &p.ns)?;
+            environments(p.train_envs, p.test_envs)
+        })
     }
 
     /// The cells: task x N x training environment x model.
@@ -108,25 +128,25 @@ impl BarsSpec {
         let mut cells = Vec::new();
         for task_id in &self.tasks {
             let task = GridTask::get(task_id)?;
-            for &n in &self.ns {
-                for train in 0..self.train_envs {
+            for &n in &self.settings.ns {
+                for train in 0..self.settings.train_envs {
                     let base = env_key(figure, task_id, train);
                     for model in &self.models {
                         let key = format!("{figure}/{task_id}/n{n}/train{train}/{}", model.name());
-                        cells.push(Keyed {
-                            seed: derive_seed(figure_seed, &key),
+                        cells.push(Keyed::new(
+                            figure_seed,
                             key,
-                            cell: FitCell::new(
+                            FitCell::new(
                                 &task,
                                 n,
                                 train,
                                 None,
                                 model,
                                 (figure_seed, &base),
-                                self.test_envs,
+                                self.settings.test_envs,
                                 &self.world,
                             ),
-                        });
+                        ));
                     }
                 }
             }
@@ -137,44 +157,43 @@ impl BarsSpec {
 
 impl DataEfficiencySpec {
     pub(crate) fn validate(&self) -> Check {
-        known_tasks("tasks", &self.tasks)?;
-        non_empty("ks", &self.ks)?;
-        positive("demos_per_k", self.demos_per_k)?;
-        positive("train_envs", self.train_envs)?;
-        positive("test_envs", self.test_envs)?;
-        valid_models("models", &self.models)
+        self.validate_with(|p| {
+            non_empty("ks", &p.ks)?;
+            positive("demos_per_k", p.demos_per_k)?;
+            environments(p.train_envs, p.test_envs)
+        })
     }
 
     /// The cells: task x training environment x (model, K), RERL's Ks first.
     pub fn expand(&self, figure: &str, figure_seed: u64) -> Result<Vec<Keyed<FitCell>>> {
         let mut runs: Vec<(&ModelSpec, usize)> = Vec::new();
         for model in self.models.iter().filter(|m| m.kind() == ModelKind::Rerl) {
-            runs.extend(self.rerl_ks.iter().map(|&k| (model, k)));
+            runs.extend(self.settings.rerl_ks.iter().map(|&k| (model, k)));
         }
         for model in self.models.iter().filter(|m| m.kind() != ModelKind::Rerl) {
-            runs.extend(self.ks.iter().map(|&k| (model, k)));
+            runs.extend(self.settings.ks.iter().map(|&k| (model, k)));
         }
         let mut cells = Vec::new();
         for task_id in &self.tasks {
             let task = GridTask::get(task_id)?;
-            for train in 0..self.train_envs {
+            for train in 0..self.settings.train_envs {
                 let base = env_key(figure, task_id, train);
                 for &(model, k) in &runs {
                     let key = format!("{figure}/{task_id}/train{train}/k{k}/{}", model.name());
-                    cells.push(Keyed {
-                        seed: derive_seed(figure_seed, &key),
+                    cells.push(Keyed::new(
+                        figure_seed,
                         key,
-                        cell: FitCell::new(
+                        FitCell::new(
                             &task,
-                            self.demos_per_k * k,
+                            self.settings.demos_per_k * k,
                             train,
                             Some(k),
                             model,
                             (figure_seed, &base),
-                            self.test_envs,
+                            self.settings.test_envs,
                             &self.world,
                         ),
-                    });
+                    ));
                 }
             }
         }
@@ -184,11 +203,11 @@ impl DataEfficiencySpec {
 
 impl InteractiveSpec {
     pub(crate) fn validate(&self) -> Check {
-        known_tasks("tasks", &self.tasks)?;
-        positive("n", self.n)?;
-        positive("rounds", self.rounds)?;
-        positive("runs", self.runs)?;
-        valid_models("models", &self.models)
+        self.validate_with(|p| {
+            positive("n", p.n)?;
+            positive("rounds", p.rounds)?;
+            positive("runs", p.runs)
+        })
     }
 
     /// The cells: task x run x model.
@@ -196,25 +215,28 @@ impl InteractiveSpec {
         let mut cells = Vec::new();
         for task_id in &self.tasks {
             let task = GridTask::get(task_id)?;
-            for run in 0..self.runs {
+            for run in 0..self.settings.runs {
                 let base = env_key(figure, task_id, run);
                 for model in &self.models {
                     let key = format!("{figure}/{task_id}/run{run}/{}", model.name());
                     let fit = FitCell::new(
                         &task,
-                        self.n,
+                        self.settings.n,
                         run,
                         None,
                         model,
                         (figure_seed, &base),
-                        self.rounds,
+                        self.settings.rounds,
                         &self.world,
                     );
-                    cells.push(Keyed {
-                        seed: derive_seed(figure_seed, &key),
+                    cells.push(Keyed::new(
+                        figure_seed,
                         key,
-                        cell: InteractiveCell { w: self.w, cell: fit },
-                    });
+                        InteractiveCell {
+                            w: self.settings.w,
+                            cell: fit,
+                        },
+                    ));
                 }
             }
         }

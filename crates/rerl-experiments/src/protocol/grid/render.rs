@@ -9,7 +9,7 @@ use rerl_envs::WorldKind;
 use super::{
     BarsMetrics, BarsSpec, DataEfficiencySpec, FitCell, InteractiveCell, InteractiveMetrics, InteractiveSpec,
 };
-use crate::aggregate::{document, estimate, format_ci, summarise, write_markdown, Table};
+use crate::aggregate::{document, estimate, format_ci, line_figure, summarise, write_markdown, Table};
 use crate::cell::Measured;
 use crate::chart::{self, BarPanel, Heading, Layout, LinePanel, LineSeries};
 use crate::registry::{FitTally, ModelKind, ModelSpec};
@@ -333,7 +333,7 @@ fn efficiency_panel(
             ]);
             if model == ModelKind::Rerl {
                 if let Some(e) = estimate(&ci) {
-                    let at = spec.rerl_ks.iter().position(|&r| r == k).unwrap_or(0);
+                    let at = spec.settings.rerl_ks.iter().position(|&r| r == k).unwrap_or(0);
                     series.push(LineSeries {
                         points: vec![(x_lo, e), (x_hi, e)],
                         dashed: true,
@@ -358,7 +358,7 @@ fn efficiency_panel(
     }
     LinePanel {
         title: panel_title(task),
-        x_label: format!("K ({} K demonstrations)", 2 * spec.demos_per_k),
+        x_label: format!("K ({} K demonstrations)", 2 * spec.settings.demos_per_k),
         y_label: "AUC (AP)".into(),
         series,
         y_range: Some((0.0, 1.05)),
@@ -377,7 +377,7 @@ pub fn render_data_efficiency(
     let values = Efficiency::of(records)?;
     let tasks = ordered_tasks(records.iter().map(|r| r.cell));
     let models = ordered_models(&spec.models, records.iter().map(|r| r.cell));
-    let per_k = 2 * spec.demos_per_k;
+    let per_k = 2 * spec.settings.demos_per_k;
     let mut table = Table::new([
         "task".to_string(),
         "model".to_string(),
@@ -393,7 +393,7 @@ pub fn render_data_efficiency(
         .collect();
     let mut legend = Vec::new();
     if models.contains(&ModelKind::Rerl) {
-        legend.extend(spec.rerl_ks.iter().enumerate().map(|(i, k)| {
+        legend.extend(spec.settings.rerl_ks.iter().enumerate().map(|(i, k)| {
             (
                 format!("{} {k}x", ModelKind::Rerl),
                 REFERENCE_COLOURS[i % REFERENCE_COLOURS.len()],
@@ -408,34 +408,31 @@ pub fn render_data_efficiency(
             .enumerate()
             .map(|(i, m)| (m.to_string(), CURVE_COLOURS[i % CURVE_COLOURS.len()], false)),
     );
-    let rerl_demos: Vec<usize> = spec.rerl_ks.iter().map(|k| k * per_k).collect();
+    let rerl_demos: Vec<usize> = spec.settings.rerl_ks.iter().map(|k| k * per_k).collect();
     let default_title = format!(
         "The LSTMs with more demonstrations ({per_k} K) against RERL with {}",
         and_list(&rerl_demos)
     );
     let title = heading.text(&default_title);
-    let title = title.as_str();
-    let mut written = chart::lines(
-        base,
-        &Layout {
-            title,
-            legend: &legend,
-            columns: 5,
-            panel_size: (330, 280),
-        },
-        &panels,
-    )?;
     let about = format!(
         "AP = average precision (headline AUC), trapezoid = trapezoidal PR-AUC; mean ± 95% \
          interval half-width over n runs. Kx = {per_k} K demonstrations (K x {d} positive, K x {d} \
          negative as appendix B.4 samples them; all trajectories when the environment has \
          fewer).\n\n{}",
         task_rows(&tasks),
-        d = spec.demos_per_k,
+        d = spec.settings.demos_per_k,
     );
-    let md = document(title, &about, &[("Results".to_string(), table.to_markdown())]);
-    write_markdown(base, &md, &mut written)?;
-    Ok(written)
+    line_figure(base, &grid_layout(&title, &legend), &panels, &about, &table)
+}
+
+/// The layout of the gridworld line figures: five panels a row.
+fn grid_layout<'a>(title: &'a str, legend: &'a [(String, usize, bool)]) -> Layout<'a> {
+    Layout {
+        title,
+        legend,
+        columns: 5,
+        panel_size: (330, 280),
+    }
 }
 
 /// Table and plots of figure 4.
@@ -520,28 +517,15 @@ pub fn render_interactive(
         .map(|(i, m)| (m.to_string(), i, false))
         .collect();
     let title = heading.text("AUC with interactive queries");
-    let title = title.as_str();
-    let mut written = chart::lines(
-        base,
-        &Layout {
-            title,
-            legend: &legend,
-            columns: 5,
-            panel_size: (330, 280),
-        },
-        &panels,
-    )?;
     let about = format!(
         "Each run starts with 2N = {} demonstrations from a training environment, is evaluated on \
          a first test environment, proposes w = {} of its trajectories (probability proportional \
          to the model's score, sigmoid for LSTM-LM), receives their true labels, refits, and \
          moves to the next test environment. AP = average precision (headline AUC); mean ± 95% \
          interval over n runs.\n\n{}",
-        2 * spec.n,
-        spec.w,
+        2 * spec.settings.n,
+        spec.settings.w,
         task_rows(&tasks)
     );
-    let md = document(title, &about, &[("Results".to_string(), table.to_markdown())]);
-    write_markdown(base, &md, &mut written)?;
-    Ok(written)
+    line_figure(base, &grid_layout(&title, &legend), &panels, &about, &table)
 }

@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 use super::{is_default, Demonstrator, RolloutTrajectory};
 use crate::cell::RunContext;
 use crate::seed::derive_seed;
-use crate::{ExperimentError, Result};
+use crate::{DataProblem, ExperimentError, Result};
 
 /// The one layout built in (NOTES.md section 3), used when a spec names no `layouts` folder.
 pub(super) const CRAMPED_ROOM_NAME: &str = "cramped_room";
@@ -36,11 +36,11 @@ fn is_default_episode(steps: &u32) -> bool {
     *steps == default_episode_steps()
 }
 
-pub(super) fn default_ladder_steps() -> usize {
+fn default_ladder_steps() -> usize {
     10
 }
 
-pub(super) fn is_default_ladder_steps(steps: &usize) -> bool {
+fn is_default_ladder_steps(steps: &usize) -> bool {
     *steps == default_ladder_steps()
 }
 
@@ -81,58 +81,86 @@ impl From<DemonstratorNote> for String {
     }
 }
 
-/// Everything the data set of figure 5 depends on (cells with the same data share it).
+fn default_trials() -> PathBuf {
+    PathBuf::from("experiments/data/overcooked")
+}
+
+fn default_min_serve_rate() -> f64 {
+    0.05
+}
+
+/// The settings of `[overcooked]` that figure 5's data set depends on, as the spec gives them
+/// and as every rollout cell records them (with the data set's seed, [`RolloutData`]). Settings
+/// added after the first records are left out of both at their defaults, so that the recorded
+/// cell hashes stay.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RolloutData {
-    /// The layout.
+pub struct RolloutSettings {
+    /// The layout's name.
     pub layout: String,
-    /// Timesteps per rollout.
+    /// Timesteps per rollout: 50, the label's horizon, so that a trajectory is the interaction
+    /// string of the labelled window (the paper's examples, `OPOPOPDPS`, end at the serve).
     pub steps: u32,
     /// Demonstrator rollouts.
     pub demonstrator_rollouts: usize,
-    /// Random-pair rollouts.
+    /// Random-pair rollouts (more negatives).
     pub random_rollouts: usize,
-    /// The noisy greedy demonstrator's epsilon ladder.
+    /// Probability of a random action of the noisy greedy demonstrator (when it stands in for
+    /// the cloned policy): rollout i uses the i-th step (mod `ladder_steps`) of a ladder from the
+    /// first to the second value, a demonstrator of varying skill that sometimes fails.
     pub demonstrator_epsilon: [f64; 2],
-    /// Heuristic rollouts.
+    /// Out-of-distribution heuristic rollouts added to the test set (greedy chef paired with a
+    /// chef of noise `heuristic_epsilon`).
     pub heuristic_rollouts: usize,
-    /// The heuristic partner's epsilon ladder.
+    /// Noise of the heuristic policy's second chef (a ladder as for the demonstrator).
     pub heuristic_epsilon: [f64; 2],
-    /// Epochs of behaviour cloning.
+    /// Epochs of behaviour cloning (when the human trials are imported).
     pub cloning_epochs: usize,
-    /// The human trials' folder.
+    /// Folder of the imported human trials (`cargo xtask data overcooked`), relative to the
+    /// repository root. The policy cloned from them is the demonstrator when it serves in time
+    /// often enough; else the noisy greedy pair stands in. Without them a cell with
+    /// `demonstrator = "cloned"` is an error naming the missing file.
+    #[serde(default = "default_trials")]
     pub trials: PathBuf,
-    /// The cloned policy's smallest serve rate.
+    /// The smallest share of served-in-time rollouts for which the cloned policy is used.
+    #[serde(default = "default_min_serve_rate")]
     pub min_serve_rate: f64,
-    /// Which string of a rollout is its trajectory (left out of cells at its default, so that
-    /// recorded cell hashes stay).
+    /// Which string of a rollout is its trajectory (default: the labelled window).
     #[serde(default, skip_serializing_if = "is_default")]
     pub trajectories: RolloutTrajectory,
-    /// Timesteps of a whole episode (only with [`RolloutTrajectory::Episode`]).
+    /// Timesteps of a whole episode, with `trajectories = "episode"` (default 400, the
+    /// Overcooked-AI horizon; a cell records the default otherwise).
     #[serde(default = "default_episode_steps", skip_serializing_if = "is_default_episode")]
     pub episode_steps: u32,
-    /// Who demonstrates.
+    /// Who demonstrates (default: the cloned policy, see [`Demonstrator`]).
     #[serde(default, skip_serializing_if = "is_default")]
     pub demonstrator: Demonstrator,
-    /// The folder of Overcooked-AI `.layout` files the layout is read from, relative to the
-    /// repository root (none: the layout built in, cramped_room; left out of cells then).
+    /// The folder of Overcooked-AI `.layout` files, relative to the repository root (default:
+    /// none, the layout built in, cramped_room).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub layouts: Option<PathBuf>,
-    /// Steps of the epsilon ladders: rollout i takes step i mod this (left out of cells at the
-    /// default, 10).
+    /// Steps of the epsilon ladders (default 10: rollout i takes step i mod 10).
     #[serde(
         default = "default_ladder_steps",
         skip_serializing_if = "is_default_ladder_steps"
     )]
     pub ladder_steps: usize,
+}
+
+/// Everything the data set of figure 5 depends on (cells with the same data share it).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RolloutData {
+    /// The spec's settings (`episode_steps` at its default unless the trajectories are whole
+    /// episodes).
+    #[serde(flatten)]
+    pub settings: RolloutSettings,
     /// The data set's seed.
     pub seed: u64,
 }
 
 /// The layout `data` names: read from its `layouts` folder when it has one, else built in.
 fn layout(data: &RolloutData, context: &RunContext) -> Result<Layout> {
-    let name = data.layout.as_str();
-    match &data.layouts {
+    let name = data.settings.layout.as_str();
+    match &data.settings.layouts {
         Some(dir) => {
             let path = context.path(dir).join(format!("{name}.layout"));
             if !path.exists() {
@@ -147,10 +175,9 @@ fn layout(data: &RolloutData, context: &RunContext) -> Result<Layout> {
         None if name == CRAMPED_ROOM_NAME => Ok(Layout::from_rows(name, &CRAMPED_ROOM)?),
         None => Err(ExperimentError::Data {
             what: format!("layout {name}"),
-            detail: format!(
-                "only {CRAMPED_ROOM_NAME} is built in; name the folder of the Overcooked-AI .layout \
-                 files with `layouts`"
-            ),
+            detail: DataProblem::LayoutNotBuiltIn {
+                built_in: CRAMPED_ROOM_NAME,
+            },
         }),
     }
 }
@@ -163,14 +190,14 @@ fn rollouts(
     data: &RolloutData,
     tag: &str,
 ) -> Vec<Labelled> {
-    let config = match data.trajectories {
+    let config = match data.settings.trajectories {
         RolloutTrajectory::Window | RolloutTrajectory::ToFirstServe => RolloutConfig {
-            steps: data.steps,
+            steps: data.settings.steps,
             ..RolloutConfig::default()
         },
         RolloutTrajectory::Episode => RolloutConfig {
-            steps: data.episode_steps,
-            label_horizon: data.steps,
+            steps: data.settings.episode_steps,
+            label_horizon: data.settings.steps,
             ..RolloutConfig::default()
         },
     };
@@ -183,7 +210,7 @@ fn rollouts(
                 &config,
                 derive_seed(data.seed, &format!("{tag}{i}")),
             );
-            Labelled::new(trajectory_of(&out, data.trajectories), out.label)
+            Labelled::new(trajectory_of(&out, data.settings.trajectories), out.label)
         })
         .collect()
 }
@@ -222,7 +249,7 @@ fn cloned_policy(
     env: &Overcooked,
     seed: u64,
 ) -> Result<ClonedPolicy> {
-    let path = context.path(&config.trials).join("train_trials.jsonl");
+    let path = context.path(&config.settings.trials).join("train_trials.jsonl");
     if !path.exists() {
         return Err(ExperimentError::MissingData {
             what: "fig5 human trials (the cloned demonstrator's)".into(),
@@ -232,21 +259,24 @@ fn cloned_policy(
     }
     let trials = load_trials(&path)?;
     let mut examples = Vec::new();
-    for trial in trials.iter().filter(|t| t.layout == config.layout) {
+    for trial in trials.iter().filter(|t| t.layout == config.settings.layout) {
         let transitions = trial.transitions(env)?;
         examples.extend(rerl_baselines::demonstrations(env, &transitions));
     }
     if examples.is_empty() {
         return Err(ExperimentError::Data {
             what: "fig5 human trials".into(),
-            detail: format!("{}: no {} trials", path.display(), config.layout),
+            detail: DataProblem::NoTrials {
+                file: path.to_path_buf(),
+                layout: config.settings.layout.clone(),
+            },
         });
     }
     Ok(ClonedPolicy::fit(
         &examples,
         &CloningConfig {
             seed,
-            epochs: config.cloning_epochs,
+            epochs: config.settings.cloning_epochs,
             ..CloningConfig::default()
         },
     )?)
@@ -258,15 +288,15 @@ fn demonstrator_pool(
     context: &RunContext,
     env: &Overcooked,
 ) -> Result<(Vec<Labelled>, DemonstratorNote)> {
-    let steps = config.steps;
+    let steps = config.settings.steps;
     let served = |pool: &[Labelled]| pool.iter().filter(|l| l.label).count();
-    let cloned_pool = match config.demonstrator {
+    let cloned_pool = match config.settings.demonstrator {
         Demonstrator::Cloned => {
             let policy = cloned_policy(config, context, env, derive_seed(config.seed, "cloning"))?;
             Some(rollouts(
                 env,
                 &|_| [Box::new(policy.clone()), Box::new(policy.clone())],
-                config.demonstrator_rollouts,
+                config.settings.demonstrator_rollouts,
                 config,
                 "demonstrator",
             ))
@@ -276,7 +306,7 @@ fn demonstrator_pool(
     // The cloned policy is the paper's demonstrator, but only if it succeeds often enough to
     // give positives; otherwise the noisy greedy pair stands in, and the note says why.
     let why = match cloned_pool {
-        Some(pool) if served(&pool) as f64 >= config.min_serve_rate * pool.len() as f64 => {
+        Some(pool) if served(&pool) as f64 >= config.settings.min_serve_rate * pool.len() as f64 => {
             let note = DemonstratorNote::cloned(format!(
                 "{CLONED} ({} of {} rollouts served within {steps} timesteps)",
                 served(&pool),
@@ -292,17 +322,20 @@ fn demonstrator_pool(
         ),
         None => "the spec asks for it (`demonstrator = \"greedy_ladder\"`)".into(),
     };
-    let eps = (config.demonstrator_epsilon[0], config.demonstrator_epsilon[1]);
+    let eps = (
+        config.settings.demonstrator_epsilon[0],
+        config.settings.demonstrator_epsilon[1],
+    );
     let pool = rollouts(
         env,
         &|i| {
-            let e = ladder(eps, config.ladder_steps, i);
+            let e = ladder(eps, config.settings.ladder_steps, i);
             [
                 Box::new(NoisyGreedyAgent::new(e)),
                 Box::new(NoisyGreedyAgent::new(e)),
             ]
         },
-        config.demonstrator_rollouts,
+        config.settings.demonstrator_rollouts,
         config,
         "demonstrator",
     );
@@ -325,23 +358,26 @@ pub(super) fn data_set(config: &RolloutData, context: &RunContext) -> Result<Dat
     pool.extend(rollouts(
         &env,
         &|_| [Box::new(RandomAgent), Box::new(RandomAgent)],
-        config.random_rollouts,
+        config.settings.random_rollouts,
         config,
         "random",
     ));
     let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, "split"));
     pool.shuffle(&mut rng);
     let test = pool.split_off(pool.len() / 2);
-    let h = (config.heuristic_epsilon[0], config.heuristic_epsilon[1]);
+    let h = (
+        config.settings.heuristic_epsilon[0],
+        config.settings.heuristic_epsilon[1],
+    );
     let heuristic = rollouts(
         &env,
         &|i| {
             [
                 Box::new(GreedyAgent),
-                Box::new(NoisyGreedyAgent::new(ladder(h, config.ladder_steps, i))),
+                Box::new(NoisyGreedyAgent::new(ladder(h, config.settings.ladder_steps, i))),
             ]
         },
-        config.heuristic_rollouts,
+        config.settings.heuristic_rollouts,
         config,
         "heuristic",
     );
@@ -361,25 +397,27 @@ mod tests {
 
     fn data(trajectories: RolloutTrajectory) -> RolloutData {
         RolloutData {
-            layout: "cramped_room".into(),
-            steps: 50,
-            demonstrator_rollouts: 0,
-            random_rollouts: 0,
-            demonstrator_epsilon: [0.1, 0.7],
-            heuristic_rollouts: 0,
-            heuristic_epsilon: [0.0, 0.9],
-            cloning_epochs: 0,
-            trials: PathBuf::from("experiments/data/overcooked"),
-            min_serve_rate: 0.05,
-            trajectories,
-            episode_steps: if trajectories == RolloutTrajectory::Episode {
-                200
-            } else {
-                default_episode_steps()
+            settings: RolloutSettings {
+                layout: CRAMPED_ROOM_NAME.into(),
+                steps: 50,
+                demonstrator_rollouts: 0,
+                random_rollouts: 0,
+                demonstrator_epsilon: [0.1, 0.7],
+                heuristic_rollouts: 0,
+                heuristic_epsilon: [0.0, 0.9],
+                cloning_epochs: 0,
+                trials: default_trials(),
+                min_serve_rate: default_min_serve_rate(),
+                trajectories,
+                episode_steps: if trajectories == RolloutTrajectory::Episode {
+                    200
+                } else {
+                    default_episode_steps()
+                },
+                demonstrator: Demonstrator::GreedyLadder,
+                layouts: None,
+                ladder_steps: default_ladder_steps(),
             },
-            demonstrator: Demonstrator::GreedyLadder,
-            layouts: None,
-            ladder_steps: default_ladder_steps(),
             seed: 7,
         }
     }
@@ -437,7 +475,7 @@ mod tests {
     fn a_cloned_demonstrator_without_the_trials_is_an_error_naming_them() {
         let dir = tempfile::tempdir().unwrap();
         let mut d = data(RolloutTrajectory::Window);
-        d.demonstrator = Demonstrator::Cloned;
+        d.settings.demonstrator = Demonstrator::Cloned;
         match data_set(&d, &RunContext::new(dir.path())) {
             Err(ExperimentError::MissingData { path, .. }) => {
                 assert_eq!(
@@ -449,15 +487,10 @@ mod tests {
             Ok(_) => panic!("a data set without the human trials"),
         }
         // A layout that is not built in, without a folder to read it from, is refused too.
-        let d = RolloutData {
-            layout: "asymmetric_advantages".into(),
-            ..data(RolloutTrajectory::Window)
-        };
+        let mut d = data(RolloutTrajectory::Window);
+        d.settings.layout = "asymmetric_advantages".into();
         assert!(layout(&d, &RunContext::new(dir.path())).is_err());
-        let d = RolloutData {
-            layouts: Some("layouts".into()),
-            ..d
-        };
+        d.settings.layouts = Some("layouts".into());
         assert!(matches!(
             layout(&d, &RunContext::new(dir.path())),
             Err(ExperimentError::MissingData { .. })
@@ -480,12 +513,12 @@ mod tests {
     #[test]
     fn defaults_stay_out_of_the_cell() {
         let mut d = data(RolloutTrajectory::Window);
-        d.demonstrator = Demonstrator::Cloned;
+        d.settings.demonstrator = Demonstrator::Cloned;
         let json = serde_json::to_value(d).unwrap();
         assert!(json.get("trajectories").is_none() && json.get("episode_steps").is_none());
         assert!(json.get("demonstrator").is_none());
         let mut d = data(RolloutTrajectory::Episode);
-        d.demonstrator = Demonstrator::Cloned;
+        d.settings.demonstrator = Demonstrator::Cloned;
         let json = serde_json::to_value(d).unwrap();
         assert_eq!(json["trajectories"], "episode");
         assert_eq!(json["episode_steps"], 200);

@@ -8,7 +8,7 @@
 //! `[overcooked.human]` lists these cells whether or not they are there, and running one without
 //! them is an error naming the missing file (recorded cells need no data to be redrawn).
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 use rand::seq::SliceRandom;
@@ -20,11 +20,11 @@ use rerl_lang::Alphabet;
 use rerl_reward::Labelled;
 use serde::{Deserialize, Serialize};
 
-use crate::aggregate::{format_ci, summarise, Table};
+use crate::aggregate::{format_ci, summarise, ByCount, Table};
 use crate::cell::{nan, Measured, RunContext};
 use crate::chart::LineSeries;
 use crate::registry::{FitNote, Model, ModelInput, ModelSpec};
-use crate::{ExperimentError, Result};
+use crate::{DataProblem, ExperimentError, Result};
 
 /// The alphabet of Overcooked interaction strings.
 pub(super) fn alphabet() -> Result<Alphabet> {
@@ -138,7 +138,10 @@ fn load_windows(path: &Path, cell: &HumanCell) -> Result<Vec<Labelled>> {
     if out.is_empty() {
         return Err(ExperimentError::Data {
             what: "fig5 human trials".into(),
-            detail: format!("{}: no {layout} windows", path.display()),
+            detail: DataProblem::NoWindows {
+                file: path.to_path_buf(),
+                layout: layout.to_string(),
+            },
         });
     }
     Ok(out)
@@ -167,14 +170,9 @@ impl HumanCell {
         let demos = balanced_sample(&data.train, self.count, self.demo_seed);
         let alphabet = alphabet()?;
         let universe: Vec<String> = data.test.iter().map(|l| l.trajectory.clone()).collect();
-        let mut model = self.model.build(
-            &ModelInput {
-                alphabet: &alphabet,
-                contexts: &[],
-                universe: &universe,
-            },
-            seed,
-        )?;
+        let mut model = self
+            .model
+            .build(&ModelInput::trajectories(&alphabet, &universe), seed)?;
         let fit = model.fit(&demos, false);
         let (ap, trapezoid, roc) = auc(&model, &fit, &data.test)?;
         Ok(HumanMetrics {
@@ -257,8 +255,8 @@ pub(super) fn summary(models: &[ModelSpec], records: &[Measured<'_, HumanCell>])
     if records.is_empty() {
         return Ok(None);
     }
-    let mut ap: BTreeMap<(String, usize), Vec<f64>> = BTreeMap::new();
-    let mut trap: BTreeMap<(String, usize), Vec<f64>> = BTreeMap::new();
+    let mut ap = ByCount::new();
+    let mut trap = ByCount::new();
     let mut fits = crate::registry::FitTally::default();
     let mut window = default_window();
     let mut layout = String::new();
@@ -271,8 +269,8 @@ pub(super) fn summary(models: &[ModelSpec], records: &[Measured<'_, HumanCell>])
         window = cell.window;
         layout.clone_from(&cell.layout);
         events = (cell.events, cell.counter_events);
-        let key = (cell.model.name().to_string(), cell.count);
-        ap.entry(key.clone()).or_default().push(m.ap);
+        let key = (cell.model.kind(), cell.count);
+        ap.entry(key).or_default().push(m.ap);
         trap.entry(key).or_default().push(m.trapezoid);
         fits.add(&m.fit.status);
         sizes = (m.train_windows, m.test, m.test_positives);
@@ -282,7 +280,7 @@ pub(super) fn summary(models: &[ModelSpec], records: &[Measured<'_, HumanCell>])
     let mut series = Vec::new();
     for (colour, model) in models.iter().enumerate() {
         series.extend(crate::aggregate::count_curve(
-            model.name(),
+            model.kind(),
             &ap,
             colour,
             &mut table,

@@ -6,7 +6,7 @@
 //! failures are the negatives, as the cloned policy's are), and the figure's title says so;
 //! human trials that are not imported are an error naming them.
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 use rand::seq::IndexedRandom;
@@ -15,10 +15,12 @@ use rand_chacha::ChaCha8Rng;
 use rerl_reward::Labelled;
 use serde::{Deserialize, Serialize};
 
-use crate::aggregate::{document, format_ci, summarise, write_markdown, Table};
+use crate::aggregate::{document, format_ci, summarise, write_markdown, ByCount, Table};
 use crate::cell::{nan, Keyed, Measured, RunContext};
 use crate::chart::{self, Heading, Layout as PlotLayout, LinePanel};
-use crate::check::{non_empty, positive, valid_models, Check, Invalid, SpecProblem};
+use crate::check::{
+    no_unknown_keys, non_empty, positive, valid_models, Check, Invalid, SpecProblem, UnknownKeys,
+};
 use crate::registry::{FitNote, FitTally, ModelInput, ModelSpec};
 use crate::seed::derive_seed;
 use crate::seed::hash_of;
@@ -27,13 +29,9 @@ use crate::Result;
 pub mod data;
 pub mod human;
 
-use data::{default_episode_steps, default_ladder_steps, is_default_ladder_steps};
-pub use data::{DemonstratorNote, RolloutData};
+use data::default_episode_steps;
+pub use data::{DemonstratorNote, RolloutData, RolloutSettings};
 use human::HumanCell;
-
-fn default_trials() -> PathBuf {
-    PathBuf::from("experiments/data/overcooked")
-}
 
 /// Which string of a rollout is its trajectory: a choice the paper leaves open (its examples,
 /// `OPOPOPDPS`, end at the serve).
@@ -66,73 +64,25 @@ fn is_default<T: Default + PartialEq>(value: &T) -> bool {
     *value == T::default()
 }
 
-fn default_min_serve_rate() -> f64 {
-    0.05
-}
-
 /// `[overcooked]`: the protocol of figure 5.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct OvercookedSpec {
-    /// The layout's name.
-    pub layout: String,
-    /// Timesteps per rollout: 50, the label's horizon, so that a trajectory is the interaction
-    /// string of the labelled window (the paper's examples, `OPOPOPDPS`, end at the serve).
-    pub steps: u32,
-    /// Demonstrator rollouts.
-    pub demonstrator_rollouts: usize,
-    /// Random-pair rollouts (more negatives).
-    pub random_rollouts: usize,
-    /// Probability of a random action of the noisy greedy demonstrator (when it stands in for
-    /// the cloned policy): rollout i uses the i-th step (mod `ladder_steps`) of a ladder from the
-    /// first to the second value, a demonstrator of varying skill that sometimes fails.
-    pub demonstrator_epsilon: [f64; 2],
-    /// Out-of-distribution heuristic rollouts added to the test set (greedy chef paired with a
-    /// chef of noise `heuristic_epsilon`).
-    pub heuristic_rollouts: usize,
-    /// Noise of the heuristic policy's second chef (a ladder as for the demonstrator).
-    pub heuristic_epsilon: [f64; 2],
+    /// The settings of the data set, keys of the table itself.
+    #[serde(flatten)]
+    pub rollouts: RolloutSettings,
     /// Demonstration counts (sampled from the training half).
     pub counts: Vec<usize>,
     /// Runs per count.
     pub runs: usize,
-    /// Epochs of behaviour cloning (when the human trials are imported).
-    pub cloning_epochs: usize,
-    /// Folder of the imported human trials (`cargo xtask data overcooked`), relative to the
-    /// repository root. The policy cloned from them is the demonstrator when it serves in time
-    /// often enough; else the noisy greedy pair stands in. Without them a cell with
-    /// `demonstrator = "cloned"` is an error naming the missing file.
-    #[serde(default = "default_trials")]
-    pub trials: PathBuf,
-    /// The smallest share of served-in-time rollouts for which the cloned policy is used.
-    #[serde(default = "default_min_serve_rate")]
-    pub min_serve_rate: f64,
-    /// Which string of a rollout is its trajectory (default: the labelled window).
-    #[serde(default)]
-    pub trajectories: RolloutTrajectory,
-    /// Timesteps of a whole episode, with `trajectories = "episode"` (default 400, the
-    /// Overcooked-AI horizon).
-    #[serde(default = "default_episode_steps")]
-    pub episode_steps: u32,
-    /// Who demonstrates (default: the cloned policy, see [`Demonstrator`]).
-    #[serde(default)]
-    pub demonstrator: Demonstrator,
-    /// The folder of Overcooked-AI `.layout` files, relative to the repository root (default:
-    /// none, the layout built in, cramped_room).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub layouts: Option<PathBuf>,
-    /// Steps of the epsilon ladders (default 10: rollout i takes step i mod 10).
-    #[serde(
-        default = "default_ladder_steps",
-        skip_serializing_if = "is_default_ladder_steps"
-    )]
-    pub ladder_steps: usize,
     /// The second experiment, on windows of the human trials themselves (absent: not run).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub human: Option<human::HumanSpec>,
     /// The models, in legend order (RERL with noise tolerance: human-like demonstrations
     /// contradict each other).
     pub models: Vec<ModelSpec>,
+    /// Keys none of the above takes (refused by validation).
+    #[serde(flatten, skip_serializing)]
+    pub unknown: UnknownKeys,
 }
 
 /// A figure-5 cell on rollouts: `count` demonstrations drawn from the training pool.
@@ -152,22 +102,25 @@ pub struct RolloutCell {
 
 impl OvercookedSpec {
     pub(crate) fn validate(&self) -> Check {
+        no_unknown_keys(&self.unknown)?;
         non_empty("counts", &self.counts)?;
         positive("runs", self.runs)?;
-        positive("steps", self.steps as usize)?;
-        if self.trajectories == RolloutTrajectory::Episode && self.episode_steps < self.steps {
+        positive("steps", self.rollouts.steps as usize)?;
+        if self.rollouts.trajectories == RolloutTrajectory::Episode
+            && self.rollouts.episode_steps < self.rollouts.steps
+        {
             return Err(Invalid::at(
                 "episode_steps",
                 SpecProblem::ShortEpisode {
-                    episode: self.episode_steps,
-                    steps: self.steps,
+                    episode: self.rollouts.episode_steps,
+                    steps: self.rollouts.steps,
                 },
             ));
         }
-        if self.ladder_steps < 2 {
+        if self.rollouts.ladder_steps < 2 {
             return Err(Invalid::at(
                 "ladder_steps",
-                SpecProblem::Ladder(self.ladder_steps),
+                SpecProblem::Ladder(self.rollouts.ladder_steps),
             ));
         }
         if let Some(h) = &self.human {
@@ -178,49 +131,21 @@ impl OvercookedSpec {
 
     /// The rollout cells: count x run x model.
     pub fn expand(&self, figure: &str, figure_seed: u64) -> Vec<Keyed<RolloutCell>> {
+        let mut settings = self.rollouts.clone();
+        if settings.trajectories != RolloutTrajectory::Episode {
+            settings.episode_steps = default_episode_steps();
+        }
         let data = RolloutData {
-            layout: self.layout.clone(),
-            steps: self.steps,
-            demonstrator_rollouts: self.demonstrator_rollouts,
-            random_rollouts: self.random_rollouts,
-            demonstrator_epsilon: self.demonstrator_epsilon,
-            heuristic_rollouts: self.heuristic_rollouts,
-            heuristic_epsilon: self.heuristic_epsilon,
-            cloning_epochs: self.cloning_epochs,
-            trials: self.trials.clone(),
-            min_serve_rate: self.min_serve_rate,
-            trajectories: self.trajectories,
-            episode_steps: if self.trajectories == RolloutTrajectory::Episode {
-                self.episode_steps
-            } else {
-                default_episode_steps()
-            },
-            demonstrator: self.demonstrator,
-            layouts: self.layouts.clone(),
-            ladder_steps: self.ladder_steps,
+            settings,
             seed: derive_seed(figure_seed, &format!("{figure}/data")),
         };
-        let mut cells = Vec::new();
-        for &count in &self.counts {
-            for run in 0..self.runs {
-                let demo_seed = derive_seed(figure_seed, &format!("{figure}/m{count}/run{run}"));
-                for model in &self.models {
-                    let key = format!("{figure}/m{count}/run{run}/{}", model.name());
-                    cells.push(Keyed {
-                        seed: derive_seed(figure_seed, &key),
-                        key,
-                        cell: RolloutCell {
-                            count,
-                            run,
-                            model: model.resolve(),
-                            demo_seed,
-                            data: data.clone(),
-                        },
-                    });
-                }
-            }
-        }
-        cells
+        self.samples(figure, figure_seed, |sample| RolloutCell {
+            count: sample.count,
+            run: sample.run,
+            model: sample.model.resolve(),
+            demo_seed: sample.demo_seed,
+            data: data.clone(),
+        })
     }
 
     /// The human-window cells (keys `<figure>/human/m{count}/run{run}/{model}`), when
@@ -229,32 +154,48 @@ impl OvercookedSpec {
         let Some(human) = &self.human else {
             return Vec::new();
         };
+        self.samples(&format!("{figure}/human"), figure_seed, |sample| HumanCell {
+            count: sample.count,
+            run: sample.run,
+            model: sample.model.resolve(),
+            demo_seed: sample.demo_seed,
+            layout: self.rollouts.layout.clone(),
+            window: human.window,
+            events: human.events,
+            counter_events: human.counter_events,
+            trials: self.rollouts.trials.clone(),
+        })
+    }
+
+    /// A cell per count x run x model, keyed `<prefix>/m{count}/run{run}/{model}`: the models of
+    /// a run share the demonstration sample's seed.
+    fn samples<T>(&self, prefix: &str, figure_seed: u64, cell: impl Fn(Sample<'_>) -> T) -> Vec<Keyed<T>> {
         let mut cells = Vec::new();
         for &count in &self.counts {
             for run in 0..self.runs {
-                let demo_seed = derive_seed(figure_seed, &format!("{figure}/human/m{count}/run{run}"));
+                let demo_seed = derive_seed(figure_seed, &format!("{prefix}/m{count}/run{run}"));
                 for model in &self.models {
-                    let key = format!("{figure}/human/m{count}/run{run}/{}", model.name());
-                    cells.push(Keyed {
-                        seed: derive_seed(figure_seed, &key),
-                        key,
-                        cell: HumanCell {
-                            count,
-                            run,
-                            model: model.resolve(),
-                            demo_seed,
-                            layout: self.layout.clone(),
-                            window: human.window,
-                            events: human.events,
-                            counter_events: human.counter_events,
-                            trials: self.trials.clone(),
-                        },
-                    });
+                    let key = format!("{prefix}/m{count}/run{run}/{}", model.name());
+                    let sample = Sample {
+                        count,
+                        run,
+                        model,
+                        demo_seed,
+                    };
+                    cells.push(Keyed::new(figure_seed, key, cell(sample)));
                 }
             }
         }
         cells
     }
+}
+
+/// One demonstration sample of a figure-5 experiment, for one model.
+struct Sample<'a> {
+    count: usize,
+    run: usize,
+    model: &'a ModelSpec,
+    demo_seed: u64,
 }
 
 /// What a figure-5 cell records.
@@ -307,14 +248,9 @@ impl RolloutCell {
         let mut test = data.test.clone();
         test.extend(data.heuristic.iter().cloned());
         let universe: Vec<String> = test.iter().map(|l| l.trajectory.clone()).collect();
-        let mut model = self.model.build(
-            &ModelInput {
-                alphabet: &alphabet,
-                contexts: &[],
-                universe: &universe,
-            },
-            seed,
-        )?;
+        let mut model = self
+            .model
+            .build(&ModelInput::trajectories(&alphabet, &universe), seed)?;
         let fit = model.fit(&demos, false);
         let (ap, trapezoid, roc) = human::auc(&model, &fit, &test)?;
         let (ap_in_distribution, ..) = human::auc(&model, &fit, &data.test)?;
@@ -338,10 +274,10 @@ impl RolloutCell {
 /// Figure 5's rollout records by (model, count), with what the figure's text says of them.
 #[derive(Default)]
 struct Rollouts {
-    ap: BTreeMap<(String, usize), Vec<f64>>,
-    trapezoid: BTreeMap<(String, usize), Vec<f64>>,
-    ap_in: BTreeMap<(String, usize), Vec<f64>>,
-    ap_ood: BTreeMap<(String, usize), Vec<f64>>,
+    ap: ByCount,
+    trapezoid: ByCount,
+    ap_in: ByCount,
+    ap_ood: ByCount,
     fits: FitTally,
     demonstrator: Option<DemonstratorNote>,
     regexes: BTreeSet<String>,
@@ -352,14 +288,15 @@ impl Rollouts {
         let mut out = Rollouts::default();
         for record in records {
             let m: OvercookedMetrics = record.metrics_as()?;
-            let key = (record.cell.model.name().to_string(), record.cell.count);
-            out.ap.entry(key.clone()).or_default().push(m.ap);
-            out.trapezoid.entry(key.clone()).or_default().push(m.trapezoid);
-            out.ap_in
-                .entry(key.clone())
-                .or_default()
-                .push(m.ap_in_distribution);
-            out.ap_ood.entry(key).or_default().push(m.ap_heuristic);
+            let key = (record.cell.model.kind(), record.cell.count);
+            for (values, value) in [
+                (&mut out.ap, m.ap),
+                (&mut out.trapezoid, m.trapezoid),
+                (&mut out.ap_in, m.ap_in_distribution),
+                (&mut out.ap_ood, m.ap_heuristic),
+            ] {
+                values.entry(key).or_default().push(value);
+            }
             out.fits.add(&m.fit.status);
             out.regexes.extend(m.fit.regex);
             out.demonstrator = Some(m.demonstrator);
@@ -381,7 +318,7 @@ impl Rollouts {
         let mut series = Vec::new();
         for (colour, model) in spec.models.iter().enumerate() {
             series.extend(crate::aggregate::count_curve(
-                model.name(),
+                model.kind(),
                 &self.ap,
                 colour,
                 &mut table,
@@ -435,18 +372,18 @@ pub fn render(
     let mut panels = vec![count_panel(
         format!(
             "{} rollouts, positive = soup served within {} timesteps",
-            spec.layout, spec.steps
+            spec.rollouts.layout, spec.rollouts.steps
         ),
         series,
     )];
     let human = human::summary(&spec.models, human_records)?;
     let mut sections = vec![("Results".to_string(), table.to_markdown())];
     if let Some(h) = &human {
-        let window = spec.human.as_ref().map_or(spec.steps, |h| h.window);
+        let window = spec.human.as_ref().map_or(spec.rollouts.steps, |h| h.window);
         panels.push(count_panel(
             format!(
                 "windows of the human trials ({}, {window} timesteps)",
-                spec.layout
+                spec.rollouts.layout
             ),
             h.series.clone(),
         ));
