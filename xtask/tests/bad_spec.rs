@@ -44,37 +44,30 @@ fn assert_refused(text: &str, key: &str) {
     assert!(!out.exists(), "a refused spec wrote nothing");
 }
 
+/// Each bad spec (one edit of the good one) and what its error must name.
 #[test]
-fn an_unknown_key_is_refused_with_status_2() {
-    let text = good_spec().replacen("train_envs = 1", "train_envs = 1\ntrain_env = 1", 1);
-    assert_refused(&text, "train_env");
-}
-
-#[test]
-fn an_unknown_world_option_is_refused_with_status_2() {
-    let text = good_spec().replacen("station_visits = 2", "station_visit = 2", 1);
-    assert_refused(&text, "station_visit");
-}
-
-#[test]
-fn a_wrong_type_is_refused_with_status_2() {
-    let text = good_spec().replacen("k = 1 ", "k = \"one\" ", 1);
-    assert_ne!(text, good_spec());
-    assert_refused(&text, "k");
-}
-
-#[test]
-fn a_missing_required_key_is_refused_with_status_2() {
-    let text = good_spec().replacen("test_envs = 1\n", "", 1);
-    assert_ne!(text, good_spec());
-    assert_refused(&text, "test_envs");
-}
-
-#[test]
-fn an_unknown_model_is_refused_with_status_2() {
-    let text = good_spec().replacen("model = \"EDSM\"", "model = \"EDSN\"", 1);
-    assert_ne!(text, good_spec());
-    assert_refused(&text, "EDSN");
+fn bad_specs_are_refused_with_status_2() {
+    for (what, from, to, named) in [
+        (
+            "an unknown key",
+            "train_envs = 1",
+            "train_envs = 1\ntrain_env = 1",
+            "train_env",
+        ),
+        (
+            "an unknown world option",
+            "station_visits = 2",
+            "station_visit = 2",
+            "station_visit",
+        ),
+        ("a wrong type", "k = 1 ", "k = \"one\" ", "k"),
+        ("a missing required key", "test_envs = 1\n", "", "test_envs"),
+        ("an unknown model", "model = \"EDSM\"", "model = \"EDSN\"", "EDSN"),
+    ] {
+        let text = good_spec().replacen(from, to, 1);
+        assert_ne!(text, good_spec(), "{what}: `{from}` is not in the good spec");
+        assert_refused(&text, named);
+    }
 }
 
 /// The good path of the same commands, as docs/REPRODUCE.md's Slurm merge step runs them:

@@ -1,17 +1,8 @@
 //! `rerl act` end to end: a plan that matches, no plan, JSON shape, a bad regex.
 
-use std::process::{Command, Output};
+mod common;
 
-fn rerl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rerl"))
-        .args(args)
-        .output()
-        .expect("the rerl binary runs")
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8(bytes.to_vec()).expect("UTF-8")
-}
+use common::{rerl, text};
 
 #[test]
 fn json_plan_is_accepted_and_feasible() {

@@ -5,32 +5,13 @@
 
 mod common;
 
-use std::process::{Command, Output};
+use std::process::Output;
 
-use common::{fixture, rerl_stdin};
-
-fn rerl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rerl"))
-        .args(args)
-        .output()
-        .expect("the rerl binary runs")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8(o.stdout.clone()).expect("UTF-8 stdout")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8(o.stderr.clone()).expect("UTF-8 stderr")
-}
+use common::{fixture, rerl, rerl_stdin, stderr, stdout};
 
 /// Runs with `--json`, checks the exit status, and returns the one object printed.
 fn infer_json(args: &[&str], status: i32) -> serde_json::Value {
-    let mut all = vec!["infer", "--json"];
-    all.extend_from_slice(args);
-    let o = rerl(&all);
-    assert_eq!(o.status.code(), Some(status), "{args:?}: stderr {}", stderr(&o));
-    serde_json::from_str(stdout(&o).trim()).unwrap_or_else(|e| panic!("{args:?}: not one JSON object: {e}"))
+    common::infer_json(args, "", status)
 }
 
 /// Every string accepted (`true`) or rejected by `regex`, as `rerl match` says.

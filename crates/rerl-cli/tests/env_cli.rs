@@ -1,21 +1,8 @@
 //! `rerl env` end to end: drawing, listing trajectories, fixed objects, and bad values.
 
-use std::process::{Command, Output};
+mod common;
 
-fn rerl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rerl"))
-        .args(args)
-        .output()
-        .expect("the rerl binary runs")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8(o.stdout.clone()).expect("UTF-8 stdout")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8(o.stderr.clone()).expect("UTF-8 stderr")
-}
+use common::{rerl, stderr, stdout};
 
 #[test]
 fn five_copies_list_five_trajectories() {

@@ -6,29 +6,15 @@ mod common;
 
 use std::process::Output;
 
-use common::fixture;
+use common::{fixture, text};
 
 fn rerl(args: &[&str], input: Option<&str>) -> Output {
     common::rerl_stdin(args, input.unwrap_or(""))
 }
 
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8(bytes.to_vec()).expect("UTF-8")
-}
-
 /// `rerl infer --json ARGS`, its exit status checked, its one object returned.
 fn infer_json(args: &[&str], input: Option<&str>, status: i32) -> serde_json::Value {
-    let mut all = vec!["infer", "--json"];
-    all.extend_from_slice(args);
-    let o = rerl(&all, input);
-    assert_eq!(
-        o.status.code(),
-        Some(status),
-        "{args:?}: stderr {}",
-        text(&o.stderr)
-    );
-    serde_json::from_str(text(&o.stdout).trim())
-        .unwrap_or_else(|e| panic!("{args:?}: not one JSON object: {e}"))
+    common::infer_json(args, input.unwrap_or(""), status)
 }
 
 /// The `(line, label)` of every `+ s` / `- s` line of `file_text`.

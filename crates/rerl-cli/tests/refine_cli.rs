@@ -9,21 +9,12 @@ use std::time::{Duration, Instant};
 use rerl_lang::Alphabet;
 use rerl_synth::parse_examples;
 
-fn rerl(args: &[&str], stdin: &str) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_rerl"))
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the rerl binary runs");
-    // A child that exits before reading (bad input) closes the pipe; that is its answer.
-    let _ = child.stdin.take().unwrap().write_all(stdin.as_bytes());
-    child.wait_with_output().unwrap()
-}
+mod common;
 
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8(bytes.to_vec()).expect("UTF-8")
+use common::text;
+
+fn rerl(args: &[&str], stdin: &str) -> Output {
+    common::rerl_stdin(args, stdin)
 }
 
 fn file_with(dir: &Path, name: &str, content: &str) -> PathBuf {

@@ -65,54 +65,20 @@ const fn arm(
 }
 
 /// The 12 arms of Table 1 (operators restored as in NOTES.md section 1).
+#[rustfmt::skip]
 pub const ARMS: [ArmSpec; 12] = [
-    arm(
-        "b1",
-        "0?(1(10)?)*",
-        "at least two 1s between any two 0s",
-        7,
-        7,
-        "no18",
-    ),
-    arm("b2", "1?(01)*0?", "0 and 1 alternate", 9, 8, "no10"),
-    arm("b3", "000*0(11)*", "0^n 1^m, n >= 3, m even", 6, 5, "no12"),
-    arm(
-        "b4",
-        "(1?0)*1?1?(01?)*",
-        "at most one pair of consecutive 1s",
-        5,
-        5,
-        "no25",
-    ),
-    arm("b5", "0?((01)?10?)*", "every 00 before any 11", 9, 9, "no24"),
-    arm("b6", "(1|01*01*0)*", "number of 0s divisible by 3", 8, 7, "no7"),
-    arm("b7", "(1|01*0)*", "even number of 0s", 7, 7, "no8"),
-    arm("b8", "1*0?1*0?1*", "at most two 0s", 8, 7, "no13"),
-    arm("b9", "(0?1)*", "each 0 followed by at least one 1", 7, 6, "no11"),
-    arm(
-        "b10",
-        "(1|011*01)*",
-        "even number of 0s, each followed by a 1",
-        6,
-        9,
-        "no23",
-    ),
-    arm(
-        "b11",
-        "0*(01?|100*)",
-        "at least one 0 and at most one 1",
-        6,
-        9,
-        "no17",
-    ),
-    arm(
-        "b12",
-        "(0?1)*00(10?)*",
-        "exactly one pair of consecutive 0s",
-        4,
-        4,
-        "no21",
-    ),
+    arm("b1",  "0?(1(10)?)*",      "at least two 1s between any two 0s",      7, 7, "no18"),
+    arm("b2",  "1?(01)*0?",        "0 and 1 alternate",                       9, 8, "no10"),
+    arm("b3",  "000*0(11)*",       "0^n 1^m, n >= 3, m even",                 6, 5, "no12"),
+    arm("b4",  "(1?0)*1?1?(01?)*", "at most one pair of consecutive 1s",      5, 5, "no25"),
+    arm("b5",  "0?((01)?10?)*",    "every 00 before any 11",                  9, 9, "no24"),
+    arm("b6",  "(1|01*01*0)*",     "number of 0s divisible by 3",             8, 7, "no7"),
+    arm("b7",  "(1|01*0)*",        "even number of 0s",                       7, 7, "no8"),
+    arm("b8",  "1*0?1*0?1*",       "at most two 0s",                          8, 7, "no13"),
+    arm("b9",  "(0?1)*",           "each 0 followed by at least one 1",       7, 6, "no11"),
+    arm("b10", "(1|011*01)*",      "even number of 0s, each followed by a 1", 6, 9, "no23"),
+    arm("b11", "0*(01?|100*)",     "at least one 0 and at most one 1",        6, 9, "no17"),
+    arm("b12", "(0?1)*00(10?)*",   "exactly one pair of consecutive 0s",      4, 4, "no21"),
 ];
 
 /// Generated contexts are binary strings of at most this length (the empty string included).

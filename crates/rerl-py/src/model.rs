@@ -77,6 +77,23 @@ pub struct Rerl {
 
 impl Rerl {
     /// The fitted model; a `RuntimeError` before `fit`.
+    /// `value` of the fitted model for each of `trajectories`, as a `numpy.ndarray` of float64.
+    fn per_trajectory<'py>(
+        &self,
+        py: Python<'py>,
+        trajectories: &[String],
+        value: impl Fn(&Model, &str) -> Result<f64, RewardError>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let values = guard(|| {
+            let model = self.fitted()?;
+            trajectories
+                .iter()
+                .map(|t| value(model, t).map_err(|e| PyRuntimeError::new_err(e.to_string())))
+                .collect::<PyResult<Vec<f64>>>()
+        })?;
+        numpy(py, values)
+    }
+
     pub(crate) fn fitted(&self) -> PyResult<&Model> {
         self.fitted
             .as_ref()
@@ -444,20 +461,8 @@ impl Rerl {
 
     /// The scores of `trajectories` (a `numpy.ndarray` of float64 in `[0, 1]`).
     fn score<'py>(&self, py: Python<'py>, trajectories: Vec<String>) -> PyResult<Bound<'py, PyAny>> {
-        let values = guard(|| {
-            let model = self.fitted()?;
-            trajectories
-                .iter()
-                // `+ 0.0` turns the -0.0 of an empty f64 sum (no regex accepts) into 0.0.
-                .map(|t| {
-                    model
-                        .score(t)
-                        .map(|s| s + 0.0)
-                        .map_err(|e| PyRuntimeError::new_err(e.to_string()))
-                })
-                .collect::<PyResult<Vec<f64>>>()
-        })?;
-        numpy(py, values)
+        // `+ 0.0` turns the -0.0 of an empty f64 sum (no regex accepts) into 0.0.
+        self.per_trajectory(py, &trajectories, |model, t| model.score(t).map(|s| s + 0.0))
     }
 
     /// The dense degree of match of `trajectories` (`numpy.ndarray` of float64): 1 when
@@ -467,18 +472,7 @@ impl Rerl {
         py: Python<'py>,
         trajectories: Vec<String>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let values = guard(|| {
-            let model = self.fitted()?;
-            trajectories
-                .iter()
-                .map(|t| {
-                    model
-                        .degree_of_match(t)
-                        .map_err(|e| PyRuntimeError::new_err(e.to_string()))
-                })
-                .collect::<PyResult<Vec<f64>>>()
-        })?;
-        numpy(py, values)
+        self.per_trajectory(py, &trajectories, Model::degree_of_match)
     }
 
     /// The fitted regexes, cheapest first.

@@ -11,11 +11,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let n: usize = args.get(1).map_or(Ok(5), |s| s.parse())?;
     let seed: u64 = args.get(2).map_or(Ok(0), |s| s.parse())?;
     let demos = sample_demos(task, n, seed)?;
-    let data: Vec<Labelled> = demos
-        .demos
-        .iter()
-        .map(|d| Labelled::new(d.trajectory.clone(), d.positive))
-        .collect();
+    let data: Vec<Labelled> = demos.demos.iter().map(Labelled::from).collect();
     let test = World::sample(task.world, seed.wrapping_add(1_000_003))?;
     let universe = test.trajectories();
     let mut rerl = Rerl::new(RerlConfig {

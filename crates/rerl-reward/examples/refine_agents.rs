@@ -41,11 +41,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let alphabet = task.world.alphabet();
         for seed in 0..seeds {
             let demos = sample_demos(task, n, seed)?;
-            let data: Vec<Labelled> = demos
-                .demos
-                .iter()
-                .map(|d| Labelled::new(d.trajectory.clone(), d.positive))
-                .collect();
+            let data: Vec<Labelled> = demos.demos.iter().map(Labelled::from).collect();
             // The demonstrator sees the training environment and the first 4 more that have a
             // positive (in one without, no label can make the agent succeed); tests are unseen.
             let mut seen = vec![demos.world.clone()];

@@ -21,6 +21,13 @@ impl Labelled {
     }
 }
 
+impl From<&rerl_envs::Demo> for Labelled {
+    /// A demonstration, labelled positive when it fulfils the task's intent.
+    fn from(demo: &rerl_envs::Demo) -> Labelled {
+        Labelled::new(demo.trajectory.clone(), demo.positive)
+    }
+}
+
 /// What a model's scores mean, for callers that need a probability (query proposal).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ScoreKind {

@@ -105,6 +105,11 @@ mod tests {
             .collect()
     }
 
+    /// `n` queries of a toy model of `kind` among the candidates, none excluded.
+    fn toy_queries(kind: ScoreKind, n: usize, rng: &mut ChaCha8Rng) -> Vec<String> {
+        propose_queries(&Toy(kind), &candidates(), &HashSet::new(), n, rng).unwrap()
+    }
+
     #[test]
     fn never_proposes_training_strings_or_duplicates() {
         let exclude: HashSet<String> = ["WI".to_string(), "S".to_string()].into();
@@ -119,26 +124,12 @@ mod tests {
     #[test]
     fn zero_scores_are_never_drawn_while_positive_ones_remain() {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
-        let q = propose_queries(
-            &Toy(ScoreKind::Probability),
-            &candidates(),
-            &HashSet::new(),
-            3,
-            &mut rng,
-        )
-        .unwrap();
+        let q = toy_queries(ScoreKind::Probability, 3, &mut rng);
         let mut sorted = q.clone();
         sorted.sort();
         assert_eq!(sorted, vec!["W", "WI", "WIS"]);
         // With more queries than positive candidates, the rest are drawn uniformly.
-        let q = propose_queries(
-            &Toy(ScoreKind::Probability),
-            &candidates(),
-            &HashSet::new(),
-            5,
-            &mut rng,
-        )
-        .unwrap();
+        let q = toy_queries(ScoreKind::Probability, 5, &mut rng);
         assert_eq!(q.len(), 5);
     }
 
@@ -146,14 +137,7 @@ mod tests {
     fn seeded_and_proportional() {
         let run = |seed| {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            propose_queries(
-                &Toy(ScoreKind::Unbounded),
-                &candidates(),
-                &HashSet::new(),
-                2,
-                &mut rng,
-            )
-            .unwrap()
+            toy_queries(ScoreKind::Unbounded, 2, &mut rng)
         };
         assert_eq!(run(3), run(3));
         // The longest candidate (sigmoid(0) = 0.5) is drawn first far more often than "W"
@@ -161,14 +145,7 @@ mod tests {
         let (mut long, mut short) = (0, 0);
         for seed in 0..400 {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            let q = propose_queries(
-                &Toy(ScoreKind::Unbounded),
-                &candidates(),
-                &HashSet::new(),
-                1,
-                &mut rng,
-            )
-            .unwrap();
+            let q = toy_queries(ScoreKind::Unbounded, 1, &mut rng);
             long += usize::from(q[0] == "WIS");
             short += usize::from(q[0] == "W");
         }

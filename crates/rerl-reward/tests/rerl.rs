@@ -11,11 +11,7 @@ fn examples(pairs: &[(&str, bool)]) -> Vec<Labelled> {
 
 fn labelled(task: &Task, n: usize, seed: u64) -> (Vec<Labelled>, World) {
     let demos = sample_demos(task, n, seed).unwrap();
-    let data = demos
-        .demos
-        .iter()
-        .map(|d| Labelled::new(d.trajectory.clone(), d.positive))
-        .collect();
+    let data = demos.demos.iter().map(Labelled::from).collect();
     (data, demos.world)
 }
 

@@ -104,20 +104,24 @@ impl Store {
     /// The id of `row` if stored.
     #[cfg(test)]
     pub fn find(&self, row: &[u64]) -> Option<u32> {
-        let h = hash_words(row);
+        self.probe(row, hash_words(row)).ok()
+    }
+
+    /// Linear probing for `row` of hash `h`: `Ok(id)` when it is stored, else `Err(slot)`, the
+    /// empty slot where it would go. A slot holds the hash's high half as a tag and id + 1 (0:
+    /// empty), so most mismatches are told apart without reading a row.
+    #[inline]
+    fn probe(&self, row: &[u64], h: u64) -> Result<u32, usize> {
         let mask = self.table.len() - 1;
         let mut slot = (h as usize) & mask;
         let tag = h >> 32;
         loop {
             let s = self.table[slot];
             if s == 0 {
-                return None;
+                return Err(slot);
             }
-            if s >> 32 == tag {
-                let id = (s as u32) - 1;
-                if self.row(id) == row {
-                    return Some(id);
-                }
+            if s >> 32 == tag && self.row((s as u32) - 1) == row {
+                return Ok((s as u32) - 1);
             }
             slot = (slot + 1) & mask;
         }
@@ -154,19 +158,7 @@ impl Store {
 
     /// Whether `row` (of hash `h`) is stored.
     pub fn contains_hashed(&self, row: &[u64], h: u64) -> bool {
-        let mask = self.table.len() - 1;
-        let mut slot = (h as usize) & mask;
-        let tag = h >> 32;
-        loop {
-            let s = self.table[slot];
-            if s == 0 {
-                return false;
-            }
-            if s >> 32 == tag && self.row((s as u32) - 1) == row {
-                return true;
-            }
-            slot = (slot + 1) & mask;
-        }
+        self.probe(row, h).is_ok()
     }
 
     /// [`Store::insert`] with the row's hash already computed.
@@ -178,19 +170,10 @@ impl Store {
         flags: impl FnOnce(&[u64]) -> u8,
     ) -> bool {
         debug_assert_eq!(row.len(), self.words);
-        let mask = self.table.len() - 1;
-        let mut slot = (h as usize) & mask;
+        let Err(slot) = self.probe(row, h) else {
+            return false;
+        };
         let tag = h >> 32;
-        loop {
-            let s = self.table[slot];
-            if s == 0 {
-                break;
-            }
-            if s >> 32 == tag && self.row((s as u32) - 1) == row {
-                return false;
-            }
-            slot = (slot + 1) & mask;
-        }
         let id = self.nodes.len();
         if id & ((1 << CHUNK_BITS) - 1) == 0 {
             self.chunks.push(Vec::with_capacity(self.words << CHUNK_BITS));

@@ -12,6 +12,19 @@ use rerl_synth::{
 };
 
 /// Text that is sometimes an example file: markers, signs, quotes, braces, comments, strangers.
+/// A cost model with every price `price`.
+fn every_price(price: u32) -> CostModel {
+    CostModel {
+        symbol: price,
+        epsilon: price,
+        empty: price,
+        concat: price,
+        union: price,
+        star: price,
+        option: price,
+    }
+}
+
 fn file_like() -> impl Strategy<Value = String> {
     let line = prop_oneof![
         "[+-]? ?[01WIx#*\" ]{0,6}",
@@ -203,15 +216,7 @@ fn noise_answer_proven_at_max_cost_is_found() {
 #[test]
 fn levels_past_the_largest_cost_stop_with_max_cost() {
     let big = 1 << 31;
-    let m = CostModel {
-        symbol: big,
-        epsilon: big,
-        empty: big,
-        concat: big,
-        union: big,
-        star: big,
-        option: big,
-    };
+    let m = every_price(big);
     // The cheapest answer, aa, costs 3 * 2^31: more than a Cost holds.
     let ex = Examples::from_strings(vec!["aa".into()], vec!["a".into(), "".into()]).unwrap();
     let out = synthesize(&ex, &SynthOptions::new(m)).unwrap();
@@ -225,15 +230,7 @@ fn levels_past_the_largest_cost_stop_with_max_cost() {
     // With noise tolerance, K answers at the largest cost are proven by the level past it,
     // which no `Cost` holds (found by `synth_small` once the overflow was fixed).
     let top = u32::MAX;
-    let m = CostModel {
-        symbol: top,
-        epsilon: top,
-        empty: top,
-        concat: top,
-        union: top,
-        star: top,
-        option: top,
-    };
+    let m = every_price(top);
     let ex = Examples::new(Alphabet::new("a").unwrap(), vec![], vec![]).unwrap();
     let mut opts = SynthOptions::new(m);
     opts.top_k = 2;
@@ -282,10 +279,7 @@ fn deadline_holds_across_empty_levels() {
         symbol: 1,
         epsilon: 1,
         empty: 1,
-        concat: far,
-        union: far,
-        star: far,
-        option: far,
+        ..every_price(far)
     };
     let ex = Examples::from_strings(vec!["aa".into()], vec!["a".into(), "".into()]).unwrap();
     let mut opts = SynthOptions::new(m);
@@ -297,13 +291,8 @@ fn deadline_holds_across_empty_levels() {
     // the first leaf level (also found by `synth_small`).
     let top = u32::MAX;
     let m = CostModel {
-        symbol: top,
-        epsilon: top,
-        empty: top,
-        concat: top,
-        union: top,
         star: 1_650_574_847,
-        option: top,
+        ..every_price(top)
     };
     let ex = Examples::new(Alphabet::new("a").unwrap(), vec![], vec![]).unwrap();
     let mut opts = SynthOptions::new(m);
@@ -329,13 +318,8 @@ fn deadline_holds_across_empty_levels() {
 fn pair_walks_step_over_empty_levels() {
     let top = u32::MAX;
     let m = CostModel {
-        symbol: top,
-        epsilon: top,
-        empty: top,
-        concat: top,
         union: 2_590_113_784,
-        star: top,
-        option: top,
+        ..every_price(top)
     };
     let ex = Examples::from_strings(vec!["a".into()], vec![]).unwrap();
     let mut opts = SynthOptions::new(m);

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{all_strings, infix_closure, matches, Reference};
+use common::{infix_closure, matches, small_universe, Reference};
 use proptest::prelude::*;
 use rerl_lang::{Alphabet, CostModel, Regex};
 use rerl_synth::{
@@ -15,9 +15,7 @@ use rerl_synth::{
 /// A multiset of demonstrations: strings of length <= `max_len` over 2 or 3 symbols, drawn
 /// with repetition, each with a random label (so one string may be both positive and negative).
 fn demonstrations(max_len: usize) -> impl Strategy<Value = Examples> {
-    (2usize..=3).prop_flat_map(move |k| {
-        let alphabet: Vec<char> = "abc".chars().take(k).collect();
-        let strings = all_strings(&alphabet, max_len);
+    small_universe(max_len).prop_flat_map(|(alphabet, strings)| {
         let n = strings.len();
         (
             Just(alphabet),

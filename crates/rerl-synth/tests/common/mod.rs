@@ -308,28 +308,31 @@ pub fn skipped(why: &str) {
     let _ = writeln!(std::io::stderr(), "skipped: {why}");
 }
 
+/// An alphabet of 2 or 3 symbols (`a`, `b`, `c`) and every string over it of length <= `max_len`.
+pub fn small_universe(max_len: usize) -> impl proptest::strategy::Strategy<Value = (Vec<char>, Vec<String>)> {
+    use proptest::prelude::*;
+    (2usize..=3).prop_map(move |k| {
+        let alphabet: Vec<char> = "abc".chars().take(k).collect();
+        let strings = all_strings(&alphabet, max_len);
+        (alphabet, strings)
+    })
+}
+
 /// A small random example set: alphabet of 2 or 3 symbols, strings of length <= `max_len`.
 pub fn examples(max_len: usize) -> impl proptest::strategy::Strategy<Value = rerl_synth::Examples> {
     use proptest::prelude::*;
-    (2usize..=3).prop_flat_map(move |k| {
-        let alphabet: Vec<char> = "abc".chars().take(k).collect();
-        let strings = all_strings(&alphabet, max_len);
+    small_universe(max_len).prop_flat_map(|(alphabet, strings)| {
         let n = strings.len();
-        (
-            Just(alphabet),
-            Just(strings),
-            proptest::collection::btree_set(0..n, 1..=4),
-            proptest::collection::btree_set(0..n, 1..=4),
-        )
-            .prop_map(|(alphabet, strings, p, n)| {
-                let pos: Vec<String> = p.iter().map(|&i| strings[i].clone()).collect();
-                let neg: Vec<String> = n
-                    .iter()
-                    .filter(|i| !p.contains(i))
-                    .map(|&i| strings[i].clone())
-                    .collect();
-                let alphabet = rerl_lang::Alphabet::new(&alphabet.iter().collect::<String>()).unwrap();
-                rerl_synth::Examples::new(alphabet, pos, neg).unwrap()
-            })
+        let sample = || proptest::collection::btree_set(0..n, 1..=4);
+        (Just(alphabet), Just(strings), sample(), sample()).prop_map(|(alphabet, strings, p, n)| {
+            let pos: Vec<String> = p.iter().map(|&i| strings[i].clone()).collect();
+            let neg: Vec<String> = n
+                .iter()
+                .filter(|i| !p.contains(i))
+                .map(|&i| strings[i].clone())
+                .collect();
+            let alphabet = rerl_lang::Alphabet::new(&alphabet.iter().collect::<String>()).unwrap();
+            rerl_synth::Examples::new(alphabet, pos, neg).unwrap()
+        })
     })
 }
