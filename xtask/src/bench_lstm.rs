@@ -11,7 +11,9 @@ use std::time::Instant;
 
 use anyhow::Context;
 use rerl_baselines::reference::{benchmark_batch, ReferenceTrainer};
-use rerl_baselines::{LstmCls, LstmClsConfig, LstmLm, LstmLmConfig};
+use rerl_baselines::{BaselineError, Cls, Head, Lm, Lstm, LstmConfig, Trainer};
+use rerl_lang::Alphabet;
+use rerl_reward::Labelled;
 
 /// Options.
 #[derive(clap::Args)]
@@ -59,37 +61,57 @@ fn time(iters: usize, mut step: impl FnMut() -> anyhow::Result<f32>) -> anyhow::
     Ok(median_ms(nanos))
 }
 
+/// The reference trainer of head `H` ([`ReferenceTrainer::lm`] or [`ReferenceTrainer::cls`]).
+type Twin<H> =
+    fn(&Trainer<'_>, &LstmConfig<H>, &Alphabet, &[Labelled]) -> Result<ReferenceTrainer, BaselineError>;
+
+/// The rows of head `H`: the fused trainer, then its reference (`reference`: what it is built of).
+fn bench<H: Head>(
+    args: &Args,
+    alphabet: &Alphabet,
+    data: &[Labelled],
+    twin: Twin<H>,
+    reference: &str,
+) -> anyhow::Result<[Row; 2]> {
+    let config = LstmConfig::<H> {
+        seed: args.seed,
+        ..LstmConfig::default()
+    };
+    let mut model = Lstm::with_alphabet(config, alphabet.clone());
+    let mut trainer = model.trainer(data)?;
+    let mut reference_trainer = twin(&trainer, &config, alphabet, data)?;
+    Ok([
+        row(
+            &format!("{} (fused)", H::NAME),
+            time(args.iters, || Ok(trainer.step()))?,
+        ),
+        row(
+            &format!("{} ({reference} + autograd)", H::NAME),
+            time(args.iters, || Ok(reference_trainer.step()?))?,
+        ),
+    ])
+}
+
 /// Runs the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let threads = std::env::var("RAYON_NUM_THREADS").unwrap_or_default();
     let (alphabet, data) = benchmark_batch(args.seed);
     let mut rows = Vec::new();
 
-    let lm_config = LstmLmConfig {
-        seed: args.seed,
-        ..LstmLmConfig::default()
-    };
-    let mut lm = LstmLm::with_alphabet(lm_config, alphabet.clone());
-    let mut trainer = lm.trainer(&data)?;
-    let mut reference = ReferenceTrainer::lm(&trainer, &lm_config, &alphabet, &data)?;
-    rows.push(row("LSTM-LM (fused)", time(args.iters, || Ok(trainer.step()))?));
-    rows.push(row(
-        "LSTM-LM (candle-nn LSTM + autograd)",
-        time(args.iters, || Ok(reference.step()?))?,
-    ));
-
-    let cls_config = LstmClsConfig {
-        seed: args.seed,
-        ..LstmClsConfig::default()
-    };
-    let mut cls = LstmCls::with_alphabet(cls_config, alphabet.clone());
-    let mut trainer = cls.trainer(&data)?;
-    let mut reference = ReferenceTrainer::cls(&trainer, &cls_config, &alphabet, &data)?;
-    rows.push(row("LSTM-CLS (fused)", time(args.iters, || Ok(trainer.step()))?));
-    rows.push(row(
-        "LSTM-CLS (candle-nn LSTM x2 + autograd)",
-        time(args.iters, || Ok(reference.step()?))?,
-    ));
+    rows.extend(bench::<Lm>(
+        &args,
+        &alphabet,
+        &data,
+        ReferenceTrainer::lm,
+        "candle-nn LSTM",
+    )?);
+    rows.extend(bench::<Cls>(
+        &args,
+        &alphabet,
+        &data,
+        ReferenceTrainer::cls,
+        "candle-nn LSTM x2",
+    )?);
 
     let lengths: Vec<usize> = data.iter().map(|l| l.trajectory.len()).collect();
     println!(

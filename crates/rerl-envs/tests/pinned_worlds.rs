@@ -66,47 +66,16 @@ const DEMO_CASES: [(&str, usize, u64); 6] = [
 
 #[test]
 fn default_worlds_keep_their_trajectory_lists() {
+    #[rustfmt::skip]
     let pins: [(WorldKind, u64, WorldPin); 8] = [
-        (
-            WorldKind::Crafting,
-            0,
-            (7364, 11022357817306113645, 16225827893221140918),
-        ),
-        (
-            WorldKind::Crafting,
-            1,
-            (1840, 6570041419104416288, 5617449826517339478),
-        ),
-        (
-            WorldKind::Crafting,
-            7,
-            (170, 8927686852453420280, 14643478066968329906),
-        ),
-        (
-            WorldKind::Crafting,
-            12345,
-            (522, 17628933470721573991, 4889186797575512327),
-        ),
-        (
-            WorldKind::Collection,
-            0,
-            (63, 15980118179242492313, 14610965918849566835),
-        ),
-        (
-            WorldKind::Collection,
-            1,
-            (325, 6347581942657028296, 13142785661636787242),
-        ),
-        (
-            WorldKind::Collection,
-            7,
-            (19, 9209628493539646724, 4570735108401544181),
-        ),
-        (
-            WorldKind::Collection,
-            12345,
-            (89, 8400499606540871405, 10721679243902069513),
-        ),
+        (WorldKind::Crafting,   0,     (7364, 11022357817306113645, 16225827893221140918)),
+        (WorldKind::Crafting,   1,     (1840, 6570041419104416288,  5617449826517339478)),
+        (WorldKind::Crafting,   7,     (170,  8927686852453420280,  14643478066968329906)),
+        (WorldKind::Crafting,   12345, (522,  17628933470721573991, 4889186797575512327)),
+        (WorldKind::Collection, 0,     (63,   15980118179242492313, 14610965918849566835)),
+        (WorldKind::Collection, 1,     (325,  6347581942657028296,  13142785661636787242)),
+        (WorldKind::Collection, 7,     (19,   9209628493539646724,  4570735108401544181)),
+        (WorldKind::Collection, 12345, (89,   8400499606540871405,  10721679243902069513)),
     ];
     for (kind, seed, pin) in pins {
         assert_eq!(world_pin(kind, seed), pin, "{kind} seed {seed}");

@@ -93,6 +93,22 @@ pub struct LinePanel {
     pub integer_x: bool,
 }
 
+impl LinePanel {
+    /// A panel of AP (the headline AUC) against a count (demonstrations, rounds, K): y from 0 to
+    /// 1.05, bands clipped to [0, 1], x labelled at the points.
+    pub fn ap(title: String, x_label: String, series: Vec<LineSeries>) -> LinePanel {
+        LinePanel {
+            title,
+            x_label,
+            y_label: "AUC (AP)".into(),
+            series,
+            y_range: Some((0.0, 1.05)),
+            clip: Some((0.0, 1.0)),
+            integer_x: true,
+        }
+    }
+}
+
 /// What a figure says on its face above its panels: the spec's title (or the protocol's own) and,
 /// for a figure drawn from incomplete records, how many of the spec's cells it shows.
 #[derive(Debug, Clone, Copy, Default)]

@@ -62,11 +62,15 @@ fn fig2_smoke_runs_resumes_and_repairs() {
     assert_eq!(reference.len(), cells);
     for record in &reference {
         let m: BarsMetrics = record.metrics_as().unwrap();
-        assert!(m.ap.iter().all(|ap| (0.0..=1.0).contains(ap)), "{}", record.key);
-        // ROC-AUC beside AP and the trapezoid, one per test environment.
-        assert_eq!(m.roc_auc.len(), m.ap.len(), "{}", record.key);
         assert!(
-            m.roc_auc.iter().all(|r| (0.0..=1.0).contains(r)),
+            m.aucs.ap.iter().all(|ap| (0.0..=1.0).contains(ap)),
+            "{}",
+            record.key
+        );
+        // ROC-AUC beside AP and the trapezoid, one per test environment.
+        assert_eq!(m.aucs.roc_auc.len(), m.aucs.ap.len(), "{}", record.key);
+        assert!(
+            m.aucs.roc_auc.iter().all(|r| (0.0..=1.0).contains(r)),
             "{}",
             record.key
         );

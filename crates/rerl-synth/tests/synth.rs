@@ -8,7 +8,9 @@ use std::time::Duration;
 use common::{all_strings, all_trees, consistent, examples, infix_closure, matches, Reference};
 use proptest::prelude::*;
 use rerl_lang::CostModel;
-use rerl_synth::{synthesize, Examples, Incremental, OnProgress, Progress, StopReason, SynthOptions};
+use rerl_synth::{
+    synthesize, Examples, Incremental, Limits, OnProgress, Outcome, Progress, StopReason, SynthOptions,
+};
 
 fn run(ex: &Examples, cost: CostModel, top_k: usize) -> rerl_synth::Outcome {
     let mut opts = SynthOptions::new(cost);
@@ -234,11 +236,16 @@ fn hard() -> Examples {
     Examples::from_strings(pos, neg).unwrap()
 }
 
+/// The search of [`hard`] under Table 2 with `limit` set on its limits.
+fn hard_under(limit: impl FnOnce(&mut Limits)) -> Outcome {
+    let mut opts = SynthOptions::new(CostModel::table2());
+    limit(&mut opts.limits);
+    synthesize(&hard(), &opts).unwrap()
+}
+
 #[test]
 fn timeout_stops_with_reason() {
-    let mut opts = SynthOptions::new(CostModel::table2());
-    opts.limits.timeout = Some(Duration::from_millis(200));
-    let out = synthesize(&hard(), &opts).unwrap();
+    let out = hard_under(|l| l.timeout = Some(Duration::from_millis(200)));
     assert_eq!(out.stop_reason, StopReason::Timeout);
     assert!(out.solutions.is_empty());
     assert!(out.stats.millis < 5_000, "{}", out.stats.millis);
@@ -310,22 +317,16 @@ fn tables_over_the_memory_limit_are_refused_before_they_are_built() {
 
 #[test]
 fn language_and_memory_limits_stop_with_reason() {
-    let mut opts = SynthOptions::new(CostModel::table2());
-    opts.limits.max_languages = Some(1000);
-    let out = synthesize(&hard(), &opts).unwrap();
+    let out = hard_under(|l| l.max_languages = Some(1000));
     assert_eq!(out.stop_reason, StopReason::Memory);
     assert!(out.stats.languages <= 1001);
-    let mut opts = SynthOptions::new(CostModel::table2());
-    opts.limits.max_bytes = Some(1 << 20);
-    let out = synthesize(&hard(), &opts).unwrap();
+    let out = hard_under(|l| l.max_bytes = Some(1 << 20));
     assert_eq!(out.stop_reason, StopReason::Memory);
 }
 
 #[test]
 fn max_cost_stops_with_reason() {
-    let mut opts = SynthOptions::new(CostModel::table2());
-    opts.limits.max_cost = Some(100);
-    let out = synthesize(&hard(), &opts).unwrap();
+    let out = hard_under(|l| l.max_cost = Some(100));
     assert_eq!(out.stop_reason, StopReason::MaxCost);
     assert_eq!(out.stats.max_level, 100);
 }

@@ -354,9 +354,9 @@ fn values(records: &[crate::store::Record], measure: Measure, metric: Metric) ->
             (CellSpec::Bars(c), Measure::Bars(w)) if c.world == w => {
                 let m: BarsMetrics = r.metrics_as()?;
                 let area = match metric {
-                    Metric::Ap => &m.ap,
-                    Metric::RocAuc => &m.roc_auc,
-                    Metric::Trapezoid => &m.trapezoid,
+                    Metric::Ap => &m.aucs.ap,
+                    Metric::RocAuc => &m.aucs.roc_auc,
+                    Metric::Trapezoid => &m.aucs.trapezoid,
                 };
                 out.entry((format!("{} 2N={}", c.task, 2 * c.n), column(&c.model)))
                     .or_default()
@@ -365,9 +365,9 @@ fn values(records: &[crate::store::Record], measure: Measure, metric: Metric) ->
             (CellSpec::OvercookedRollouts(c), Measure::Overcooked) => {
                 let m: OvercookedMetrics = r.metrics_as()?;
                 let area = match metric {
-                    Metric::Ap => m.ap,
-                    Metric::RocAuc => m.roc_auc.unwrap_or(f64::NAN),
-                    Metric::Trapezoid => m.trapezoid,
+                    Metric::Ap => m.auc.ap,
+                    Metric::RocAuc => m.auc.roc_auc.unwrap_or(f64::NAN),
+                    Metric::Trapezoid => m.auc.trapezoid,
                 };
                 out.entry((format!("{:>4} demonstrations", c.count), column(&c.model)))
                     .or_default()
@@ -378,13 +378,13 @@ fn values(records: &[crate::store::Record], measure: Measure, metric: Metric) ->
                 let k = c.k.unwrap_or(1);
                 out.entry((c.task.clone(), Column::Data(c.model.kind(), k)))
                     .or_default()
-                    .extend(&m.ap);
+                    .extend(&m.aucs.ap);
             }
             (CellSpec::Interactive(c), Measure::Interactive(w))
                 if c.cell.world == w && c.cell.model.kind() == ModelKind::Rerl =>
             {
                 let m: crate::protocol::grid::InteractiveMetrics = r.metrics_as()?;
-                if let (Some(&first), Some(&last)) = (m.ap.first(), m.ap.last()) {
+                if let (Some(&first), Some(&last)) = (m.aucs.ap.first(), m.aucs.ap.last()) {
                     let task = c.cell.task.clone();
                     out.entry((task.clone(), Column::FirstRound))
                         .or_default()

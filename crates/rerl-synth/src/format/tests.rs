@@ -229,6 +229,11 @@ fn counts_after(header: &str, marker: &str) -> (usize, usize) {
 }
 
 /// The `.txt` files of `dir`.
+/// `counts`, read from `path`, are those the `header` states after `marker`.
+fn assert_counts_after(path: &std::path::Path, counts: (usize, usize), header: &str, marker: &str) {
+    assert_eq!(counts, counts_after(header, marker), "{}", path.display());
+}
+
 fn txt_files(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
     let entries = std::fs::read_dir(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
     let paths = entries.map(|e| e.expect("directory entry").path());
@@ -261,23 +266,13 @@ fn reads_every_benchmark_file() {
     let mut read = 0;
     for path in txt_files(&root.join("alpharegex")) {
         let (header, counts) = header_and_counts(&path);
-        assert_eq!(
-            counts,
-            counts_after(&header, "-> expanded unique "),
-            "{}",
-            path.display()
-        );
+        assert_counts_after(&path, counts, &header, "-> expanded unique ");
         // The raw file of the same problem, in the section format (its wildcard X read as a symbol).
         let raw = root.join("alpharegex/raw").join(path.file_stem().expect("stem"));
         let text = std::fs::read_to_string(&raw).expect("raw file");
         assert_eq!(Format::detect(&text), Some(Format::Sections), "{}", raw.display());
         let (_, raw_counts) = header_and_counts(&raw);
-        assert_eq!(
-            raw_counts,
-            counts_after(&header, "raw pos/neg "),
-            "{}",
-            raw.display()
-        );
+        assert_counts_after(&raw, raw_counts, &header, "raw pos/neg ");
         read += 2;
     }
     for kind in ["type1", "type2"] {

@@ -93,9 +93,7 @@ impl FitCell {
         let fit = model.fit(&demos, false);
         let eval = evaluate(&model, &fit, &tests)?;
         Ok(BarsMetrics {
-            ap: eval.ap,
-            trapezoid: eval.trapezoid,
-            roc_auc: eval.roc_auc,
+            aucs: eval.aucs,
             test_trajectories: eval.trajectories,
             test_positives: eval.positives,
             demos: demos.len(),
@@ -123,9 +121,7 @@ impl InteractiveCell {
         let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, "queries"));
         let mut metrics = InteractiveMetrics {
             train_size: Vec::new(),
-            ap: Vec::new(),
-            trapezoid: Vec::new(),
-            roc_auc: Vec::new(),
+            aucs: Aucs::default(),
             queried_positives: Vec::new(),
             fits: Vec::new(),
         };
@@ -133,9 +129,7 @@ impl InteractiveCell {
             let fit = model.fit(&data, round > 0);
             let eval = evaluate(&model, &fit, std::slice::from_ref(test))?;
             metrics.train_size.push(data.len());
-            metrics.ap.extend(eval.ap);
-            metrics.trapezoid.extend(eval.trapezoid);
-            metrics.roc_auc.extend(eval.roc_auc);
+            metrics.aucs.extend(eval.aucs);
             if round + 1 < rounds {
                 let exclude: HashSet<String> = data.iter().map(|d| d.trajectory.clone()).collect();
                 let queries = if fit.status.is_fitted() {
@@ -161,18 +155,34 @@ impl InteractiveCell {
     }
 }
 
+/// A model's areas under its curves, one entry per test environment (per round in figure 4).
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+pub struct Aucs {
+    /// Average precision (the headline AUC).
+    #[serde(deserialize_with = "nan::vec")]
+    pub ap: Vec<f64>,
+    /// Trapezoidal PR-AUC.
+    #[serde(deserialize_with = "nan::vec")]
+    pub trapezoid: Vec<f64>,
+    /// ROC-AUC (empty in records made before it was recorded).
+    #[serde(default, deserialize_with = "nan::vec", skip_serializing_if = "Vec::is_empty")]
+    pub roc_auc: Vec<f64>,
+}
+
+impl Aucs {
+    fn extend(&mut self, more: Aucs) {
+        self.ap.extend(more.ap);
+        self.trapezoid.extend(more.trapezoid);
+        self.roc_auc.extend(more.roc_auc);
+    }
+}
+
 /// What a figure-2 cell records: one entry per test environment.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct BarsMetrics {
-    /// Average precision on each test environment (the headline AUC).
-    #[serde(deserialize_with = "nan::vec")]
-    pub ap: Vec<f64>,
-    /// Trapezoidal PR-AUC on each test environment.
-    #[serde(deserialize_with = "nan::vec")]
-    pub trapezoid: Vec<f64>,
-    /// ROC-AUC on each test environment (empty in records made before it was recorded).
-    #[serde(default, deserialize_with = "nan::vec", skip_serializing_if = "Vec::is_empty")]
-    pub roc_auc: Vec<f64>,
+    /// The areas on each test environment.
+    #[serde(flatten)]
+    pub aucs: Aucs,
     /// Trajectories of each test environment.
     pub test_trajectories: Vec<usize>,
     /// Positive trajectories of each test environment.
@@ -190,15 +200,9 @@ pub struct BarsMetrics {
 pub struct InteractiveMetrics {
     /// Training-set size at each evaluation.
     pub train_size: Vec<usize>,
-    /// Average precision on each round's test environment.
-    #[serde(deserialize_with = "nan::vec")]
-    pub ap: Vec<f64>,
-    /// Trapezoidal PR-AUC on each round's test environment.
-    #[serde(deserialize_with = "nan::vec")]
-    pub trapezoid: Vec<f64>,
-    /// ROC-AUC on each round's test environment (empty in records made before it was recorded).
-    #[serde(default, deserialize_with = "nan::vec", skip_serializing_if = "Vec::is_empty")]
-    pub roc_auc: Vec<f64>,
+    /// The areas on each round's test environment.
+    #[serde(flatten)]
+    pub aucs: Aucs,
     /// Positives among the queried trajectories after each round.
     pub queried_positives: Vec<usize>,
     /// The fit of each round.
@@ -208,9 +212,7 @@ pub struct InteractiveMetrics {
 /// A model's AUCs on test environments, one entry per environment.
 #[derive(Default)]
 struct Evaluation {
-    ap: Vec<f64>,
-    trapezoid: Vec<f64>,
-    roc_auc: Vec<f64>,
+    aucs: Aucs,
     trajectories: Vec<usize>,
     positives: Vec<usize>,
 }
@@ -220,9 +222,9 @@ fn evaluate(model: &Model, note: &FitNote, tests: &[(Vec<String>, Vec<bool>)]) -
     let mut out = Evaluation::default();
     for (trajectories, labels) in tests {
         let scores = model.scores(note, trajectories)?;
-        out.ap.push(average_precision(&scores, labels));
-        out.trapezoid.push(pr_auc_trapezoid(&scores, labels));
-        out.roc_auc.push(roc_auc(&scores, labels));
+        out.aucs.ap.push(average_precision(&scores, labels));
+        out.aucs.trapezoid.push(pr_auc_trapezoid(&scores, labels));
+        out.aucs.roc_auc.push(roc_auc(&scores, labels));
         out.trajectories.push(trajectories.len());
         out.positives.push(labels.iter().filter(|&&l| l).count());
     }

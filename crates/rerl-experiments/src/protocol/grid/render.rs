@@ -85,8 +85,12 @@ pub fn render_bars(
         let cell = record.cell;
         let bucket = (cell.world, cell.n, cell.task.clone(), cell.model.kind());
         buckets.fits.add(&m.fit.status);
-        buckets.ap.entry(bucket.clone()).or_default().extend(&m.ap);
-        buckets.trapezoid.entry(bucket).or_default().extend(&m.trapezoid);
+        buckets.ap.entry(bucket.clone()).or_default().extend(&m.aucs.ap);
+        buckets
+            .trapezoid
+            .entry(bucket)
+            .or_default()
+            .extend(&m.aucs.trapezoid);
     }
     let models = ordered_models(&spec.models, records.iter().map(|r| r.cell));
     let tasks = ordered_tasks(records.iter().map(|r| r.cell));
@@ -262,8 +266,11 @@ impl Efficiency {
                 record.cell.model.kind(),
                 record.cell.k.unwrap_or(1),
             );
-            out.ap.entry(key.clone()).or_default().extend(&m.ap);
-            out.trapezoid.entry(key.clone()).or_default().extend(&m.trapezoid);
+            out.ap.entry(key.clone()).or_default().extend(&m.aucs.ap);
+            out.trapezoid
+                .entry(key.clone())
+                .or_default()
+                .extend(&m.aucs.trapezoid);
             out.demos.entry(key).or_default().push(m.demos as f64);
         }
         Ok(out)
@@ -356,15 +363,11 @@ fn efficiency_panel(
             });
         }
     }
-    LinePanel {
-        title: panel_title(task),
-        x_label: format!("K ({} K demonstrations)", 2 * spec.settings.demos_per_k),
-        y_label: "AUC (AP)".into(),
+    LinePanel::ap(
+        panel_title(task),
+        format!("K ({} K demonstrations)", 2 * spec.settings.demos_per_k),
         series,
-        y_range: Some((0.0, 1.05)),
-        clip: Some((0.0, 1.0)),
-        integer_x: true,
-    }
+    )
 }
 
 /// Draws the data-efficiency figure (AP against the number of demonstrations) of `records` under `base`.
@@ -452,16 +455,16 @@ pub fn render_interactive(
         sizes.insert(key.0.clone(), m.train_size.clone());
         let slots = ap
             .entry(key.clone())
-            .or_insert_with(|| vec![Vec::new(); m.ap.len()]);
-        for (i, v) in m.ap.iter().enumerate() {
+            .or_insert_with(|| vec![Vec::new(); m.aucs.ap.len()]);
+        for (i, v) in m.aucs.ap.iter().enumerate() {
             if let Some(slot) = slots.get_mut(i) {
                 slot.push(*v);
             }
         }
         let slots = trap
             .entry(key)
-            .or_insert_with(|| vec![Vec::new(); m.trapezoid.len()]);
-        for (i, v) in m.trapezoid.iter().enumerate() {
+            .or_insert_with(|| vec![Vec::new(); m.aucs.trapezoid.len()]);
+        for (i, v) in m.aucs.trapezoid.iter().enumerate() {
             if let Some(slot) = slots.get_mut(i) {
                 slot.push(*v);
             }
@@ -501,15 +504,11 @@ pub fn render_interactive(
                 colour,
             });
         }
-        panels.push(LinePanel {
-            title: panel_title(task),
-            x_label: "training examples".into(),
-            y_label: "AUC (AP)".into(),
+        panels.push(LinePanel::ap(
+            panel_title(task),
+            "training examples".into(),
             series,
-            y_range: Some((0.0, 1.05)),
-            clip: Some((0.0, 1.0)),
-            integer_x: true,
-        });
+        ));
     }
     let legend: Vec<(String, usize, bool)> = models
         .iter()

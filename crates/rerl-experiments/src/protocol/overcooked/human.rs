@@ -31,16 +31,31 @@ pub(super) fn alphabet() -> Result<Alphabet> {
     Ok(Alphabet::new("OPDS")?)
 }
 
+/// A model's areas under its curves on one test set (figure 5's records).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Auc {
+    /// Average precision (the headline AUC).
+    #[serde(deserialize_with = "nan::f64")]
+    pub ap: f64,
+    /// Trapezoidal PR-AUC on the same.
+    #[serde(deserialize_with = "nan::f64")]
+    pub trapezoid: f64,
+    /// ROC-AUC on the same (`None` in records made before it was recorded, and where it is
+    /// undefined: `null` in the file).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub roc_auc: Option<f64>,
+}
+
 /// AP, trapezoidal PR-AUC and ROC-AUC of a fitted model on `set`.
-pub(super) fn auc(model: &Model, fit: &FitNote, set: &[Labelled]) -> Result<(f64, f64, f64)> {
+pub(super) fn auc(model: &Model, fit: &FitNote, set: &[Labelled]) -> Result<Auc> {
     let trajectories: Vec<String> = set.iter().map(|l| l.trajectory.clone()).collect();
     let labels: Vec<bool> = set.iter().map(|l| l.label).collect();
     let scores = model.scores(fit, &trajectories)?;
-    Ok((
-        average_precision(&scores, &labels),
-        pr_auc_trapezoid(&scores, &labels),
-        roc_auc(&scores, &labels),
-    ))
+    Ok(Auc {
+        ap: average_precision(&scores, &labels),
+        trapezoid: pr_auc_trapezoid(&scores, &labels),
+        roc_auc: Some(roc_auc(&scores, &labels)),
+    })
 }
 
 fn default_window() -> u32 {
@@ -174,11 +189,8 @@ impl HumanCell {
             .model
             .build(&ModelInput::trajectories(&alphabet, &universe), seed)?;
         let fit = model.fit(&demos, false);
-        let (ap, trapezoid, roc) = auc(&model, &fit, &data.test)?;
         Ok(HumanMetrics {
-            ap,
-            trapezoid,
-            roc_auc: Some(roc),
+            auc: auc(&model, &fit, &data.test)?,
             demos: demos.len(),
             demo_positives: demos.iter().filter(|d| d.label).count(),
             train_windows: data.train.len(),
@@ -216,16 +228,9 @@ fn balanced_sample(pool: &[Labelled], count: usize, seed: u64) -> Vec<Labelled> 
 /// What a human-window cell records.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct HumanMetrics {
-    /// AP over every window of the test split (the headline AUC).
-    #[serde(deserialize_with = "nan::f64")]
-    pub ap: f64,
-    /// Trapezoidal PR-AUC on the same.
-    #[serde(deserialize_with = "nan::f64")]
-    pub trapezoid: f64,
-    /// ROC-AUC on the same (`None` in records made before it was recorded, and where it is
-    /// undefined: `null` in the file).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub roc_auc: Option<f64>,
+    /// The areas over every window of the test split.
+    #[serde(flatten)]
+    pub auc: Auc,
     /// Demonstrations.
     pub demos: usize,
     /// Positive demonstrations.
@@ -270,8 +275,8 @@ pub(super) fn summary(models: &[ModelSpec], records: &[Measured<'_, HumanCell>])
         layout.clone_from(&cell.layout);
         events = (cell.events, cell.counter_events);
         let key = (cell.model.kind(), cell.count);
-        ap.entry(key).or_default().push(m.ap);
-        trap.entry(key).or_default().push(m.trapezoid);
+        ap.entry(key).or_default().push(m.auc.ap);
+        trap.entry(key).or_default().push(m.auc.trapezoid);
         fits.add(&m.fit.status);
         sizes = (m.train_windows, m.test, m.test_positives);
         regexes.extend(m.fit.regex);

@@ -31,6 +31,7 @@ pub mod human;
 
 use data::default_episode_steps;
 pub use data::{DemonstratorNote, RolloutData, RolloutSettings};
+pub use human::Auc;
 use human::HumanCell;
 
 /// Which string of a rollout is its trajectory: a choice the paper leaves open (its examples,
@@ -201,16 +202,10 @@ struct Sample<'a> {
 /// What a figure-5 cell records.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct OvercookedMetrics {
-    /// AP on the test set (demonstrator and random held out, plus the heuristic rollouts).
-    #[serde(deserialize_with = "nan::f64")]
-    pub ap: f64,
-    /// Trapezoidal PR-AUC on the same.
-    #[serde(deserialize_with = "nan::f64")]
-    pub trapezoid: f64,
-    /// ROC-AUC on the same (`None` in records made before it was recorded, and where it is
-    /// undefined: `null` in the file).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub roc_auc: Option<f64>,
+    /// The areas on the test set (demonstrator and random held out, plus the heuristic
+    /// rollouts).
+    #[serde(flatten)]
+    pub auc: Auc,
     /// AP on the held-out in-distribution part alone.
     #[serde(deserialize_with = "nan::f64")]
     pub ap_in_distribution: f64,
@@ -252,15 +247,10 @@ impl RolloutCell {
             .model
             .build(&ModelInput::trajectories(&alphabet, &universe), seed)?;
         let fit = model.fit(&demos, false);
-        let (ap, trapezoid, roc) = human::auc(&model, &fit, &test)?;
-        let (ap_in_distribution, ..) = human::auc(&model, &fit, &data.test)?;
-        let (ap_heuristic, ..) = human::auc(&model, &fit, &data.heuristic)?;
         Ok(OvercookedMetrics {
-            ap,
-            trapezoid,
-            roc_auc: Some(roc),
-            ap_in_distribution,
-            ap_heuristic,
+            auc: human::auc(&model, &fit, &test)?,
+            ap_in_distribution: human::auc(&model, &fit, &data.test)?.ap,
+            ap_heuristic: human::auc(&model, &fit, &data.heuristic)?.ap,
             demos: demos.len(),
             demo_positives: demos.iter().filter(|d| d.label).count(),
             test: test.len(),
@@ -290,8 +280,8 @@ impl Rollouts {
             let m: OvercookedMetrics = record.metrics_as()?;
             let key = (record.cell.model.kind(), record.cell.count);
             for (values, value) in [
-                (&mut out.ap, m.ap),
-                (&mut out.trapezoid, m.trapezoid),
+                (&mut out.ap, m.auc.ap),
+                (&mut out.trapezoid, m.auc.trapezoid),
                 (&mut out.ap_in, m.ap_in_distribution),
                 (&mut out.ap_ood, m.ap_heuristic),
             ] {
@@ -335,15 +325,7 @@ impl Rollouts {
 
 /// A panel of AP against the number of demonstrations.
 fn count_panel(title: String, series: Vec<chart::LineSeries>) -> LinePanel {
-    LinePanel {
-        title,
-        x_label: "demonstrations".into(),
-        y_label: "AUC (AP)".into(),
-        series,
-        y_range: Some((0.0, 1.05)),
-        clip: Some((0.0, 1.0)),
-        integer_x: true,
-    }
+    LinePanel::ap(title, "demonstrations".into(), series)
 }
 
 /// Table and plots of figure 5.
