@@ -106,17 +106,7 @@ fn check_regex(r: &Regex, alphabet: Option<&Alphabet>) {
 
 /// Every string over the first three of `symbols` of length at most `max_len`.
 fn short_strings(symbols: &[char], max_len: usize) -> Vec<String> {
-    let symbols = &symbols[..symbols.len().min(3)];
-    let mut out = vec![String::new()];
-    let mut last = vec![String::new()];
-    for _ in 0..max_len {
-        last = last
-            .iter()
-            .flat_map(|s| symbols.iter().map(move |c| format!("{s}{c}")))
-            .collect();
-        out.extend(last.iter().cloned());
-    }
-    out
+    rerl_lang::strings_up_to(&symbols[..symbols.len().min(3)], max_len)
 }
 
 fn check_parse_error(e: &LangError, text: &str) {

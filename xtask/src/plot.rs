@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::{anyhow, bail, Context, Result};
 use clap::ValueEnum;
 
-use crate::reproduce::{self, Scale, Target};
+use crate::reproduce::{self, Target};
 
 /// Options of `cargo xtask plot`: `plot FIGURE [DIR]` or `plot --spec FILE [DIR]`.
 #[derive(clap::Args)]
@@ -19,12 +19,8 @@ pub struct Args {
     /// With `--spec`, the only positional argument is the records folder.
     #[arg(value_name = "FIGURE|DIR", num_args = 0..=2, required_unless_present = "spec")]
     pub positional: Vec<String>,
-    /// The spec whose figure to redraw.
-    #[arg(long)]
-    pub spec: Option<PathBuf>,
-    /// Which spec a figure name stands for.
-    #[arg(long, value_enum, default_value_t = Scale::Paper)]
-    pub scale: Scale,
+    #[command(flatten)]
+    pub which: reproduce::Which,
     /// Root folder of the records, as `reproduce --out` takes it: the records are in
     /// OUT/<figure>/<name>/ (instead of a DIR).
     #[arg(long)]
@@ -43,7 +39,7 @@ impl Args {
     /// The figure and the records folder the positional arguments name.
     fn figure_and_dir(&self) -> Result<(Option<Target>, Option<PathBuf>)> {
         let mut rest = self.positional.iter();
-        let figure = if self.spec.is_some() {
+        let figure = if self.which.spec.is_some() {
             None
         } else {
             let name = rest.next().context("a FIGURE or --spec FILE is required")?;
@@ -68,7 +64,7 @@ pub fn run(args: Args) -> Result<()> {
         }
         return Ok(());
     }
-    for path in reproduce::spec_paths(figure, args.spec.as_deref(), args.scale)? {
+    for path in args.which.paths(figure)? {
         let spec = reproduce::read_spec(&path)?;
         let (default_dir, default_figures) = reproduce::locations(&spec, None);
         let dir = match (&dir, &args.out) {

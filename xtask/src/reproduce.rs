@@ -72,6 +72,24 @@ impl Scale {
     }
 }
 
+/// Which spec files a command reads: `--spec FILE`, or those a figure name stands for.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Which {
+    /// A spec file (instead of a figure name).
+    #[arg(long)]
+    pub spec: Option<PathBuf>,
+    /// Which spec a figure name stands for.
+    #[arg(long, value_enum, default_value_t = Scale::Paper)]
+    pub scale: Scale,
+}
+
+impl Which {
+    /// The spec files: `--spec`'s, else those of `target` ([`spec_paths`]).
+    pub fn paths(&self, target: Option<Target>) -> Result<Vec<PathBuf>> {
+        spec_paths(target, self.spec.as_deref(), self.scale)
+    }
+}
+
 /// Options of `cargo xtask reproduce`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
@@ -79,12 +97,8 @@ pub struct Args {
     /// `sensitivity` (every variant spec of experiments/sensitivity.toml).
     #[arg(value_enum, required_unless_present = "spec", conflicts_with = "spec")]
     pub target: Option<Target>,
-    /// A spec file to run.
-    #[arg(long)]
-    pub spec: Option<PathBuf>,
-    /// Which spec a figure name stands for.
-    #[arg(long, value_enum, default_value_t = Scale::Paper)]
-    pub scale: Scale,
+    #[command(flatten)]
+    pub which: Which,
     /// Root folder of the records (default: experiments/records); a spec's records go to
     /// OUT/<figure>/<name>/, and with OUT given its table and plots too.
     #[arg(long)]
@@ -284,7 +298,7 @@ pub fn reproduce(args: &Args) -> Result<Vec<rerl_experiments::Outcome>> {
     // every failure at the end.
     let sweep = args.target == Some(Target::Sensitivity);
     let mut failed = Vec::new();
-    for path in spec_paths(args.target, args.spec.as_deref(), args.scale)? {
+    for path in args.which.paths(args.target)? {
         let spec = read_spec(&path)?;
         let (records, figures) = locations(&spec, args.out.as_deref());
         let outcome = rerl_experiments::reproduce(&rerl_experiments::Request {

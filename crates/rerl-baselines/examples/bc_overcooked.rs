@@ -46,7 +46,7 @@ fn serve_rate(env: &Overcooked, mut make: impl FnMut() -> [Box<dyn Policy>; 2], 
     let served = (0..ROLLOUTS)
         .filter(|&seed| {
             let [mut a, mut b] = make();
-            rollout(env, [&mut a, &mut b], &config, seed).label
+            rollout(env, [a.as_mut(), b.as_mut()], &config, seed).label
         })
         .count();
     served as f64 / ROLLOUTS as f64

@@ -61,7 +61,7 @@ fn serve_statistics(env: &Overcooked) {
     for (name, make) in pairs {
         let (mut a, mut b) = (make(), make());
         let runs: Vec<_> = (0..100)
-            .map(|seed| rollout(env, [&mut a, &mut b], &config, seed))
+            .map(|seed| rollout(env, [a.as_mut(), b.as_mut()], &config, seed))
             .collect();
         let served = runs.iter().filter(|r| r.label).count();
         let firsts: Vec<u32> = runs.iter().filter_map(|r| r.first_serve).collect();

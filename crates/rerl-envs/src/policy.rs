@@ -20,15 +20,3 @@ pub trait Policy {
         rng: &mut dyn RngCore,
     ) -> Action;
 }
-
-impl<P: Policy + ?Sized> Policy for Box<P> {
-    fn act(
-        &mut self,
-        env: &Overcooked,
-        state: &OvercookedState,
-        chef: usize,
-        rng: &mut dyn RngCore,
-    ) -> Action {
-        (**self).act(env, state, chef, rng)
-    }
-}

@@ -7,6 +7,7 @@
 
 use std::path::{Path, PathBuf};
 
+use plotters::chart::MeshStyle;
 use plotters::coord::ranged1d::{KeyPointHint, NoDefaultFormatting, Ranged, ValueFormatter};
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
@@ -301,6 +302,17 @@ fn grid_dims(panels: usize, columns: usize) -> (usize, usize) {
     (panels.div_ceil(columns), columns)
 }
 
+/// Draws a panel's mesh in the figures' style: 13-point labels, pale grey grid lines only at
+/// the labelled values.
+fn draw_mesh<DB: DrawingBackend>(mesh: &mut MeshStyle<'_, '_, Ticks, RangedCoordf64, DB>) -> Result<()> {
+    mesh.label_style((FONT, 13))
+        .axis_desc_style((FONT, 13))
+        .light_line_style(TRANSPARENT)
+        .bold_line_style(RGBColor(225, 225, 225))
+        .draw()
+        .map_err(plot_err)
+}
+
 fn draw_bar_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &BarPanel) -> Result<()> {
     let groups = panel.groups.len().max(1);
     let series = panel.values.len().max(1);
@@ -313,23 +325,18 @@ fn draw_bar_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Bar
         .build_cartesian_2d(Ticks::new(0.0..groups as f64, key_points), 0.0..1.05f64)
         .map_err(plot_err)?;
     let labels = panel.groups.clone();
-    chart
-        .configure_mesh()
-        .disable_x_mesh()
-        .x_label_formatter(&|x| {
-            labels
-                .get(x.floor().max(0.0) as usize)
-                .cloned()
-                .unwrap_or_default()
-        })
+    let label = |x: &f64| {
+        labels
+            .get(x.floor().max(0.0) as usize)
+            .cloned()
+            .unwrap_or_default()
+    };
+    let mut mesh = chart.configure_mesh();
+    mesh.disable_x_mesh()
+        .x_label_formatter(&label)
         .y_desc("AUC (average precision)")
-        .y_labels(6)
-        .label_style((FONT, 13))
-        .axis_desc_style((FONT, 13))
-        .light_line_style(TRANSPARENT)
-        .bold_line_style(RGBColor(225, 225, 225))
-        .draw()
-        .map_err(plot_err)?;
+        .y_labels(6);
+    draw_mesh(&mut mesh)?;
     let slot = 0.8 / series as f64;
     for (s, values) in panel.values.iter().enumerate() {
         let colour = PALETTE[s % PALETTE.len()];
@@ -439,17 +446,11 @@ fn draw_line_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Li
             format!("{x}")
         }
     };
-    chart
-        .configure_mesh()
-        .x_desc(&panel.x_label)
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(&panel.x_label)
         .y_desc(&panel.y_label)
-        .x_label_formatter(&formatter)
-        .label_style((FONT, 13))
-        .axis_desc_style((FONT, 13))
-        .light_line_style(TRANSPARENT)
-        .bold_line_style(RGBColor(225, 225, 225))
-        .draw()
-        .map_err(plot_err)?;
+        .x_label_formatter(&formatter);
+    draw_mesh(&mut mesh)?;
     for series in &panel.series {
         let colour = PALETTE[series.colour % PALETTE.len()];
         let band = band(series, (y_min, y_max), panel.clip);

@@ -258,8 +258,7 @@ pub fn parse_demonstrations(
     format: Option<Format>,
     alphabet: Option<&Alphabet>,
 ) -> Result<Demonstrations, FormatError> {
-    let labelled = read_checked(text, format, alphabet)?;
-    let (positive, negative) = split(labelled);
+    let (positive, negative) = split(read_checked(text, format, alphabet)?);
     let lines = |v: &[Labelled]| v.iter().map(|e| e.line).collect();
     let (positive_lines, negative_lines) = (lines(&positive), lines(&negative));
     let strings = |v: Vec<Labelled>| v.into_iter().map(|e| e.string).collect();

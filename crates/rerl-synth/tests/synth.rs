@@ -5,7 +5,9 @@ mod common;
 
 use std::time::Duration;
 
-use common::{all_strings, all_trees, consistent, examples, infix_closure, matches, Reference};
+use common::{
+    all_strings, all_trees, consistent, counting_runner, examples, infix_closure, matches, Reference,
+};
 use proptest::prelude::*;
 use rerl_lang::CostModel;
 use rerl_synth::{
@@ -363,12 +365,7 @@ fn on_progress_reports_each_level() {
 /// where pruning acts (a runner of its own, to count the cases).
 #[test]
 fn pruned_search_agrees() {
-    let config = ProptestConfig {
-        cases: 48,
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    };
-    let mut runner = proptest::test_runner::TestRunner::new(config);
+    let mut runner = counting_runner(48);
     let (cases, pruning) = (std::cell::Cell::new(0u32), std::cell::Cell::new(0u32));
     let strategy = (examples(5), 0usize..3, 1usize..=3);
     runner

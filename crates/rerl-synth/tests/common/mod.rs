@@ -58,18 +58,10 @@ pub fn consistent(r: &Regex, pos: &[String], neg: &[String]) -> bool {
     pos.iter().all(|s| matches(r, s)) && neg.iter().all(|s| !matches(r, s))
 }
 
-/// Every string over `alphabet` of length at most `len`.
+/// Every string over `alphabet` of length at most `len` (`rerl-lang`'s universe: the language
+/// layer, not the search).
 pub fn all_strings(alphabet: &[char], len: usize) -> Vec<String> {
-    let mut out = vec![String::new()];
-    let mut last = vec![String::new()];
-    for _ in 0..len {
-        last = last
-            .iter()
-            .flat_map(|s| alphabet.iter().map(move |c| format!("{s}{c}")))
-            .collect();
-        out.extend(last.iter().cloned());
-    }
-    out
+    rerl_lang::strings_up_to(alphabet, len)
 }
 
 /// The infix closure of `strings` (ε included).
@@ -315,6 +307,16 @@ pub fn small_universe(max_len: usize) -> impl proptest::strategy::Strategy<Value
         let alphabet: Vec<char> = "abc".chars().take(k).collect();
         let strings = all_strings(&alphabet, max_len);
         (alphabet, strings)
+    })
+}
+
+/// A proptest runner of `cases` cases that keeps no failure file, for a property whose cases a
+/// test also counts (so it runs them itself instead of through `proptest!`).
+pub fn counting_runner(cases: u32) -> proptest::test_runner::TestRunner {
+    proptest::test_runner::TestRunner::new(proptest::test_runner::Config {
+        cases,
+        failure_persistence: None,
+        ..proptest::test_runner::Config::default()
     })
 }
 
