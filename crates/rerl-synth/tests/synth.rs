@@ -5,9 +5,7 @@ mod common;
 
 use std::time::Duration;
 
-use common::{
-    all_strings, all_trees, consistent, counting_runner, examples, infix_closure, matches, Reference,
-};
+use common::{all_strings, all_trees, consistent, examples, infix_closure, matches, run_counting, Reference};
 use proptest::prelude::*;
 use rerl_lang::CostModel;
 use rerl_synth::{
@@ -365,41 +363,29 @@ fn on_progress_reports_each_level() {
 /// where pruning acts (a runner of its own, to count the cases).
 #[test]
 fn pruned_search_agrees() {
-    let mut runner = counting_runner(48);
-    let (cases, pruning) = (std::cell::Cell::new(0u32), std::cell::Cell::new(0u32));
     let strategy = (examples(5), 0usize..3, 1usize..=3);
-    runner
-        .run(&strategy, |(ex, preset, top_k)| {
-            let model = [CostModel::uniform(), CostModel::table2(), CostModel::table4()][preset];
-            let mut plain = SynthOptions::new(model);
-            plain.top_k = top_k;
-            plain.prune_after_bytes = None;
-            let mut pruned = plain.clone();
-            pruned.prune_after_bytes = Some(0);
-            let a = synthesize(&ex, &plain).unwrap();
-            let b = synthesize(&ex, &pruned).unwrap();
-            let costs = |o: &rerl_synth::Outcome| o.solutions.iter().map(|s| s.cost).collect::<Vec<_>>();
-            prop_assert_eq!(costs(&a), costs(&b));
-            prop_assert_eq!(a.stop_reason, b.stop_reason);
-            for s in &b.solutions {
-                prop_assert!(
-                    consistent(&s.regex, ex.positive(), ex.negative()),
-                    "{:?}",
-                    s.regex
-                );
-                prop_assert_eq!(model.cost(&s.regex), s.cost);
-            }
-            cases.set(cases.get() + 1);
-            pruning.set(pruning.get() + u32::from(b.stats.pruned > 0));
-            Ok(())
-        })
-        .unwrap();
-    assert!(
-        2 * pruning.get() >= cases.get(),
-        "pruning acted in only {} of {} cases",
-        pruning.get(),
-        cases.get()
-    );
+    run_counting(48, &strategy, 2, "pruning acted", |(ex, preset, top_k)| {
+        let model = [CostModel::uniform(), CostModel::table2(), CostModel::table4()][preset];
+        let mut plain = SynthOptions::new(model);
+        plain.top_k = top_k;
+        plain.prune_after_bytes = None;
+        let mut pruned = plain.clone();
+        pruned.prune_after_bytes = Some(0);
+        let a = synthesize(&ex, &plain).unwrap();
+        let b = synthesize(&ex, &pruned).unwrap();
+        let costs = |o: &rerl_synth::Outcome| o.solutions.iter().map(|s| s.cost).collect::<Vec<_>>();
+        prop_assert_eq!(costs(&a), costs(&b));
+        prop_assert_eq!(a.stop_reason, b.stop_reason);
+        for s in &b.solutions {
+            prop_assert!(
+                consistent(&s.regex, ex.positive(), ex.negative()),
+                "{:?}",
+                s.regex
+            );
+            prop_assert_eq!(model.cost(&s.regex), s.cost);
+        }
+        Ok(b.stats.pruned > 0)
+    });
 }
 
 /// Five positives of length `len` from `(O|P)*D(O|P)*S` and five negatives: random strings over

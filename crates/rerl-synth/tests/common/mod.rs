@@ -320,6 +320,33 @@ pub fn counting_runner(cases: u32) -> proptest::test_runner::TestRunner {
     })
 }
 
+/// Runs `test` on `cases` cases of `strategy`; each passing case says whether it is one the
+/// property is meant for (`Ok(true)`), and at least 1/`share` of the cases must be, so that the
+/// property is not passed by cases where it says nothing (`what` names what they show).
+pub fn run_counting<S: proptest::strategy::Strategy>(
+    cases: u32,
+    strategy: &S,
+    share: u32,
+    what: &str,
+    test: impl Fn(S::Value) -> Result<bool, proptest::test_runner::TestCaseError>,
+) {
+    let (run, meant) = (std::cell::Cell::new(0u32), std::cell::Cell::new(0u32));
+    counting_runner(cases)
+        .run(strategy, |value| {
+            let counts = test(value)?;
+            run.set(run.get() + 1);
+            meant.set(meant.get() + u32::from(counts));
+            Ok(())
+        })
+        .unwrap();
+    assert!(
+        share * meant.get() >= run.get(),
+        "{what} in only {} of {} cases",
+        meant.get(),
+        run.get()
+    );
+}
+
 /// A small random example set: alphabet of 2 or 3 symbols, strings of length <= `max_len`.
 pub fn examples(max_len: usize) -> impl proptest::strategy::Strategy<Value = rerl_synth::Examples> {
     use proptest::prelude::*;

@@ -41,33 +41,54 @@ pub struct FitCell {
     pub world_options: WorldOptions,
 }
 
-impl FitCell {
-    #[allow(clippy::too_many_arguments)]
+/// What the models of one run share: the task, the training environment (index and seed), the
+/// seeds of its test environments and the world choices.
+pub(super) struct Run<'a> {
+    task: &'a GridTask,
+    train: usize,
+    env_seed: u64,
+    test_seeds: Vec<u64>,
+    world: &'a WorldOptions,
+}
+
+impl<'a> Run<'a> {
+    /// Run `train` of `task` with `tests` test environments, its seeds derived from `base`, the
+    /// run's key, in a sweep of `figure_seed`.
     pub(super) fn new(
-        task: &GridTask,
-        n: usize,
-        train: usize,
-        k: Option<usize>,
-        model: &ModelSpec,
+        task: &'a GridTask,
         (figure_seed, base): (u64, &str),
+        train: usize,
         tests: usize,
-        world: &WorldOptions,
-    ) -> FitCell {
-        FitCell {
-            task: task.id().to_string(),
-            world: task.world(),
-            n,
+        world: &'a WorldOptions,
+    ) -> Run<'a> {
+        Run {
+            task,
             train,
-            k,
-            model: model.resolve(),
             env_seed: derive_seed(figure_seed, base),
             test_seeds: (0..tests)
                 .map(|j| derive_seed(figure_seed, &format!("{base}/test{j}")))
                 .collect(),
-            world_options: world.clone(),
+            world,
         }
     }
 
+    /// The cell of `model` on `n` demonstrations per class (figure 3's `k` with it).
+    pub(super) fn cell(&self, n: usize, k: Option<usize>, model: &ModelSpec) -> FitCell {
+        FitCell {
+            task: self.task.id().to_string(),
+            world: self.task.world(),
+            n,
+            train: self.train,
+            k,
+            model: model.resolve(),
+            env_seed: self.env_seed,
+            test_seeds: self.test_seeds.clone(),
+            world_options: self.world.clone(),
+        }
+    }
+}
+
+impl FitCell {
     /// The task, the demonstrations, the test environments (trajectories and labels) and the
     /// unfitted model, whose K > 1 solutions are distinct on the test environments' trajectories.
     #[allow(clippy::type_complexity)]

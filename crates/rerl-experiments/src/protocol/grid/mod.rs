@@ -14,7 +14,8 @@ use crate::Result;
 pub mod cell;
 pub mod render;
 
-pub use cell::{BarsMetrics, FitCell, InteractiveCell, InteractiveMetrics};
+use cell::Run;
+pub use cell::{Aucs, BarsMetrics, FitCell, InteractiveCell, InteractiveMetrics};
 pub use render::{render_bars, render_data_efficiency, render_interactive};
 
 /// A gridworld protocol: the tasks, the protocol's own settings `P` (keys of the same table),
@@ -131,22 +132,16 @@ impl BarsSpec {
             for &n in &self.settings.ns {
                 for train in 0..self.settings.train_envs {
                     let base = env_key(figure, task_id, train);
+                    let run = Run::new(
+                        &task,
+                        (figure_seed, &base),
+                        train,
+                        self.settings.test_envs,
+                        &self.world,
+                    );
                     for model in &self.models {
                         let key = format!("{figure}/{task_id}/n{n}/train{train}/{}", model.name());
-                        cells.push(Keyed::new(
-                            figure_seed,
-                            key,
-                            FitCell::new(
-                                &task,
-                                n,
-                                train,
-                                None,
-                                model,
-                                (figure_seed, &base),
-                                self.settings.test_envs,
-                                &self.world,
-                            ),
-                        ));
+                        cells.push(Keyed::new(figure_seed, key, run.cell(n, None, model)));
                     }
                 }
             }
@@ -178,22 +173,17 @@ impl DataEfficiencySpec {
             let task = GridTask::get(task_id)?;
             for train in 0..self.settings.train_envs {
                 let base = env_key(figure, task_id, train);
+                let run = Run::new(
+                    &task,
+                    (figure_seed, &base),
+                    train,
+                    self.settings.test_envs,
+                    &self.world,
+                );
                 for &(model, k) in &runs {
                     let key = format!("{figure}/{task_id}/train{train}/k{k}/{}", model.name());
-                    cells.push(Keyed::new(
-                        figure_seed,
-                        key,
-                        FitCell::new(
-                            &task,
-                            self.settings.demos_per_k * k,
-                            train,
-                            Some(k),
-                            model,
-                            (figure_seed, &base),
-                            self.settings.test_envs,
-                            &self.world,
-                        ),
-                    ));
+                    let cell = run.cell(self.settings.demos_per_k * k, Some(k), model);
+                    cells.push(Keyed::new(figure_seed, key, cell));
                 }
             }
         }
@@ -217,26 +207,20 @@ impl InteractiveSpec {
             let task = GridTask::get(task_id)?;
             for run in 0..self.settings.runs {
                 let base = env_key(figure, task_id, run);
+                let fits = Run::new(
+                    &task,
+                    (figure_seed, &base),
+                    run,
+                    self.settings.rounds,
+                    &self.world,
+                );
                 for model in &self.models {
                     let key = format!("{figure}/{task_id}/run{run}/{}", model.name());
-                    let fit = FitCell::new(
-                        &task,
-                        self.settings.n,
-                        run,
-                        None,
-                        model,
-                        (figure_seed, &base),
-                        self.settings.rounds,
-                        &self.world,
-                    );
-                    cells.push(Keyed::new(
-                        figure_seed,
-                        key,
-                        InteractiveCell {
-                            w: self.settings.w,
-                            cell: fit,
-                        },
-                    ));
+                    let cell = InteractiveCell {
+                        w: self.settings.w,
+                        cell: fits.cell(self.settings.n, None, model),
+                    };
+                    cells.push(Keyed::new(figure_seed, key, cell));
                 }
             }
         }
