@@ -120,6 +120,15 @@ pub struct Heading<'a> {
     pub incomplete: Option<(usize, usize)>,
 }
 
+/// Where a figure goes and what its face says: `base`.{png,svg,md}, under `heading`.
+#[derive(Debug, Clone, Copy)]
+pub struct Canvas<'a> {
+    /// The title and the incompleteness notice.
+    pub heading: Heading<'a>,
+    /// The files' path without its extension.
+    pub base: &'a std::path::Path,
+}
+
 impl Heading<'_> {
     /// The title to print: the spec's, else `default`, with the incompleteness notice.
     pub fn text(&self, default: &str) -> String {

@@ -5,7 +5,7 @@ use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
 use crate::cell::Measured;
-use crate::chart::Heading;
+use crate::chart::{Canvas, Heading};
 use crate::protocol::{bandit, expand, grid, overcooked, CellSpec};
 use crate::spec::{Protocol, Spec};
 use crate::store::Record;
@@ -106,7 +106,8 @@ pub fn render(spec: &Spec, records: &[Record], figures: &Path) -> Result<Vec<Pat
         title: spec.title.as_deref(),
         incomplete: Completeness::of(spec, records)?.notice(),
     };
-    let title = &heading;
+    let canvas = Canvas { heading, base: &base };
+    let canvas = &canvas;
     fn fit(c: &CellSpec) -> Option<&grid::FitCell> {
         match c {
             CellSpec::Bars(c) | CellSpec::DataEfficiency(c) => Some(c),
@@ -114,14 +115,14 @@ pub fn render(spec: &Spec, records: &[Record], figures: &Path) -> Result<Vec<Pat
         }
     }
     match &spec.protocol {
-        Protocol::Bars(p) => grid::render_bars(p, title, &measured(records, fit), &base),
-        Protocol::DataEfficiency(p) => grid::render_data_efficiency(p, title, &measured(records, fit), &base),
+        Protocol::Bars(p) => grid::render_bars(p, &measured(records, fit), canvas),
+        Protocol::DataEfficiency(p) => grid::render_data_efficiency(p, &measured(records, fit), canvas),
         Protocol::Interactive(p) => {
             let cells = measured(records, |c| match c {
                 CellSpec::Interactive(c) => Some(c),
                 _ => None,
             });
-            grid::render_interactive(p, title, &cells, &base)
+            grid::render_interactive(p, &cells, canvas)
         }
         Protocol::Overcooked(p) => {
             let rollouts = measured(records, |c| match c {
@@ -132,14 +133,14 @@ pub fn render(spec: &Spec, records: &[Record], figures: &Path) -> Result<Vec<Pat
                 CellSpec::OvercookedHuman(c) => Some(c),
                 _ => None,
             });
-            overcooked::render(p, title, &rollouts, &human, &base)
+            overcooked::render(p, &rollouts, &human, canvas)
         }
         Protocol::Bandit(p) => {
             let cells = measured(records, |c| match c {
                 CellSpec::Bandit(c) => Some(c),
                 _ => None,
             });
-            bandit::render(p, title, &cells, &base)
+            bandit::render(p, &cells, canvas)
         }
     }
 }

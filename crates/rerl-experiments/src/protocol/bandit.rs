@@ -2,7 +2,7 @@
 //! classifiers and the random policy.
 
 use std::collections::{BTreeMap, BTreeSet};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use rand::seq::IndexedRandom;
 use rand::{Rng, SeedableRng};
@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::aggregate::{estimate, line_figure, Table};
 use crate::cell::{Keyed, Measured};
-use crate::chart::{self, Heading, Layout, LinePanel, LineSeries};
+use crate::chart::{self, Canvas, Layout, LinePanel, LineSeries};
 use crate::check::{non_empty, positive, probability, valid_models, Check, Invalid, SpecProblem};
 use crate::registry::{Model, ModelInput, ModelKind, ModelSpec};
 use crate::seed::derive_seed;
@@ -239,9 +239,8 @@ impl BanditCell {
 /// Table and plots of figure 6.
 pub fn render(
     spec: &BanditSpec,
-    heading: &Heading<'_>,
     records: &[Measured<'_, BanditCell>],
-    base: &Path,
+    canvas: &Canvas<'_>,
 ) -> Result<Vec<PathBuf>> {
     // The records are the spec's current cells, whose window (positive, by validation) and
     // rate are the spec's.
@@ -324,7 +323,9 @@ pub fn render(
         .enumerate()
         .map(|(i, m)| (m.to_string(), i, false))
         .collect();
-    let title = heading.text("Contextual bandit regret (window means, 95% band)");
+    let title = canvas
+        .heading
+        .text("Contextual bandit regret (window means, 95% band)");
     let about = format!(
         "Regret of a round = the best arm's reward minus the pulled arm's; each point is the mean \
          over runs of the regret averaged over a window of m = {window} rounds, with the 95% \
@@ -336,5 +337,5 @@ pub fn render(
         columns: 3,
         panel_size: (480, 340),
     };
-    line_figure(base, &layout, &panels, &about, &table)
+    line_figure(canvas.base, &layout, &panels, &about, &table)
 }

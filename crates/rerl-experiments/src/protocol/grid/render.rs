@@ -2,7 +2,7 @@
 //! demonstrations), 4 (AP round after round of queries).
 
 use std::collections::{BTreeMap, BTreeSet};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use rerl_envs::WorldKind;
 
@@ -11,7 +11,7 @@ use super::{
 };
 use crate::aggregate::{document, estimate, format_ci, line_figure, summarise, write_markdown, Table};
 use crate::cell::Measured;
-use crate::chart::{self, BarPanel, Heading, Layout, LinePanel, LineSeries};
+use crate::chart::{self, BarPanel, Canvas, Layout, LinePanel, LineSeries};
 use crate::registry::{FitTally, ModelKind, ModelSpec};
 use crate::world::{GridTask, TABLE3, TABLE5};
 use crate::Result;
@@ -75,9 +75,8 @@ fn world_title(world: WorldKind) -> &'static str {
 /// Table and plots of figure 2 or 7.
 pub fn render_bars(
     spec: &BarsSpec,
-    heading: &Heading<'_>,
     records: &[Measured<'_, FitCell>],
-    base: &Path,
+    canvas: &Canvas<'_>,
 ) -> Result<Vec<PathBuf>> {
     let mut buckets = Buckets::default();
     for record in records {
@@ -157,7 +156,7 @@ pub fn render_bars(
             world_summary(&buckets, world, &models, &tasks),
         ));
     }
-    let title = heading.text("AUC per task, 2N training demonstrations");
+    let title = canvas.heading.text("AUC per task, 2N training demonstrations");
     let title = title.as_str();
     let columns = 3;
     let legend: Vec<(String, usize, bool)> = models
@@ -166,7 +165,7 @@ pub fn render_bars(
         .map(|(i, m)| (m.to_string(), i, false))
         .collect();
     let mut written = chart::bars(
-        base,
+        canvas.base,
         &Layout {
             title,
             legend: &legend,
@@ -186,7 +185,7 @@ pub fn render_bars(
         task_rows(&tasks)
     );
     let md = document(title, &about, &sections);
-    write_markdown(base, &md, &mut written)?;
+    write_markdown(canvas.base, &md, &mut written)?;
     Ok(written)
 }
 
@@ -373,9 +372,8 @@ fn efficiency_panel(
 /// Draws the data-efficiency figure (AP against the number of demonstrations) of `records` under `base`.
 pub fn render_data_efficiency(
     spec: &DataEfficiencySpec,
-    heading: &Heading<'_>,
     records: &[Measured<'_, FitCell>],
-    base: &Path,
+    canvas: &Canvas<'_>,
 ) -> Result<Vec<PathBuf>> {
     let values = Efficiency::of(records)?;
     let tasks = ordered_tasks(records.iter().map(|r| r.cell));
@@ -416,7 +414,7 @@ pub fn render_data_efficiency(
         "The LSTMs with more demonstrations ({per_k} K) against RERL with {}",
         and_list(&rerl_demos)
     );
-    let title = heading.text(&default_title);
+    let title = canvas.heading.text(&default_title);
     let about = format!(
         "AP = average precision (headline AUC), trapezoid = trapezoidal PR-AUC; mean ± 95% \
          interval half-width over n runs. Kx = {per_k} K demonstrations (K x {d} positive, K x {d} \
@@ -425,7 +423,13 @@ pub fn render_data_efficiency(
         task_rows(&tasks),
         d = spec.settings.demos_per_k,
     );
-    line_figure(base, &grid_layout(&title, &legend), &panels, &about, &table)
+    line_figure(
+        canvas.base,
+        &grid_layout(&title, &legend),
+        &panels,
+        &about,
+        &table,
+    )
 }
 
 /// The layout of the gridworld line figures: five panels a row.
@@ -441,9 +445,8 @@ fn grid_layout<'a>(title: &'a str, legend: &'a [(String, usize, bool)]) -> Layou
 /// Table and plots of figure 4.
 pub fn render_interactive(
     spec: &InteractiveSpec,
-    heading: &Heading<'_>,
     records: &[Measured<'_, InteractiveCell>],
-    base: &Path,
+    canvas: &Canvas<'_>,
 ) -> Result<Vec<PathBuf>> {
     // (task, model) -> per round AP values.
     let mut ap: BTreeMap<(String, ModelKind), Vec<Vec<f64>>> = BTreeMap::new();
@@ -515,7 +518,7 @@ pub fn render_interactive(
         .enumerate()
         .map(|(i, m)| (m.to_string(), i, false))
         .collect();
-    let title = heading.text("AUC with interactive queries");
+    let title = canvas.heading.text("AUC with interactive queries");
     let about = format!(
         "Each run starts with 2N = {} demonstrations from a training environment, is evaluated on \
          a first test environment, proposes w = {} of its trajectories (probability proportional \
@@ -526,5 +529,11 @@ pub fn render_interactive(
         spec.settings.w,
         task_rows(&tasks)
     );
-    line_figure(base, &grid_layout(&title, &legend), &panels, &about, &table)
+    line_figure(
+        canvas.base,
+        &grid_layout(&title, &legend),
+        &panels,
+        &about,
+        &table,
+    )
 }

@@ -7,7 +7,7 @@
 //! human trials that are not imported are an error naming them.
 
 use std::collections::BTreeSet;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use rand::seq::IndexedRandom;
 use rand::SeedableRng;
@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::aggregate::{document, format_ci, summarise, write_markdown, ByCount, Table};
 use crate::cell::{nan, Keyed, Measured, RunContext};
-use crate::chart::{self, Heading, Layout as PlotLayout, LinePanel};
+use crate::chart::{self, Canvas, Layout as PlotLayout, LinePanel};
 use crate::check::{
     no_unknown_keys, non_empty, positive, valid_models, Check, Invalid, SpecProblem, UnknownKeys,
 };
@@ -331,10 +331,9 @@ fn count_panel(title: String, series: Vec<chart::LineSeries>) -> LinePanel {
 /// Table and plots of figure 5.
 pub fn render(
     spec: &OvercookedSpec,
-    heading: &Heading<'_>,
     records: &[Measured<'_, RolloutCell>],
     human_records: &[Measured<'_, HumanCell>],
-    base: &Path,
+    canvas: &Canvas<'_>,
 ) -> Result<Vec<PathBuf>> {
     let rollouts = Rollouts::of(records)?;
     let (table, series) = rollouts.table_and_series(spec);
@@ -345,7 +344,7 @@ pub fn render(
         .map(|(i, m)| (m.name().to_string(), i, false))
         .collect();
     let cloned = rollouts.demonstrator.as_ref().is_some_and(|d| d.cloned);
-    let title = heading.text(if cloned {
+    let title = canvas.heading.text(if cloned {
         "Figure 5: Overcooked, demonstrations from the behaviour-cloned policy"
     } else {
         "Figure 5: Overcooked (noisy greedy demonstrator standing in for the cloned policy)"
@@ -375,7 +374,7 @@ pub fn render(
         ));
     }
     let mut written = chart::lines(
-        base,
+        canvas.base,
         &PlotLayout {
             title,
             legend: &legend,
@@ -404,6 +403,6 @@ pub fn render(
         regex_list.join(", ")
     );
     let md = document(title, &about, &sections);
-    write_markdown(base, &md, &mut written)?;
+    write_markdown(canvas.base, &md, &mut written)?;
     Ok(written)
 }
