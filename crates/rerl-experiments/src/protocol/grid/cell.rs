@@ -41,6 +41,14 @@ pub struct FitCell {
     pub world_options: WorldOptions,
 }
 
+/// Keys of what the models of one run share: the training environment and its test
+/// environments depend on (figure, task, training index) only, the demonstrations also on N, and
+/// the models' own randomness on the whole cell key. So the models of a run see the same data,
+/// and the Ns of one training environment differ only by the demonstrations.
+fn env_key(figure: &str, task: &str, train: usize) -> String {
+    format!("{figure}/{task}/train{train}")
+}
+
 /// What the models of one run share: the task, the training environment (index and seed), the
 /// seeds of its test environments and the world choices.
 pub(super) struct Run<'a> {
@@ -52,15 +60,16 @@ pub(super) struct Run<'a> {
 }
 
 impl<'a> Run<'a> {
-    /// Run `train` of `task` with `tests` test environments, its seeds derived from `base`, the
-    /// run's key, in a sweep of `figure_seed`.
+    /// Run `train` of `task` with `tests` test environments in `figure`'s sweep of
+    /// `figure_seed` (seeds derived from [`env_key`]).
     pub(super) fn new(
         task: &'a GridTask,
-        (figure_seed, base): (u64, &str),
+        (figure, figure_seed): (&str, u64),
         train: usize,
         tests: usize,
         world: &'a WorldOptions,
     ) -> Run<'a> {
+        let base = &env_key(figure, task.id(), train);
         Run {
             task,
             train,

@@ -126,19 +126,12 @@ impl BarsSpec {
 
     /// The cells: task x N x training environment x model.
     pub fn expand(&self, figure: &str, figure_seed: u64) -> Result<Vec<Keyed<FitCell>>> {
-        let mut cells = Vec::new();
+        let (mut cells, sweep) = (Vec::new(), (figure, figure_seed));
         for task_id in &self.tasks {
             let task = GridTask::get(task_id)?;
             for &n in &self.settings.ns {
                 for train in 0..self.settings.train_envs {
-                    let base = env_key(figure, task_id, train);
-                    let run = Run::new(
-                        &task,
-                        (figure_seed, &base),
-                        train,
-                        self.settings.test_envs,
-                        &self.world,
-                    );
+                    let run = Run::new(&task, sweep, train, self.settings.test_envs, &self.world);
                     for model in &self.models {
                         let key = format!("{figure}/{task_id}/n{n}/train{train}/{}", model.name());
                         cells.push(Keyed::new(figure_seed, key, run.cell(n, None, model)));
@@ -168,18 +161,11 @@ impl DataEfficiencySpec {
         for model in self.models.iter().filter(|m| m.kind() != ModelKind::Rerl) {
             runs.extend(self.settings.ks.iter().map(|&k| (model, k)));
         }
-        let mut cells = Vec::new();
+        let (mut cells, sweep) = (Vec::new(), (figure, figure_seed));
         for task_id in &self.tasks {
             let task = GridTask::get(task_id)?;
             for train in 0..self.settings.train_envs {
-                let base = env_key(figure, task_id, train);
-                let run = Run::new(
-                    &task,
-                    (figure_seed, &base),
-                    train,
-                    self.settings.test_envs,
-                    &self.world,
-                );
+                let run = Run::new(&task, sweep, train, self.settings.test_envs, &self.world);
                 for &(model, k) in &runs {
                     let key = format!("{figure}/{task_id}/train{train}/k{k}/{}", model.name());
                     let cell = run.cell(self.settings.demos_per_k * k, Some(k), model);
@@ -202,18 +188,11 @@ impl InteractiveSpec {
 
     /// The cells: task x run x model.
     pub fn expand(&self, figure: &str, figure_seed: u64) -> Result<Vec<Keyed<InteractiveCell>>> {
-        let mut cells = Vec::new();
+        let (mut cells, sweep) = (Vec::new(), (figure, figure_seed));
         for task_id in &self.tasks {
             let task = GridTask::get(task_id)?;
             for run in 0..self.settings.runs {
-                let base = env_key(figure, task_id, run);
-                let fits = Run::new(
-                    &task,
-                    (figure_seed, &base),
-                    run,
-                    self.settings.rounds,
-                    &self.world,
-                );
+                let fits = Run::new(&task, sweep, run, self.settings.rounds, &self.world);
                 for model in &self.models {
                     let key = format!("{figure}/{task_id}/run{run}/{}", model.name());
                     let cell = InteractiveCell {
@@ -226,12 +205,4 @@ impl InteractiveSpec {
         }
         Ok(cells)
     }
-}
-
-/// Keys of what the models of one run share: the training environment and its test
-/// environments depend on (figure, task, training index) only, the demonstrations also on N, and
-/// the models' own randomness on the whole cell key. So the models of a run see the same data,
-/// and the Ns of one training environment differ only by the demonstrations.
-fn env_key(figure: &str, task: &str, train: usize) -> String {
-    format!("{figure}/{task}/train{train}")
 }
