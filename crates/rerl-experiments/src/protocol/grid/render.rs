@@ -423,13 +423,8 @@ pub fn render_data_efficiency(
         task_rows(&tasks),
         d = spec.settings.demos_per_k,
     );
-    line_figure(
-        canvas.base,
-        &grid_layout(&title, &legend),
-        &panels,
-        &about,
-        &table,
-    )
+    let layout = grid_layout(&title, &legend);
+    line_figure(canvas.base, &layout, &panels, &about, &table)
 }
 
 /// The layout of the gridworld line figures: five panels a row.
@@ -529,11 +524,6 @@ pub fn render_interactive(
         spec.settings.w,
         task_rows(&tasks)
     );
-    line_figure(
-        canvas.base,
-        &grid_layout(&title, &legend),
-        &panels,
-        &about,
-        &table,
-    )
+    let layout = grid_layout(&title, &legend);
+    line_figure(canvas.base, &layout, &panels, &about, &table)
 }
