@@ -91,6 +91,8 @@ pub struct VariantList {
     pub conclusions: Vec<Conclusion>,
     /// The verdicts' thresholds.
     pub rules: Rules,
+    /// How the report's intervals are drawn (`[bootstrap]`; defaults where absent).
+    pub bootstrap: crate::sensitivity::BootstrapSpec,
 }
 
 #[derive(Deserialize)]
@@ -101,6 +103,8 @@ struct Raw {
     conclusions: Vec<Conclusion>,
     #[serde(default)]
     rules: Rules,
+    #[serde(default)]
+    bootstrap: crate::sensitivity::BootstrapSpec,
 }
 
 impl VariantList {
@@ -141,11 +145,14 @@ impl VariantList {
                 }
             }
         }
+        crate::check::positive("bootstrap.replicates", raw.bootstrap.replicates)
+            .map_err(|invalid| ExperimentError::spec(path, invalid))?;
         Ok(VariantList {
             path: path.to_path_buf(),
             variants: raw.variants,
             conclusions: raw.conclusions,
             rules: raw.rules,
+            bootstrap: raw.bootstrap,
         })
     }
 

@@ -4,24 +4,28 @@
 //! figure. A variant that runs only some models (say RERL with K = 3) borrows the other models'
 //! numbers from the paper records of the same cells (same keys, same seeds); a variant that runs
 //! only some tasks is judged on those. A verdict follows a rule stated once per claim from the
-//! claim's own words (see [`Claim::rule`]); the claims are about RERL against the LSTM
-//! baselines, and a line per claim adds RERL against the DFA learners where they ran.
-
-use std::collections::{BTreeMap, BTreeSet};
+//! claim's own words (see [`Claim::rule`]), twice: by the plain count of groups where RERL's
+//! mean is the best (ties within 1e-9 are no win), and by the groups where a seeded cluster
+//! bootstrap puts the 95% interval of RERL's paired difference from the best rival above 0.
+//! The claims are about RERL against the LSTM baselines; a line per claim adds RERL against the
+//! DFA learners where they ran.
 
 use rerl_envs::WorldKind;
 
-use crate::aggregate::{format_ci, summarise};
-use crate::protocol::grid::{BarsMetrics, PAPER_DEMOS_PER_K};
-use crate::protocol::overcooked::OvercookedMetrics;
-use crate::protocol::CellSpec;
+use crate::protocol::grid::PAPER_DEMOS_PER_K;
 use crate::registry::ModelKind;
 use crate::variants::Rules;
-use crate::Result;
 
+mod bootstrap;
+mod judge;
+pub mod prose;
 mod report;
+mod tables;
+mod values;
 
+pub use bootstrap::BootstrapSpec;
 pub use report::report;
+pub use values::Unit;
 
 /// A column of a claim's table: a model's values, or what the claim derives from them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -30,10 +34,10 @@ enum Column {
     Model(ModelKind),
     /// The model trained on K times the data (figure 3's `Kx`).
     Data(ModelKind, usize),
-    /// RERL after the first round of figure 4.
-    FirstRound,
-    /// RERL after the last round of figure 4.
-    LastRound,
+    /// RERL after rounds of interactive queries (figure 4).
+    Interactive,
+    /// RERL on as many randomly sampled labelled demonstrations (figure 2's records).
+    Passive,
 }
 
 impl std::fmt::Display for Column {
@@ -41,8 +45,8 @@ impl std::fmt::Display for Column {
         match self {
             Column::Model(m) => write!(f, "{m}"),
             Column::Data(m, k) => write!(f, "{m} {k}x"),
-            Column::FirstRound => write!(f, "{} first round", ModelKind::Rerl),
-            Column::LastRound => write!(f, "{} last round", ModelKind::Rerl),
+            Column::Interactive => write!(f, "{} interactive", ModelKind::Rerl),
+            Column::Passive => write!(f, "{} random (figure 2)", ModelKind::Rerl),
         }
     }
 }
@@ -77,6 +81,65 @@ impl Verdict {
             Verdict::NotRun => "not run",
         }
     }
+
+    /// The verdict on the opposite claim (an advantage where the paper claims none).
+    fn negated(self) -> Verdict {
+        match self {
+            Verdict::Holds => Verdict::DoesNot,
+            Verdict::DoesNot => Verdict::Holds,
+            v => v,
+        }
+    }
+}
+
+/// How many groups a claim wants RERL to win.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantifier {
+    /// "In most tasks": holds above half of the groups, partly from a third.
+    Most,
+    /// "At all numbers", "all the baselines": holds in every group, partly above half.
+    All,
+    /// "We do not observe an advantage": the negation of [`Quantifier::Most`].
+    NoAdvantage,
+}
+
+impl Quantifier {
+    /// Its name in tables.
+    pub fn label(self) -> &'static str {
+        match self {
+            Quantifier::Most => "most",
+            Quantifier::All => "all",
+            Quantifier::NoAdvantage => "no advantage",
+        }
+    }
+
+    /// The plain verdict, `won` groups of `of` against the thresholds of `rules`: "most" holds
+    /// above `most_holds`, partly from `most_partly`; "all" holds in every group, partly above
+    /// `every_partly`.
+    fn plain(self, rules: &Rules, won: usize, of: usize) -> Verdict {
+        self.verdict(rules, won, of, true)
+    }
+
+    /// The verdict by significant wins and losses of `of` groups: the same thresholds, and
+    /// "most" holds only where RERL loses significantly in no group.
+    fn significant(self, rules: &Rules, wins: usize, losses: usize, of: usize) -> Verdict {
+        self.verdict(rules, wins, of, losses == 0)
+    }
+
+    fn verdict(self, rules: &Rules, won: usize, of: usize, unbeaten: bool) -> Verdict {
+        if of == 0 {
+            return Verdict::NotRun;
+        }
+        let share = won as f64 / of as f64;
+        match self {
+            Quantifier::Most if share > rules.most_holds && unbeaten => Verdict::Holds,
+            Quantifier::Most if share >= rules.most_partly => Verdict::Partly,
+            Quantifier::All if won == of => Verdict::Holds,
+            Quantifier::All if share > rules.every_partly => Verdict::Partly,
+            Quantifier::NoAdvantage => Quantifier::Most.verdict(rules, won, of, unbeaten).negated(),
+            _ => Verdict::DoesNot,
+        }
+    }
 }
 
 /// A share as the rules say it: "half", "a third", else a percentage.
@@ -97,17 +160,16 @@ fn share_words(share: f64) -> String {
 /// What a claim compares, in its figure's records.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Measure {
-    /// Figures 2 and 7: per (task, 2N) of a world, RERL's mean AP above both LSTMs'.
+    /// Figures 2 and 7: per (task, 2N) of a world, RERL's mean AP against both LSTMs'.
     Bars(WorldKind),
-    /// Figure 5: per demonstration count, RERL's mean AP above both LSTMs'.
+    /// Figure 5: per demonstration count, RERL's mean AP against both LSTMs'.
     Overcooked,
-    /// Figure 3: per task, RERL with 1x data at least both LSTMs with 2x.
+    /// Figure 3: per task, RERL with 1x data against both LSTMs with 2x.
     DataEfficiency,
-    /// Figure 4: per task of a world, RERL's mean AP after the last round of queries above the
-    /// first round's by more than the first round's 95% half-width.
+    /// Figure 4: per (task, labels) of a world, RERL after interactive queries against RERL on
+    /// as many randomly sampled demonstrations (figure 2).
     Interactive(WorldKind),
-    /// Figure 6: per number of arms, RERL's mean regret over the last window below every
-    /// baseline's.
+    /// Figure 6: per (number of arms, window), RERL's mean regret against every baseline's.
     Bandit,
 }
 
@@ -146,127 +208,173 @@ pub struct Claim {
     pub measure: Measure,
     /// The paper's words.
     pub quote: &'static str,
+    /// The units it is counted in, the headline first.
+    pub units: &'static [Unit],
+    /// The readings of its quantifier, the headline first.
+    pub quantifiers: &'static [Quantifier],
 }
 
+const PAIRS_AND_TASKS: &[Unit] = &[Unit::Groups, Unit::Tasks];
+
 /// The claims the sweep measures.
-pub const CLAIMS: [Claim; 7] = [
+pub const CLAIMS: [Claim; 8] = [
     Claim {
         figure: "fig2",
         measure: Measure::Bars(WorldKind::Crafting),
         quote: "RERL outperforms baseline models in most tasks. (Figure 2, crafting world)",
+        units: PAIRS_AND_TASKS,
+        quantifiers: &[Quantifier::Most],
     },
     Claim {
         figure: "fig2",
         measure: Measure::Bars(WorldKind::Collection),
         quote: "RERL outperforms baseline models in most tasks. (Figure 2, object collection)",
+        units: PAIRS_AND_TASKS,
+        quantifiers: &[Quantifier::Most],
     },
     Claim {
         figure: "fig7",
         measure: Measure::Bars(WorldKind::Crafting),
         quote: "Figure 7 shows that even though the performance of all the methods drop, RERL \
                 outperforms all the baseline models. (Figure 7, non-structured crafting tasks)",
+        units: PAIRS_AND_TASKS,
+        quantifiers: &[Quantifier::Most, Quantifier::All],
     },
     Claim {
         figure: "fig5",
         measure: Measure::Overcooked,
         quote: "RERL outperforms LSTM models at all numbers of demonstration. (Figure 5, Overcooked)",
+        units: &[Unit::Groups],
+        quantifiers: &[Quantifier::All],
     },
     Claim {
         figure: "fig3",
         measure: Measure::DataEfficiency,
         quote: "In more than half of the tasks, baseline models do not perform better than RERL, \
                 even with a double amount of RERL's training data. (Figure 3)",
+        units: &[Unit::Groups],
+        quantifiers: &[Quantifier::Most],
     },
     Claim {
         figure: "fig4",
         measure: Measure::Interactive(WorldKind::Crafting),
         quote: "For the crafting tasks, the benefit of using interactive learning is salient. \
-                [...] the performance of RERL improves significantly when the trajectories are \
-                proposed and labeled. (Figure 4)",
+                While we see in Figure 2 that the performance only has a modest increase given \
+                more randomly sampled labeled trajectories, Figure 4 shows that the performance \
+                of RERL improves significantly when the trajectories are proposed and labeled. \
+                (Figure 4)",
+        units: PAIRS_AND_TASKS,
+        quantifiers: &[Quantifier::Most],
+    },
+    Claim {
+        figure: "fig4",
+        measure: Measure::Interactive(WorldKind::Collection),
+        quote: "For the object collection environment where features of the objects matter, we \
+                do not observe an advantage of proposing and querying trajectories over randomly \
+                sampling trajectories. (Figure 4)",
+        units: PAIRS_AND_TASKS,
+        quantifiers: &[Quantifier::NoAdvantage],
     },
     Claim {
         figure: "fig6",
         measure: Measure::Bandit,
         quote: "RERL learns the fastest and achieves the lowest regret compared to all the \
                 baselines. (Figure 6)",
+        units: &[Unit::Groups, Unit::Last],
+        quantifiers: &[Quantifier::All],
     },
 ];
 
 impl Claim {
-    /// The rule, stated once.
+    /// The rule, stated once, with the thresholds of `rules`.
     pub fn rule(&self, rules: &Rules) -> String {
-        let most = format!(
-            "in more than {} of the {{}}; partly: in at least {p}; does not: below {p}.",
-            share_words(rules.most_holds),
-            p = share_words(rules.most_partly)
-        );
-        let every = |cases: &str| {
-            format!(
-                "Holds: at every {cases}; partly: at more than {} of them; does not: otherwise.",
-                share_words(rules.every_partly)
-            )
+        let group = match self.measure {
+            Measure::Bars(_) => "A (task, 2N) pair (or a task, its three Ns pooled) is a win for \
+                                 RERL when its mean AP is above both LSTMs' by more than 1e-9, a \
+                                 tie within 1e-9 of the better one, else a loss."
+                .to_string(),
+            Measure::Overcooked => "A demonstration count is a win for RERL when its mean AP is \
+                                    above both LSTMs' by more than 1e-9, a tie within 1e-9 of the \
+                                    better one, else a loss."
+                .to_string(),
+            Measure::DataEfficiency => format!(
+                "A task counts for RERL when its mean AP with {}x data ({} demonstrations) is at \
+                 least both LSTMs' with {}x ({}): a win, or a tie within 1e-9 (the claim is \"not \
+                 better than RERL\"); the significant reading counts significant wins only.",
+                rules.rerl_data,
+                2 * PAPER_DEMOS_PER_K * rules.rerl_data,
+                rules.lstm_data,
+                2 * PAPER_DEMOS_PER_K * rules.lstm_data
+            ),
+            Measure::Interactive(_) => "A (task, labels) pair (10 or 14 labelled trajectories, \
+                                        after one or two rounds of w = 4 queries; or a task, both \
+                                        pooled) is a win for interactive learning when RERL's \
+                                        mean AP after the queries is above RERL's with as many \
+                                        randomly sampled demonstrations (figure 2's paper \
+                                        records at 2N = labels, the baseline the paper compares \
+                                        with) by more than 1e-9. The two come from different \
+                                        training environments, so the interval is unpaired: \
+                                        each replicate resamples both sides' environments \
+                                        independently."
+                .to_string(),
+            Measure::Bandit => "A (number of arms, window of m = 50 rounds) pair is a win for \
+                                RERL when its mean regret there is below every baseline's by \
+                                more than 1e-9, a tie within 1e-9 of the lowest, else a loss; \
+                                \"per k, last window\" reads the last window only."
+                .to_string(),
         };
-        match self.measure {
-            Measure::Bars(_) => format!(
-                "A (task, 2N) pair counts for RERL when its mean AP is above both LSTMs'. Holds: \
-                 RERL is best {}",
-                most.replace("{}", "pairs")
-            ),
-            Measure::Overcooked => format!(
-                "A demonstration count counts for RERL when its mean AP is above both LSTMs'. {}",
-                every("count")
-            ),
-            Measure::DataEfficiency => {
-                let demos = |times: usize| 2 * PAPER_DEMOS_PER_K * times;
-                format!(
-                    "A task counts for RERL when its mean AP with {}x data ({} demonstrations) is \
-                     at least both LSTMs' with {}x ({}). Holds: {}",
-                    rules.rerl_data,
-                    demos(rules.rerl_data),
-                    rules.lstm_data,
-                    demos(rules.lstm_data),
-                    most.replace("{}", "tasks")
-                )
-            }
-            Measure::Interactive(_) => format!(
-                "A task counts when RERL's mean AP after the last round of queries is above the \
-                 first round's by more than the first round's 95% half-width. Holds: {}",
-                most.replace("{}", "tasks")
-            ),
-            Measure::Bandit => format!(
-                "A number of arms counts for RERL when its mean regret over the last window is \
-                 below every baseline's. {}",
-                every("number of arms")
-            ),
-        }
+        let (most, partly, every) = (
+            share_words(rules.most_holds),
+            share_words(rules.most_partly),
+            share_words(rules.every_partly),
+        );
+        let counts: Vec<String> = self
+            .quantifiers
+            .iter()
+            .map(|q| match q {
+                Quantifier::Most => format!(
+                    "*most*: holds when RERL wins in more than {most} of the groups, partly in at \
+                     least {partly}, else does not; significant: holds when it wins \
+                     significantly in more than {most} and loses significantly in none, partly \
+                     when it wins significantly in at least {partly}"
+                ),
+                Quantifier::All => format!(
+                    "*all*: holds when RERL wins in every group, partly in more than {every}, \
+                     else does not; significant: the same with significant wins"
+                ),
+                Quantifier::NoAdvantage => "*no advantage*: the paper claims none, so the verdict \
+                                            is that of *most* for interactive learning, negated \
+                                            (holds where *most* does not)"
+                    .to_string(),
+            })
+            .collect();
+        format!(
+            "{group} Significant: the 95% interval of the paired difference (RERL minus the \
+             rival with the best mean over the whole group) is above 1e-9 (a significant win) or \
+             below -1e-9 (a significant loss). {}.",
+            counts.join("; ")
+        )
     }
 
-    /// `won` of `of` cases by the rules: a claim about most cases against the shares of
-    /// `most_holds` (more than) and `most_partly` (at least), one about every case against all of
-    /// them and `every_partly` (more than).
-    fn verdict(&self, rules: &Rules, won: usize, of: usize) -> Verdict {
-        if of == 0 {
-            return Verdict::NotRun;
-        }
-        let share = won as f64 / of as f64;
-        let (holds, partly) = match self.measure {
-            Measure::Bars(_) | Measure::DataEfficiency | Measure::Interactive(_) => {
-                (share > rules.most_holds, share >= rules.most_partly)
-            }
-            Measure::Overcooked | Measure::Bandit => (won == of, share > rules.every_partly),
-        };
-        if holds {
-            Verdict::Holds
-        } else if partly {
-            Verdict::Partly
-        } else {
-            Verdict::DoesNot
-        }
+    /// Whether a tie counts for RERL (figure 3's claim is "not better than RERL").
+    fn ties_count(&self) -> bool {
+        self.measure == Measure::DataEfficiency
     }
 
     /// Whether its records keep ROC-AUC and the trapezoid beside AP.
     fn has_metrics(&self) -> bool {
         matches!(self.measure, Measure::Bars(_) | Measure::Overcooked)
+    }
+
+    /// Whether RERL's values and its rivals' are paired (the same training environment or run,
+    /// the same test environments): all but figure 4's, whose baseline is figure 2's.
+    fn paired(&self) -> bool {
+        !matches!(self.measure, Measure::Interactive(_))
+    }
+
+    /// Whether a higher value is better (AP), or a lower (regret).
+    fn higher_is_better(&self) -> bool {
+        self.measure != Measure::Bandit
     }
 
     /// Its name in tables and in the summary figure (`fig2 crafting`, `fig5`).
@@ -277,57 +385,49 @@ impl Claim {
         }
     }
 
-    /// The table's columns: keys of [`values`], pooled over the groups.
+    /// The table's columns: keys of the values, pooled over the groups.
     fn columns(&self, rules: &Rules) -> Vec<Column> {
         use ModelKind::*;
         match self.measure {
             Measure::Bars(_) => of_models(&[Rerl, LstmLm, LstmCls, Rpni, Edsm]),
             Measure::Overcooked => of_models(&[Rerl, LstmLm, LstmCls]),
             Measure::DataEfficiency => data_efficiency(rules).to_vec(),
-            Measure::Interactive(_) => vec![Column::FirstRound, Column::LastRound],
+            Measure::Interactive(_) => vec![Column::Interactive, Column::Passive],
             Measure::Bandit => {
                 of_models(&[Rerl, LogisticRegression, DecisionTree, RandomForest, Mlp, Random])
             }
         }
     }
 
-    /// Groups that count for RERL, of the groups measured.
-    fn wins(&self, rules: &Rules, values: &Aps) -> (usize, usize) {
+    /// Whose values are RERL's in the claim.
+    fn ours(&self, rules: &Rules) -> Column {
         match self.measure {
-            Measure::Bars(_) | Measure::Overcooked => {
-                wins(values, RERL, &of_models(&ModelKind::LSTMS), |r, o| r > o)
-            }
-            Measure::DataEfficiency => {
-                let [rerl, lstms @ ..] = data_efficiency(rules);
-                wins(values, rerl, &lstms, |r, o| r >= o)
-            }
-            Measure::Interactive(_) => {
-                let groups: BTreeSet<&String> = values.keys().map(|(g, _)| g).collect();
-                let (mut won, mut of) = (0, 0);
-                for g in groups {
-                    let get = |c: Column| values.get(&(g.clone(), c)).map(|v| summarise(v));
-                    let (Some(first), Some(last)) = (get(Column::FirstRound), get(Column::LastRound)) else {
-                        continue;
-                    };
-                    if !(first.mean.is_finite() && last.mean.is_finite()) {
-                        continue;
-                    }
-                    of += 1;
-                    let margin = if first.half_width.is_finite() {
-                        first.half_width
-                    } else {
-                        0.0
-                    };
-                    won += usize::from(last.mean - first.mean > margin);
-                }
-                (won, of)
-            }
-            Measure::Bandit => {
-                let rivals: BTreeSet<Column> =
-                    values.keys().map(|(_, c)| *c).filter(|c| *c != RERL).collect();
-                let rivals: Vec<Column> = rivals.into_iter().collect();
-                wins(values, RERL, &rivals, |r, o| r < o)
-            }
+            Measure::DataEfficiency => data_efficiency(rules)[0],
+            Measure::Interactive(_) => Column::Interactive,
+            _ => RERL,
+        }
+    }
+
+    /// The rivals RERL is judged against (all of them must have a value in a group), given the
+    /// columns a reading has.
+    fn rivals(&self, rules: &Rules, present: &[Column]) -> Vec<Column> {
+        match self.measure {
+            Measure::Bars(_) | Measure::Overcooked => of_models(&ModelKind::LSTMS),
+            Measure::DataEfficiency => data_efficiency(rules)[1..].to_vec(),
+            Measure::Interactive(_) => vec![Column::Passive],
+            Measure::Bandit => present.iter().copied().filter(|c| *c != RERL).collect(),
+        }
+    }
+
+    /// A group's name in tables (and in the key its interval's generator is seeded from).
+    fn group_name(&self, g: &values::Group) -> String {
+        match self.measure {
+            _ if g.at == 0 => g.task.clone(),
+            Measure::Bars(_) => format!("{} 2N={}", g.task, g.at),
+            Measure::Overcooked => format!("{} demonstrations", g.at),
+            Measure::DataEfficiency => g.task.clone(),
+            Measure::Interactive(_) => format!("{} {} labels", g.task, g.at),
+            Measure::Bandit => format!("{} window {}", g.task, g.at),
         }
     }
 }
@@ -341,250 +441,12 @@ fn data_efficiency(rules: &Rules) -> [Column; 3] {
     ]
 }
 
-/// APs by (group, column): group = (task, 2N) for the grid figures, (count) for figure 5.
-type Aps = BTreeMap<(String, Column), Vec<f64>>;
-
-/// The values a claim compares, from `records` (already the current cells of their spec), by
-/// (group, column).
-fn values(records: &[crate::store::Record], measure: Measure, metric: Metric) -> Result<Aps> {
-    let mut out = Aps::new();
-    let column = |m: &crate::ModelSpec| Column::Model(m.kind());
-    for r in records {
-        match (&r.params, measure) {
-            (CellSpec::Bars(c), Measure::Bars(w)) if c.world == w => {
-                let m: BarsMetrics = r.metrics_as()?;
-                let area = match metric {
-                    Metric::Ap => &m.aucs.ap,
-                    Metric::RocAuc => &m.aucs.roc_auc,
-                    Metric::Trapezoid => &m.aucs.trapezoid,
-                };
-                out.entry((format!("{} 2N={}", c.task, 2 * c.n), column(&c.model)))
-                    .or_default()
-                    .extend(area);
-            }
-            (CellSpec::OvercookedRollouts(c), Measure::Overcooked) => {
-                let m: OvercookedMetrics = r.metrics_as()?;
-                let area = match metric {
-                    Metric::Ap => m.auc.ap,
-                    Metric::RocAuc => m.auc.roc_auc.unwrap_or(f64::NAN),
-                    Metric::Trapezoid => m.auc.trapezoid,
-                };
-                out.entry((format!("{:>4} demonstrations", c.count), column(&c.model)))
-                    .or_default()
-                    .push(area);
-            }
-            (CellSpec::DataEfficiency(c), Measure::DataEfficiency) => {
-                let m: BarsMetrics = r.metrics_as()?;
-                let k = c.k.unwrap_or(1);
-                out.entry((c.task.clone(), Column::Data(c.model.kind(), k)))
-                    .or_default()
-                    .extend(&m.aucs.ap);
-            }
-            (CellSpec::Interactive(c), Measure::Interactive(w))
-                if c.cell.world == w && c.cell.model.kind() == ModelKind::Rerl =>
-            {
-                let m: crate::protocol::grid::InteractiveMetrics = r.metrics_as()?;
-                if let (Some(&first), Some(&last)) = (m.aucs.ap.first(), m.aucs.ap.last()) {
-                    let task = c.cell.task.clone();
-                    out.entry((task.clone(), Column::FirstRound))
-                        .or_default()
-                        .push(first);
-                    out.entry((task, Column::LastRound)).or_default().push(last);
-                }
-            }
-            (CellSpec::Bandit(c), Measure::Bandit) => {
-                let m: crate::protocol::bandit::BanditMetrics = r.metrics_as()?;
-                let tail = &m.regret[m.regret.len().saturating_sub(m.window.max(1))..];
-                if !tail.is_empty() {
-                    out.entry((format!("k = {}", c.k), column(&c.model)))
-                        .or_default()
-                        .push(tail.iter().sum::<f64>() / tail.len() as f64);
-                }
-            }
-            _ => {}
-        }
-    }
-    Ok(out)
-}
-
-/// The variant's APs, with the models it does not run taken from the paper's for the groups
-/// it has.
-fn merged(paper: &Aps, variant: &Aps) -> Aps {
-    let groups: BTreeSet<&String> = variant.keys().map(|(g, _)| g).collect();
-    let models: BTreeSet<&Column> = variant.keys().map(|(_, m)| m).collect();
-    let mut out = variant.clone();
-    for ((g, m), v) in paper {
-        if groups.contains(g) && !models.contains(m) {
-            out.insert((g.clone(), *m), v.clone());
-        }
-    }
-    out
-}
-
-/// A reading's values under each metric, in the order of [`Metric::ALL`].
-type ByMetric = [Aps; 3];
-
-fn measured(records: &[crate::store::Record], measure: Measure) -> Result<ByMetric> {
-    Ok([
-        values(records, measure, Metric::Ap)?,
-        values(records, measure, Metric::RocAuc)?,
-        values(records, measure, Metric::Trapezoid)?,
-    ])
-}
-
-/// One row of a claim's table.
-struct Row {
-    reading: String,
-    /// The verdict by AP, ROC-AUC and the trapezoid (the last two only where the claim's
-    /// records have them).
-    verdicts: [Verdict; 3],
-    cells: Vec<String>,
-}
-
-fn mean(aps: &Aps, group: &str, column: Column) -> Option<f64> {
-    let ci = summarise(aps.get(&(group.to_string(), column))?);
-    ci.mean.is_finite().then_some(ci.mean)
-}
-
-/// Groups where `us` beats (`better`) every column of `rivals`, and how many groups have them
-/// all.
-fn wins(aps: &Aps, us: Column, rivals: &[Column], better: impl Fn(f64, f64) -> bool) -> (usize, usize) {
-    let groups: BTreeSet<&String> = aps.keys().map(|(g, _)| g).collect();
-    let (mut won, mut of) = (0, 0);
-    for g in groups {
-        let Some(ours) = mean(aps, g, us) else {
-            continue;
-        };
-        let others: Vec<f64> = rivals.iter().filter_map(|&m| mean(aps, g, m)).collect();
-        if rivals.is_empty() || others.len() < rivals.len() {
-            continue;
-        }
-        of += 1;
-        won += usize::from(others.iter().all(|&o| better(ours, o)));
-    }
-    (won, of)
-}
-
-/// `mean ± half-width (n N)`, with the values that are not defined (a test environment without
-/// a positive has no AP) counted: `(n N; U undefined)`.
-fn pooled(aps: &Aps, column: Column) -> String {
-    let all: Vec<f64> = aps
-        .iter()
-        .filter(|((_, m), _)| *m == column)
-        .flat_map(|(_, v)| v.iter().copied())
-        .collect();
-    let ci = summarise(&all);
-    let undefined = all.len() - ci.n;
-    match (ci.n, undefined) {
-        (0, 0) => "–".to_string(),
-        (0, u) => format!("– (n 0; {u} undefined)"),
-        (n, 0) => format!("{} (n {n})", format_ci(&ci)),
-        (n, u) => format!("{} (n {n}; {u} undefined)", format_ci(&ci)),
-    }
-}
-
-fn row(claim: &Claim, rules: &Rules, reading: &str, by: Option<&ByMetric>) -> Row {
-    let Some(by) = by else {
-        return Row {
-            reading: reading.to_string(),
-            verdicts: [Verdict::NotRun; 3],
-            cells: vec!["–".into(); claim.columns(rules).len() + 3],
-        };
-    };
-    let aps = &by[0];
-    let verdict_of = |values: &Aps| {
-        let (won, of) = claim.wins(rules, values);
-        claim.verdict(rules, won, of)
-    };
-    let (won, of) = claim.wins(rules, aps);
-    let verdicts = if claim.has_metrics() {
-        [
-            claim.verdict(rules, won, of),
-            verdict_of(&by[1]),
-            verdict_of(&by[2]),
-        ]
-    } else {
-        [claim.verdict(rules, won, of), Verdict::NotRun, Verdict::NotRun]
-    };
-    let mut cells: Vec<String> = claim.columns(rules).iter().map(|&m| pooled(aps, m)).collect();
-    cells.push(format!("{won}/{of}"));
-    cells.push(match claim.measure {
-        Measure::Bars(_) | Measure::Overcooked => {
-            let (auto_won, auto_of) = wins(aps, RERL, &of_models(&ModelKind::AUTOMATA), |r, o| r > o);
-            if auto_of == 0 {
-                "–".into()
-            } else {
-                format!("{auto_won}/{auto_of}")
-            }
-        }
-        _ => "–".into(),
-    });
-    cells.push(if claim.has_metrics() {
-        format!("{} / {}", verdicts[1].word(), verdicts[2].word())
-    } else {
-        "–".into()
-    });
-    Row {
-        reading: reading.to_string(),
-        verdicts,
-        cells,
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use std::path::Path;
 
     use super::*;
     use crate::variants::VariantList;
-
-    #[test]
-    fn verdict_rules() {
-        let rules = Rules::default();
-        let (grid, fig5) = (&CLAIMS[0], &CLAIMS[3]);
-        for (claim, won, of, verdict) in [
-            (grid, 8, 15, Verdict::Holds),
-            (grid, 7, 15, Verdict::Partly),
-            (grid, 5, 15, Verdict::Partly),
-            (grid, 4, 15, Verdict::DoesNot),
-            (grid, 0, 0, Verdict::NotRun),
-            (&CLAIMS[6], 3, 3, Verdict::Holds),
-            (&CLAIMS[4], 6, 10, Verdict::Holds),
-            (fig5, 4, 4, Verdict::Holds),
-            (fig5, 3, 4, Verdict::Partly),
-            (fig5, 2, 4, Verdict::DoesNot),
-        ] {
-            assert_eq!(
-                claim.verdict(&rules, won, of),
-                verdict,
-                "{} {won}/{of}",
-                claim.title()
-            );
-        }
-        // Other thresholds move the verdicts and say so in the rule.
-        let strict = Rules {
-            most_holds: 0.75,
-            most_partly: 0.5,
-            ..Rules::default()
-        };
-        assert_eq!(grid.verdict(&strict, 8, 15), Verdict::Partly);
-        assert_eq!(grid.verdict(&strict, 7, 15), Verdict::DoesNot);
-        assert!(grid
-            .rule(&strict)
-            .contains("more than three quarters of the pairs; partly: in at least half"));
-        assert!(grid
-            .rule(&Rules::default())
-            .contains("more than half of the pairs; partly: in at least a third"));
-    }
-
-    #[test]
-    fn undefined_values_are_counted_and_left_out() {
-        let mut aps = Aps::new();
-        aps.insert(("c1 2N=6".into(), RERL), vec![0.5, f64::NAN, 0.7]);
-        aps.insert(("c2 2N=6".into(), RERL), vec![f64::NAN]);
-        assert_eq!(pooled(&aps, RERL), "0.600 ± 1.271 (n 2; 2 undefined)");
-        assert_eq!(pooled(&aps, Column::Model(ModelKind::LstmLm)), "–");
-    }
 
     #[test]
     fn a_conclusion_about_no_claim_is_an_error_naming_it() {
@@ -602,30 +464,73 @@ mod tests {
     }
 
     #[test]
-    fn wins_and_borrowed_models() {
-        let mut paper = Aps::new();
-        let put = |aps: &mut Aps, g: &str, m: ModelKind, v: f64| {
-            aps.insert((g.to_string(), Column::Model(m)), vec![v, v]);
+    fn the_bootstrap_is_read_with_defaults_and_checked() {
+        let head = "[[variants]]\nspec = \"fig2/rerl-k3.toml\"\nchoice = \"RERL\"\nreading = \"K = 3\"\n";
+        let path = Path::new("experiments/sensitivity.toml");
+        assert_eq!(
+            VariantList::parse(head, path).unwrap().bootstrap,
+            BootstrapSpec::default()
+        );
+        let set = format!("{head}\n[bootstrap]\nreplicates = 500\n");
+        let list = VariantList::parse(&set, path).unwrap();
+        assert_eq!(
+            (list.bootstrap.replicates, list.bootstrap.seed),
+            (500, 20_210_000)
+        );
+        let zero = format!("{head}\n[bootstrap]\nreplicates = 0\n");
+        let e = VariantList::parse(&zero, path).unwrap_err().to_string();
+        assert!(e.contains("bootstrap.replicates"), "{e}");
+    }
+
+    #[test]
+    fn verdict_rules() {
+        let r = Rules::default();
+        let most = Quantifier::Most;
+        assert_eq!(most.plain(&r, 8, 15), Verdict::Holds);
+        assert_eq!(most.plain(&r, 7, 15), Verdict::Partly);
+        assert_eq!(most.plain(&r, 5, 15), Verdict::Partly);
+        assert_eq!(most.plain(&r, 4, 15), Verdict::DoesNot);
+        assert_eq!(most.plain(&r, 0, 0), Verdict::NotRun);
+        let all = Quantifier::All;
+        assert_eq!(all.plain(&r, 4, 4), Verdict::Holds);
+        assert_eq!(all.plain(&r, 3, 4), Verdict::Partly);
+        // A tie is not a win: 2 wins (and 2 ties) of 4 is no more than half.
+        assert_eq!(all.plain(&r, 2, 4), Verdict::DoesNot);
+        // Significant: one significant loss keeps "most" from holding.
+        assert_eq!(most.significant(&r, 9, 0, 15), Verdict::Holds);
+        assert_eq!(most.significant(&r, 9, 1, 15), Verdict::Partly);
+        assert_eq!(most.significant(&r, 4, 0, 15), Verdict::DoesNot);
+        assert_eq!(all.significant(&r, 3, 0, 3), Verdict::Holds);
+        assert_eq!(all.significant(&r, 2, 0, 3), Verdict::Partly);
+        let none = Quantifier::NoAdvantage;
+        assert_eq!(none.plain(&r, 2, 10), Verdict::Holds);
+        assert_eq!(none.significant(&r, 8, 0, 10), Verdict::DoesNot);
+        assert_eq!(none.significant(&r, 4, 0, 10), Verdict::Partly);
+        // Other thresholds move the verdicts and say so in the rule.
+        let strict = Rules {
+            most_holds: 0.75,
+            most_partly: 0.5,
+            ..Rules::default()
         };
-        for (g, r, lm, cls) in [
-            ("c1", 0.9, 0.1, 0.2),
-            ("c2", 0.1, 0.5, 0.2),
-            ("c3", 0.5, 0.4, 0.6),
-        ] {
-            put(&mut paper, g, ModelKind::Rerl, r);
-            put(&mut paper, g, ModelKind::LstmLm, lm);
-            put(&mut paper, g, ModelKind::LstmCls, cls);
-        }
-        let rules = Rules::default();
-        assert_eq!(CLAIMS[0].wins(&rules, &paper), (1, 3));
-        // A RERL-only variant on c2 and c3 borrows the LSTMs there.
-        let mut variant = Aps::new();
-        put(&mut variant, "c2", ModelKind::Rerl, 0.9);
-        put(&mut variant, "c3", ModelKind::Rerl, 0.9);
-        let both = merged(&paper, &variant);
-        assert_eq!(CLAIMS[0].wins(&rules, &both), (2, 2));
-        assert!(!both.contains_key(&("c1".to_string(), Column::Model(ModelKind::LstmLm))));
+        assert_eq!(most.plain(&strict, 8, 15), Verdict::Partly);
+        assert_eq!(most.plain(&strict, 7, 15), Verdict::DoesNot);
+        assert!(CLAIMS[0]
+            .rule(&strict)
+            .contains("more than three quarters of the groups, partly in at least half"));
+        assert!(CLAIMS[0]
+            .rule(&r)
+            .contains("more than half of the groups, partly in at least a third"));
+    }
+
+    #[test]
+    fn names_and_rules() {
         assert_eq!(Column::Data(ModelKind::Rerl, 1).to_string(), "RERL 1x");
-        assert_eq!(Column::LastRound.to_string(), "RERL last round");
+        assert_eq!(Column::Interactive.to_string(), "RERL interactive");
+        let titles: Vec<String> = CLAIMS.iter().map(Claim::title).collect();
+        assert!(titles.contains(&"fig4 collection".to_string()), "{titles:?}");
+        let g = values::Group::new("c1", 6);
+        assert_eq!(CLAIMS[0].group_name(&g), "c1 2N=6");
+        assert_eq!(CLAIMS[0].group_name(&values::Group::new("c1", 0)), "c1");
+        assert!(CLAIMS[2].rule(&Rules::default()).contains("*all*"));
     }
 }
