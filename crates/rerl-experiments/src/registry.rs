@@ -126,6 +126,28 @@ pub struct RerlSpec {
     /// at the default, so that records made before it was a field keep their hashes).
     #[serde(skip_serializing_if = "is_default_memory")]
     pub memory_mib: u64,
+    /// Where the K > 1 solutions must differ (left out of cells at the default, `test`, so that
+    /// records made before it was a field keep their hashes).
+    #[serde(skip_serializing_if = "DistinctOn::is_test")]
+    pub distinct_on: DistinctOn,
+}
+
+/// The strings on which RERL's K > 1 solutions must differ: a reading the paper leaves open.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DistinctOn {
+    /// Every trajectory of the cell's test environments (transductive: the model sees the
+    /// unlabelled test data).
+    #[default]
+    Test,
+    /// The training demonstrations' infixes only (inductive).
+    Train,
+}
+
+impl DistinctOn {
+    fn is_test(&self) -> bool {
+        *self == DistinctOn::Test
+    }
 }
 
 /// The synthesizer's default memory limit, MiB ([`Limits::default`]).
@@ -146,6 +168,7 @@ impl Default for RerlSpec {
             noise_lambda: None,
             time_limit_s: 60,
             memory_mib: DEFAULT_MEMORY_MIB,
+            distinct_on: DistinctOn::Test,
         }
     }
 }
@@ -371,7 +394,7 @@ impl ModelSpec {
                 },
                 alphabet: Some(alphabet.clone()),
                 noise_lambda: r.noise_lambda,
-                universe: if r.k > 1 {
+                universe: if r.k > 1 && r.distinct_on == DistinctOn::Test {
                     input.universe.to_vec()
                 } else {
                     Vec::new()
@@ -567,7 +590,7 @@ mod tests {
             ..RerlSpec::default()
         });
         let universe = ["aa".to_string(), "aaa".to_string()];
-        let fitted = |universe: &[String]| {
+        let fitted = |spec: &ModelSpec, universe: &[String]| {
             let input = ModelInput {
                 alphabet: &alphabet,
                 contexts: &[],
@@ -581,8 +604,18 @@ mod tests {
                 .map(|r| r.compile(&alphabet).unwrap())
                 .collect::<Vec<_>>()
         };
-        assert_eq!(fitted(&[]).len(), 1);
-        let dfas = fitted(&universe);
+        assert_eq!(fitted(&spec, &[]).len(), 1);
+        // Inductive: distinct on the demonstrations only, whatever the cell's universe.
+        let inductive = ModelSpec::Rerl(RerlSpec {
+            k: 3,
+            distinct_on: DistinctOn::Train,
+            ..RerlSpec::default()
+        });
+        assert_eq!(fitted(&inductive, &universe).len(), 1);
+        let text = serde_json::to_string(&inductive).unwrap();
+        assert!(text.contains("\"distinct_on\":\"train\""), "{text}");
+        assert!(!serde_json::to_string(&spec).unwrap().contains("distinct_on"));
+        let dfas = fitted(&spec, &universe);
         assert_eq!(dfas.len(), 3);
         let on = |d: &rerl_lang::Dfa| universe.iter().map(|s| d.is_match(s)).collect::<Vec<_>>();
         for (i, a) in dfas.iter().enumerate() {

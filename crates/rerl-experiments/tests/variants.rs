@@ -113,3 +113,35 @@ fn every_variant_differs_from_its_paper_spec_in_one_choice() {
         }
     }
 }
+
+/// The inductive K > 1 specs (issue 23, not yet in the sweep list): each is its transductive
+/// counterpart with the K solutions distinct on the training demonstrations, the same cells
+/// (keys and seeds) otherwise.
+#[test]
+fn the_inductive_specs_differ_from_the_transductive_in_distinct_on_only() {
+    use rerl_experiments::registry::DistinctOn;
+    use rerl_experiments::{CellSpec, ModelSpec};
+    for (figure, k) in [("fig2", 3), ("fig2", 10), ("fig7", 3), ("fig7", 10)] {
+        let dir = repo().join("experiments").join(figure);
+        let (ours, theirs) = (
+            dir.join(format!("rerl-k{k}-inductive.toml")),
+            dir.join(format!("rerl-k{k}.toml")),
+        );
+        let (a, b) = (flat(&ours), flat(&theirs));
+        let differ: Vec<&String> = a.keys().filter(|key| b.get(*key) != a.get(*key)).collect();
+        assert_eq!(differ, [".bars.models[RERL].distinct_on"], "{}", ours.display());
+        let cells = expand(&SpecFile::read(&ours).unwrap().spec).unwrap();
+        let before = expand(&SpecFile::read(&theirs).unwrap().spec).unwrap();
+        assert_eq!(cells.len(), before.len());
+        for (c, d) in cells.iter().zip(&before) {
+            assert_eq!((&c.key, c.seed), (&d.key, d.seed));
+            let CellSpec::Bars(bars) = &c.spec else {
+                panic!("{}", c.key)
+            };
+            let ModelSpec::Rerl(rerl) = &bars.model else {
+                panic!("{}", c.key)
+            };
+            assert_eq!((rerl.k, rerl.distinct_on), (k, DistinctOn::Train), "{}", c.key);
+        }
+    }
+}
