@@ -86,21 +86,22 @@ fn at(values: &[f64], j: usize) -> u64 {
 
 /// A figure-2 record's values, one per test environment, with their marks.
 fn bars_obs(m: &BarsMetrics, cluster: usize, at_n: usize, metric: Metric) -> Vec<Obs> {
+    let a = &m.aucs;
     let area = match metric {
-        Metric::Ap => &m.aucs.ap,
-        Metric::RocAuc => &m.aucs.roc_auc,
-        Metric::Trapezoid => &m.aucs.trapezoid,
+        Metric::Ap => &a.ap,
+        Metric::RocAuc => &a.roc_auc,
+        Metric::Trapezoid => &a.trapezoid,
     };
-    (0..m.aucs.ap.len())
+    (0..a.ap.len())
         .map(|j| Obs {
             cluster,
             slot: (at_n, j),
             mark: fnv([
                 m.test_trajectories.get(j).copied().unwrap_or(0) as u64,
                 m.test_positives.get(j).copied().unwrap_or(0) as u64,
-                at(&m.aucs.ap, j),
-                at(&m.aucs.roc_auc, j),
-                at(&m.aucs.trapezoid, j),
+                at(&a.ap, j),
+                at(&a.roc_auc, j),
+                at(&a.trapezoid, j),
             ]),
             value: area.get(j).copied().unwrap_or(f64::NAN),
         })
