@@ -9,8 +9,8 @@
 use std::time::Duration;
 
 use rerl_baselines::{
-    Cls, ContextEncoder, DecisionTreeModel, Edsm, EdsmConfig, Lm, LogisticRegressionModel, LstmCls,
-    LstmClsConfig, LstmLm, LstmLmConfig, MergeOrder, MlpConfig, MlpModel, MomentumSgdConfig,
+    Cls, ContextEncoder, DecisionTreeModel, Edsm, EdsmConfig, Head, Lm, LogisticRegressionModel, Lstm,
+    LstmClsConfig, LstmConfig, LstmLmConfig, MergeOrder, MlpConfig, MlpModel, MomentumSgdConfig,
     RandomForestModel, RandomModel, Rpni, RpniConfig,
 };
 use rerl_lang::{Alphabet, CostModel, LangError};
@@ -130,6 +130,28 @@ pub struct RerlSpec {
     /// at the default, so that records made before it was a field keep their hashes).
     #[serde(skip_serializing_if = "is_default_memory")]
     pub memory_mib: u64,
+    /// Where the K > 1 solutions must differ (left out of cells at the default, `test`, so that
+    /// records made before it was a field keep their hashes).
+    #[serde(skip_serializing_if = "DistinctOn::is_test")]
+    pub distinct_on: DistinctOn,
+}
+
+/// The strings on which RERL's K > 1 solutions must differ: a reading the paper leaves open.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DistinctOn {
+    /// Every trajectory of the cell's test environments (transductive: the model sees the
+    /// unlabelled test data).
+    #[default]
+    Test,
+    /// The training demonstrations' infixes only (inductive).
+    Train,
+}
+
+impl DistinctOn {
+    fn is_test(&self) -> bool {
+        *self == DistinctOn::Test
+    }
 }
 
 /// The synthesizer's default memory limit, MiB ([`Limits::default`]).
@@ -174,6 +196,7 @@ impl Default for RerlSpec {
             noise_lambda: None,
             time_limit_s: 60,
             memory_mib: DEFAULT_MEMORY_MIB,
+            distinct_on: DistinctOn::Test,
         }
     }
 }
@@ -191,6 +214,27 @@ pub struct LstmSpec {
     pub momentum: f64,
     /// Full-batch iterations per fit, and per refit in the interactive setting.
     pub iterations: usize,
+}
+
+impl LstmSpec {
+    /// The LSTM of head `H` with these settings (the head's learning rate from the paper when
+    /// none is given).
+    fn build<H: Head>(&self, seed: u64, alphabet: &Alphabet) -> Lstm<H> {
+        Lstm::with_alphabet(
+            LstmConfig {
+                hidden: self.hidden,
+                iterations: self.iterations,
+                refit_iterations: self.iterations,
+                sgd: MomentumSgdConfig {
+                    learning_rate: self.learning_rate.unwrap_or(H::SGD.learning_rate),
+                    momentum: self.momentum,
+                },
+                seed,
+                head: H::default(),
+            },
+            alphabet.clone(),
+        )
+    }
 }
 
 impl Default for LstmSpec {
@@ -302,6 +346,17 @@ pub struct ModelInput<'a> {
     pub universe: &'a [String],
 }
 
+impl<'a> ModelInput<'a> {
+    /// The input of a model of trajectories (no bandit contexts).
+    pub fn trajectories(alphabet: &'a Alphabet, universe: &'a [String]) -> ModelInput<'a> {
+        ModelInput {
+            alphabet,
+            contexts: &[],
+            universe,
+        }
+    }
+}
+
 impl ModelSpec {
     /// Which model this is.
     pub fn kind(&self) -> ModelKind {
@@ -359,40 +414,21 @@ impl ModelSpec {
     pub fn build(&self, input: &ModelInput<'_>, seed: u64) -> Result<Model> {
         let alphabet = input.alphabet.clone();
         let encoder = || ContextEncoder::for_contexts(alphabet.clone(), input.contexts);
-        let sgd = |l: &LstmSpec, default: MomentumSgdConfig| MomentumSgdConfig {
-            learning_rate: l.learning_rate.unwrap_or(default.learning_rate),
-            momentum: l.momentum,
-        };
         Ok(match self {
-            ModelSpec::Rerl(r) => Model::Rerl(Box::new(Rerl::new(
-                r.config(&alphabet, if r.k > 1 { input.universe } else { &[] }),
-            ))),
+            ModelSpec::Rerl(r) => Model::Rerl(Box::new(Rerl::new(r.config(
+                &alphabet,
+                if r.k > 1 && r.distinct_on == DistinctOn::Test {
+                    input.universe
+                } else {
+                    &[]
+                },
+            )))),
             // The K regexes differ on the demonstrations' infixes only: no test data.
             ModelSpec::RerlUnanimous(r) => {
                 Model::Unanimous(Box::new(Unanimous::new(r.config(&alphabet, &[]))))
             }
-            ModelSpec::LstmLm(l) => Model::Other(Box::new(LstmLm::with_alphabet(
-                LstmLmConfig {
-                    hidden: l.hidden,
-                    iterations: l.iterations,
-                    refit_iterations: l.iterations,
-                    sgd: sgd(l, LstmLmConfig::default().sgd),
-                    seed,
-                    head: Lm,
-                },
-                alphabet.clone(),
-            ))),
-            ModelSpec::LstmCls(l) => Model::Other(Box::new(LstmCls::with_alphabet(
-                LstmClsConfig {
-                    hidden: l.hidden,
-                    iterations: l.iterations,
-                    refit_iterations: l.iterations,
-                    sgd: sgd(l, LstmClsConfig::default().sgd),
-                    seed,
-                    head: Cls,
-                },
-                alphabet.clone(),
-            ))),
+            ModelSpec::LstmLm(l) => Model::Other(Box::new(l.build::<Lm>(seed, &alphabet))),
+            ModelSpec::LstmCls(l) => Model::Other(Box::new(l.build::<Cls>(seed, &alphabet))),
             ModelSpec::LogisticRegression(s) => {
                 Model::Other(Box::new(LogisticRegressionModel::new(encoder(), s.alpha)))
             }
@@ -588,7 +624,7 @@ mod tests {
             ..RerlSpec::default()
         });
         let universe = ["aa".to_string(), "aaa".to_string()];
-        let fitted = |universe: &[String]| {
+        let fitted = |spec: &ModelSpec, universe: &[String]| {
             let input = ModelInput {
                 alphabet: &alphabet,
                 contexts: &[],
@@ -602,8 +638,18 @@ mod tests {
                 .map(|r| r.compile(&alphabet).unwrap())
                 .collect::<Vec<_>>()
         };
-        assert_eq!(fitted(&[]).len(), 1);
-        let dfas = fitted(&universe);
+        assert_eq!(fitted(&spec, &[]).len(), 1);
+        // Inductive: distinct on the demonstrations only, whatever the cell's universe.
+        let inductive = ModelSpec::Rerl(RerlSpec {
+            k: 3,
+            distinct_on: DistinctOn::Train,
+            ..RerlSpec::default()
+        });
+        assert_eq!(fitted(&inductive, &universe).len(), 1);
+        let text = serde_json::to_string(&inductive).unwrap();
+        assert!(text.contains("\"distinct_on\":\"train\""), "{text}");
+        assert!(!serde_json::to_string(&spec).unwrap().contains("distinct_on"));
+        let dfas = fitted(&spec, &universe);
         assert_eq!(dfas.len(), 3);
         let on = |d: &rerl_lang::Dfa| universe.iter().map(|s| d.is_match(s)).collect::<Vec<_>>();
         for (i, a) in dfas.iter().enumerate() {

@@ -5,10 +5,12 @@ mod common;
 
 use std::time::Duration;
 
-use common::{all_strings, all_trees, consistent, examples, infix_closure, matches, Reference};
+use common::{all_strings, all_trees, consistent, examples, infix_closure, matches, run_counting, Reference};
 use proptest::prelude::*;
 use rerl_lang::CostModel;
-use rerl_synth::{synthesize, Examples, Incremental, OnProgress, Progress, StopReason, SynthOptions};
+use rerl_synth::{
+    synthesize, Examples, Incremental, Limits, OnProgress, Outcome, Progress, StopReason, SynthOptions,
+};
 
 fn run(ex: &Examples, cost: CostModel, top_k: usize) -> rerl_synth::Outcome {
     let mut opts = SynthOptions::new(cost);
@@ -234,11 +236,16 @@ fn hard() -> Examples {
     Examples::from_strings(pos, neg).unwrap()
 }
 
+/// The search of [`hard`] under Table 2 with `limit` set on its limits.
+fn hard_under(limit: impl FnOnce(&mut Limits)) -> Outcome {
+    let mut opts = SynthOptions::new(CostModel::table2());
+    limit(&mut opts.limits);
+    synthesize(&hard(), &opts).unwrap()
+}
+
 #[test]
 fn timeout_stops_with_reason() {
-    let mut opts = SynthOptions::new(CostModel::table2());
-    opts.limits.timeout = Some(Duration::from_millis(200));
-    let out = synthesize(&hard(), &opts).unwrap();
+    let out = hard_under(|l| l.timeout = Some(Duration::from_millis(200)));
     assert_eq!(out.stop_reason, StopReason::Timeout);
     assert!(out.solutions.is_empty());
     assert!(out.stats.millis < 5_000, "{}", out.stats.millis);
@@ -310,22 +317,16 @@ fn tables_over_the_memory_limit_are_refused_before_they_are_built() {
 
 #[test]
 fn language_and_memory_limits_stop_with_reason() {
-    let mut opts = SynthOptions::new(CostModel::table2());
-    opts.limits.max_languages = Some(1000);
-    let out = synthesize(&hard(), &opts).unwrap();
+    let out = hard_under(|l| l.max_languages = Some(1000));
     assert_eq!(out.stop_reason, StopReason::Memory);
     assert!(out.stats.languages <= 1001);
-    let mut opts = SynthOptions::new(CostModel::table2());
-    opts.limits.max_bytes = Some(1 << 20);
-    let out = synthesize(&hard(), &opts).unwrap();
+    let out = hard_under(|l| l.max_bytes = Some(1 << 20));
     assert_eq!(out.stop_reason, StopReason::Memory);
 }
 
 #[test]
 fn max_cost_stops_with_reason() {
-    let mut opts = SynthOptions::new(CostModel::table2());
-    opts.limits.max_cost = Some(100);
-    let out = synthesize(&hard(), &opts).unwrap();
+    let out = hard_under(|l| l.max_cost = Some(100));
     assert_eq!(out.stop_reason, StopReason::MaxCost);
     assert_eq!(out.stats.max_level, 100);
 }
@@ -362,46 +363,29 @@ fn on_progress_reports_each_level() {
 /// where pruning acts (a runner of its own, to count the cases).
 #[test]
 fn pruned_search_agrees() {
-    let config = ProptestConfig {
-        cases: 48,
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    };
-    let mut runner = proptest::test_runner::TestRunner::new(config);
-    let (cases, pruning) = (std::cell::Cell::new(0u32), std::cell::Cell::new(0u32));
     let strategy = (examples(5), 0usize..3, 1usize..=3);
-    runner
-        .run(&strategy, |(ex, preset, top_k)| {
-            let model = [CostModel::uniform(), CostModel::table2(), CostModel::table4()][preset];
-            let mut plain = SynthOptions::new(model);
-            plain.top_k = top_k;
-            plain.prune_after_bytes = None;
-            let mut pruned = plain.clone();
-            pruned.prune_after_bytes = Some(0);
-            let a = synthesize(&ex, &plain).unwrap();
-            let b = synthesize(&ex, &pruned).unwrap();
-            let costs = |o: &rerl_synth::Outcome| o.solutions.iter().map(|s| s.cost).collect::<Vec<_>>();
-            prop_assert_eq!(costs(&a), costs(&b));
-            prop_assert_eq!(a.stop_reason, b.stop_reason);
-            for s in &b.solutions {
-                prop_assert!(
-                    consistent(&s.regex, ex.positive(), ex.negative()),
-                    "{:?}",
-                    s.regex
-                );
-                prop_assert_eq!(model.cost(&s.regex), s.cost);
-            }
-            cases.set(cases.get() + 1);
-            pruning.set(pruning.get() + u32::from(b.stats.pruned > 0));
-            Ok(())
-        })
-        .unwrap();
-    assert!(
-        2 * pruning.get() >= cases.get(),
-        "pruning acted in only {} of {} cases",
-        pruning.get(),
-        cases.get()
-    );
+    run_counting(48, &strategy, 2, "pruning acted", |(ex, preset, top_k)| {
+        let model = [CostModel::uniform(), CostModel::table2(), CostModel::table4()][preset];
+        let mut plain = SynthOptions::new(model);
+        plain.top_k = top_k;
+        plain.prune_after_bytes = None;
+        let mut pruned = plain.clone();
+        pruned.prune_after_bytes = Some(0);
+        let a = synthesize(&ex, &plain).unwrap();
+        let b = synthesize(&ex, &pruned).unwrap();
+        let costs = |o: &rerl_synth::Outcome| o.solutions.iter().map(|s| s.cost).collect::<Vec<_>>();
+        prop_assert_eq!(costs(&a), costs(&b));
+        prop_assert_eq!(a.stop_reason, b.stop_reason);
+        for s in &b.solutions {
+            prop_assert!(
+                consistent(&s.regex, ex.positive(), ex.negative()),
+                "{:?}",
+                s.regex
+            );
+            prop_assert_eq!(model.cost(&s.regex), s.cost);
+        }
+        Ok(b.stats.pruned > 0)
+    });
 }
 
 /// Five positives of length `len` from `(O|P)*D(O|P)*S` and five negatives: random strings over

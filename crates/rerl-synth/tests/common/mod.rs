@@ -58,18 +58,10 @@ pub fn consistent(r: &Regex, pos: &[String], neg: &[String]) -> bool {
     pos.iter().all(|s| matches(r, s)) && neg.iter().all(|s| !matches(r, s))
 }
 
-/// Every string over `alphabet` of length at most `len`.
+/// Every string over `alphabet` of length at most `len` (`rerl-lang`'s universe: the language
+/// layer, not the search).
 pub fn all_strings(alphabet: &[char], len: usize) -> Vec<String> {
-    let mut out = vec![String::new()];
-    let mut last = vec![String::new()];
-    for _ in 0..len {
-        last = last
-            .iter()
-            .flat_map(|s| alphabet.iter().map(move |c| format!("{s}{c}")))
-            .collect();
-        out.extend(last.iter().cloned());
-    }
-    out
+    rerl_lang::strings_up_to(alphabet, len)
 }
 
 /// The infix closure of `strings` (ε included).
@@ -308,28 +300,68 @@ pub fn skipped(why: &str) {
     let _ = writeln!(std::io::stderr(), "skipped: {why}");
 }
 
+/// An alphabet of 2 or 3 symbols (`a`, `b`, `c`) and every string over it of length <= `max_len`.
+pub fn small_universe(max_len: usize) -> impl proptest::strategy::Strategy<Value = (Vec<char>, Vec<String>)> {
+    use proptest::prelude::*;
+    (2usize..=3).prop_map(move |k| {
+        let alphabet: Vec<char> = "abc".chars().take(k).collect();
+        let strings = all_strings(&alphabet, max_len);
+        (alphabet, strings)
+    })
+}
+
+/// A proptest runner of `cases` cases that keeps no failure file, for a property whose cases a
+/// test also counts (so it runs them itself instead of through `proptest!`).
+pub fn counting_runner(cases: u32) -> proptest::test_runner::TestRunner {
+    proptest::test_runner::TestRunner::new(proptest::test_runner::Config {
+        cases,
+        failure_persistence: None,
+        ..proptest::test_runner::Config::default()
+    })
+}
+
+/// Runs `test` on `cases` cases of `strategy`; each passing case says whether it is one the
+/// property is meant for (`Ok(true)`), and at least 1/`share` of the cases must be, so that the
+/// property is not passed by cases where it says nothing (`what` names what they show).
+pub fn run_counting<S: proptest::strategy::Strategy>(
+    cases: u32,
+    strategy: &S,
+    share: u32,
+    what: &str,
+    test: impl Fn(S::Value) -> Result<bool, proptest::test_runner::TestCaseError>,
+) {
+    let (run, meant) = (std::cell::Cell::new(0u32), std::cell::Cell::new(0u32));
+    counting_runner(cases)
+        .run(strategy, |value| {
+            let counts = test(value)?;
+            run.set(run.get() + 1);
+            meant.set(meant.get() + u32::from(counts));
+            Ok(())
+        })
+        .unwrap();
+    assert!(
+        share * meant.get() >= run.get(),
+        "{what} in only {} of {} cases",
+        meant.get(),
+        run.get()
+    );
+}
+
 /// A small random example set: alphabet of 2 or 3 symbols, strings of length <= `max_len`.
 pub fn examples(max_len: usize) -> impl proptest::strategy::Strategy<Value = rerl_synth::Examples> {
     use proptest::prelude::*;
-    (2usize..=3).prop_flat_map(move |k| {
-        let alphabet: Vec<char> = "abc".chars().take(k).collect();
-        let strings = all_strings(&alphabet, max_len);
+    small_universe(max_len).prop_flat_map(|(alphabet, strings)| {
         let n = strings.len();
-        (
-            Just(alphabet),
-            Just(strings),
-            proptest::collection::btree_set(0..n, 1..=4),
-            proptest::collection::btree_set(0..n, 1..=4),
-        )
-            .prop_map(|(alphabet, strings, p, n)| {
-                let pos: Vec<String> = p.iter().map(|&i| strings[i].clone()).collect();
-                let neg: Vec<String> = n
-                    .iter()
-                    .filter(|i| !p.contains(i))
-                    .map(|&i| strings[i].clone())
-                    .collect();
-                let alphabet = rerl_lang::Alphabet::new(&alphabet.iter().collect::<String>()).unwrap();
-                rerl_synth::Examples::new(alphabet, pos, neg).unwrap()
-            })
+        let sample = || proptest::collection::btree_set(0..n, 1..=4);
+        (Just(alphabet), Just(strings), sample(), sample()).prop_map(|(alphabet, strings, p, n)| {
+            let pos: Vec<String> = p.iter().map(|&i| strings[i].clone()).collect();
+            let neg: Vec<String> = n
+                .iter()
+                .filter(|i| !p.contains(i))
+                .map(|&i| strings[i].clone())
+                .collect();
+            let alphabet = rerl_lang::Alphabet::new(&alphabet.iter().collect::<String>()).unwrap();
+            rerl_synth::Examples::new(alphabet, pos, neg).unwrap()
+        })
     })
 }

@@ -17,7 +17,7 @@ use super::memo::Memo;
 use super::table::Table;
 use crate::registry::{FitNote, Model, ModelInput, ModelSpec};
 use crate::world::{GridTask, WorldOptions};
-use crate::{ExperimentError, Result};
+use crate::{DataProblem, ExperimentError, Result};
 
 /// One refinement run: the model fitted on 2N demonstrations of the training environment,
 /// refined by the task's regex on the agent's trajectories in the training environment and the
@@ -166,9 +166,7 @@ impl AgentCell {
                     .clone()
                     .ok_or_else(|| ExperimentError::Data {
                         what: format!("agent cell {}/train{}", self.task, self.train),
-                        detail: format!(
-                            "fit {answers} of the run, budget {budget}'s model, was not evaluated"
-                        ),
+                        detail: DataProblem::NotEvaluated { fit: answers, budget },
                     })?;
                 let success = agent
                     .iter()

@@ -41,33 +41,63 @@ pub struct FitCell {
     pub world_options: WorldOptions,
 }
 
-impl FitCell {
-    #[allow(clippy::too_many_arguments)]
+/// Keys of what the models of one run share: the training environment and its test
+/// environments depend on (figure, task, training index) only, the demonstrations also on N, and
+/// the models' own randomness on the whole cell key. So the models of a run see the same data,
+/// and the Ns of one training environment differ only by the demonstrations.
+fn env_key(figure: &str, task: &str, train: usize) -> String {
+    format!("{figure}/{task}/train{train}")
+}
+
+/// What the models of one run share: the task, the training environment (index and seed), the
+/// seeds of its test environments and the world choices.
+pub(super) struct Run<'a> {
+    task: &'a GridTask,
+    train: usize,
+    env_seed: u64,
+    test_seeds: Vec<u64>,
+    world: &'a WorldOptions,
+}
+
+impl<'a> Run<'a> {
+    /// Run `train` of `task` with `tests` test environments in `figure`'s sweep of
+    /// `figure_seed` (seeds derived from [`env_key`]).
     pub(super) fn new(
-        task: &GridTask,
-        n: usize,
+        task: &'a GridTask,
+        (figure, figure_seed): (&str, u64),
         train: usize,
-        k: Option<usize>,
-        model: &ModelSpec,
-        (figure_seed, base): (u64, &str),
         tests: usize,
-        world: &WorldOptions,
-    ) -> FitCell {
-        FitCell {
-            task: task.id().to_string(),
-            world: task.world(),
-            n,
+        world: &'a WorldOptions,
+    ) -> Run<'a> {
+        let base = &env_key(figure, task.id(), train);
+        Run {
+            task,
             train,
-            k,
-            model: model.resolve(),
             env_seed: derive_seed(figure_seed, base),
             test_seeds: (0..tests)
                 .map(|j| derive_seed(figure_seed, &format!("{base}/test{j}")))
                 .collect(),
-            world_options: world.clone(),
+            world,
         }
     }
 
+    /// The cell of `model` on `n` demonstrations per class (figure 3's `k` with it).
+    pub(super) fn cell(&self, n: usize, k: Option<usize>, model: &ModelSpec) -> FitCell {
+        FitCell {
+            task: self.task.id().to_string(),
+            world: self.task.world(),
+            n,
+            train: self.train,
+            k,
+            model: model.resolve(),
+            env_seed: self.env_seed,
+            test_seeds: self.test_seeds.clone(),
+            world_options: self.world.clone(),
+        }
+    }
+}
+
+impl FitCell {
     /// The task, the demonstrations, the test environments (trajectories and labels) and the
     /// unfitted model, whose K > 1 solutions are distinct on the test environments' trajectories.
     #[allow(clippy::type_complexity)]
@@ -81,14 +111,9 @@ impl FitCell {
         universe.sort_unstable();
         universe.dedup();
         let alphabet = task.alphabet();
-        let model = self.model.build(
-            &ModelInput {
-                alphabet: &alphabet,
-                contexts: &[],
-                universe: &universe,
-            },
-            seed,
-        )?;
+        let model = self
+            .model
+            .build(&ModelInput::trajectories(&alphabet, &universe), seed)?;
         Ok((task, demos, tests, model))
     }
 
@@ -98,9 +123,7 @@ impl FitCell {
         let fit = model.fit(&demos, false);
         let eval = evaluate(&model, &fit, &tests)?;
         Ok(BarsMetrics {
-            ap: eval.ap,
-            trapezoid: eval.trapezoid,
-            roc_auc: eval.roc_auc,
+            aucs: eval.aucs,
             test_trajectories: eval.trajectories,
             test_positives: eval.positives,
             demos: demos.len(),
@@ -128,9 +151,7 @@ impl InteractiveCell {
         let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, "queries"));
         let mut metrics = InteractiveMetrics {
             train_size: Vec::new(),
-            ap: Vec::new(),
-            trapezoid: Vec::new(),
-            roc_auc: Vec::new(),
+            aucs: Aucs::default(),
             queried_positives: Vec::new(),
             fits: Vec::new(),
         };
@@ -138,9 +159,7 @@ impl InteractiveCell {
             let fit = model.fit(&data, round > 0);
             let eval = evaluate(&model, &fit, std::slice::from_ref(test))?;
             metrics.train_size.push(data.len());
-            metrics.ap.extend(eval.ap);
-            metrics.trapezoid.extend(eval.trapezoid);
-            metrics.roc_auc.extend(eval.roc_auc);
+            metrics.aucs.extend(eval.aucs);
             if round + 1 < rounds {
                 let exclude: HashSet<String> = data.iter().map(|d| d.trajectory.clone()).collect();
                 let queries = if fit.status.is_fitted() {
@@ -166,18 +185,34 @@ impl InteractiveCell {
     }
 }
 
+/// A model's areas under its curves, one entry per test environment (per round in figure 4).
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+pub struct Aucs {
+    /// Average precision (the headline AUC).
+    #[serde(deserialize_with = "nan::vec")]
+    pub ap: Vec<f64>,
+    /// Trapezoidal PR-AUC.
+    #[serde(deserialize_with = "nan::vec")]
+    pub trapezoid: Vec<f64>,
+    /// ROC-AUC (empty in records made before it was recorded).
+    #[serde(default, deserialize_with = "nan::vec", skip_serializing_if = "Vec::is_empty")]
+    pub roc_auc: Vec<f64>,
+}
+
+impl Aucs {
+    fn extend(&mut self, more: Aucs) {
+        self.ap.extend(more.ap);
+        self.trapezoid.extend(more.trapezoid);
+        self.roc_auc.extend(more.roc_auc);
+    }
+}
+
 /// What a figure-2 cell records: one entry per test environment.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct BarsMetrics {
-    /// Average precision on each test environment (the headline AUC).
-    #[serde(deserialize_with = "nan::vec")]
-    pub ap: Vec<f64>,
-    /// Trapezoidal PR-AUC on each test environment.
-    #[serde(deserialize_with = "nan::vec")]
-    pub trapezoid: Vec<f64>,
-    /// ROC-AUC on each test environment (empty in records made before it was recorded).
-    #[serde(default, deserialize_with = "nan::vec", skip_serializing_if = "Vec::is_empty")]
-    pub roc_auc: Vec<f64>,
+    /// The areas on each test environment.
+    #[serde(flatten)]
+    pub aucs: Aucs,
     /// Trajectories of each test environment.
     pub test_trajectories: Vec<usize>,
     /// Positive trajectories of each test environment.
@@ -195,15 +230,9 @@ pub struct BarsMetrics {
 pub struct InteractiveMetrics {
     /// Training-set size at each evaluation.
     pub train_size: Vec<usize>,
-    /// Average precision on each round's test environment.
-    #[serde(deserialize_with = "nan::vec")]
-    pub ap: Vec<f64>,
-    /// Trapezoidal PR-AUC on each round's test environment.
-    #[serde(deserialize_with = "nan::vec")]
-    pub trapezoid: Vec<f64>,
-    /// ROC-AUC on each round's test environment (empty in records made before it was recorded).
-    #[serde(default, deserialize_with = "nan::vec", skip_serializing_if = "Vec::is_empty")]
-    pub roc_auc: Vec<f64>,
+    /// The areas on each round's test environment.
+    #[serde(flatten)]
+    pub aucs: Aucs,
     /// Positives among the queried trajectories after each round.
     pub queried_positives: Vec<usize>,
     /// The fit of each round.
@@ -213,9 +242,7 @@ pub struct InteractiveMetrics {
 /// A model's AUCs on test environments, one entry per environment.
 #[derive(Default)]
 struct Evaluation {
-    ap: Vec<f64>,
-    trapezoid: Vec<f64>,
-    roc_auc: Vec<f64>,
+    aucs: Aucs,
     trajectories: Vec<usize>,
     positives: Vec<usize>,
 }
@@ -225,9 +252,9 @@ fn evaluate(model: &Model, note: &FitNote, tests: &[(Vec<String>, Vec<bool>)]) -
     let mut out = Evaluation::default();
     for (trajectories, labels) in tests {
         let scores = model.scores(note, trajectories)?;
-        out.ap.push(average_precision(&scores, labels));
-        out.trapezoid.push(pr_auc_trapezoid(&scores, labels));
-        out.roc_auc.push(roc_auc(&scores, labels));
+        out.aucs.ap.push(average_precision(&scores, labels));
+        out.aucs.trapezoid.push(pr_auc_trapezoid(&scores, labels));
+        out.aucs.roc_auc.push(roc_auc(&scores, labels));
         out.trajectories.push(trajectories.len());
         out.positives.push(labels.iter().filter(|&&l| l).count());
     }

@@ -2,16 +2,16 @@
 //! demonstrations), 4 (AP round after round of queries).
 
 use std::collections::{BTreeMap, BTreeSet};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use rerl_envs::WorldKind;
 
 use super::{
     BarsMetrics, BarsSpec, DataEfficiencySpec, FitCell, InteractiveCell, InteractiveMetrics, InteractiveSpec,
 };
-use crate::aggregate::{document, estimate, format_ci, summarise, write_markdown, Table};
+use crate::aggregate::{document, estimate, format_ci, line_figure, summarise, write_markdown, Table};
 use crate::cell::Measured;
-use crate::chart::{self, BarPanel, Heading, Layout, LinePanel, LineSeries};
+use crate::chart::{self, BarPanel, Canvas, Layout, LinePanel, LineSeries};
 use crate::registry::{FitTally, ModelKind, ModelSpec};
 use crate::world::{GridTask, TABLE3, TABLE5};
 use crate::Result;
@@ -75,9 +75,8 @@ pub(crate) fn world_title(world: WorldKind) -> &'static str {
 /// Table and plots of figure 2 or 7.
 pub fn render_bars(
     spec: &BarsSpec,
-    heading: &Heading<'_>,
     records: &[Measured<'_, FitCell>],
-    base: &Path,
+    canvas: &Canvas<'_>,
 ) -> Result<Vec<PathBuf>> {
     let mut buckets = Buckets::default();
     for record in records {
@@ -85,8 +84,12 @@ pub fn render_bars(
         let cell = record.cell;
         let bucket = (cell.world, cell.n, cell.task.clone(), cell.model.kind());
         buckets.fits.add(&m.fit.status);
-        buckets.ap.entry(bucket.clone()).or_default().extend(&m.ap);
-        buckets.trapezoid.entry(bucket).or_default().extend(&m.trapezoid);
+        buckets.ap.entry(bucket.clone()).or_default().extend(&m.aucs.ap);
+        buckets
+            .trapezoid
+            .entry(bucket)
+            .or_default()
+            .extend(&m.aucs.trapezoid);
     }
     let models = ordered_models(&spec.models, records.iter().map(|r| r.cell));
     let tasks = ordered_tasks(records.iter().map(|r| r.cell));
@@ -153,7 +156,7 @@ pub fn render_bars(
             world_summary(&buckets, world, &models, &tasks),
         ));
     }
-    let title = heading.text("AUC per task, 2N training demonstrations");
+    let title = canvas.heading.text("AUC per task, 2N training demonstrations");
     let title = title.as_str();
     let columns = 3;
     let legend: Vec<(String, usize, bool)> = models
@@ -162,7 +165,7 @@ pub fn render_bars(
         .map(|(i, m)| (m.to_string(), i, false))
         .collect();
     let mut written = chart::bars(
-        base,
+        canvas.base,
         &Layout {
             title,
             legend: &legend,
@@ -182,7 +185,7 @@ pub fn render_bars(
         task_rows(&tasks)
     );
     let md = document(title, &about, &sections);
-    write_markdown(base, &md, &mut written)?;
+    write_markdown(canvas.base, &md, &mut written)?;
     Ok(written)
 }
 
@@ -262,8 +265,11 @@ impl Efficiency {
                 record.cell.model.kind(),
                 record.cell.k.unwrap_or(1),
             );
-            out.ap.entry(key.clone()).or_default().extend(&m.ap);
-            out.trapezoid.entry(key.clone()).or_default().extend(&m.trapezoid);
+            out.ap.entry(key.clone()).or_default().extend(&m.aucs.ap);
+            out.trapezoid
+                .entry(key.clone())
+                .or_default()
+                .extend(&m.aucs.trapezoid);
             out.demos.entry(key).or_default().push(m.demos as f64);
         }
         Ok(out)
@@ -333,7 +339,7 @@ fn efficiency_panel(
             ]);
             if model == ModelKind::Rerl {
                 if let Some(e) = estimate(&ci) {
-                    let at = spec.rerl_ks.iter().position(|&r| r == k).unwrap_or(0);
+                    let at = spec.settings.rerl_ks.iter().position(|&r| r == k).unwrap_or(0);
                     series.push(LineSeries {
                         points: vec![(x_lo, e), (x_hi, e)],
                         dashed: true,
@@ -356,28 +362,23 @@ fn efficiency_panel(
             });
         }
     }
-    LinePanel {
-        title: panel_title(task),
-        x_label: format!("K ({} K demonstrations)", 2 * spec.demos_per_k),
-        y_label: "AUC (AP)".into(),
+    LinePanel::ap(
+        panel_title(task),
+        format!("K ({} K demonstrations)", 2 * spec.settings.demos_per_k),
         series,
-        y_range: Some((0.0, 1.05)),
-        clip: Some((0.0, 1.0)),
-        integer_x: true,
-    }
+    )
 }
 
 /// Draws the data-efficiency figure (AP against the number of demonstrations) of `records` under `base`.
 pub fn render_data_efficiency(
     spec: &DataEfficiencySpec,
-    heading: &Heading<'_>,
     records: &[Measured<'_, FitCell>],
-    base: &Path,
+    canvas: &Canvas<'_>,
 ) -> Result<Vec<PathBuf>> {
     let values = Efficiency::of(records)?;
     let tasks = ordered_tasks(records.iter().map(|r| r.cell));
     let models = ordered_models(&spec.models, records.iter().map(|r| r.cell));
-    let per_k = 2 * spec.demos_per_k;
+    let per_k = 2 * spec.settings.demos_per_k;
     let mut table = Table::new([
         "task".to_string(),
         "model".to_string(),
@@ -393,7 +394,7 @@ pub fn render_data_efficiency(
         .collect();
     let mut legend = Vec::new();
     if models.contains(&ModelKind::Rerl) {
-        legend.extend(spec.rerl_ks.iter().enumerate().map(|(i, k)| {
+        legend.extend(spec.settings.rerl_ks.iter().enumerate().map(|(i, k)| {
             (
                 format!("{} {k}x", ModelKind::Rerl),
                 REFERENCE_COLOURS[i % REFERENCE_COLOURS.len()],
@@ -408,42 +409,39 @@ pub fn render_data_efficiency(
             .enumerate()
             .map(|(i, m)| (m.to_string(), CURVE_COLOURS[i % CURVE_COLOURS.len()], false)),
     );
-    let rerl_demos: Vec<usize> = spec.rerl_ks.iter().map(|k| k * per_k).collect();
+    let rerl_demos: Vec<usize> = spec.settings.rerl_ks.iter().map(|k| k * per_k).collect();
     let default_title = format!(
         "The LSTMs with more demonstrations ({per_k} K) against RERL with {}",
         and_list(&rerl_demos)
     );
-    let title = heading.text(&default_title);
-    let title = title.as_str();
-    let mut written = chart::lines(
-        base,
-        &Layout {
-            title,
-            legend: &legend,
-            columns: 5,
-            panel_size: (330, 280),
-        },
-        &panels,
-    )?;
+    let title = canvas.heading.text(&default_title);
     let about = format!(
         "AP = average precision (headline AUC), trapezoid = trapezoidal PR-AUC; mean ± 95% \
          interval half-width over n runs. Kx = {per_k} K demonstrations (K x {d} positive, K x {d} \
          negative as appendix B.4 samples them; all trajectories when the environment has \
          fewer).\n\n{}",
         task_rows(&tasks),
-        d = spec.demos_per_k,
+        d = spec.settings.demos_per_k,
     );
-    let md = document(title, &about, &[("Results".to_string(), table.to_markdown())]);
-    write_markdown(base, &md, &mut written)?;
-    Ok(written)
+    let layout = grid_layout(&title, &legend);
+    line_figure(canvas.base, &layout, &panels, &about, &table)
+}
+
+/// The layout of the gridworld line figures: five panels a row.
+fn grid_layout<'a>(title: &'a str, legend: &'a [(String, usize, bool)]) -> Layout<'a> {
+    Layout {
+        title,
+        legend,
+        columns: 5,
+        panel_size: (330, 280),
+    }
 }
 
 /// Table and plots of figure 4.
 pub fn render_interactive(
     spec: &InteractiveSpec,
-    heading: &Heading<'_>,
     records: &[Measured<'_, InteractiveCell>],
-    base: &Path,
+    canvas: &Canvas<'_>,
 ) -> Result<Vec<PathBuf>> {
     // (task, model) -> per round AP values.
     let mut ap: BTreeMap<(String, ModelKind), Vec<Vec<f64>>> = BTreeMap::new();
@@ -455,16 +453,16 @@ pub fn render_interactive(
         sizes.insert(key.0.clone(), m.train_size.clone());
         let slots = ap
             .entry(key.clone())
-            .or_insert_with(|| vec![Vec::new(); m.ap.len()]);
-        for (i, v) in m.ap.iter().enumerate() {
+            .or_insert_with(|| vec![Vec::new(); m.aucs.ap.len()]);
+        for (i, v) in m.aucs.ap.iter().enumerate() {
             if let Some(slot) = slots.get_mut(i) {
                 slot.push(*v);
             }
         }
         let slots = trap
             .entry(key)
-            .or_insert_with(|| vec![Vec::new(); m.trapezoid.len()]);
-        for (i, v) in m.trapezoid.iter().enumerate() {
+            .or_insert_with(|| vec![Vec::new(); m.aucs.trapezoid.len()]);
+        for (i, v) in m.aucs.trapezoid.iter().enumerate() {
             if let Some(slot) = slots.get_mut(i) {
                 slot.push(*v);
             }
@@ -504,44 +502,28 @@ pub fn render_interactive(
                 colour,
             });
         }
-        panels.push(LinePanel {
-            title: panel_title(task),
-            x_label: "training examples".into(),
-            y_label: "AUC (AP)".into(),
+        panels.push(LinePanel::ap(
+            panel_title(task),
+            "training examples".into(),
             series,
-            y_range: Some((0.0, 1.05)),
-            clip: Some((0.0, 1.0)),
-            integer_x: true,
-        });
+        ));
     }
     let legend: Vec<(String, usize, bool)> = models
         .iter()
         .enumerate()
         .map(|(i, m)| (m.to_string(), i, false))
         .collect();
-    let title = heading.text("AUC with interactive queries");
-    let title = title.as_str();
-    let mut written = chart::lines(
-        base,
-        &Layout {
-            title,
-            legend: &legend,
-            columns: 5,
-            panel_size: (330, 280),
-        },
-        &panels,
-    )?;
+    let title = canvas.heading.text("AUC with interactive queries");
     let about = format!(
         "Each run starts with 2N = {} demonstrations from a training environment, is evaluated on \
          a first test environment, proposes w = {} of its trajectories (probability proportional \
          to the model's score, sigmoid for LSTM-LM), receives their true labels, refits, and \
          moves to the next test environment. AP = average precision (headline AUC); mean ± 95% \
          interval over n runs.\n\n{}",
-        2 * spec.n,
-        spec.w,
+        2 * spec.settings.n,
+        spec.settings.w,
         task_rows(&tasks)
     );
-    let md = document(title, &about, &[("Results".to_string(), table.to_markdown())]);
-    write_markdown(base, &md, &mut written)?;
-    Ok(written)
+    let layout = grid_layout(&title, &legend);
+    line_figure(canvas.base, &layout, &panels, &about, &table)
 }

@@ -8,7 +8,7 @@
 //! `[overcooked.human]` lists these cells whether or not they are there, and running one without
 //! them is an error naming the missing file (recorded cells need no data to be redrawn).
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 use rand::seq::SliceRandom;
@@ -20,27 +20,42 @@ use rerl_lang::Alphabet;
 use rerl_reward::Labelled;
 use serde::{Deserialize, Serialize};
 
-use crate::aggregate::{format_ci, summarise, Table};
+use crate::aggregate::{format_ci, summarise, ByCount, Table};
 use crate::cell::{nan, Measured, RunContext};
 use crate::chart::LineSeries;
 use crate::registry::{FitNote, Model, ModelInput, ModelSpec};
-use crate::{ExperimentError, Result};
+use crate::{DataProblem, ExperimentError, Result};
 
 /// The alphabet of Overcooked interaction strings.
 pub(super) fn alphabet() -> Result<Alphabet> {
     Ok(Alphabet::new("OPDS")?)
 }
 
+/// A model's areas under its curves on one test set (figure 5's records).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Auc {
+    /// Average precision (the headline AUC).
+    #[serde(deserialize_with = "nan::f64")]
+    pub ap: f64,
+    /// Trapezoidal PR-AUC on the same.
+    #[serde(deserialize_with = "nan::f64")]
+    pub trapezoid: f64,
+    /// ROC-AUC on the same (`None` in records made before it was recorded, and where it is
+    /// undefined: `null` in the file).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub roc_auc: Option<f64>,
+}
+
 /// AP, trapezoidal PR-AUC and ROC-AUC of a fitted model on `set`.
-pub(super) fn auc(model: &Model, fit: &FitNote, set: &[Labelled]) -> Result<(f64, f64, f64)> {
+pub(super) fn auc(model: &Model, fit: &FitNote, set: &[Labelled]) -> Result<Auc> {
     let trajectories: Vec<String> = set.iter().map(|l| l.trajectory.clone()).collect();
     let labels: Vec<bool> = set.iter().map(|l| l.label).collect();
     let scores = model.scores(fit, &trajectories)?;
-    Ok((
-        average_precision(&scores, &labels),
-        pr_auc_trapezoid(&scores, &labels),
-        roc_auc(&scores, &labels),
-    ))
+    Ok(Auc {
+        ap: average_precision(&scores, &labels),
+        trapezoid: pr_auc_trapezoid(&scores, &labels),
+        roc_auc: Some(roc_auc(&scores, &labels)),
+    })
 }
 
 fn default_window() -> u32 {
@@ -138,7 +153,10 @@ fn load_windows(path: &Path, cell: &HumanCell) -> Result<Vec<Labelled>> {
     if out.is_empty() {
         return Err(ExperimentError::Data {
             what: "fig5 human trials".into(),
-            detail: format!("{}: no {layout} windows", path.display()),
+            detail: DataProblem::NoWindows {
+                file: path.to_path_buf(),
+                layout: layout.to_string(),
+            },
         });
     }
     Ok(out)
@@ -167,20 +185,12 @@ impl HumanCell {
         let demos = balanced_sample(&data.train, self.count, self.demo_seed);
         let alphabet = alphabet()?;
         let universe: Vec<String> = data.test.iter().map(|l| l.trajectory.clone()).collect();
-        let mut model = self.model.build(
-            &ModelInput {
-                alphabet: &alphabet,
-                contexts: &[],
-                universe: &universe,
-            },
-            seed,
-        )?;
+        let mut model = self
+            .model
+            .build(&ModelInput::trajectories(&alphabet, &universe), seed)?;
         let fit = model.fit(&demos, false);
-        let (ap, trapezoid, roc) = auc(&model, &fit, &data.test)?;
         Ok(HumanMetrics {
-            ap,
-            trapezoid,
-            roc_auc: Some(roc),
+            auc: auc(&model, &fit, &data.test)?,
             demos: demos.len(),
             demo_positives: demos.iter().filter(|d| d.label).count(),
             train_windows: data.train.len(),
@@ -218,16 +228,9 @@ fn balanced_sample(pool: &[Labelled], count: usize, seed: u64) -> Vec<Labelled> 
 /// What a human-window cell records.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct HumanMetrics {
-    /// AP over every window of the test split (the headline AUC).
-    #[serde(deserialize_with = "nan::f64")]
-    pub ap: f64,
-    /// Trapezoidal PR-AUC on the same.
-    #[serde(deserialize_with = "nan::f64")]
-    pub trapezoid: f64,
-    /// ROC-AUC on the same (`None` in records made before it was recorded, and where it is
-    /// undefined: `null` in the file).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub roc_auc: Option<f64>,
+    /// The areas over every window of the test split.
+    #[serde(flatten)]
+    pub auc: Auc,
     /// Demonstrations.
     pub demos: usize,
     /// Positive demonstrations.
@@ -257,8 +260,8 @@ pub(super) fn summary(models: &[ModelSpec], records: &[Measured<'_, HumanCell>])
     if records.is_empty() {
         return Ok(None);
     }
-    let mut ap: BTreeMap<(String, usize), Vec<f64>> = BTreeMap::new();
-    let mut trap: BTreeMap<(String, usize), Vec<f64>> = BTreeMap::new();
+    let mut ap = ByCount::new();
+    let mut trap = ByCount::new();
     let mut fits = crate::registry::FitTally::default();
     let mut window = default_window();
     let mut layout = String::new();
@@ -271,9 +274,9 @@ pub(super) fn summary(models: &[ModelSpec], records: &[Measured<'_, HumanCell>])
         window = cell.window;
         layout.clone_from(&cell.layout);
         events = (cell.events, cell.counter_events);
-        let key = (cell.model.name().to_string(), cell.count);
-        ap.entry(key.clone()).or_default().push(m.ap);
-        trap.entry(key).or_default().push(m.trapezoid);
+        let key = (cell.model.kind(), cell.count);
+        ap.entry(key).or_default().push(m.auc.ap);
+        trap.entry(key).or_default().push(m.auc.trapezoid);
         fits.add(&m.fit.status);
         sizes = (m.train_windows, m.test, m.test_positives);
         regexes.extend(m.fit.regex);
@@ -282,7 +285,7 @@ pub(super) fn summary(models: &[ModelSpec], records: &[Measured<'_, HumanCell>])
     let mut series = Vec::new();
     for (colour, model) in models.iter().enumerate() {
         series.extend(crate::aggregate::count_curve(
-            model.name(),
+            model.kind(),
             &ap,
             colour,
             &mut table,
