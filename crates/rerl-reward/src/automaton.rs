@@ -117,28 +117,16 @@ impl Intersection {
             .iter()
             .map(|s| dfas.iter().zip(s).all(|(d, &q)| d.is_accepting(q)))
             .collect();
-        // Live states: those that reach an accepting one, found backwards from the accepting.
-        let mut predecessors = vec![Vec::new(); states.len()];
-        for (i, row) in table.chunks(n.max(1)).enumerate() {
-            for &t in row {
-                predecessors[t].push(i);
-            }
-        }
-        let mut live = accepting.clone();
-        let mut queue: VecDeque<usize> = (0..states.len()).filter(|&i| accepting[i]).collect();
-        while let Some(i) = queue.pop_front() {
-            for &p in &predecessors[i] {
-                if !live[p] {
-                    live[p] = true;
-                    queue.push_back(p);
-                }
-            }
-        }
+        let edges = table
+            .chunks(n.max(1))
+            .enumerate()
+            .flat_map(|(i, row)| row.iter().map(move |&t| (i, t)));
+        let dead = dead_states(&accepting, edges);
         Some(Intersection {
             alphabet,
             table,
             accepting,
-            dead: live.into_iter().map(|l| !l).collect(),
+            dead,
         })
     }
 
@@ -165,4 +153,25 @@ impl Automaton for Intersection {
     fn is_dead(&self, state: usize) -> bool {
         self.dead[state]
     }
+}
+
+/// The dead states of an automaton with `accepting.len()` states and the transitions `edges`
+/// (from, to): those from which no accepting state can be reached, found backwards from the
+/// accepting ones. An agent never needs to enter one.
+pub fn dead_states(accepting: &[bool], edges: impl IntoIterator<Item = (usize, usize)>) -> Vec<bool> {
+    let mut predecessors = vec![Vec::new(); accepting.len()];
+    for (from, to) in edges {
+        predecessors[to].push(from);
+    }
+    let mut live = accepting.to_vec();
+    let mut queue: VecDeque<usize> = (0..accepting.len()).filter(|&i| accepting[i]).collect();
+    while let Some(i) = queue.pop_front() {
+        for &p in &predecessors[i] {
+            if !live[p] {
+                live[p] = true;
+                queue.push_back(p);
+            }
+        }
+    }
+    live.into_iter().map(|l| !l).collect()
 }

@@ -42,7 +42,7 @@ mod rerl;
 mod unanimous;
 
 pub use act::{act, act_automaton, act_model, act_scored, Plan, MAX_SCORED_TRAJECTORIES};
-pub use automaton::{Automaton, Intersection};
+pub use automaton::{dead_states, Automaton, Intersection};
 pub use model::{Labelled, RewardError, RewardModel, ScoreKind};
 pub use query::propose_queries;
 pub use refine::{

@@ -45,27 +45,16 @@ impl Table {
             }
         }
         let accepting: Vec<bool> = states.iter().map(|&q| automaton.is_accepting(q)).collect();
-        let mut predecessors = vec![Vec::new(); states.len()];
-        for (i, row) in next.chunks(symbols.len().max(1)).enumerate() {
-            for &t in row.iter().flatten() {
-                predecessors[t].push(i);
-            }
-        }
-        let mut live = accepting.clone();
-        let mut queue: VecDeque<usize> = (0..states.len()).filter(|&i| accepting[i]).collect();
-        while let Some(i) = queue.pop_front() {
-            for &p in &predecessors[i] {
-                if !live[p] {
-                    live[p] = true;
-                    queue.push_back(p);
-                }
-            }
-        }
+        let edges = next
+            .chunks(symbols.len().max(1))
+            .enumerate()
+            .flat_map(|(i, row)| row.iter().flatten().map(move |&t| (i, t)));
+        let dead = rerl_reward::dead_states(&accepting, edges);
         Table {
             symbols,
             next,
             accepting,
-            dead: live.into_iter().map(|l| !l).collect(),
+            dead,
         }
     }
 }
