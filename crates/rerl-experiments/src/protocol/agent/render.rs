@@ -87,6 +87,55 @@ fn ordered_tasks<'a>(cells: impl Iterator<Item = &'a AgentCell>) -> Vec<String> 
         .collect()
 }
 
+/// The records pooled per (task, model), the true reward per task, and the test environments
+/// per task and training environment.
+struct Tally {
+    lines: BTreeMap<(String, ModelKind), Line>,
+    truth: BTreeMap<String, Pooled>,
+    /// (task) -> (test environments, those without a positive), counted once per training
+    /// environment (every model of it sees the same ones).
+    environments: BTreeMap<String, BTreeMap<usize, (usize, usize)>>,
+}
+
+impl Tally {
+    fn of(records: &[Measured<'_, AgentCell>], budgets: usize) -> Result<Tally> {
+        let mut lines: BTreeMap<(String, ModelKind), Line> = BTreeMap::new();
+        let mut truth: BTreeMap<String, Pooled> = BTreeMap::new();
+        let mut environments: BTreeMap<String, BTreeMap<usize, (usize, usize)>> = BTreeMap::new();
+        for record in records {
+            let m: AgentMetrics = record.metrics_as()?;
+            let cell = record.cell;
+            let line = lines.entry((cell.task.clone(), cell.model.kind())).or_default();
+            line.at.resize(budgets, Pooled::default());
+            for (slot, at) in line.at.iter_mut().zip(&m.budgets) {
+                slot.add(&at.success, &m.test_positive);
+            }
+            line.runs += 1;
+            line.queries += m.queries.len();
+            *line.stops.entry(stop_name(m.stop)).or_default() += 1;
+            for fit in &m.fits {
+                line.fits.add(&fit.status);
+            }
+            let without = m.test_positive.iter().filter(|p| !**p).count();
+            let seen = environments.entry(cell.task.clone()).or_default();
+            if seen
+                .insert(cell.train, (m.test_positive.len(), without))
+                .is_none()
+            {
+                truth
+                    .entry(cell.task.clone())
+                    .or_default()
+                    .add(&m.truth, &m.test_positive);
+            }
+        }
+        Ok(Tally {
+            lines,
+            truth,
+            environments,
+        })
+    }
+}
+
 /// Table and plots of the agent figure.
 pub fn render(
     spec: &AgentSpec,
@@ -95,37 +144,11 @@ pub fn render(
     base: &Path,
 ) -> Result<Vec<PathBuf>> {
     let budgets = &spec.budgets;
-    let mut lines: BTreeMap<(String, ModelKind), Line> = BTreeMap::new();
-    let mut truth: BTreeMap<String, Pooled> = BTreeMap::new();
-    // (task) -> (test environments, those without a positive), counted once per training
-    // environment (every model of it sees the same ones).
-    let mut environments: BTreeMap<String, BTreeMap<usize, (usize, usize)>> = BTreeMap::new();
-    for record in records {
-        let m: AgentMetrics = record.metrics_as()?;
-        let cell = record.cell;
-        let line = lines.entry((cell.task.clone(), cell.model.kind())).or_default();
-        line.at.resize(budgets.len(), Pooled::default());
-        for (slot, at) in line.at.iter_mut().zip(&m.budgets) {
-            slot.add(&at.success, &m.test_positive);
-        }
-        line.runs += 1;
-        line.queries += m.queries.len();
-        *line.stops.entry(stop_name(m.stop)).or_default() += 1;
-        for fit in &m.fits {
-            line.fits.add(&fit.status);
-        }
-        let without = m.test_positive.iter().filter(|p| !**p).count();
-        let seen = environments.entry(cell.task.clone()).or_default();
-        if seen
-            .insert(cell.train, (m.test_positive.len(), without))
-            .is_none()
-        {
-            truth
-                .entry(cell.task.clone())
-                .or_default()
-                .add(&m.truth, &m.test_positive);
-        }
-    }
+    let Tally {
+        lines,
+        truth,
+        environments,
+    } = Tally::of(records, budgets.len())?;
     let tasks = ordered_tasks(records.iter().map(|r| r.cell));
     let models: Vec<ModelKind> = spec
         .models
@@ -224,9 +247,26 @@ pub fn render(
     )?;
 
     let mut sections = vec![("Summary".to_string(), summary.to_markdown())];
+    let (per_task, fits) = per_task(&tasks, &models, budgets, &lines, &truth, &environments);
+    sections.push(("Per task".to_string(), per_task));
+    let about = about(spec, &fits, &tasks);
+    let md = document(title, &about, &sections);
+    write_markdown(base, &md, &mut written)?;
+    Ok(written)
+}
+
+/// The per-task tables, and the fits tallied over them.
+fn per_task(
+    tasks: &[String],
+    models: &[ModelKind],
+    budgets: &[usize],
+    lines: &BTreeMap<(String, ModelKind), Line>,
+    truth: &BTreeMap<String, Pooled>,
+    environments: &BTreeMap<String, BTreeMap<usize, (usize, usize)>>,
+) -> (String, FitTally) {
     let mut fits = FitTally::default();
     let mut per_task = String::new();
-    for task in &tasks {
+    for task in tasks {
         let mut table = Table::new(
             ["model"]
                 .into_iter()
@@ -234,7 +274,7 @@ pub fn render(
                 .chain(budgets.iter().map(|b| format!("{b} queries")))
                 .chain(["queries asked (mean)".to_string(), "stops".to_string()]),
         );
-        for &model in &models {
+        for &model in models {
             let Some(line) = lines.get(&(task.clone(), model)) else {
                 continue;
             };
@@ -269,7 +309,11 @@ pub fn render(
             table.to_markdown()
         ));
     }
-    sections.push(("Per task".to_string(), per_task));
+    (per_task, fits)
+}
+
+/// The figure's text: what was run and how success is counted.
+fn about(spec: &AgentSpec, fits: &FitTally, tasks: &[String]) -> String {
     let fit_note = if fits.unfitted() > 0 {
         format!(
             " {} fit(s) found no model (a search limit or a failed training) and rewarded nothing.",
@@ -278,7 +322,7 @@ pub fn render(
     } else {
         String::new()
     };
-    let about = format!(
+    format!(
         "Per task and training environment ({} per task), each model is fitted on 2N = {} \
          demonstrations and refined with the task's own regex as the demonstrator: in the \
          training environment and {} more that the demonstrator sees, the exact optimal agent on \
@@ -299,9 +343,6 @@ pub fn render(
         100.0 * spec.solved,
         fits.partial_note(),
         fit_note,
-        task_rows(&tasks)
-    );
-    let md = document(title, &about, &sections);
-    write_markdown(base, &md, &mut written)?;
-    Ok(written)
+        task_rows(tasks)
+    )
 }
