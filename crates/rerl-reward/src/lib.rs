@@ -39,6 +39,7 @@ mod model;
 mod query;
 mod refine;
 mod rerl;
+mod table;
 mod unanimous;
 
 pub use act::{act, act_automaton, act_model, act_scored, Plan, MAX_SCORED_TRAJECTORIES};
@@ -50,4 +51,5 @@ pub use refine::{
     Snapshot,
 };
 pub use rerl::{degree_of_match, posterior_weights, Explanation, Rerl, RerlConfig};
+pub use table::Table;
 pub use unanimous::Unanimous;

@@ -14,10 +14,10 @@ use rerl_reward::{
 use serde::{Deserialize, Serialize};
 
 use super::memo::Memo;
-use super::table::Table;
 use crate::registry::{FitNote, Model, ModelInput, ModelSpec};
 use crate::world::{GridTask, WorldOptions};
 use crate::{DataProblem, ExperimentError, Result};
+use rerl_reward::Table;
 
 /// One refinement run: the model fitted on 2N demonstrations of the training environment,
 /// refined by the task's regex on the agent's trajectories in the training environment and the

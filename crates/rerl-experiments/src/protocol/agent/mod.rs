@@ -24,7 +24,6 @@ use crate::Result;
 pub mod cell;
 mod memo;
 pub mod render;
-mod table;
 
 pub use cell::{AgentCell, AgentMetrics, AtBudget};
 pub use render::render;

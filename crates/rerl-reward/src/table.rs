@@ -3,15 +3,27 @@
 
 use std::collections::{HashMap, VecDeque};
 
+use crate::automaton::{dead_states, Automaton};
 use rerl_lang::Alphabet;
-use rerl_reward::Automaton;
 
-/// The reachable part of an [`Automaton`] over an alphabet, as a table. The agent's search
-/// prunes the dead states ([`Automaton::is_dead`]), which some automata do not report (a DFA
-/// learned by state merging keeps rejecting states with transitions): without the hint, where
-/// such an automaton accepts nothing feasible the search walks every feasible trajectory of the
-/// environment. The hint changes what is explored, never what is found.
-pub(crate) struct Table {
+/// The reachable part of an [`Automaton`] over an alphabet, as a table. Acting
+/// ([`act_automaton`](crate::act_automaton)) prunes the dead states ([`Automaton::is_dead`]),
+/// which some automata do not report (a DFA learned by state merging keeps rejecting states with
+/// transitions): without the hint, where such an automaton accepts nothing feasible the search
+/// walks every feasible trajectory of the environment. The hint changes what is explored, never
+/// what is found.
+///
+/// ```
+/// use rerl_lang::{Alphabet, Regex};
+/// use rerl_reward::{Automaton, Table};
+/// let alphabet = Alphabet::new("ab")?;
+/// let dfa = Regex::parse("a(a|b)*b", &alphabet)?.compile(&alphabet)?;
+/// let table = Table::of(&dfa, &alphabet);
+/// let after_b = table.next(table.start(), 'b').unwrap();
+/// assert!(table.is_dead(after_b)); // nothing is accepted after a leading b
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub struct Table {
     symbols: Vec<char>,
     /// `next[state * symbols.len() + symbol]`.
     next: Vec<Option<usize>>,
@@ -21,7 +33,7 @@ pub(crate) struct Table {
 
 impl Table {
     /// The states of `automaton` reachable over `alphabet`, numbered in breadth-first order.
-    pub(crate) fn of(automaton: &dyn Automaton, alphabet: &Alphabet) -> Table {
+    pub fn of(automaton: &dyn Automaton, alphabet: &Alphabet) -> Table {
         let symbols = alphabet.symbols().to_vec();
         let start = automaton.start();
         let mut ids = HashMap::from([(start, 0usize)]);
@@ -49,7 +61,7 @@ impl Table {
             .chunks(symbols.len().max(1))
             .enumerate()
             .flat_map(|(i, row)| row.iter().flatten().map(move |&t| (i, t)));
-        let dead = rerl_reward::dead_states(&accepting, edges);
+        let dead = dead_states(&accepting, edges);
         Table {
             symbols,
             next,
