@@ -25,7 +25,7 @@ use std::collections::{BinaryHeap, HashMap};
 use rerl_envs::{AgentState, GridWorld, ObjectSet, Route};
 use rerl_lang::Regex;
 
-use crate::{Automaton, RewardError, RewardModel, ScoreKind};
+use crate::{Automaton, RewardError, RewardModel, ScoreKind, Table};
 
 /// A trajectory chosen by [`act`] and the route that carries it out.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -103,7 +103,9 @@ pub fn act_model<M: RewardModel + ?Sized>(
     model: &M,
 ) -> Result<Option<Plan>, RewardError> {
     match model.automaton() {
-        Some(automaton) => act_automaton(world, automaton),
+        // The table marks the dead states, which a learned DFA may not report: the search then
+        // prunes them (what it finds is the same).
+        Some(automaton) => act_automaton(world, &Table::of(automaton, &world.alphabet())),
         None => act_scored(world, model),
     }
 }
