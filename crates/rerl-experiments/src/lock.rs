@@ -143,29 +143,39 @@ impl Lock {
         let path = lock_path(file);
         let me = Holder::me();
         let text = serde_json::to_string(&me)?;
-        let mut staging = path.as_os_str().to_owned();
-        staging.push(format!(".{}.{}", me.host, me.pid));
-        let staging = PathBuf::from(staging);
-        let written = fs::File::create(&staging)
-            .and_then(|mut f| f.write_all(text.as_bytes()).and_then(|()| f.sync_all()));
-        if let Err(e) = written {
-            let _ = fs::remove_file(&staging);
-            return Err(ExperimentError::io(&staging)(e));
-        }
-        let taken = loop {
-            match fs::hard_link(&staging, &path) {
-                Ok(()) => break Ok(Lock { path: path.clone() }),
-                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                    if let Err(refusal) = judge_existing(&path) {
-                        break Err(refusal);
-                    }
-                }
-                Err(e) => break Err(ExperimentError::io(&path)(e)),
+        loop {
+            match create_whole(&path, text.as_bytes())? {
+                true => return Ok(Lock { path }),
+                false => judge_existing(&path)?,
             }
-        };
-        let _ = fs::remove_file(&staging);
-        taken
+        }
     }
+}
+
+/// Creates `path` holding `contents`, all at once: written and synced under a staging name
+/// (`PATH.HOST.PID.N`, N counting this process's calls), then hard-linked into place, so a reader never sees it empty or half
+/// written (a plain `create_new` and write leaves a moment where another process on the
+/// cluster reads an empty file). `Ok(false)` when `path` already exists (left as it is).
+pub(crate) fn create_whole(path: &Path, contents: &[u8]) -> Result<bool> {
+    static CALLS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let me = Holder::me();
+    let mut staging = path.as_os_str().to_owned();
+    staging.push(format!(".{}.{}.{call}", me.host, me.pid));
+    let staging = PathBuf::from(staging);
+    let written =
+        fs::File::create(&staging).and_then(|mut f| f.write_all(contents).and_then(|()| f.sync_all()));
+    if let Err(e) = written {
+        let _ = fs::remove_file(&staging);
+        return Err(ExperimentError::io(&staging)(e));
+    }
+    let linked = match fs::hard_link(&staging, path) {
+        Ok(()) => Ok(true),
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Ok(false),
+        Err(e) => Err(ExperimentError::io(path)(e)),
+    };
+    let _ = fs::remove_file(&staging);
+    linked
 }
 
 /// Decides about an existing lock file: an error when it stands, `Ok` after removing a stale one.

@@ -16,7 +16,7 @@ use std::sync::Mutex;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use crate::lock::{Holder, Judgement, Lock};
+use crate::lock::{create_whole, Holder, Judgement, Lock};
 use crate::protocol::{Cell, CellSpec};
 use crate::{DataProblem, ExperimentError, Result};
 
@@ -205,19 +205,15 @@ fn check_shards(dir: &Path, shard: Option<(usize, usize)>) -> Result<()> {
         return Ok(());
     };
     let path = dir.join(SWEEP_FILE);
-    let text = serde_json::to_string(&Sweep { shards: n })?;
-    match OpenOptions::new().write(true).create_new(true).open(&path) {
-        Ok(mut file) => file
-            .write_all(text.as_bytes())
-            .and_then(|()| file.write_all(b"\n"))
-            .and_then(|()| file.sync_all())
-            .map_err(ExperimentError::io(&path)),
-        // Another shard wrote it first: its count must be ours.
-        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => match recorded_shards(dir)? {
-            Some((recorded, how)) if recorded != n => Err(refuse(recorded, how)),
-            _ => Ok(()),
-        },
-        Err(e) => Err(ExperimentError::io(&path)(e)),
+    let text = serde_json::to_string(&Sweep { shards: n })? + "\n";
+    // Created whole: shards that start together must never read it half written.
+    if create_whole(&path, text.as_bytes())? {
+        return Ok(());
+    }
+    // Another shard wrote it first: its count must be ours.
+    match recorded_shards(dir)? {
+        Some((recorded, how)) if recorded != n => Err(refuse(recorded, how)),
+        _ => Ok(()),
     }
 }
 

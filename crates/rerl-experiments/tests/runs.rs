@@ -277,6 +277,40 @@ fn a_sharded_folder_refuses_another_shard_count() {
     ));
 }
 
+/// Shards that start at the same moment (a Slurm array) all open the fresh folder: none reads
+/// `sweep.json` while another is writing it (it once read an empty file and failed with "not a
+/// sweep file").
+#[test]
+fn shards_starting_together_all_open_the_folder() {
+    for round in 0..40 {
+        let dir = tempfile::tempdir().unwrap();
+        let shards = 8;
+        let start = std::sync::Barrier::new(shards);
+        std::thread::scope(|scope| {
+            let opened: Vec<_> = (0..shards)
+                .map(|index| {
+                    let (dir, start) = (dir.path(), &start);
+                    scope.spawn(move || {
+                        start.wait();
+                        Store::open(dir, Some((index, shards))).map(drop)
+                    })
+                })
+                .collect();
+            for (index, handle) in opened.into_iter().enumerate() {
+                if let Err(e) = handle.join().unwrap() {
+                    panic!("round {round}: shard {index} of {shards} was refused: {e}");
+                }
+            }
+        });
+        let left: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|entry| entry.unwrap().file_name().into_string().unwrap())
+            .filter(|name| !name.starts_with("records.shard-") && name != "sweep.json")
+            .collect();
+        assert!(left.is_empty(), "staging files left behind: {left:?}");
+    }
+}
+
 /// A figure is not drawn from incomplete records unless asked, and then says so on its face;
 /// a sharded sweep draws once, whichever shard completes it.
 #[test]
