@@ -66,6 +66,14 @@ pub enum SpecProblem {
     /// A list that must increase strictly does not (the budgets of the agent figure).
     #[error("must increase strictly")]
     NotIncreasing,
+    /// A count below another that it must hold (the candidates of the shown environments).
+    #[error("must be at least {least} ({what})")]
+    TooSmall {
+        /// The least value.
+        least: usize,
+        /// What sets it.
+        what: &'static str,
+    },
     /// A ladder of fewer than two steps.
     #[error("{0} steps: a ladder has at least 2")]
     Ladder(usize),

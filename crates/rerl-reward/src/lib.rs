@@ -47,8 +47,8 @@ pub use automaton::{dead_states, Automaton, Intersection};
 pub use model::{Labelled, RewardError, RewardModel, ScoreKind};
 pub use query::propose_queries;
 pub use refine::{
-    refine, Ask, Demonstrator, Query, RefineOptions, RefineStop, Refinement, RegexDemonstrator, Reply, Round,
-    Snapshot,
+    choose_shown, refine, refine_chosen, Ask, Demonstrator, Query, RefineOptions, RefineStop, Refinement,
+    RegexDemonstrator, Reply, Round, Snapshot,
 };
 pub use rerl::{degree_of_match, posterior_weights, Explanation, Rerl, RerlConfig};
 pub use table::Table;

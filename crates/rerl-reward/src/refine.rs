@@ -105,8 +105,8 @@ impl Default for RefineOptions {
 pub struct Snapshot {
     /// The model's regexes ([`RewardModel::regex_strings`]), where it has them.
     pub regexes: Option<Vec<String>>,
-    /// The agent's trajectory in each environment, in order; `None` where the model rewards
-    /// nothing feasible.
+    /// The agent's trajectory in each environment shown ([`Refinement::shown`]), in order;
+    /// `None` where the model rewards nothing feasible.
     pub agent: Vec<Option<String>>,
 }
 
@@ -173,6 +173,11 @@ pub enum RefineStop {
 /// The record of a refinement run.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Refinement {
+    /// The positions (in the list given) of the environments shown, in the order they are asked
+    /// about; [`Snapshot::agent`] follows this order. [`refine`] shows every environment, in
+    /// order; [`refine_chosen`] the first and those it chose from the rest.
+    #[serde(default)]
+    pub shown: Vec<usize>,
     /// Every round, in order: one query each.
     pub rounds: Vec<Round>,
     /// The refined model, after the last answer.
@@ -262,15 +267,118 @@ where
     M: RewardModel + ?Sized,
     W: GridWorld,
 {
+    run(model, demonstrations, envs, None, demonstrator, options)
+}
+
+/// [`refine`] with the environments shown chosen by the model's own agent: `envs[0]` (the
+/// training environment) and `count` of `envs[1..]` (a pool of environments the demonstrator
+/// could be shown), chosen once, after the first fit, by [`choose_shown`]; the loop then runs
+/// on those as [`refine`] runs on its list. [`Refinement::shown`] names them; queries name
+/// environments by their position in `envs`.
+///
+/// The environments drawn at random may all be ones where the agent already looks right: an
+/// over-specific regex (`01C` for "any number of large blue objects", fitted where the only
+/// large blue object was a cube) whose agent finds a large blue cube in every environment shown
+/// is never asked about, and fails wherever there is none. Choosing, among more environments,
+/// those where the agent would do nothing or something not yet seen puts its gaps before the
+/// demonstrator within the same number of environments shown.
+pub fn refine_chosen<M, W>(
+    model: &mut M,
+    demonstrations: &[Labelled],
+    envs: &[W],
+    count: usize,
+    demonstrator: &mut dyn Demonstrator,
+    options: &RefineOptions,
+) -> Result<Refinement, RewardError>
+where
+    M: RewardModel + ?Sized,
+    W: GridWorld,
+{
+    run(model, demonstrations, envs, Some(count), demonstrator, options)
+}
+
+/// Which environments [`refine_chosen`] shows, from the model's agent in each ([`act_model`]):
+/// `envs[0]`, then up to `count` of `envs[1..]`: first those where the model rewards nothing
+/// feasible (a demonstration will be asked there; only when `demonstrates`), then those whose
+/// agent trajectory is neither labelled in `data` nor the trajectory of one already chosen (a
+/// behaviour not yet seen), then the rest; each group in list order. Deterministic: a function
+/// of the model, the environments and the data.
+pub fn choose_shown<M, W>(
+    model: &M,
+    envs: &[W],
+    count: usize,
+    data: &[Labelled],
+    demonstrates: bool,
+) -> Result<Vec<usize>, RewardError>
+where
+    M: RewardModel + ?Sized,
+    W: GridWorld,
+{
+    let agent = envs
+        .iter()
+        .map(|w| Ok(act_model(w, model)?.map(|plan| plan.trajectory)))
+        .collect::<Result<Vec<_>, RewardError>>()?;
+    let known = labels(data);
+    let mut shown = Vec::with_capacity(count + 1);
+    if envs.is_empty() {
+        return Ok(shown);
+    }
+    shown.push(0);
+    let mut seen: Vec<&str> = agent[0].as_deref().into_iter().collect();
+    let want = (count + 1).min(envs.len());
+    let nothing = (1..envs.len()).filter(|&e| demonstrates && agent[e].is_none());
+    for e in nothing {
+        if shown.len() < want {
+            shown.push(e);
+        }
+    }
+    for (e, t) in agent.iter().enumerate().skip(1) {
+        if shown.len() >= want {
+            break;
+        }
+        if let Some(t) = t.as_deref() {
+            if !shown.contains(&e) && !known.contains_key(t) && !seen.contains(&t) {
+                seen.push(t);
+                shown.push(e);
+            }
+        }
+    }
+    for e in 1..envs.len() {
+        if shown.len() >= want {
+            break;
+        }
+        if !shown.contains(&e) {
+            shown.push(e);
+        }
+    }
+    Ok(shown)
+}
+
+fn run<M, W>(
+    model: &mut M,
+    demonstrations: &[Labelled],
+    envs: &[W],
+    choose: Option<usize>,
+    demonstrator: &mut dyn Demonstrator,
+    options: &RefineOptions,
+) -> Result<Refinement, RewardError>
+where
+    M: RewardModel + ?Sized,
+    W: GridWorld,
+{
     let mut data = demonstrations.to_vec();
     model.fit(&data)?;
+    let shown = match choose {
+        None => (0..envs.len()).collect(),
+        Some(count) => choose_shown(&*model, envs, count, &data, demonstrator.demonstrates())?,
+    };
     let mut rounds = Vec::new();
     // Environments where a demonstration was asked: asked again, the demonstrator would repeat.
     let mut demonstration_asked = vec![false; envs.len()];
     loop {
-        let agent = envs
+        let agent = shown
             .iter()
-            .map(|w| Ok(act_model(w, model)?.map(|plan| plan.trajectory)))
+            .map(|&e| Ok(act_model(&envs[e], model)?.map(|plan| plan.trajectory)))
             .collect::<Result<Vec<_>, RewardError>>()?;
         let snapshot = Snapshot {
             regexes: model.regex_strings(),
@@ -281,10 +389,15 @@ where
             .agent
             .iter()
             .all(|t| t.as_deref().and_then(|t| known.get(t)) == Some(&true));
-        let next = snapshot.agent.iter().enumerate().find(|(env, t)| match t {
-            Some(t) => !known.contains_key(t.as_str()),
-            None => demonstrator.demonstrates() && !demonstration_asked[*env],
-        });
+        let next = snapshot
+            .agent
+            .iter()
+            .enumerate()
+            .map(|(j, t)| (shown[j], t))
+            .find(|(env, t)| match t {
+                Some(t) => !known.contains_key(t.as_str()),
+                None => demonstrator.demonstrates() && !demonstration_asked[*env],
+            });
         let asked = match next {
             _ if all_positive => Err(RefineStop::AllPositive),
             None => Err(RefineStop::NothingToAsk),
@@ -295,6 +408,7 @@ where
             Ok(found) => found,
             Err(stop) => {
                 return Ok(Refinement {
+                    shown,
                     rounds,
                     end: snapshot,
                     stop,
@@ -340,6 +454,7 @@ where
         };
         let Reply::Answer(query) = reply else {
             return Ok(Refinement {
+                shown,
                 rounds,
                 end: snapshot,
                 stop: RefineStop::Stopped,

@@ -8,8 +8,8 @@ use std::rc::Rc;
 use rerl_envs::{GridWorld, WorldKind};
 use rerl_lang::Alphabet;
 use rerl_reward::{
-    act, act_model, refine, Ask, Automaton, Demonstrator, Labelled, Query, RefineOptions, RefineStop,
-    RegexDemonstrator, Reply, RewardError, RewardModel, ScoreKind,
+    act, act_model, refine, refine_chosen, Ask, Automaton, Demonstrator, Labelled, Query, RefineOptions,
+    RefineStop, RegexDemonstrator, Reply, RewardError, RewardModel, ScoreKind,
 };
 use serde::{Deserialize, Serialize};
 
@@ -39,6 +39,10 @@ pub struct AgentCell {
     /// The seeds of the other environments the demonstrator sees (drawn as training
     /// environments are).
     pub shown_seeds: Vec<u64>,
+    /// When set, `shown_seeds` are candidates and this many of them are shown, chosen after the
+    /// first fit ([`refine_chosen`]); absent, every one is shown.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub choose_shown: Option<usize>,
     /// The test environments' seeds.
     pub test_seeds: Vec<u64>,
     /// The budgets recorded, increasing; the run asks at most the last.
@@ -86,6 +90,10 @@ pub struct AgentMetrics {
     pub stop: RefineStop,
     /// Each fit of the run: the first, then one per answer.
     pub fits: Vec<FitNote>,
+    /// Where the shown environments were chosen: their positions among the training
+    /// environment (0) and the candidates (1, 2, ...), in the order asked.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shown: Option<Vec<usize>>,
 }
 
 impl AgentCell {
@@ -133,13 +141,11 @@ impl AgentCell {
             rounds,
         };
         let max_queries = self.budgets.last().copied().unwrap_or(0);
-        let run = refine(
-            &mut watched,
-            &demos,
-            &shown,
-            &mut oracle,
-            &RefineOptions { max_queries },
-        )?;
+        let options = RefineOptions { max_queries };
+        let run = match self.choose_shown {
+            None => refine(&mut watched, &demos, &shown, &mut oracle, &options)?,
+            Some(count) => refine_chosen(&mut watched, &demos, &shown, count, &mut oracle, &options)?,
+        };
         // The last fit is the model of every budget from its round on (the largest included).
         watched.evaluate()?;
         let test_positive = tests
@@ -191,6 +197,7 @@ impl AgentCell {
             queries: run.rounds.into_iter().map(|r| r.query).collect(),
             stop: run.stop,
             fits: watched.fits,
+            shown: self.choose_shown.map(|_| run.shown.clone()),
         })
     }
 }

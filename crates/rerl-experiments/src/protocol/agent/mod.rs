@@ -41,6 +41,13 @@ pub struct AgentSpec {
     /// Environments the demonstrator sees besides the training environment (drawn as training
     /// environments are): the agent's trajectory in each is a query.
     pub shown_envs: usize,
+    /// Absent (the paper spec): the shown environments are drawn as training environments are.
+    /// A count of at least `shown_envs`: that many candidates are drawn (the first `shown_envs`
+    /// of them the environments drawn otherwise), and after the first fit `shown_envs` of them
+    /// are shown, chosen by the model's own agent (`rerl_reward::choose_shown`: first where it
+    /// would do nothing, then where it does something not yet seen).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shown_pool: Option<usize>,
     /// Unseen test environments per training environment.
     pub test_envs: usize,
     /// The query budgets recorded, increasing: a run of the largest, whose prefixes are the
@@ -63,6 +70,15 @@ impl AgentSpec {
         positive("test_envs", self.test_envs)?;
         non_empty("budgets", &self.budgets)?;
         probability("solved", self.solved)?;
+        if self.shown_pool.is_some_and(|pool| pool < self.shown_envs) {
+            return Err(Invalid::at(
+                "shown_pool",
+                SpecProblem::TooSmall {
+                    least: self.shown_envs,
+                    what: "shown_envs",
+                },
+            ));
+        }
         if self.budgets.windows(2).any(|w| w[0] >= w[1]) {
             return Err(Invalid::at("budgets", SpecProblem::NotIncreasing));
         }
@@ -99,7 +115,8 @@ impl AgentSpec {
                             train,
                             model: model.resolve(),
                             env_seed: derive_seed(figure_seed, &base),
-                            shown_seeds: seeds("shown", self.shown_envs),
+                            shown_seeds: seeds("shown", self.shown_pool.unwrap_or(self.shown_envs)),
+                            choose_shown: self.shown_pool.map(|_| self.shown_envs),
                             test_seeds: seeds("test", self.test_envs),
                             budgets: self.budgets.clone(),
                             world_options: self.world.clone(),

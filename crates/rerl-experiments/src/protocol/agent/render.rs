@@ -322,10 +322,19 @@ fn about(spec: &AgentSpec, fits: &FitTally, tasks: &[String]) -> String {
     } else {
         String::new()
     };
+    let shown = match spec.shown_pool {
+        None => format!("{} more that the demonstrator sees", spec.shown_envs),
+        Some(pool) => format!(
+            "{} more that the demonstrator sees, chosen after the first fit from {pool} candidates \
+             by the model's own agent (first where it would do nothing, then where it does \
+             something not yet seen, each in the candidates' order)",
+            spec.shown_envs
+        ),
+    };
     format!(
         "Per task and training environment ({} per task), each model is fitted on 2N = {} \
          demonstrations and refined with the task's own regex as the demonstrator: in the \
-         training environment and {} more that the demonstrator sees, the exact optimal agent on \
+         training environment and {}, the exact optimal agent on \
          the current reward acts (the cheapest feasible trajectory the reward accepts, for a \
          model with an automaton; otherwise the best-scoring trajectory, ties by fewest steps, \
          then by the string); the first trajectory not yet labelled is labelled and the model \
@@ -338,7 +347,7 @@ fn about(spec: &AgentSpec, fits: &FitTally, tasks: &[String]) -> String {
          with the number of tasks at {:.0}% or more. The true reward's agent is the ceiling.{}{}\n\n{}",
         spec.train_envs,
         2 * spec.n,
-        spec.shown_envs,
+        shown,
         spec.test_envs,
         100.0 * spec.solved,
         fits.partial_note(),
