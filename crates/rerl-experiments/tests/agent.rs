@@ -76,8 +76,40 @@ fn reference_agent(cell: &AgentCell, seed: u64, m: &AgentMetrics, answers: usize
 
 #[test]
 fn cells_record_the_optimal_agent_of_each_prefix_of_the_run() {
-    let spec = tiny();
-    let cells = expand(&spec).unwrap();
+    check_cells(&tiny(), None);
+}
+
+/// With `shown_pool`, the shown environments are chosen from candidates whose first ones are
+/// the environments drawn without it; every query is asked in a chosen one.
+#[test]
+fn cells_with_chosen_environments_ask_only_there() {
+    let pooled = TINY.replace("shown_envs = 2", "shown_envs = 2\nshown_pool = 5");
+    let spec = Spec::parse(&pooled, Path::new("pooled.toml")).unwrap_or_else(|e| panic!("{e}"));
+    let drawn = expand(&tiny()).unwrap();
+    for (cell, plain) in expand(&spec).unwrap().iter().zip(&drawn) {
+        let (CellSpec::Agent(a), CellSpec::Agent(b)) = (&cell.spec, &plain.spec) else {
+            unreachable!()
+        };
+        assert_eq!((cell.key.as_str(), cell.seed), (plain.key.as_str(), plain.seed));
+        assert_eq!(a.shown_seeds.len(), 5);
+        assert_eq!(
+            &a.shown_seeds[..2],
+            &b.shown_seeds[..],
+            "the first candidates are the drawn ones"
+        );
+        assert_eq!((a.choose_shown, b.choose_shown), (Some(2), None));
+    }
+    check_cells(&spec, Some(5));
+    let bad = TINY.replace("shown_envs = 2", "shown_envs = 2\nshown_pool = 1");
+    let err = Spec::parse(&bad, Path::new("bad.toml")).unwrap_err().to_string();
+    assert!(
+        err.contains("agent.shown_pool") && err.contains("at least 2"),
+        "{err}"
+    );
+}
+
+fn check_cells(spec: &Spec, pool: Option<usize>) {
+    let cells = expand(spec).unwrap();
     assert_eq!(cells.len(), 2 * 3);
     assert_eq!(cells[0].key, "agent/c1/train0/RERL");
     assert_eq!(cells[1].key, "agent/c1/train0/RERL-unanimous");
@@ -99,6 +131,20 @@ fn cells_record_the_optimal_agent_of_each_prefix_of_the_run() {
             panic!("not agent metrics")
         };
         let task = GridTask::get(&agent.task).unwrap();
+        match (pool, &m.shown) {
+            (None, None) => {}
+            (Some(pool), Some(shown)) => {
+                assert_eq!(shown.len(), 3, "{}: {shown:?}", cell.key);
+                assert_eq!(shown[0], 0);
+                assert!(shown.iter().all(|&e| e <= pool), "{shown:?}");
+                for q in &m.queries {
+                    let (rerl_reward::Query::Label { env, .. }
+                    | rerl_reward::Query::Demonstration { env, .. }) = q;
+                    assert!(shown.contains(env), "{}: {q:?} outside {shown:?}", cell.key);
+                }
+            }
+            other => panic!("{}: shown {other:?}", cell.key),
+        }
         assert_eq!(m.budgets.len(), 3);
         assert!(m.queries.len() <= 3);
         assert_eq!(
@@ -130,7 +176,7 @@ fn cells_record_the_optimal_agent_of_each_prefix_of_the_run() {
     }
     // Some run asked something (otherwise the prefixes check nothing).
     assert!(refined > 0);
-    let kinds: Vec<ModelKind> = spec_models(&spec);
+    let kinds: Vec<ModelKind> = spec_models(spec);
     assert_eq!(
         kinds,
         [ModelKind::Rerl, ModelKind::RerlUnanimous, ModelKind::Rpni]
