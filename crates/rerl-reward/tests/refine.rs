@@ -18,6 +18,11 @@ fn config(alphabet: &Alphabet) -> RerlConfig {
     }
 }
 
+/// `(trajectory, label)` pairs as demonstrations.
+fn labelled(pairs: &[(&str, bool)]) -> Vec<Labelled> {
+    pairs.iter().map(|&(t, label)| Labelled::new(t, label)).collect()
+}
+
 /// The optimal agent by brute force: of every trajectory the model scores highest (a positive
 /// score), the fewest steps, then the least string.
 fn brute_agent(world: &dyn GridWorld, model: &dyn RewardModel) -> Option<String> {
@@ -118,6 +123,23 @@ fn check_against_reference(
     }
 }
 
+/// Refines a model made by `fresh` on `demos` with a demonstrator of `task` and at most `budget`
+/// queries, checks the run against the reference, and returns the run and the refined model.
+fn refine_checked<M: RewardModel + 'static>(
+    fresh: &dyn Fn() -> M,
+    demos: &[Labelled],
+    envs: &[World],
+    task: &Regex,
+    budget: usize,
+) -> (Refinement, M) {
+    let mut model = fresh();
+    let mut oracle = RegexDemonstrator::new(task.clone(), &envs[0].alphabet()).unwrap();
+    let options = RefineOptions { max_queries: budget };
+    let run = refine(&mut model, demos, envs, &mut oracle, &options).unwrap();
+    check_against_reference(&run, demos, envs, task, budget, &|| Box::new(fresh()));
+    (run, model)
+}
+
 fn crafting_envs() -> Vec<World> {
     [(1, 1, 1, 0), (2, 1, 1, 1), (1, 2, 1, 2), (2, 1, 2, 3)]
         .iter()
@@ -125,27 +147,23 @@ fn crafting_envs() -> Vec<World> {
         .collect()
 }
 
+/// A problem in the worlds of [`crafting_envs`]: the alphabet, the worlds, the task regex
+/// `task` and the demonstrations `demos`.
+fn crafting_problem(task: &str, demos: &[(&str, bool)]) -> (Alphabet, Vec<World>, Regex, Vec<Labelled>) {
+    let alphabet = crafting_alphabet();
+    let task = Regex::parse(task, &alphabet).unwrap();
+    (alphabet, crafting_envs(), task, labelled(demos))
+}
+
 #[test]
 fn queries_are_the_optimal_agents_trajectories_crafting() {
-    let alphabet = crafting_alphabet();
-    let envs = crafting_envs();
     // Make a pickaxe, mine gems; three demonstrations leave the cheapest regex, `(W|I)*SG*`, too
     // general: an agent only visits the station.
-    let task = Regex::parse("(WI|IW)SGG*", &alphabet).unwrap();
-    let demos = [
-        Labelled::new("IWSG", true),
-        Labelled::new("WISGG", true),
-        Labelled::new("G", false),
-    ];
+    let (alphabet, envs, task, demos) =
+        crafting_problem("(WI|IW)SGG*", &[("IWSG", true), ("WISGG", true), ("G", false)]);
     let mut full = None;
     for budget in [8, 0, 1, 2] {
-        let mut model = Rerl::new(config(&alphabet));
-        let mut oracle = RegexDemonstrator::new(task.clone(), &alphabet).unwrap();
-        let options = RefineOptions { max_queries: budget };
-        let run = refine(&mut model, &demos, &envs, &mut oracle, &options).unwrap();
-        check_against_reference(&run, &demos, &envs, &task, budget, &|| {
-            Box::new(Rerl::new(config(&alphabet)))
-        });
+        let (run, _) = refine_checked(&|| Rerl::new(config(&alphabet)), &demos, &envs, &task, budget);
         let full: &Refinement = full.get_or_insert(run.clone());
         assert_eq!(full.stop, RefineStop::AllPositive, "{full:#?}");
         assert!(full.queries() >= 3, "{full:#?}");
@@ -161,51 +179,16 @@ fn queries_are_the_optimal_agents_trajectories_crafting() {
 #[test]
 fn queries_are_the_optimal_agents_trajectories_for_models_without_one_regex() {
     // K = 3 has no automaton (scores of several levels): the agent scans every trajectory.
-    let alphabet = crafting_alphabet();
-    let envs = crafting_envs();
-    let task = Regex::parse("ISW*S", &alphabet).unwrap();
-    let demos = [
-        Labelled::new("ISWS", true),
-        Labelled::new("ISWWS", true),
-        Labelled::new("IS", false),
-    ];
-    let k3 = || {
-        Rerl::new(RerlConfig {
-            k: 3,
-            ..config(&alphabet)
-        })
-    };
-    let mut model = k3();
-    let mut oracle = RegexDemonstrator::new(task.clone(), &alphabet).unwrap();
-    let run = refine(
-        &mut model,
-        &demos,
-        &envs,
-        &mut oracle,
-        &RefineOptions { max_queries: 6 },
-    )
-    .unwrap();
-    assert!(model.automaton().is_none());
-    check_against_reference(&run, &demos, &envs, &task, 6, &|| Box::new(k3()));
-    // And the unanimous model, whose automaton is an intersection.
-    let mut model = Unanimous::new(RerlConfig {
+    let (alphabet, envs, task, demos) =
+        crafting_problem("ISW*S", &[("ISWS", true), ("ISWWS", true), ("IS", false)]);
+    let k3 = RerlConfig {
         k: 3,
         ..config(&alphabet)
-    });
-    let run = refine(
-        &mut model,
-        &demos,
-        &envs,
-        &mut oracle,
-        &RefineOptions { max_queries: 6 },
-    )
-    .unwrap();
-    check_against_reference(&run, &demos, &envs, &task, 6, &|| {
-        Box::new(Unanimous::new(RerlConfig {
-            k: 3,
-            ..config(&alphabet)
-        }))
-    });
+    };
+    let (_, model) = refine_checked(&|| Rerl::new(k3.clone()), &demos, &envs, &task, 6);
+    assert!(model.automaton().is_none());
+    // And the unanimous model, whose automaton is an intersection.
+    refine_checked(&|| Unanimous::new(k3.clone()), &demos, &envs, &task, 6);
 }
 
 #[test]
@@ -218,24 +201,8 @@ fn an_over_specific_regex_asks_for_a_demonstration_and_widens() {
         World::Collection(Collection::with_objects(&["01B", "00C", "10B"], 0).unwrap()),
         World::Collection(Collection::with_objects(&["01C", "11C", "10B"], 1).unwrap()),
     ];
-    let demos = [
-        Labelled::new("01B", true),
-        Labelled::new("00C", false),
-        Labelled::new("10B", false),
-    ];
-    let mut model = Rerl::new(config(&alphabet));
-    let mut oracle = RegexDemonstrator::new(task.clone(), &alphabet).unwrap();
-    let run = refine(
-        &mut model,
-        &demos,
-        &envs,
-        &mut oracle,
-        &RefineOptions { max_queries: 8 },
-    )
-    .unwrap();
-    check_against_reference(&run, &demos, &envs, &task, 8, &|| {
-        Box::new(Rerl::new(config(&alphabet)))
-    });
+    let demos = labelled(&[("01B", true), ("00C", false), ("10B", false)]);
+    let (run, _) = refine_checked(&|| Rerl::new(config(&alphabet)), &demos, &envs, &task, 8);
     assert!(
         run.rounds
             .iter()
@@ -261,11 +228,7 @@ impl Demonstrator for Yes {
 fn a_labeler_that_always_says_yes_stops_after_one_round() {
     let alphabet = crafting_alphabet();
     let env = [Crafting::with_counts(2, 1, 1, 4).unwrap()];
-    let demos = [
-        Labelled::new("WISG", true),
-        Labelled::new("IWSG", true),
-        Labelled::new("WIG", false),
-    ];
+    let demos = labelled(&[("WISG", true), ("IWSG", true), ("WIG", false)]);
     let mut model = Rerl::new(config(&alphabet));
     let mut yes = Yes(0);
     let run = refine(&mut model, &demos, &env, &mut yes, &RefineOptions::default()).unwrap();
@@ -313,11 +276,7 @@ fn without_demonstrations_an_environment_with_nothing_to_do_is_skipped_and_not_c
         Crafting::with_counts(1, 1, 0, 0).unwrap(),
         Crafting::with_counts(2, 1, 1, 4).unwrap(),
     ];
-    let demos = [
-        Labelled::new("WISG", true),
-        Labelled::new("IWSG", true),
-        Labelled::new("WIG", false),
-    ];
+    let demos = labelled(&[("WISG", true), ("IWSG", true), ("WIG", false)]);
     let mut model = Rerl::new(config(&alphabet));
     model.fit(&demos).unwrap();
     assert_eq!(
@@ -374,11 +333,7 @@ impl Demonstrator for Quitter {
 fn stop_keeps_what_was_answered_and_a_bad_demonstration_is_an_error() {
     let alphabet = crafting_alphabet();
     let envs = crafting_envs();
-    let demos = [
-        Labelled::new("IWSG", true),
-        Labelled::new("WISGG", true),
-        Labelled::new("G", false),
-    ];
+    let demos = labelled(&[("IWSG", true), ("WISGG", true), ("G", false)]);
     let mut model = Rerl::new(config(&alphabet));
     let run = refine(
         &mut model,
@@ -394,7 +349,7 @@ fn stop_keeps_what_was_answered_and_a_bad_demonstration_is_an_error() {
     assert_eq!(run.rounds[0].query.labelled(), run.data.last().cloned());
     assert!(!run.data[3].label);
     // A regex that accepts nothing here: the demonstration asked for is infeasible.
-    let demos = [Labelled::new("WWIIGG", true), Labelled::new("WIG", false)];
+    let demos = labelled(&[("WWIIGG", true), ("WIG", false)]);
     let err = refine(
         &mut model,
         &demos,
@@ -413,11 +368,7 @@ fn nothing_to_ask_when_no_demonstration_exists() {
     let alphabet = crafting_alphabet();
     let task = Regex::parse("GGG", &alphabet).unwrap();
     let envs = [Crafting::with_counts(1, 1, 1, 0).unwrap()];
-    let demos = [
-        Labelled::new("GGG", true),
-        Labelled::new("G", false),
-        Labelled::new("GG", false),
-    ];
+    let demos = labelled(&[("GGG", true), ("G", false), ("GG", false)]);
     let mut model = Rerl::new(config(&alphabet));
     let mut oracle = RegexDemonstrator::new(task, &alphabet).unwrap();
     let run = refine(&mut model, &demos, &envs, &mut oracle, &RefineOptions::default()).unwrap();
@@ -435,11 +386,7 @@ fn nothing_to_ask_when_no_demonstration_exists() {
 #[test]
 fn the_unanimous_automaton_is_its_score_and_acting_agrees_with_the_scan() {
     let alphabet = crafting_alphabet();
-    let demos = [
-        Labelled::new("ISWS", true),
-        Labelled::new("ISWWS", true),
-        Labelled::new("IS", false),
-    ];
+    let demos = labelled(&[("ISWS", true), ("ISWWS", true), ("IS", false)]);
     let mut unanimous = Unanimous::with_default_k(config(&alphabet));
     unanimous.fit(&demos).unwrap();
     let members = unanimous.rerl().dfas();
@@ -467,14 +414,8 @@ fn the_unanimous_automaton_is_its_score_and_acting_agrees_with_the_scan() {
 
 #[test]
 fn records_serialise() {
-    let alphabet = crafting_alphabet();
-    let envs = crafting_envs();
-    let task = Regex::parse("(WI|IW)SGG*", &alphabet).unwrap();
-    let demos = [
-        Labelled::new("WISG", true),
-        Labelled::new("IWSG", true),
-        Labelled::new("WIG", false),
-    ];
+    let (alphabet, envs, task, demos) =
+        crafting_problem("(WI|IW)SGG*", &[("WISG", true), ("IWSG", true), ("WIG", false)]);
     let mut model = Rerl::new(config(&alphabet));
     let mut oracle = RegexDemonstrator::new(task, &alphabet).unwrap();
     let run = refine(&mut model, &demos, &envs, &mut oracle, &RefineOptions::default()).unwrap();

@@ -244,20 +244,8 @@ pub(super) fn count(
     bootstrap: (&BootstrapSpec, &str),
 ) -> Counted {
     let aps = unit.regroup(aps);
-    let present: Vec<Column> = aps
-        .keys()
-        .map(|(_, c)| *c)
-        .collect::<BTreeSet<_>>()
-        .into_iter()
-        .collect();
     let key = format!("{}/{}", bootstrap.1, unit.label(claim.measure));
-    let judged = judge(
-        claim,
-        &aps,
-        claim.ours(rules),
-        &claim.rivals(rules, &present),
-        Some((bootstrap.0, &key)),
-    );
+    let judged = judge_against_present(claim, rules, &aps, Some((bootstrap.0, &key)));
     let mut tally = Tally::default();
     let mut significant = Significant::default();
     for j in &judged {
@@ -276,23 +264,33 @@ pub(super) fn count(
     }
 }
 
-/// The plain tally of a claim in its headline unit (the ROC-AUC and trapezoid readings).
-pub(super) fn plain_tally(claim: &Claim, rules: &Rules, aps: &Aps) -> Tally {
-    let aps = claim.units[0].regroup(aps);
+/// [`judge`] of the claim's column against its rivals among the columns present in `aps`.
+fn judge_against_present(
+    claim: &Claim,
+    rules: &Rules,
+    aps: &Aps,
+    bootstrap: Option<(&BootstrapSpec, &str)>,
+) -> Vec<Judged> {
     let present: Vec<Column> = aps
         .keys()
         .map(|(_, c)| *c)
         .collect::<BTreeSet<_>>()
         .into_iter()
         .collect();
-    let mut tally = Tally::default();
-    for j in judge(
+    judge(
         claim,
-        &aps,
+        aps,
         claim.ours(rules),
         &claim.rivals(rules, &present),
-        None,
-    ) {
+        bootstrap,
+    )
+}
+
+/// The plain tally of a claim in its headline unit (the ROC-AUC and trapezoid readings).
+pub(super) fn plain_tally(claim: &Claim, rules: &Rules, aps: &Aps) -> Tally {
+    let aps = claim.units[0].regroup(aps);
+    let mut tally = Tally::default();
+    for j in judge_against_present(claim, rules, &aps, None) {
         tally.add(j.outcome);
     }
     tally
@@ -369,51 +367,33 @@ mod tests {
         aps.insert((Group::new(g, 6), Column::Model(m)), obs);
     }
 
+    fn tally(wins: usize, ties: usize, losses: usize) -> Tally {
+        Tally { wins, ties, losses }
+    }
+
     #[test]
     fn ties_wins_and_significance() {
+        use ModelKind::{LstmCls, LstmLm, Rerl};
         let spec = BootstrapSpec::default();
         let mut aps = Aps::new();
         // c1: a clear win over 8 clusters; c2: RERL level with LSTM-CLS up to rounding; c3:
         // RERL above on average but inside the noise.
-        put(
-            &mut aps,
-            "c1",
-            ModelKind::Rerl,
-            &[0.9, 0.8, 0.95, 0.85, 0.9, 0.8, 0.9, 0.88],
-        );
-        put(&mut aps, "c1", ModelKind::LstmLm, &[0.1; 8]);
-        put(
-            &mut aps,
-            "c1",
-            ModelKind::LstmCls,
-            &[0.3, 0.2, 0.4, 0.3, 0.2, 0.3, 0.25, 0.3],
-        );
-        put(&mut aps, "c2", ModelKind::Rerl, &[1.0; 8]);
-        put(&mut aps, "c2", ModelKind::LstmLm, &[0.5; 8]);
-        put(&mut aps, "c2", ModelKind::LstmCls, &[0.9999999999999994; 8]);
-        put(
-            &mut aps,
-            "c3",
-            ModelKind::Rerl,
-            &[0.9, 0.1, 0.8, 0.2, 0.9, 0.1, 0.7, 0.3],
-        );
-        put(
-            &mut aps,
-            "c3",
-            ModelKind::LstmLm,
-            &[0.2, 0.8, 0.3, 0.7, 0.1, 0.9, 0.2, 0.7],
-        );
-        put(&mut aps, "c3", ModelKind::LstmCls, &[0.1; 8]);
+        for (g, m, values) in [
+            ("c1", Rerl, [0.9, 0.8, 0.95, 0.85, 0.9, 0.8, 0.9, 0.88]),
+            ("c1", LstmLm, [0.1; 8]),
+            ("c1", LstmCls, [0.3, 0.2, 0.4, 0.3, 0.2, 0.3, 0.25, 0.3]),
+            ("c2", Rerl, [1.0; 8]),
+            ("c2", LstmLm, [0.5; 8]),
+            ("c2", LstmCls, [0.9999999999999994; 8]),
+            ("c3", Rerl, [0.9, 0.1, 0.8, 0.2, 0.9, 0.1, 0.7, 0.3]),
+            ("c3", LstmLm, [0.2, 0.8, 0.3, 0.7, 0.1, 0.9, 0.2, 0.7]),
+            ("c3", LstmCls, [0.1; 8]),
+        ] {
+            put(&mut aps, g, m, &values);
+        }
         let claim = &CLAIMS[0];
         let counted = count(claim, &Rules::default(), &aps, Unit::Groups, (&spec, "test"));
-        assert_eq!(
-            counted.tally,
-            Tally {
-                wins: 2,
-                ties: 1,
-                losses: 0
-            }
-        );
+        assert_eq!(counted.tally, tally(2, 1, 0));
         assert_eq!(
             counted.significant,
             Significant {
@@ -462,23 +442,9 @@ mod tests {
         }
         let claim = &CLAIMS[0];
         let pairs = count(claim, &Rules::default(), &aps, Unit::Groups, (&spec, "u"));
-        assert_eq!(
-            pairs.tally,
-            Tally {
-                wins: 1,
-                ties: 0,
-                losses: 1
-            }
-        );
+        assert_eq!(pairs.tally, tally(1, 0, 1));
         let tasks = count(claim, &Rules::default(), &aps, Unit::Tasks, (&spec, "u"));
-        assert_eq!(
-            tasks.tally,
-            Tally {
-                wins: 0,
-                ties: 0,
-                losses: 1
-            }
-        );
+        assert_eq!(tasks.tally, tally(0, 0, 1));
         assert_eq!(tasks.judged[0].distinct, 8);
         assert_eq!(tasks.judged[0].group, Group::new("c1", 0));
     }

@@ -309,26 +309,18 @@ mod tests {
         let lm = Column::Model(ModelKind::LstmLm);
         // Cluster 0: slots 1 and 2 agree in both columns (a copy); cluster 1: slot 1 agrees
         // with slot 0 for RERL only (not a copy); the same marks in another cluster are kept.
-        aps.insert(
-            (g.clone(), rerl),
-            vec![
-                obs(0, 0, 1, 0.2),
-                obs(0, 1, 2, 0.5),
-                obs(0, 2, 2, 0.5),
-                obs(1, 0, 1, 0.2),
-                obs(1, 1, 1, 0.2),
-            ],
-        );
-        aps.insert(
-            (g.clone(), lm),
-            vec![
-                obs(0, 0, 7, 0.1),
-                obs(0, 1, 8, 0.3),
-                obs(0, 2, 8, 0.3),
-                obs(1, 0, 7, 0.1),
-                obs(1, 1, 9, 0.4),
-            ],
-        );
+        // Both columns observe the same (cluster, slot)s; each gives (mark, value).
+        let slots = [(0, 0), (0, 1), (0, 2), (1, 0), (1, 1)];
+        for (column, marked) in [
+            (rerl, [(1, 0.2), (2, 0.5), (2, 0.5), (1, 0.2), (1, 0.2)]),
+            (lm, [(7, 0.1), (8, 0.3), (8, 0.3), (7, 0.1), (9, 0.4)]),
+        ] {
+            let seen = slots
+                .iter()
+                .zip(marked)
+                .map(|(&(c, j), (mark, value))| obs(c, j, mark, value));
+            aps.insert((g.clone(), column), seen.collect());
+        }
         let kept = distinct_slots(&aps, &g, &[rerl, lm]);
         assert_eq!(kept.len(), 4, "{kept:?}");
         assert!(!kept.contains(&(0, (6, 2))));
