@@ -22,7 +22,7 @@ use rand::seq::SliceRandom;
 use rand::{Rng, RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rerl_envs::overcooked::{Action, Chef, FEATURE_LEN};
-use rerl_envs::{Overcooked, OvercookedState, Policy};
+use rerl_envs::{Overcooked, OvercookedState, Policy, Turn};
 
 use crate::params::Layout;
 use crate::BaselineError;
@@ -378,13 +378,7 @@ impl ClonedPolicy {
 }
 
 impl Policy for ClonedPolicy {
-    fn act(
-        &mut self,
-        env: &Overcooked,
-        state: &OvercookedState,
-        chef: usize,
-        rng: &mut dyn RngCore,
-    ) -> Action {
+    fn act(&mut self, Turn { env, state, chef }: Turn<'_>, rng: &mut dyn RngCore) -> Action {
         let features = env.features(state, chef);
         let me = state.chefs[chef.min(1)];
         let tried = self.stuck_actions(state, me);

@@ -93,6 +93,6 @@ pub use grid::{
 pub use gridworld::GridWorld;
 pub use overcooked::{Overcooked, OvercookedState};
 pub use plan::{legs, plan, plan_to, step_cost, Leg, Route};
-pub use policy::Policy;
+pub use policy::{Policy, Turn};
 pub use tasks::{Task, TaskSet, TASKS};
 pub use world::{World, WorldKind, WorldOptions};

@@ -370,7 +370,8 @@ proptest! {
             let a = if greedy_mix && k % 2 == 0 {
                 use rand::SeedableRng;
                 let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(k as u64);
-                rerl_envs::Policy::act(&mut GreedyAgent, &env, &s, 0, &mut rng)
+                let turn = rerl_envs::Turn { env: &env, state: &s, chef: 0 };
+                rerl_envs::Policy::act(&mut GreedyAgent, turn, &mut rng)
             } else {
                 Action::ALL[a]
             };

@@ -7,14 +7,14 @@ use rand::{Rng, RngCore};
 
 use super::layout::{Direction, Pos, Tile};
 use super::sim::{Action, Chef, Item, Overcooked, OvercookedState};
-use crate::Policy;
+use crate::{Policy, Turn};
 
 /// Picks each of the six actions with probability 1/6.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct RandomAgent;
 
 impl Policy for RandomAgent {
-    fn act(&mut self, _: &Overcooked, _: &OvercookedState, _: usize, rng: &mut dyn RngCore) -> Action {
+    fn act(&mut self, _: Turn<'_>, rng: &mut dyn RngCore) -> Action {
         Action::ALL[rng.random_range(0..Action::ALL.len())]
     }
 }
@@ -379,13 +379,7 @@ fn next_cell(env: &Overcooked, chef: Chef, action: Action) -> Pos {
 }
 
 impl Policy for GreedyAgent {
-    fn act(
-        &mut self,
-        env: &Overcooked,
-        state: &OvercookedState,
-        chef: usize,
-        rng: &mut dyn RngCore,
-    ) -> Action {
+    fn act(&mut self, Turn { env, state, chef }: Turn<'_>, rng: &mut dyn RngCore) -> Action {
         let tasks = GreedyAgent::assign(env, state);
         let other = 1 - chef;
         let me = state.chefs[chef];
@@ -479,17 +473,11 @@ impl NoisyGreedyAgent {
 }
 
 impl Policy for NoisyGreedyAgent {
-    fn act(
-        &mut self,
-        env: &Overcooked,
-        state: &OvercookedState,
-        chef: usize,
-        rng: &mut dyn RngCore,
-    ) -> Action {
+    fn act(&mut self, turn: Turn<'_>, rng: &mut dyn RngCore) -> Action {
         if rng.random_bool(self.epsilon) {
-            RandomAgent.act(env, state, chef, rng)
+            RandomAgent.act(turn, rng)
         } else {
-            GreedyAgent.act(env, state, chef, rng)
+            GreedyAgent.act(turn, rng)
         }
     }
 }

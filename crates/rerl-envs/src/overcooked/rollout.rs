@@ -4,7 +4,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::sim::{event_string, Action, Event, EventKind, Overcooked, OvercookedState};
-use crate::Policy;
+use crate::{Policy, Turn};
 
 /// The paper's label horizon: positive when a soup is served within this many timesteps.
 pub const LABEL_HORIZON: u32 = 50;
@@ -66,7 +66,12 @@ pub fn rollout(
     let mut events = Vec::new();
     let mut steps = Vec::new();
     for _ in 0..config.steps {
-        let joint = [p0.act(env, &state, 0, &mut rng), p1.act(env, &state, 1, &mut rng)];
+        let turn = |chef| Turn {
+            env,
+            state: &state,
+            chef,
+        };
+        let joint = [p0.act(turn(0), &mut rng), p1.act(turn(1), &mut rng)];
         if config.record {
             steps.push((state.clone(), joint));
         }
