@@ -116,20 +116,18 @@ fn check_parse_error(e: &LangError, text: &str) {
     let states_position = |position: usize| {
         assert!(shown.contains(&format!("position {position}")), "{shown}");
     };
+    // The error names the character at `position` and says where it is.
+    let names_char_at = |c: char, position: usize| {
+        assert_eq!(at(position), Some(c), "{shown}");
+        assert!(shown.contains(&format!("{c:?}")), "{shown}");
+        states_position(position);
+    };
     match e {
         LangError::UnknownSymbol { symbol, position, .. }
-        | LangError::ReservedChar { symbol, position, .. } => {
-            assert_eq!(at(*position), Some(*symbol), "{shown}");
-            assert!(shown.contains(&format!("{symbol:?}")), "{shown}");
-            states_position(*position);
-        }
+        | LangError::ReservedChar { symbol, position, .. } => names_char_at(*symbol, *position),
         LangError::DanglingOperator {
             operator, position, ..
-        } => {
-            assert_eq!(at(*position), Some(*operator), "{shown}");
-            assert!(shown.contains(&format!("{operator:?}")), "{shown}");
-            states_position(*position);
-        }
+        } => names_char_at(*operator, *position),
         LangError::UnbalancedParen {
             position, unclosed, ..
         } => {

@@ -89,6 +89,16 @@ fn measured<'a, T>(
         .collect()
 }
 
+/// [`measured`] with the cells of the [`CellSpec`] variants named (of one cell type).
+macro_rules! measured_cells {
+    ($records:expr, $($variant:ident)|+) => {
+        measured($records, |c| match c {
+            $(CellSpec::$variant(c))|+ => Some(c),
+            _ => None,
+        })
+    };
+}
+
 /// Draws `<figure>.{png,svg,md}` into `figures` from `records` (already filtered by
 /// [`current_records`]); returns the paths written. Records that lack some of the spec's cells
 /// are drawn with "INCOMPLETE: N of M cells" in the title of the figure and of its markdown:
@@ -108,46 +118,22 @@ pub fn render(spec: &Spec, records: &[Record], figures: &Path) -> Result<Vec<Pat
     };
     let canvas = Canvas { heading, base: &base };
     let canvas = &canvas;
-    fn fit(c: &CellSpec) -> Option<&grid::FitCell> {
-        match c {
-            CellSpec::Bars(c) | CellSpec::DataEfficiency(c) => Some(c),
-            _ => None,
-        }
-    }
     match &spec.protocol {
-        Protocol::Bars(p) => grid::render_bars(p, &measured(records, fit), canvas),
-        Protocol::DataEfficiency(p) => grid::render_data_efficiency(p, &measured(records, fit), canvas),
+        Protocol::Bars(p) => grid::render_bars(p, &measured_cells!(records, Bars | DataEfficiency), canvas),
+        Protocol::DataEfficiency(p) => {
+            grid::render_data_efficiency(p, &measured_cells!(records, Bars | DataEfficiency), canvas)
+        }
         Protocol::Interactive(p) => {
-            let cells = measured(records, |c| match c {
-                CellSpec::Interactive(c) => Some(c),
-                _ => None,
-            });
-            grid::render_interactive(p, &cells, canvas)
+            grid::render_interactive(p, &measured_cells!(records, Interactive), canvas)
         }
         Protocol::Overcooked(p) => {
-            let rollouts = measured(records, |c| match c {
-                CellSpec::OvercookedRollouts(c) => Some(c),
-                _ => None,
-            });
-            let human = measured(records, |c| match c {
-                CellSpec::OvercookedHuman(c) => Some(c),
-                _ => None,
-            });
+            let rollouts = measured_cells!(records, OvercookedRollouts);
+            let human = measured_cells!(records, OvercookedHuman);
             overcooked::render(p, &rollouts, &human, canvas)
         }
-        Protocol::Bandit(p) => {
-            let cells = measured(records, |c| match c {
-                CellSpec::Bandit(c) => Some(c),
-                _ => None,
-            });
-            bandit::render(p, &cells, canvas)
-        }
+        Protocol::Bandit(p) => bandit::render(p, &measured_cells!(records, Bandit), canvas),
         Protocol::Agent(p) => {
-            let cells = measured(records, |c| match c {
-                CellSpec::Agent(c) => Some(c),
-                _ => None,
-            });
-            agent::render(p, &canvas.heading, &cells, canvas.base)
+            agent::render(p, &canvas.heading, &measured_cells!(records, Agent), canvas.base)
         }
     }
 }
