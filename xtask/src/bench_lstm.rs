@@ -10,8 +10,8 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context;
-use rerl_baselines::reference::{benchmark_batch, ReferenceTrainer};
-use rerl_baselines::{BaselineError, Cls, Head, Lm, Lstm, LstmConfig, Trainer};
+use rerl_baselines::reference::{benchmark_batch, ReferenceHead, ReferenceTrainer};
+use rerl_baselines::{Cls, Lm, Lstm, LstmConfig};
 use rerl_lang::Alphabet;
 use rerl_reward::Labelled;
 
@@ -61,16 +61,11 @@ fn time(iters: usize, mut step: impl FnMut() -> anyhow::Result<f32>) -> anyhow::
     Ok(median_ms(nanos))
 }
 
-/// The reference trainer of head `H` ([`ReferenceTrainer::lm`] or [`ReferenceTrainer::cls`]).
-type Twin<H> =
-    fn(&Trainer<'_>, &LstmConfig<H>, &Alphabet, &[Labelled]) -> Result<ReferenceTrainer, BaselineError>;
-
 /// The rows of head `H`: the fused trainer, then its reference (`reference`: what it is built of).
-fn bench<H: Head>(
+fn bench<H: ReferenceHead>(
     args: &Args,
     alphabet: &Alphabet,
     data: &[Labelled],
-    twin: Twin<H>,
     reference: &str,
 ) -> anyhow::Result<[Row; 2]> {
     let config = LstmConfig::<H> {
@@ -79,7 +74,7 @@ fn bench<H: Head>(
     };
     let mut model = Lstm::with_alphabet(config, alphabet.clone());
     let mut trainer = model.trainer(data)?;
-    let mut reference_trainer = twin(&trainer, &config, alphabet, data)?;
+    let mut reference_trainer = ReferenceTrainer::new(&trainer, &config, alphabet, data)?;
     Ok([
         row(
             &format!("{} (fused)", H::NAME),
@@ -98,20 +93,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let (alphabet, data) = benchmark_batch(args.seed);
     let mut rows = Vec::new();
 
-    rows.extend(bench::<Lm>(
-        &args,
-        &alphabet,
-        &data,
-        ReferenceTrainer::lm,
-        "candle-nn LSTM",
-    )?);
-    rows.extend(bench::<Cls>(
-        &args,
-        &alphabet,
-        &data,
-        ReferenceTrainer::cls,
-        "candle-nn LSTM x2",
-    )?);
+    rows.extend(bench::<Lm>(&args, &alphabet, &data, "candle-nn LSTM")?);
+    rows.extend(bench::<Cls>(&args, &alphabet, &data, "candle-nn LSTM x2")?);
 
     let lengths: Vec<usize> = data.iter().map(|l| l.trajectory.len()).collect();
     println!(

@@ -24,7 +24,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let config = LstmLmConfig::default();
     let mut lm = LstmLm::with_alphabet(config, alphabet.clone());
     let mut trainer = lm.trainer(&data)?;
-    let mut reference = ReferenceTrainer::lm(&trainer, &config, &alphabet, &data)?;
+    let mut reference = ReferenceTrainer::new(&trainer, &config, &alphabet, &data)?;
     let reference_curve: Vec<f32> = (0..REFERENCE_ITERATIONS)
         .map(|_| reference.step())
         .collect::<Result<_, _>>()?;

@@ -18,9 +18,9 @@ use rerl_lang::Alphabet;
 use rerl_reward::Labelled;
 
 use crate::lm::LmVocabulary;
-use crate::lstm::encode;
+use crate::lstm::{encode, Head, LstmConfig};
 use crate::params::MomentumSgdConfig;
-use crate::BaselineError;
+use crate::{BaselineError, Cls, Lm};
 
 const NAME: &str = "reference";
 
@@ -83,6 +83,27 @@ fn one_hot_rows(tokens: &[u32], width: usize, len: usize, out: &mut Vec<f32>) {
     }
 }
 
+/// A batch encoded for a reference network: each trajectory's symbol indices, with its label.
+pub struct Batch {
+    /// Task symbols.
+    symbols: usize,
+    seqs: Vec<(Vec<u32>, bool)>,
+}
+
+impl Batch {
+    /// `data` encoded over `alphabet`.
+    pub fn encode(alphabet: &Alphabet, data: &[Labelled]) -> Result<Batch, BaselineError> {
+        let seqs = data
+            .iter()
+            .map(|l| Ok((encode(alphabet, &l.trajectory, NAME)?, l.label)))
+            .collect::<Result<_, BaselineError>>()?;
+        Ok(Batch {
+            symbols: alphabet.len(),
+            seqs,
+        })
+    }
+}
+
 /// LSTM-LM built from candle-nn: loss = mean token NLL of `data`, as [`crate::LstmLm`] defines it.
 pub struct ReferenceLm {
     lstm: LSTM,
@@ -95,27 +116,20 @@ pub struct ReferenceLm {
 }
 
 impl ReferenceLm {
-    /// Binds to the variables of `varmap` (as made by [`crate::LstmLm::varmap`]; training
-    /// changes them in place) and prepares the padded batch.
-    pub fn new(
-        varmap: &VarMap,
-        hidden: usize,
-        alphabet: &Alphabet,
-        data: &[Labelled],
-    ) -> Result<Self, BaselineError> {
+    /// Binds to the variables of `vb` (training changes them in place) and prepares the padded
+    /// batch.
+    pub fn new(vb: &VarBuilder<'_>, hidden: usize, batch: &Batch) -> Result<Self, BaselineError> {
         let vocab = LmVocabulary {
-            symbols: alphabet.len(),
+            symbols: batch.symbols,
         };
-        let vb = VarBuilder::from_varmap(varmap, DType::F32, &Device::Cpu);
         let lstm = candle_nn::lstm(vocab.inputs(), hidden, LSTMConfig::default(), vb.pp("lstm"))
             .map_err(candle_err)?;
         let out = candle_nn::linear(hidden, vocab.outputs(), vb.pp("out")).map_err(candle_err)?;
-        let mut seqs = Vec::with_capacity(data.len());
-        for l in data {
-            let symbols = encode(alphabet, &l.trajectory, NAME)?;
-            let mut input = vec![vocab.start(l.label)];
-            input.extend_from_slice(&symbols);
-            let mut target = symbols;
+        let mut seqs = Vec::with_capacity(batch.seqs.len());
+        for (symbols, label) in &batch.seqs {
+            let mut input = vec![vocab.start(*label)];
+            input.extend_from_slice(symbols);
+            let mut target = symbols.clone();
             target.push(vocab.eos());
             seqs.push((input, target));
         }
@@ -167,16 +181,9 @@ pub struct ReferenceCls {
 }
 
 impl ReferenceCls {
-    /// Binds to the variables of `varmap` (as made by [`crate::LstmCls::varmap`]) and prepares
-    /// the padded batch.
-    pub fn new(
-        varmap: &VarMap,
-        hidden: usize,
-        alphabet: &Alphabet,
-        data: &[Labelled],
-    ) -> Result<Self, BaselineError> {
-        let v = alphabet.len();
-        let vb = VarBuilder::from_varmap(varmap, DType::F32, &Device::Cpu);
+    /// Binds to the variables of `vb` and prepares the padded batch.
+    pub fn new(vb: &VarBuilder<'_>, hidden: usize, batch: &Batch) -> Result<Self, BaselineError> {
+        let v = batch.symbols;
         let fwd = candle_nn::lstm(v, hidden, LSTMConfig::default(), vb.pp("lstm")).map_err(candle_err)?;
         let backward = LSTMConfig {
             direction: Direction::Backward,
@@ -184,21 +191,17 @@ impl ReferenceCls {
         };
         let bwd = candle_nn::lstm(v, hidden, backward, vb.pp("lstm")).map_err(candle_err)?;
         let fc = candle_nn::linear(2 * hidden, 2, vb.pp("fc")).map_err(candle_err)?;
-        let seqs = data
-            .iter()
-            .map(|l| encode(alphabet, &l.trajectory, NAME))
-            .collect::<Result<Vec<_>, _>>()?;
         // candle-nn cannot run zero steps: pad to at least one.
-        let steps = seqs.iter().map(Vec::len).max().unwrap_or(0).max(1);
+        let steps = batch.seqs.iter().map(|(s, _)| s.len()).max().unwrap_or(0).max(1);
         let (mut x, mut xr, mut last, mut labels) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-        for (s, l) in seqs.iter().zip(data) {
+        for (s, label) in &batch.seqs {
             let rev: Vec<u32> = s.iter().rev().copied().collect();
             one_hot_rows(s, v, steps, &mut x);
             one_hot_rows(&rev, v, steps, &mut xr);
             last.extend((0..steps).map(|t| f32::from(u8::from(t + 1 == s.len()))));
-            labels.extend([f32::from(u8::from(!l.label)), f32::from(u8::from(l.label))]);
+            labels.extend([f32::from(u8::from(!label)), f32::from(u8::from(*label))]);
         }
-        let b = seqs.len();
+        let b = batch.seqs.len();
         let dev = &Device::Cpu;
         Ok(ReferenceCls {
             fwd,
@@ -239,10 +242,53 @@ pub fn reference_step(loss: &Tensor, opt: &mut MomentumSgd) -> Result<f32, Basel
     Ok(value)
 }
 
-/// Which reference network a [`ReferenceTrainer`] trains.
-enum ReferenceNet {
+/// A head with a reference network: [`Lm`] and [`Cls`].
+pub trait ReferenceHead: Head {
+    /// The head's reference network over `batch`, with its variables from `vb`.
+    fn net(vb: &VarBuilder<'_>, hidden: usize, batch: &Batch) -> Result<ReferenceNet, BaselineError>;
+}
+
+impl ReferenceHead for Lm {
+    fn net(vb: &VarBuilder<'_>, hidden: usize, batch: &Batch) -> Result<ReferenceNet, BaselineError> {
+        ReferenceLm::new(vb, hidden, batch).map(ReferenceNet::Lm)
+    }
+}
+
+impl ReferenceHead for Cls {
+    fn net(vb: &VarBuilder<'_>, hidden: usize, batch: &Batch) -> Result<ReferenceNet, BaselineError> {
+        ReferenceCls::new(vb, hidden, batch).map(ReferenceNet::Cls)
+    }
+}
+
+/// The reference network of either head.
+pub enum ReferenceNet {
+    /// LSTM-LM's.
     Lm(ReferenceLm),
+    /// LSTM-CLS's.
     Cls(ReferenceCls),
+}
+
+impl ReferenceNet {
+    /// The reference network of head `H` with `hidden` units, bound to the variables of `varmap`
+    /// (as made by [`Layout::to_varmap`](crate::Layout::to_varmap); training changes them in
+    /// place), over `data`.
+    pub fn new<H: ReferenceHead>(
+        varmap: &VarMap,
+        hidden: usize,
+        alphabet: &Alphabet,
+        data: &[Labelled],
+    ) -> Result<Self, BaselineError> {
+        let vb = VarBuilder::from_varmap(varmap, DType::F32, &Device::Cpu);
+        H::net(&vb, hidden, &Batch::encode(alphabet, data)?)
+    }
+
+    /// The loss as a candle graph (call `.backward()` on it for gradients).
+    pub fn loss(&self) -> Result<Tensor, BaselineError> {
+        match self {
+            ReferenceNet::Lm(net) => net.loss(),
+            ReferenceNet::Cls(net) => net.loss(),
+        }
+    }
 }
 
 /// A reference network with its optimizer, started from a fused [`Trainer`](crate::Trainer)'s
@@ -254,42 +300,22 @@ pub struct ReferenceTrainer {
 }
 
 impl ReferenceTrainer {
-    /// The candle-nn twin of an LSTM-LM trainer over `data`.
-    pub fn lm(
+    /// The candle-nn twin of a fused trainer of head `H`, configured by `config`, over `data`.
+    pub fn new<H: ReferenceHead>(
         fused: &crate::Trainer<'_>,
-        config: &crate::LstmLmConfig,
+        config: &LstmConfig<H>,
         alphabet: &Alphabet,
         data: &[Labelled],
     ) -> Result<Self, BaselineError> {
         let varmap = fused.layout().to_varmap(fused.parameters(), NAME)?;
-        let net = ReferenceNet::Lm(ReferenceLm::new(&varmap, config.hidden, alphabet, data)?);
-        Self::with(net, varmap, config.sgd)
-    }
-
-    /// The candle-nn twin of an LSTM-CLS trainer over `data`.
-    pub fn cls(
-        fused: &crate::Trainer<'_>,
-        config: &crate::LstmClsConfig,
-        alphabet: &Alphabet,
-        data: &[Labelled],
-    ) -> Result<Self, BaselineError> {
-        let varmap = fused.layout().to_varmap(fused.parameters(), NAME)?;
-        let net = ReferenceNet::Cls(ReferenceCls::new(&varmap, config.hidden, alphabet, data)?);
-        Self::with(net, varmap, config.sgd)
-    }
-
-    fn with(net: ReferenceNet, varmap: VarMap, sgd: MomentumSgdConfig) -> Result<Self, BaselineError> {
-        let opt = MomentumSgd::new(varmap.all_vars(), sgd).map_err(candle_err)?;
+        let net = ReferenceNet::new::<H>(&varmap, config.hidden, alphabet, data)?;
+        let opt = MomentumSgd::new(varmap.all_vars(), config.sgd).map_err(candle_err)?;
         Ok(ReferenceTrainer { net, opt, varmap })
     }
 
     /// One iteration (loss, autograd, optimizer step); returns the loss before the step.
     pub fn step(&mut self) -> Result<f32, BaselineError> {
-        let loss = match &self.net {
-            ReferenceNet::Lm(net) => net.loss()?,
-            ReferenceNet::Cls(net) => net.loss()?,
-        };
-        reference_step(&loss, &mut self.opt)
+        reference_step(&self.net.loss()?, &mut self.opt)
     }
 
     /// The variables being trained.
@@ -317,15 +343,27 @@ pub fn benchmark_batch(seed: u64) -> (Alphabet, Vec<Labelled>) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Layout, LstmCls, LstmClsConfig, LstmLm, LstmLmConfig, Trainer};
+    use crate::{Layout, Lstm, LstmClsConfig, LstmLmConfig};
     use proptest::prelude::*;
 
-    /// Max |fused - autograd| over all parameters, and the largest gradient entry.
-    fn gradient_error(trainer: &mut Trainer<'_>, loss_of: impl Fn(&VarMap) -> Tensor) -> (f32, f32) {
+    /// After `warmup` steps of a fused trainer of `config` over `data`: max |fused - autograd|
+    /// over all parameters, and the largest gradient entry.
+    fn gradient_error<H: ReferenceHead>(
+        config: LstmConfig<H>,
+        alphabet: &Alphabet,
+        data: &[Labelled],
+        warmup: usize,
+    ) -> (f32, f32) {
+        let mut model = Lstm::with_alphabet(config, alphabet.clone());
+        let mut trainer = model.trainer(data).unwrap();
+        trainer.run(warmup);
         let layout: Layout = trainer.layout().clone();
         let varmap = layout.to_varmap(trainer.parameters(), "test").unwrap();
         let (loss, grads) = trainer.loss_and_gradient();
-        let reference = loss_of(&varmap);
+        let reference = ReferenceNet::new::<H>(&varmap, config.hidden, alphabet, data)
+            .unwrap()
+            .loss()
+            .unwrap();
         assert!(
             (loss - reference.to_scalar::<f32>().unwrap()).abs() < 1e-5,
             "losses differ: fused {loss}, candle {reference}"
@@ -355,12 +393,7 @@ mod tests {
             seed,
             ..LstmLmConfig::default()
         };
-        let mut lm = LstmLm::with_alphabet(config, alphabet.clone());
-        let mut trainer = lm.trainer(data).unwrap();
-        trainer.run(warmup);
-        gradient_error(&mut trainer, |vm| {
-            ReferenceLm::new(vm, 8, alphabet, data).unwrap().loss().unwrap()
-        })
+        gradient_error(config, alphabet, data, warmup)
     }
 
     fn cls_gradient_error(alphabet: &Alphabet, data: &[Labelled], seed: u64, warmup: usize) -> (f32, f32) {
@@ -373,12 +406,7 @@ mod tests {
             },
             ..LstmClsConfig::default()
         };
-        let mut cls = LstmCls::with_alphabet(config, alphabet.clone());
-        let mut trainer = cls.trainer(data).unwrap();
-        trainer.run(warmup);
-        gradient_error(&mut trainer, |vm| {
-            ReferenceCls::new(vm, 8, alphabet, data).unwrap().loss().unwrap()
-        })
+        gradient_error(config, alphabet, data, warmup)
     }
 
     type GradientError = fn(&Alphabet, &[Labelled], u64, usize) -> (f32, f32);
@@ -444,17 +472,17 @@ mod tests {
     /// trainer and in candle-nn + autograd + `MomentumSgd`, for 100 iterations.
     #[test]
     fn lm_loss_curve_matches_reference() {
-        let (alphabet, data) = benchmark_batch(11);
-        let config = LstmLmConfig::default();
-        let mut lm = LstmLm::with_alphabet(config, alphabet.clone());
-        let mut trainer = lm.trainer(&data).unwrap();
-        let mut reference = ReferenceTrainer::lm(&trainer, &config, &alphabet, &data).unwrap();
-        let curve = compare_curves(&mut trainer, &mut reference, 100);
+        let curve = compare_curves(LstmLmConfig::default(), 11, 100);
         assert!(curve[99] < curve[0] - 0.05, "the loss should fall: {curve:?}");
     }
 
-    /// Steps both for `n` iterations, asserting equal losses; returns the fused curve.
-    fn compare_curves(fused: &mut Trainer<'_>, reference: &mut ReferenceTrainer, n: usize) -> Vec<f32> {
+    /// Steps a fused trainer of `config` and its reference on the benchmark batch of `batch` for
+    /// `n` iterations, asserting equal losses; returns the fused curve.
+    fn compare_curves<H: ReferenceHead>(config: LstmConfig<H>, batch: u64, n: usize) -> Vec<f32> {
+        let (alphabet, data) = benchmark_batch(batch);
+        let mut model = Lstm::with_alphabet(config, alphabet.clone());
+        let mut fused = model.trainer(&data).unwrap();
+        let mut reference = ReferenceTrainer::new(&fused, &config, &alphabet, &data).unwrap();
         (0..n)
             .map(|i| {
                 let (a, b) = (fused.step(), reference.step().unwrap());
@@ -466,12 +494,7 @@ mod tests {
 
     #[test]
     fn cls_loss_curve_matches_reference() {
-        let (alphabet, data) = benchmark_batch(12);
-        let config = LstmClsConfig::default();
-        let mut cls = LstmCls::with_alphabet(config, alphabet.clone());
-        let mut trainer = cls.trainer(&data).unwrap();
-        let mut reference = ReferenceTrainer::cls(&trainer, &config, &alphabet, &data).unwrap();
-        let curve = compare_curves(&mut trainer, &mut reference, 100);
+        let curve = compare_curves(LstmClsConfig::default(), 12, 100);
         assert!(curve[99] < curve[0], "the loss should fall: {curve:?}");
     }
 
