@@ -5,7 +5,7 @@ import _thread
 import json
 import pathlib
 import time
-from typing import List, Optional
+from typing import Callable, List, Optional, Type
 
 import pytest
 
@@ -92,21 +92,31 @@ class LabelerFailed(Exception):
     pass
 
 
-def test_a_raising_labeler_raises_out_of_refine_with_the_model_unchanged() -> None:
+def refine_raising(then: Callable[[List[str]], None], error: Type[BaseException]) -> List[str]:
+    """Refines `fitted()` with a labeler that notes each trajectory, calls `then` on the notes and
+    answers no; asserts that refine raises `error` and leaves the model as it was. Returns the
+    trajectories asked."""
     model = fitted()
     before = model.to_json()
     calls: List[str] = []
 
     def labeler(trajectory: str) -> bool:
         calls.append(trajectory)
-        if len(calls) == 2:
-            raise LabelerFailed(trajectory)
+        then(calls)
         return False
 
-    with pytest.raises(LabelerFailed):
+    with pytest.raises(error):
         model.refine(labeler, env_seeds=SEEDS)
-    assert len(calls) == 2
     assert model.to_json() == before and model.demonstrations == list(zip(DEMOS, LABELS))
+    return calls
+
+
+def test_a_raising_labeler_raises_out_of_refine_with_the_model_unchanged() -> None:
+    def fail_on_the_second(calls: List[str]) -> None:
+        if len(calls) == 2:
+            raise LabelerFailed(calls[-1])
+
+    assert len(refine_raising(fail_on_the_second, LabelerFailed)) == 2
 
 
 def test_a_labeler_that_returns_no_bool_is_a_type_error() -> None:
@@ -209,18 +219,9 @@ def test_the_labeler_may_read_the_model_which_changes_only_at_the_end() -> None:
 
 
 def test_ctrl_c_during_refine_raises_and_leaves_the_model_unchanged() -> None:
-    model = fitted()
-    before = model.to_json()
-    calls: List[str] = []
-
-    def labeler(trajectory: str) -> bool:
-        calls.append(trajectory)
+    def interrupt(calls: List[str]) -> None:
         _thread.interrupt_main()
         # The calling thread polls for signals every 50 ms and then asks nothing more.
         time.sleep(0.3)
-        return False
 
-    with pytest.raises(KeyboardInterrupt):
-        model.refine(labeler, env_seeds=SEEDS)
-    assert len(calls) == 1
-    assert model.to_json() == before
+    assert len(refine_raising(interrupt, KeyboardInterrupt)) == 1
