@@ -36,19 +36,16 @@ pub fn legacy_params(cell: &CellSpec) -> BTreeMap<String, Value> {
         out.insert(k.to_string(), v);
     };
     match cell {
-        CellSpec::Bars(c) => {
+        CellSpec::Bars(c) | CellSpec::DataEfficiency(c) => {
             put("world", c.world.name().into());
             put("task", c.task.clone().into());
-            put("n", c.n.into());
             put("train", c.train.into());
             put("model", c.model.name().into());
-        }
-        CellSpec::DataEfficiency(c) => {
-            put("world", c.world.name().into());
-            put("task", c.task.clone().into());
-            put("k", c.k.unwrap_or(0).into());
-            put("train", c.train.into());
-            put("model", c.model.name().into());
+            // What the sweep varies: n for bars (figures 2 and 7), K for data efficiency (figure 3).
+            match cell {
+                CellSpec::Bars(_) => put("n", c.n.into()),
+                _ => put("k", c.k.unwrap_or(0).into()),
+            }
         }
         CellSpec::Interactive(c) => {
             put("world", c.cell.world.name().into());
