@@ -17,7 +17,9 @@
 //!   yet labelled is labelled by a [`Demonstrator`] and the model refitted, one label per refit,
 //!   until every agent trajectory is labelled positive or the budget is spent. Where the model
 //!   rewards nothing feasible the demonstrator is asked for a demonstration. The [`Refinement`]
-//!   records every round and the [`RefineStop`].
+//!   records every round and the [`RefineStop`]. [`refine_chosen`] shows the training
+//!   environment and a few chosen from a pool by the first model's agent ([`choose_shown`]: where
+//!   it would do nothing, then where it does something not yet seen).
 //! - [`Unanimous`]: the alternative that needs no demonstrator: reward only what all of the K
 //!   cheapest consistent regexes accept (its docs say when that helps and when it hurts).
 //!
