@@ -135,12 +135,16 @@ class Rerl:
         env_seeds: Sequence[int],
         max_queries: int = 8,
         demonstrate: Optional[Callable[[int], Optional[str]]] = None,
+        show: Optional[int] = None,
     ) -> Refinement:
         """Refines the model on its demonstrations plus ``labeler``'s labels of the optimal
         agent's trajectories in the environments of ``env_seeds`` (rerl-reward's ``refine``);
         ``demonstrate(env_seed)`` is asked where the model rewards nothing feasible (without
-        it such environments are skipped, and not counted against ``max_queries``). An
-        exception from a callable leaves the model unchanged."""
+        it such environments are skipped, and not counted against ``max_queries``). With
+        ``show=k``, the first environment and ``k`` of the others are shown, chosen after the
+        first fit by the model's own agent (``refine_chosen``: where it would do nothing, then
+        where it does something new); ``Refinement.env_seeds`` names them. An exception from a
+        callable leaves the model unchanged."""
     @property
     def demonstrations(self) -> Optional[List[Tuple[str, bool]]]:
         """The labelled trajectories of the last fit or refinement; ``None`` when made from

@@ -367,10 +367,14 @@ impl Rerl {
     /// `demonstrate(env_seed) -> Optional[str]` is asked for a trajectory that does the task (a
     /// query too, recorded in `rounds` with `trajectory` None when it gives none); without it
     /// such environments are skipped (nothing asked, no query counted against `max_queries`).
-    /// A model made without an alphabet takes the world's.
+    /// A model made without an alphabet takes the world's. With `show = k`, the agent acts in
+    /// the first environment and `k` of the others, chosen after the first fit by the model's
+    /// own agent (rerl-reward's `refine_chosen`: first where it would do nothing, then where it
+    /// does something not yet seen); the result's `env_seeds` are those shown.
     /// Returns a `rerl.Refinement` and leaves the model refined; an exception from a callable
     /// (or Ctrl-C) leaves it unchanged.
-    #[pyo3(signature = (labeler, *, world = "crafting", env_seeds, max_queries = 8, demonstrate = None))]
+    #[pyo3(signature = (labeler, *, world = "crafting", env_seeds, max_queries = 8, demonstrate = None, show = None))]
+    #[allow(clippy::too_many_arguments)] // the Python keyword arguments
     fn refine(
         slf: &Bound<'_, Self>,
         py: Python<'_>,
@@ -379,6 +383,7 @@ impl Rerl {
         env_seeds: Vec<u64>,
         max_queries: usize,
         demonstrate: Option<Py<PyAny>>,
+        show: Option<usize>,
     ) -> PyResult<RefineResult> {
         guard(|| {
             // Borrowed only here and at the end: the callables may read the model (unchanged
@@ -420,8 +425,19 @@ impl Rerl {
             model.set_cancel(Some(cancel.clone()));
             let options = RefineOptions { max_queries };
             let (mut model, demonstrator, run) = run_cancellable(py, cancel, move || {
-                let run =
-                    rerl_reward::refine(&mut model, &demonstrations, &envs, &mut demonstrator, &options);
+                let run = match show {
+                    None => {
+                        rerl_reward::refine(&mut model, &demonstrations, &envs, &mut demonstrator, &options)
+                    }
+                    Some(count) => rerl_reward::refine_chosen(
+                        &mut model,
+                        &demonstrations,
+                        &envs,
+                        count,
+                        &mut demonstrator,
+                        &options,
+                    ),
+                };
                 (model, demonstrator, run)
             })?;
             if let Some(err) = demonstrator.raised {

@@ -129,7 +129,8 @@ pub struct RefineResult {
     /// feasible there).
     #[pyo3(get)]
     agent: Vec<Option<String>>,
-    /// The environments' seeds, in order.
+    /// The seeds of the environments shown, in the order asked (all of `env_seeds`, unless
+    /// `show` chose some); `agent` and each round's `agent` follow it.
     #[pyo3(get)]
     env_seeds: Vec<u64>,
 }
@@ -171,7 +172,7 @@ impl RefineResult {
             stop_reason: refine_stop_name(run.stop),
             regexes: run.end.regexes.clone(),
             agent: run.end.agent.clone(),
-            env_seeds: seeds.to_vec(),
+            env_seeds: run.shown.iter().map(|&e| seeds[e]).collect(),
         })
     }
 }

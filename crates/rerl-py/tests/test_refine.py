@@ -225,3 +225,36 @@ def test_ctrl_c_during_refine_raises_and_leaves_the_model_unchanged() -> None:
         time.sleep(0.3)
 
     assert len(refine_raising(interrupt, KeyboardInterrupt)) == 1
+
+
+def test_show_chooses_where_the_agent_would_do_nothing() -> None:
+    # f2's failure with drawn environments: fitted where the only large blue object was a cube,
+    # the regex is `01C`; shown 2 of 12 candidates, the agent picks environments without a large
+    # blue cube (where it would do nothing), a demonstration is asked there, the regex widens.
+    task = rerl.Regex("(01(B|C))*", alphabet="01BC")
+    truth = rerl.Rerl.from_regexes(["(01(B|C))*"], alphabet="01BC")
+
+    def demonstrate(seed: int) -> Optional[str]:
+        return rerl.act(truth, world="collection", seed=seed)
+
+    def model() -> rerl.Rerl:
+        return rerl.Rerl(cost="table4", k=1, alphabet="01BC").fit(["01C", "00C", "11C"], [True, False, False])
+
+    assert model().regexes == ["01C"]
+    # The training environment first: one where the agent acts (it has a large blue cube).
+    first = next(s for s in range(40) if rerl.act(model(), world="collection", seed=s) is not None)
+    # Candidates with a trajectory that does the task (as the agent figure draws them).
+    seeds = [first] + [s for s in range(24) if s != first and demonstrate(s) is not None][:11]
+    nothing = [s for s in seeds[1:] if rerl.act(model(), world="collection", seed=s) is None]
+    assert nothing, "the candidates must hold an environment without a large blue cube"
+    chosen = model()
+    result = chosen.refine(task.matches, world="collection", env_seeds=seeds, show=2, demonstrate=demonstrate)
+    assert len(result.env_seeds) == 3 and result.env_seeds[0] == seeds[0]
+    assert result.env_seeds[1] == nothing[0]
+    assert all(r["env_seed"] in result.env_seeds for r in result.rounds)
+    assert result.rounds[0]["kind"] == "demonstration" and result.rounds[0]["env_seed"] == nothing[0]
+    assert chosen.regexes != ["01C"]
+    # The same loop as refine on the environments it chose, in that order.
+    plain = model().refine(task.matches, world="collection", env_seeds=result.env_seeds, demonstrate=demonstrate)
+    assert plain.queries == result.queries and plain.env_seeds == result.env_seeds
+    assert plain.agent == result.agent and plain.stop_reason == result.stop_reason
