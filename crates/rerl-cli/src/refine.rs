@@ -127,6 +127,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     };
     let options = RefineOptions {
         max_queries: args.max_queries,
+        show: None,
     };
     let run = refine(
         &mut model,

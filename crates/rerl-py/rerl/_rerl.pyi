@@ -142,7 +142,7 @@ class Rerl:
         ``demonstrate(env_seed)`` is asked where the model rewards nothing feasible (without
         it such environments are skipped, and not counted against ``max_queries``). With
         ``show=k``, the first environment and ``k`` of the others are shown, chosen after the
-        first fit by the model's own agent (``refine_chosen``: where it would do nothing, then
+        first fit by the model's own agent (``RefineOptions.show`` in rerl-reward: where it would do nothing, then
         where it does something new); ``Refinement.env_seeds`` names them. An exception from a
         callable leaves the model unchanged."""
     @property

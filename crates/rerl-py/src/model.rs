@@ -369,7 +369,7 @@ impl Rerl {
     /// such environments are skipped (nothing asked, no query counted against `max_queries`).
     /// A model made without an alphabet takes the world's. With `show = k`, the agent acts in
     /// the first environment and `k` of the others, chosen after the first fit by the model's
-    /// own agent (rerl-reward's `refine_chosen`: first where it would do nothing, then where it
+    /// own agent (rerl-reward's `RefineOptions::show`: first where it would do nothing, then where it
     /// does something not yet seen); the result's `env_seeds` are those shown.
     /// Returns a `rerl.Refinement` and leaves the model refined; an exception from a callable
     /// (or Ctrl-C) leaves it unchanged.
@@ -423,21 +423,10 @@ impl Rerl {
             };
             let mut model = Model::new(config.clone());
             model.set_cancel(Some(cancel.clone()));
-            let options = RefineOptions { max_queries };
+            let options = RefineOptions { max_queries, show };
             let (mut model, demonstrator, run) = run_cancellable(py, cancel, move || {
-                let run = match show {
-                    None => {
-                        rerl_reward::refine(&mut model, &demonstrations, &envs, &mut demonstrator, &options)
-                    }
-                    Some(count) => rerl_reward::refine_chosen(
-                        &mut model,
-                        &demonstrations,
-                        &envs,
-                        count,
-                        &mut demonstrator,
-                        &options,
-                    ),
-                };
+                let run =
+                    rerl_reward::refine(&mut model, &demonstrations, &envs, &mut demonstrator, &options);
                 (model, demonstrator, run)
             })?;
             if let Some(err) = demonstrator.raised {

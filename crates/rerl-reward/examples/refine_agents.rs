@@ -80,7 +80,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             for (m, (name, make)) in models.iter().enumerate() {
                 let mut model = make();
                 let mut oracle = RegexDemonstrator::new(regex.clone(), &alphabet)?;
-                let options = RefineOptions { max_queries: budget };
+                let options = RefineOptions {
+                    max_queries: budget,
+                    show: None,
+                };
                 let run = refine(model.as_mut(), &data, &seen, &mut oracle, &options)?;
                 let mut row = Vec::new();
                 for (b, &at) in BUDGETS.iter().enumerate() {

@@ -17,9 +17,9 @@
 //!   yet labelled is labelled by a [`Demonstrator`] and the model refitted, one label per refit,
 //!   until every agent trajectory is labelled positive or the budget is spent. Where the model
 //!   rewards nothing feasible the demonstrator is asked for a demonstration. The [`Refinement`]
-//!   records every round and the [`RefineStop`]. [`refine_chosen`] shows the training
-//!   environment and a few chosen from a pool by the first model's agent ([`choose_shown`]: where
-//!   it would do nothing, then where it does something not yet seen).
+//!   records every round and the [`RefineStop`]. With [`RefineOptions::show`] it shows the
+//!   training environment and a few chosen from a pool by the first model's agent
+//!   ([`choose_shown`]: where it would do nothing, then where it does something not yet seen).
 //! - [`Unanimous`]: the alternative that needs no demonstrator: reward only what all of the K
 //!   cheapest consistent regexes accept (its docs say when that helps and when it hurts).
 //!
@@ -49,8 +49,8 @@ pub use automaton::{dead_states, Automaton, Intersection};
 pub use model::{Labelled, RewardError, RewardModel, ScoreKind};
 pub use query::propose_queries;
 pub use refine::{
-    choose_shown, refine, refine_chosen, Ask, Demonstrator, Query, RefineOptions, RefineStop, Refinement,
-    RegexDemonstrator, Reply, Round, Snapshot,
+    choose_shown, refine, Ask, Demonstrator, Query, RefineOptions, RefineStop, Refinement, RegexDemonstrator,
+    Reply, Round, Snapshot,
 };
 pub use rerl::{degree_of_match, posterior_weights, Explanation, Rerl, RerlConfig};
 pub use table::Table;

@@ -92,11 +92,27 @@ impl Demonstrator for RegexDemonstrator {
 pub struct RefineOptions {
     /// Most queries in all: labels, and demonstrations asked (whether or not one was given).
     pub max_queries: usize,
+    /// `None`: every environment is shown, in order. `Some(k)`: `envs[0]` (the training
+    /// environment) and `k` of the rest (a pool the demonstrator could be shown), chosen once,
+    /// after the first fit, by [`choose_shown`]; [`Refinement::shown`] names them, and queries
+    /// name environments by their position in the whole list.
+    ///
+    /// Environments drawn at random may all be ones where the agent already looks right: an
+    /// over-specific regex (`01C` for "any number of large blue objects", fitted where the only
+    /// large blue object was a cube) whose agent finds a large blue cube in every environment
+    /// shown is never asked about, and fails wherever there is none. Choosing, among more
+    /// environments, those where the agent would do nothing or something not yet seen puts its
+    /// gaps before the demonstrator within the same number of environments shown.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub show: Option<usize>,
 }
 
 impl Default for RefineOptions {
     fn default() -> Self {
-        RefineOptions { max_queries: 8 }
+        RefineOptions {
+            max_queries: 8,
+            show: None,
+        }
     }
 }
 
@@ -175,7 +191,7 @@ pub enum RefineStop {
 pub struct Refinement {
     /// The positions (in the list given) of the environments shown, in the order they are asked
     /// about; [`Snapshot::agent`] follows this order. [`refine`] shows every environment, in
-    /// order; [`refine_chosen`] the first and those it chose from the rest.
+    /// order, unless [`RefineOptions::show`] chose some: the first and those chosen from the rest.
     #[serde(default)]
     pub shown: Vec<usize>,
     /// Every round, in order: one query each.
@@ -228,6 +244,8 @@ fn labels(data: &[Labelled]) -> HashMap<&str, bool> {
 /// demonstrator is asked for a positive trajectory there (a demonstration, counted as a query),
 /// so that an over-specific model can widen too; a demonstrator that gives none
 /// ([`Demonstrator::demonstrates`] false) is not asked, and such an environment is skipped.
+/// With [`RefineOptions::show`], the environments shown are the first and a few of the rest
+/// chosen by the first model's agent ([`choose_shown`]).
 ///
 /// The loop stops ([`RefineStop`]) when every environment's agent trajectory is labelled
 /// positive, when the query budget is spent, when nothing is left to ask, or when the
@@ -248,7 +266,7 @@ fn labels(data: &[Labelled]) -> HashMap<&str, bool> {
 /// let demos = [Labelled::new("IWSG", true), Labelled::new("WISGG", true), Labelled::new("G", false)];
 /// let mut model = Rerl::new(RerlConfig { alphabet: Some(alphabet.clone()), ..RerlConfig::default() });
 /// let mut oracle = RegexDemonstrator::new(task.clone(), &alphabet)?;
-/// let run = refine(&mut model, &demos, &envs, &mut oracle, &RefineOptions { max_queries: 8 })?;
+/// let run = refine(&mut model, &demos, &envs, &mut oracle, &RefineOptions::default())?;
 /// assert_eq!(run.stop, RefineStop::AllPositive);
 /// assert_eq!(run.end.regexes, Some(vec!["(IWS|WISG)G".to_string()])); // still not the intent
 /// println!("{} questions: {:?}", run.queries(), run.rounds.iter().map(|r| &r.query).collect::<Vec<_>>());
@@ -267,108 +285,9 @@ where
     M: RewardModel + ?Sized,
     W: GridWorld,
 {
-    run(model, demonstrations, envs, None, demonstrator, options)
-}
-
-/// [`refine`] with the environments shown chosen by the model's own agent: `envs[0]` (the
-/// training environment) and `count` of `envs[1..]` (a pool of environments the demonstrator
-/// could be shown), chosen once, after the first fit, by [`choose_shown`]; the loop then runs
-/// on those as [`refine`] runs on its list. [`Refinement::shown`] names them; queries name
-/// environments by their position in `envs`.
-///
-/// The environments drawn at random may all be ones where the agent already looks right: an
-/// over-specific regex (`01C` for "any number of large blue objects", fitted where the only
-/// large blue object was a cube) whose agent finds a large blue cube in every environment shown
-/// is never asked about, and fails wherever there is none. Choosing, among more environments,
-/// those where the agent would do nothing or something not yet seen puts its gaps before the
-/// demonstrator within the same number of environments shown.
-pub fn refine_chosen<M, W>(
-    model: &mut M,
-    demonstrations: &[Labelled],
-    envs: &[W],
-    count: usize,
-    demonstrator: &mut dyn Demonstrator,
-    options: &RefineOptions,
-) -> Result<Refinement, RewardError>
-where
-    M: RewardModel + ?Sized,
-    W: GridWorld,
-{
-    run(model, demonstrations, envs, Some(count), demonstrator, options)
-}
-
-/// Which environments [`refine_chosen`] shows, from the model's agent in each ([`act_model`]):
-/// `envs[0]`, then up to `count` of `envs[1..]`: first those where the model rewards nothing
-/// feasible (a demonstration will be asked there; only when `demonstrates`), then those whose
-/// agent trajectory is neither labelled in `data` nor the trajectory of one already chosen (a
-/// behaviour not yet seen), then the rest; each group in list order. Deterministic: a function
-/// of the model, the environments and the data.
-pub fn choose_shown<M, W>(
-    model: &M,
-    envs: &[W],
-    count: usize,
-    data: &[Labelled],
-    demonstrates: bool,
-) -> Result<Vec<usize>, RewardError>
-where
-    M: RewardModel + ?Sized,
-    W: GridWorld,
-{
-    let agent = envs
-        .iter()
-        .map(|w| Ok(act_model(w, model)?.map(|plan| plan.trajectory)))
-        .collect::<Result<Vec<_>, RewardError>>()?;
-    let known = labels(data);
-    let mut shown = Vec::with_capacity(count + 1);
-    if envs.is_empty() {
-        return Ok(shown);
-    }
-    shown.push(0);
-    let mut seen: Vec<&str> = agent[0].as_deref().into_iter().collect();
-    let want = (count + 1).min(envs.len());
-    let nothing = (1..envs.len()).filter(|&e| demonstrates && agent[e].is_none());
-    for e in nothing {
-        if shown.len() < want {
-            shown.push(e);
-        }
-    }
-    for (e, t) in agent.iter().enumerate().skip(1) {
-        if shown.len() >= want {
-            break;
-        }
-        if let Some(t) = t.as_deref() {
-            if !shown.contains(&e) && !known.contains_key(t) && !seen.contains(&t) {
-                seen.push(t);
-                shown.push(e);
-            }
-        }
-    }
-    for e in 1..envs.len() {
-        if shown.len() >= want {
-            break;
-        }
-        if !shown.contains(&e) {
-            shown.push(e);
-        }
-    }
-    Ok(shown)
-}
-
-fn run<M, W>(
-    model: &mut M,
-    demonstrations: &[Labelled],
-    envs: &[W],
-    choose: Option<usize>,
-    demonstrator: &mut dyn Demonstrator,
-    options: &RefineOptions,
-) -> Result<Refinement, RewardError>
-where
-    M: RewardModel + ?Sized,
-    W: GridWorld,
-{
     let mut data = demonstrations.to_vec();
     model.fit(&data)?;
-    let shown = match choose {
+    let shown = match options.show {
         None => (0..envs.len()).collect(),
         Some(count) => choose_shown(&*model, envs, count, &data, demonstrator.demonstrates())?,
     };
@@ -471,4 +390,61 @@ where
             model.refit(&data)?;
         }
     }
+}
+
+/// Which environments [`refine`] shows with [`RefineOptions::show`], from the model's agent in each ([`act_model`]):
+/// `envs[0]`, then up to `count` of `envs[1..]`: first those where the model rewards nothing
+/// feasible (a demonstration will be asked there; only when `demonstrates`), then those whose
+/// agent trajectory is neither labelled in `data` nor the trajectory of one already chosen (a
+/// behaviour not yet seen), then the rest; each group in list order. Deterministic: a function
+/// of the model, the environments and the data.
+pub fn choose_shown<M, W>(
+    model: &M,
+    envs: &[W],
+    count: usize,
+    data: &[Labelled],
+    demonstrates: bool,
+) -> Result<Vec<usize>, RewardError>
+where
+    M: RewardModel + ?Sized,
+    W: GridWorld,
+{
+    let agent = envs
+        .iter()
+        .map(|w| Ok(act_model(w, model)?.map(|plan| plan.trajectory)))
+        .collect::<Result<Vec<_>, RewardError>>()?;
+    let known = labels(data);
+    let mut shown = Vec::with_capacity(count + 1);
+    if envs.is_empty() {
+        return Ok(shown);
+    }
+    shown.push(0);
+    let mut seen: Vec<&str> = agent[0].as_deref().into_iter().collect();
+    let want = (count + 1).min(envs.len());
+    let nothing = (1..envs.len()).filter(|&e| demonstrates && agent[e].is_none());
+    for e in nothing {
+        if shown.len() < want {
+            shown.push(e);
+        }
+    }
+    for (e, t) in agent.iter().enumerate().skip(1) {
+        if shown.len() >= want {
+            break;
+        }
+        if let Some(t) = t.as_deref() {
+            if !shown.contains(&e) && !known.contains_key(t) && !seen.contains(&t) {
+                seen.push(t);
+                shown.push(e);
+            }
+        }
+    }
+    for e in 1..envs.len() {
+        if shown.len() >= want {
+            break;
+        }
+        if !shown.contains(&e) {
+            shown.push(e);
+        }
+    }
+    Ok(shown)
 }

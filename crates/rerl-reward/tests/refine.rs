@@ -134,7 +134,10 @@ fn refine_checked<M: RewardModel + 'static>(
 ) -> (Refinement, M) {
     let mut model = fresh();
     let mut oracle = RegexDemonstrator::new(task.clone(), &envs[0].alphabet()).unwrap();
-    let options = RefineOptions { max_queries: budget };
+    let options = RefineOptions {
+        max_queries: budget,
+        show: None,
+    };
     let run = refine(&mut model, demos, envs, &mut oracle, &options).unwrap();
     check_against_reference(&run, demos, envs, task, budget, &|| Box::new(fresh()));
     (run, model)
@@ -285,7 +288,10 @@ fn without_demonstrations_an_environment_with_nothing_to_do_is_skipped_and_not_c
         "{:?}",
         model.regex_strings()
     );
-    let one = RefineOptions { max_queries: 1 };
+    let one = RefineOptions {
+        max_queries: 1,
+        show: None,
+    };
     let run = refine(&mut model, &demos, &envs, &mut YesWithoutDemonstrations, &one).unwrap();
     assert!(
         matches!(

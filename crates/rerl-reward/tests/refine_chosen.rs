@@ -1,11 +1,11 @@
-//! `refine_chosen`: the environments shown chosen by the model's own agent, then the loop of
+//! `RefineOptions::show`: the environments shown chosen by the model's own agent, then the loop of
 //! `refine` on them.
 
 use rerl_envs::{GridWorld, World, WorldKind};
 use rerl_lang::Regex;
 use rerl_reward::{
-    act_model, choose_shown, refine, refine_chosen, Labelled, Query, RefineOptions, RefineStop,
-    RegexDemonstrator, Rerl, RerlConfig, RewardModel,
+    act_model, choose_shown, refine, Labelled, Query, RefineOptions, RefineStop, RegexDemonstrator, Rerl,
+    RerlConfig, RewardModel,
 };
 
 fn collection(seeds: std::ops::Range<u64>) -> Vec<World> {
@@ -108,17 +108,24 @@ fn a_new_behaviour_is_chosen_before_a_repeated_one() {
     assert_eq!(&shown[1..1 + take], &new_first[..take], "{agent:?}");
 }
 
-/// `refine_chosen` is `refine` on the list it chose, with queries naming environments by their
+/// `refine` with `show` is `refine` on the list it chose, with queries naming environments by their
 /// position in the pool.
 #[test]
 fn refining_on_the_chosen_is_refining_on_that_list() {
     let envs = collection(0..16);
     let alphabet = envs[0].alphabet();
     let task = Regex::parse("(01(B|C))*", &alphabet).unwrap();
-    let options = RefineOptions { max_queries: 6 };
+    let options = RefineOptions {
+        max_queries: 6,
+        show: None,
+    };
+    let chosen_options = RefineOptions {
+        show: Some(4),
+        ..options
+    };
     let mut chosen_model = model(&alphabet);
     let mut oracle = RegexDemonstrator::new(task.clone(), &alphabet).unwrap();
-    let chosen = refine_chosen(&mut chosen_model, &demos(), &envs, 4, &mut oracle, &options).unwrap();
+    let chosen = refine(&mut chosen_model, &demos(), &envs, &mut oracle, &chosen_options).unwrap();
     assert_eq!(chosen.shown.len(), 5);
     let list: Vec<World> = chosen.shown.iter().map(|&e| envs[e].clone()).collect();
     let mut plain_model = model(&alphabet);

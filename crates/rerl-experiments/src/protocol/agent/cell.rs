@@ -8,8 +8,8 @@ use std::rc::Rc;
 use rerl_envs::{GridWorld, WorldKind};
 use rerl_lang::Alphabet;
 use rerl_reward::{
-    act, act_model, refine, refine_chosen, Ask, Automaton, Demonstrator, Labelled, Query, RefineOptions,
-    RefineStop, RegexDemonstrator, Reply, RewardError, RewardModel, ScoreKind,
+    act, act_model, refine, Ask, Automaton, Demonstrator, Labelled, Query, RefineOptions, RefineStop,
+    RegexDemonstrator, Reply, RewardError, RewardModel, ScoreKind,
 };
 use serde::{Deserialize, Serialize};
 
@@ -40,7 +40,7 @@ pub struct AgentCell {
     /// environments are).
     pub shown_seeds: Vec<u64>,
     /// When set, `shown_seeds` are candidates and this many of them are shown, chosen after the
-    /// first fit ([`refine_chosen`]); absent, every one is shown.
+    /// first fit (`RefineOptions::show`); absent, every one is shown.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub choose_shown: Option<usize>,
     /// The test environments' seeds.
@@ -141,11 +141,11 @@ impl AgentCell {
             rounds,
         };
         let max_queries = self.budgets.last().copied().unwrap_or(0);
-        let options = RefineOptions { max_queries };
-        let run = match self.choose_shown {
-            None => refine(&mut watched, &demos, &shown, &mut oracle, &options)?,
-            Some(count) => refine_chosen(&mut watched, &demos, &shown, count, &mut oracle, &options)?,
+        let options = RefineOptions {
+            max_queries,
+            show: self.choose_shown,
         };
+        let run = refine(&mut watched, &demos, &shown, &mut oracle, &options)?;
         // The last fit is the model of every budget from its round on (the largest included).
         watched.evaluate()?;
         let test_positive = tests
