@@ -153,9 +153,10 @@ impl Lock {
 }
 
 /// Creates `path` holding `contents`, all at once: written and synced under a staging name
-/// (`PATH.HOST.PID.N`, N counting this process's calls), then hard-linked into place, so a reader never sees it empty or half
-/// written (a plain `create_new` and write leaves a moment where another process on the
-/// cluster reads an empty file). `Ok(false)` when `path` already exists (left as it is).
+/// (`PATH.HOST.PID.N`, N counting this process's calls), then hard-linked into place, so that a
+/// reader never sees it empty or half written (a plain `create_new` and write leaves a moment
+/// where another process on the cluster reads an empty file). `Ok(false)` when `path` already
+/// exists (left as it is).
 pub(crate) fn create_whole(path: &Path, contents: &[u8]) -> Result<bool> {
     static CALLS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
