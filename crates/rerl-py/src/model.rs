@@ -336,7 +336,8 @@ impl Rerl {
                 })
                 .collect();
             let config = slf.borrow().config.clone();
-            search::check(&named, config.alphabet.as_ref()).map_err(PyValueError::new_err)?;
+            search::check(&named, config.alphabet.as_ref(), config.noise_lambda.is_some())
+                .map_err(PyValueError::new_err)?;
             let data: Vec<Labelled> = named
                 .into_iter()
                 .map(|n| Labelled::new(n.string, n.positive))

@@ -12,7 +12,9 @@ use pyo3::exceptions::{PyOSError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt};
 use rerl_lang::{Alphabet, Cost, CostModel};
-use rerl_synth::{parse_examples, synthesize, Examples, Format, Outcome, StopReason, SynthOptions};
+use rerl_synth::{
+    parse_demonstrations, parse_examples, synthesize, Examples, Format, Outcome, StopReason, SynthOptions,
+};
 
 use crate::guard::{guard, run_cancellable};
 
@@ -42,22 +44,26 @@ pub fn from_lists(positive: Vec<String>, negative: Vec<String>) -> Vec<Named> {
 
 /// Checks `examples` as the CLI checks an example file (symbols, then contradictions) and
 /// builds the example set over `alphabet` (the symbols seen, sorted, when `None`). Every error
-/// names the example.
-pub fn examples(named: &[Named], alphabet: Option<&Alphabet>) -> Result<Examples, String> {
-    check(named, alphabet)?;
+/// names the example. With `noisy` (noise tolerance on, as `rerl infer --noise`), every
+/// demonstration is kept with its multiplicity and a string may carry both labels.
+pub fn examples(named: &[Named], alphabet: Option<&Alphabet>, noisy: bool) -> Result<Examples, String> {
+    check(named, alphabet, noisy)?;
     let (positive, negative): (Vec<&Named>, Vec<&Named>) = named.iter().partition(|e| e.positive);
     let strings = |v: Vec<&Named>| v.into_iter().map(|e| e.string.clone()).collect::<Vec<_>>();
     let (positive, negative) = (strings(positive), strings(negative));
-    let result = match alphabet {
-        Some(a) => Examples::new(a.clone(), positive, negative),
-        None => Examples::from_strings(positive, negative),
+    let result = match (alphabet, noisy) {
+        (Some(a), false) => Examples::new(a.clone(), positive, negative),
+        (None, false) => Examples::from_strings(positive, negative),
+        (Some(a), true) => Examples::with_multiplicity(a.clone(), positive, negative),
+        (None, true) => Examples::from_strings_with_multiplicity(positive, negative),
     };
     result.map_err(|e| e.to_string())
 }
 
 /// The checks of [`examples`] alone, for callers that hand the strings on (`Rerl.fit` to
-/// `rerl-reward`), so that an error names the example as the caller knows it.
-pub fn check(named: &[Named], alphabet: Option<&Alphabet>) -> Result<(), String> {
+/// `rerl-reward`), so that an error names the example as the caller knows it. A string with
+/// both labels is an error unless `noisy`.
+pub fn check(named: &[Named], alphabet: Option<&Alphabet>, noisy: bool) -> Result<(), String> {
     for example in named {
         for symbol in example.string.chars() {
             match alphabet {
@@ -77,6 +83,9 @@ pub fn check(named: &[Named], alphabet: Option<&Alphabet>) -> Result<(), String>
                 }
             }
         }
+    }
+    if noisy {
+        return Ok(());
     }
     for negative in named.iter().filter(|e| !e.positive) {
         if let Some(positive) = named.iter().find(|e| e.positive && e.string == negative.string) {
@@ -275,7 +284,8 @@ pub fn infer(
         let options = options(cost_model(cost)?, top_k, timeout, max_cost, self::noise(noise)?)?;
         let alphabet = self::alphabet(alphabet)?;
         let named = from_lists(positive, negative);
-        let examples = examples(&named, alphabet.as_ref()).map_err(PyValueError::new_err)?;
+        let noisy = options.noise_lambda.is_some();
+        let examples = examples(&named, alphabet.as_ref(), noisy).map_err(PyValueError::new_err)?;
         Ok(InferResult::new(&run_search(py, examples, options)?))
     })
 }
@@ -312,8 +322,12 @@ pub fn infer_file(
         let name = path.display().to_string();
         let text = std::fs::read_to_string(&path)
             .map_err(|e| PyOSError::new_err(format!("cannot read {name}: {e}")))?;
-        let examples = parse_examples(&text, format, alphabet.as_ref())
-            .map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?;
+        // With noise tolerance every demonstration counts, as `rerl infer --noise` reads them.
+        let examples = match options.noise_lambda {
+            Some(_) => parse_demonstrations(&text, format, alphabet.as_ref()).map(|d| d.examples),
+            None => parse_examples(&text, format, alphabet.as_ref()),
+        }
+        .map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?;
         Ok(InferResult::new(&run_search(py, examples, options)?))
     })
 }
@@ -325,19 +339,19 @@ mod tests {
     #[test]
     fn errors_name_the_example_by_index() {
         let named = from_lists(vec!["WG".into(), "Wx*".into()], vec![]);
-        let e = examples(&named, None).unwrap_err();
+        let e = examples(&named, None, false).unwrap_err();
         assert!(e.starts_with("positive[1]: example \"Wx*\""), "{e}");
 
         let wisg = Alphabet::new("WISG").unwrap();
         let named = from_lists(vec!["WG".into()], vec!["Wx".into()]);
-        let e = examples(&named, Some(&wisg)).unwrap_err();
+        let e = examples(&named, Some(&wisg), false).unwrap_err();
         assert_eq!(
             e,
             "negative[0]: symbol 'x' of \"Wx\" is not in the alphabet \"WISG\""
         );
 
         let named = from_lists(vec!["WG".into(), "IG".into()], vec!["S".into(), "IG".into()]);
-        let e = examples(&named, None).unwrap_err();
+        let e = examples(&named, None, false).unwrap_err();
         assert_eq!(
             e,
             "the string \"IG\" is both a positive example (positive[1]) and a negative example (negative[1])"
@@ -347,7 +361,7 @@ mod tests {
     #[test]
     fn consistent_lists_become_examples() {
         let named = from_lists(vec!["0".into(), "00".into()], vec!["".into(), "1".into()]);
-        let ex = examples(&named, None).unwrap();
+        let ex = examples(&named, None, false).unwrap();
         assert_eq!(ex.positive(), ["0", "00"]);
         assert_eq!(ex.negative(), ["", "1"]);
         assert_eq!(ex.alphabet().to_string(), "01");

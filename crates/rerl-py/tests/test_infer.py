@@ -119,6 +119,23 @@ def test_noise_tolerates_a_mislabelled_example() -> None:
     assert (res.regex, res.cost, res.found) == ("(aa)*", 65, True)
 
 
+def test_noise_counts_demonstrations_with_their_multiplicity(tmp_path: pathlib.Path) -> None:
+    # WIS is shown twice as rewarding and once as not: without noise that is a contradiction
+    # naming both; with noise every demonstration counts, as `rerl infer --noise` counts them.
+    positive, negative = ["WIS", "WIS", "IWS", "WWS"], ["WIS", "SG", "GS"]
+    with pytest.raises(ValueError, match="both a positive example"):
+        rerl.infer(positive, negative, cost="table4")
+    res = rerl.infer(positive, negative, cost="table4", noise=50)
+    # (I|W)*S pays for the one negative WIS; rejecting WIS would pay for its two positives.
+    assert (res.regex, res.cost, res.found) == ("(I|W)*S", 75, True)
+    path = tmp_path / "noisy.txt"
+    path.write_text("".join(f"+ {p}\n" for p in positive) + "".join(f"- {n}\n" for n in negative))
+    assert rerl.infer_file(str(path), cost="table4", noise=50).regex == "(I|W)*S"
+    labels = [True] * len(positive) + [False] * len(negative)
+    model = rerl.Rerl(noise=50).fit(positive + negative, labels)
+    assert list(model.score(["IWS", "GS"])) == [1.0, 0.0]
+
+
 def test_noise_takes_whole_floats_and_refuses_the_rest() -> None:
     positive, negative = ["aa", "aaaa", "aaaaaa", "aab"], ["a", "aaa", "b", "aaaaa"]
     as_int = rerl.infer(positive, negative, noise=40)

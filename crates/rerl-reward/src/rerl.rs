@@ -294,7 +294,13 @@ impl RewardModel for Rerl {
                 Alphabet::from_examples(&all).map_err(|e| self.fit_error(e))?
             }
         };
-        let examples = Examples::new(alphabet.clone(), positive, negative).map_err(|e| match e {
+        // Under noise every demonstration counts, with its multiplicity, and one trajectory may
+        // carry both labels (its errors are then unavoidable, and counted).
+        let examples = match self.config.noise_lambda {
+            Some(_) => Examples::with_multiplicity(alphabet.clone(), positive, negative),
+            None => Examples::new(alphabet.clone(), positive, negative),
+        };
+        let examples = examples.map_err(|e| match e {
             SynthError::Contradiction { string } => self.fit_error(format!(
                 "the trajectory {string:?} is labelled both rewarding and not; \
                  use noise tolerance (noise_lambda) for inconsistent demonstrations"

@@ -100,6 +100,35 @@ fn contradiction_names_the_string_and_noise_tolerance_fits() {
     );
 }
 
+/// Under noise every demonstration counts with its multiplicity, and a trajectory may carry both
+/// labels: `WIS` twice rewarding and once not, beside two more rewarding ones, is fitted (the
+/// noiseless fit refuses it) and the answer pays for the one contrary demonstration.
+#[test]
+fn noise_tolerance_counts_demonstrations_with_their_multiplicity() {
+    let data = examples(&[
+        ("WIS", true),
+        ("WIS", true),
+        ("WIS", false),
+        ("IWS", true),
+        ("WWS", true),
+        ("SG", false),
+        ("GS", false),
+    ]);
+    assert!(Rerl::new(RerlConfig::default()).fit(&data).is_err());
+    let mut tolerant = Rerl::new(RerlConfig {
+        noise_lambda: Some(50),
+        ..RerlConfig::default()
+    });
+    tolerant.fit(&data).unwrap();
+    let ex = tolerant.explain();
+    assert_eq!(ex.len(), 1, "{ex:?}");
+    // (I|W)*S gets only the negative WIS wrong; rejecting WIS would cost its two positives.
+    assert_eq!(
+        (ex[0].regex.as_str(), ex[0].cost, ex[0].errors),
+        ("(I|W)*S", 75, 1)
+    );
+}
+
 #[test]
 fn degree_of_match_rewards_progress() {
     let data = examples(&[("WISG", true), ("WIS", false), ("G", false)]);

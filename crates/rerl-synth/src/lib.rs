@@ -146,6 +146,18 @@
 //! limit's stop reason, the best answer so far (its errors on `F`) and `L` in
 //! [`Stats::lower_bound`].
 //!
+//! *Strings with both labels* (noise tolerance, [`Examples::with_multiplicity`]) are netted
+//! before any search. A string `w` demonstrated `p` times positive and `n` times negative costs
+//! every regex `λ · n` if it accepts `w` and `λ · p` if it rejects it, that is
+//! `λ · min(p, n)` either way plus `λ · |p - n|` when it disagrees with the majority label. So
+//! `w` is replaced by `|p - n|` demonstrations of the majority label (dropped when `p = n`),
+//! and `o(R) = o'(R) + λ · m` for *every* regex `R`, `o'` the objective on the netted
+//! demonstrations and `m = Σ min(p, n)` ([`Stats::unavoidable_errors`]). The same regexes are
+//! least under `o` and `o'`, in the same order, and each solution's errors and the proven
+//! bound are `o'`'s plus `m`. It matters for speed: the enumeration stops once its level reaches
+//! the best objective, now `o'`, which is `λ · m` lower. With `K > 1` the dropped strings stay
+//! in the universe, so that "distinct on `U`" means what it meant.
+//!
 //! **Threads.** The constructions of a level are cut into tasks (an operator, a range of scalar
 //! operands, a range of 64-lane groups) that depend only on the sizes of the levels, never on
 //! the thread count. Tasks read the stored languages and write a log of what they would store

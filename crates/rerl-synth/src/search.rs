@@ -70,6 +70,12 @@ pub struct Stats {
     /// are then the best found, not proven best). None without noise tolerance.
     #[serde(default)]
     pub lower_bound: Option<u64>,
+    /// With noise tolerance: the demonstrations every regex gets wrong, `min(p, n)` summed
+    /// over the strings demonstrated `p` times positive and `n` times negative. The search
+    /// takes them out before it starts (see the crate doc) and counts them back in every
+    /// solution's `errors` and in `lower_bound`; 0 when no string carries both labels.
+    #[serde(default)]
+    pub unavoidable_errors: usize,
 }
 
 /// The universe a search took (see [`Stats::route`]).
@@ -113,6 +119,102 @@ pub struct Outcome {
 /// # Ok::<(), rerl_synth::SynthError>(())
 /// ```
 pub fn synthesize(examples: &Examples, options: &SynthOptions) -> Result<Outcome, SynthError> {
+    match options
+        .noise_lambda
+        .and_then(|lambda| Netted::of(examples, options, lambda))
+    {
+        Some(netted) => netted.synthesize(),
+        None => synthesize_as_given(examples, options),
+    }
+}
+
+/// A noise-tolerant problem whose strings carrying both labels are netted (see the crate doc):
+/// a string demonstrated `p` times positive and `n` times negative becomes `|p - n|`
+/// demonstrations of the majority label (none when `p = n`), and the `min(p, n)` errors every
+/// regex makes on it are counted apart. Every regex's objective drops by the same `λ · offset`.
+struct Netted {
+    examples: Examples,
+    options: SynthOptions,
+    lambda: Cost,
+    offset: usize,
+}
+
+impl Netted {
+    /// None when no string carries both labels (nothing to net).
+    fn of(examples: &Examples, options: &SynthOptions, lambda: Cost) -> Option<Netted> {
+        if !examples.keeps_multiplicity() {
+            return None;
+        }
+        let counts = examples.counts();
+        let offset: usize = counts.iter().map(|c| c.positive.min(c.negative)).sum();
+        if offset == 0 {
+            return None;
+        }
+        // Keep the first `p - n` positives (the first `n - p` negatives) of each string, in the
+        // order given.
+        let mut left: rustc_hash::FxHashMap<&str, (usize, usize)> = counts
+            .iter()
+            .map(|c| {
+                (
+                    c.string,
+                    (
+                        c.positive.saturating_sub(c.negative),
+                        c.negative.saturating_sub(c.positive),
+                    ),
+                )
+            })
+            .collect();
+        let mut keep = |strings: &[String], positive: bool| -> Vec<String> {
+            strings
+                .iter()
+                .filter(|s| {
+                    let (p, n) = left.get_mut(s.as_str()).expect("counted above");
+                    let budget = if positive { p } else { n };
+                    let kept = *budget > 0;
+                    *budget = budget.saturating_sub(1);
+                    kept
+                })
+                .cloned()
+                .collect()
+        };
+        let positive = keep(examples.positive(), true);
+        let negative = keep(examples.negative(), false);
+        let netted = Examples::with_multiplicity(examples.alphabet().clone(), positive, negative)
+            .expect("the same strings, over the same alphabet");
+        let mut options = options.clone();
+        if options.top_k > 1 {
+            // Top-K solutions are distinct on the universe, which the strings netted away
+            // would otherwise leave.
+            options.universe.extend(
+                counts
+                    .iter()
+                    .filter(|c| c.positive == c.negative)
+                    .map(|c| c.string.to_string()),
+            );
+        }
+        Some(Netted {
+            examples: netted,
+            options,
+            lambda,
+            offset,
+        })
+    }
+
+    /// Searches the netted problem and counts the netted-away errors back in.
+    fn synthesize(self) -> Result<Outcome, SynthError> {
+        let mut out = synthesize_as_given(&self.examples, &self.options)?;
+        for solution in &mut out.solutions {
+            solution.errors += self.offset;
+        }
+        let unavoidable = self.lambda as u64 * self.offset as u64;
+        out.stats.lower_bound = out.stats.lower_bound.map(|b| b + unavoidable);
+        out.stats.unavoidable_errors = self.offset;
+        Ok(out)
+    }
+}
+
+/// [`synthesize`] on the examples as given (nothing netted).
+fn synthesize_as_given(examples: &Examples, options: &SynthOptions) -> Result<Outcome, SynthError> {
     let started = Instant::now();
     let units = units_of(&options.cost)?;
     for s in &options.universe {
@@ -383,6 +485,7 @@ fn search(
             lower_bound: options
                 .noise_lambda
                 .map(|_| proven_objective(&engine, &end, units)),
+            unavoidable_errors: 0,
         },
     })
 }

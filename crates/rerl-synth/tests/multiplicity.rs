@@ -193,3 +193,40 @@ fn demonstrations_keep_their_lines() {
         );
     }
 }
+
+/// Strings with both labels are netted before the search: `OPS` shown 30 times rewarding and
+/// 30 times not costs every regex 30 errors (6000 at λ = 200), which the search counts apart
+/// instead of enumerating up to them. Without the netting the enumeration would have to reach
+/// the level 6000 + the answer's own objective before it could stop.
+#[test]
+fn strings_with_both_labels_are_netted_before_the_search() {
+    let ab = Alphabet::new("DOPS").unwrap();
+    let mut positive: Vec<String> = ["OPS", "OOPS", "POPS", "OPOPS", "PDOPS"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let mut negative: Vec<String> = ["OP", "OPSO", "SOP", "DOP", "OPSD", "PS"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    positive.extend(std::iter::repeat_n("OPS".to_string(), 29));
+    negative.extend(std::iter::repeat_n("OPS".to_string(), 30));
+    // One more contrary label on a string shown once each way: netted away altogether.
+    positive.push("DS".into());
+    negative.push("DS".into());
+    let ex = Examples::with_multiplicity(ab, positive, negative).unwrap();
+    let mut opts = SynthOptions::new(CostModel::table4());
+    opts.noise_lambda = Some(200);
+    opts.limits.timeout = Some(std::time::Duration::from_secs(60));
+    let out = synthesize(&ex, &opts).unwrap();
+    assert_eq!(out.stop_reason, StopReason::Found, "{:?}", out.stats);
+    let sol = &out.solutions[0];
+    assert_eq!(out.stats.unavoidable_errors, 31);
+    assert_eq!(ex.misclassified(&sol.regex).unwrap().len(), sol.errors);
+    assert_eq!(reference_errors(&sol.regex, &ex), sol.errors);
+    let objective = sol.cost as u64 + 200 * sol.errors as u64;
+    assert_eq!(out.stats.lower_bound, Some(objective));
+    assert!(objective > 6200, "{objective}");
+    // The levels enumerated stay near the netted objective, far below the whole one.
+    assert!(out.stats.max_level < 1000, "{:?}", out.stats);
+}
