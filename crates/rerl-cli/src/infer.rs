@@ -342,6 +342,15 @@ struct StatsReport {
     table_bytes: u64,
     rounds: u32,
     examples_searched: usize,
+    /// With --noise: the least objective proven (the answer's when `found`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    lower_bound: Option<u64>,
+    /// With --noise: demonstrations every regex gets wrong (a string with both labels).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    unavoidable_errors: Option<usize>,
+    /// With --noise and one solution: the consistent search that ran first.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    consistent_first: Option<rerl_synth::ConsistentFirst>,
 }
 
 fn json(outcome: &Outcome, wrong: &[Vec<Wrong>]) -> String {
@@ -368,6 +377,12 @@ fn json(outcome: &Outcome, wrong: &[Vec<Wrong>]) -> String {
             table_bytes: outcome.stats.table_bytes,
             rounds: outcome.stats.rounds,
             examples_searched: outcome.stats.examples_searched,
+            lower_bound: outcome.stats.lower_bound,
+            unavoidable_errors: outcome
+                .stats
+                .lower_bound
+                .map(|_| outcome.stats.unavoidable_errors),
+            consistent_first: outcome.stats.consistent_first,
         },
     };
     serde_json::to_string(&report).expect("a report of strings and numbers serializes")
@@ -430,6 +445,23 @@ fn print_human(outcome: &Outcome, wrong: &[Vec<Wrong>], top_k: u32, noise: bool)
             "incremental: {} rounds on a growing subset of the examples, the last on {} of them",
             stats.rounds, stats.examples_searched
         );
+    }
+    if let Some(first) = &stats.consistent_first {
+        let found = match first.cost {
+            Some(c) => format!("cost {c}"),
+            None => "none".to_string(),
+        };
+        println!(
+            "consistent search first: {found} ({}, {} ms){}",
+            stop_reason_name(first.stop_reason),
+            first.millis,
+            if first.answer { ", the answer" } else { "" }
+        );
+    }
+    if let (Some(bound), StopReason::Timeout | StopReason::Memory | StopReason::Cancelled) =
+        (stats.lower_bound, outcome.stop_reason)
+    {
+        println!("least objective proven: at least {bound}");
     }
     if stats.budgeted_attempts > 0 {
         println!(

@@ -82,6 +82,10 @@ fn noise_trades_a_mislabelled_line_for_cost() {
         best["misclassified"],
         serde_json::json!([{"line": 10, "label": false}])
     );
+    // The consistent regex found first (115) was beaten; the objective 90 is proven.
+    assert_eq!(v["stats"]["lower_bound"], 90, "{v}");
+    assert_eq!(v["stats"]["consistent_first"]["cost"], 115, "{v}");
+    assert_eq!(v["stats"]["consistent_first"]["answer"], false, "{v}");
     // Whole floats are the same penalty; the text output names the line.
     let w = infer_json(&["--noise", "50.0", &file], None, 0);
     assert_eq!(w["solutions"], v["solutions"]);

@@ -91,7 +91,8 @@
 //! context is an affine outer part over `(I(□))*`, tested exactly after cheap necessary tests.
 //! If no solution is found within `B`, the budget grows and the search restarts; the first
 //! budget that holds the solutions gives them, minimal as before. Budgeted searches are not used
-//! with noise tolerance.
+//! with noise tolerance (but the consistent search that runs first under noise, below, is a
+//! noiseless search and uses them).
 //!
 //! **The universe, and every limit in every phase.** The universe's size is known before it
 //! is built: a generalised suffix automaton of the examples (linear in their total length) has
@@ -145,6 +146,28 @@
 //! ends it. A round ended by a limit proves only its bound: the search ends there with the
 //! limit's stop reason, the best answer so far (its errors on `F`) and `L` in
 //! [`Stats::lower_bound`].
+//!
+//! *The consistent search first.* With noise tolerance and one solution, the noiseless search
+//! above (budgeted pruning included) runs first, on the same examples, with at most half the
+//! time limit; memory is held by one search at a time. If it ends with
+//! [`StopReason::Found`], its regex `R0` is consistent and of the least cost `c0` of any
+//! consistent regex. Then (i) `o(R0) = c0` bounds the least objective from above; (ii) every
+//! regex with no error costs at least `c0`, and every regex with an error has
+//! `o(R) >= cost(R) + λ`. The noise-tolerant enumeration then takes only candidates that beat
+//! the bar `b = min(best found, c0)`, and when it begins a level of cost `w`, every regex not
+//! yet enumerated costs `w` or more, so its objective is at least `min(max(w, c0), w + λ)`;
+//! once that reaches `b` nothing left can beat `b`, and the better of the two answers has the
+//! least objective (ties keep `R0`). So the enumeration has to reach only `b - λ`, not `b`,
+//! and stops at its first level when `c0 <= λ` plus the cheapest leaf. If a limit ends it at
+//! a level of cost `L` first, the bound proven is the same minimum with `w` the next level's
+//! cost; when it equals `b`, the answer is proven all the same and the outcome is `Found`. A
+//! consistent search ended by a limit proves no floor (its regex, if any, still bounds from
+//! above); one that ends [`StopReason::Exhausted`] proves that no consistent regex exists
+//! (floor `∞`). [`Stats::consistent_first`] says what it found and whether its regex is the
+//! answer. On figure 5's demonstrations (event strings over 4 symbols, λ = 200) the least
+//! consistent regex costs 120-230, so every fit is proven by it with at most a shallow
+//! enumeration, where the enumeration alone would have to reach the objective of the best
+//! regex with errors and ended on the memory limit in 24 of 40 fits.
 //!
 //! *Strings with both labels* (noise tolerance, [`Examples::with_multiplicity`]) are netted
 //! before any search. A string `w` demonstrated `p` times positive and `n` times negative costs
@@ -200,5 +223,5 @@ mod universe;
 pub use examples::{Count, Examples, Misclassified, SynthError};
 pub use format::{parse_demonstrations, parse_examples, Demonstrations, Format, FormatError};
 pub use options::{Incremental, Limits, OnProgress, Progress, SynthOptions};
-pub use search::{synthesize, Outcome, Route, Solution, Stats};
+pub use search::{synthesize, ConsistentFirst, Outcome, Route, Solution, Stats};
 pub use stop::StopReason;

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use rerl_lang::{Alphabet, Cost, CostModel, Regex};
 
-use crate::engine::{Engine, RunEnd, Sink, Units};
+use crate::engine::{Engine, Known, RunEnd, Sink, Units};
 use crate::ledger::{Ledger, MemoryLimits};
 use crate::options::{Incremental, Progress, SynthOptions};
 use crate::prune::Pruner;
@@ -76,6 +76,25 @@ pub struct Stats {
     /// solution's `errors` and in `lower_bound`; 0 when no string carries both labels.
     #[serde(default)]
     pub unavoidable_errors: usize,
+    /// With noise tolerance and one solution: the search for a consistent regex that ran
+    /// before the noise-tolerant one (see the crate doc); None when it did not run.
+    #[serde(default)]
+    pub consistent_first: Option<ConsistentFirst>,
+}
+
+/// The search for a consistent regex (no misclassified example) that a noise-tolerant search
+/// with one solution runs first: its answer is an upper bound of the least objective, and its
+/// cost, once proven least, a floor under every regex with no error.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct ConsistentFirst {
+    /// Why it stopped ([`StopReason::Found`]: `cost` is the least of any consistent regex).
+    pub stop_reason: StopReason,
+    /// The cost of the consistent regex it found, if any.
+    pub cost: Option<Cost>,
+    /// Its wall-clock milliseconds (counted in the whole search's too).
+    pub millis: u64,
+    /// Whether its regex is the answer (no regex with errors had a lower objective).
+    pub answer: bool,
 }
 
 /// The universe a search took (see [`Stats::route`]).
@@ -213,8 +232,110 @@ impl Netted {
     }
 }
 
-/// [`synthesize`] on the examples as given (nothing netted).
+/// [`synthesize`] on the examples as given (nothing netted): with noise tolerance and one
+/// solution, the consistent search first.
 fn synthesize_as_given(examples: &Examples, options: &SynthOptions) -> Result<Outcome, SynthError> {
+    match options.noise_lambda {
+        Some(lambda) if options.top_k == 1 => consistent_first(examples, options, lambda),
+        _ => synthesize_route(examples, options, Known::default()),
+    }
+}
+
+/// The noise-tolerant search with one solution, after a search for a consistent regex (see
+/// the crate doc): that regex's cost bounds the least objective from above, and once proven
+/// least it is a floor under every regex with no error, so the noise-tolerant enumeration can
+/// stop at the level where every regex left would pay an error's `λ` or that floor. The
+/// consistent search gets at most half of the time limit; memory is held by one at a time.
+fn consistent_first(
+    examples: &Examples,
+    options: &SynthOptions,
+    lambda: Cost,
+) -> Result<Outcome, SynthError> {
+    let started = Instant::now();
+    // Netted (or never doubly labelled) strings: the set of them is contradiction-free.
+    let distinct = Examples::new(
+        examples.alphabet().clone(),
+        examples.positive().to_vec(),
+        examples.negative().to_vec(),
+    );
+    let rung = match distinct {
+        Ok(distinct) => {
+            let mut first = options.clone();
+            first.noise_lambda = None;
+            first.limits.timeout = options.limits.timeout.map(|t| t / 2);
+            Some(synthesize_route(&distinct, &first, Known::default())?)
+        }
+        // A string with both labels (a caller's set that was not netted): none is consistent.
+        Err(SynthError::Contradiction { .. }) => None,
+        Err(e) => return Err(e),
+    };
+    let consistent = rung.as_ref().and_then(|r| r.solutions.first().cloned());
+    let known = match (&rung, &consistent) {
+        (Some(r), Some(c)) if r.stop_reason == StopReason::Found => Known {
+            outside: Some(u64::from(c.cost)),
+            floor: u64::from(c.cost),
+        },
+        (Some(_), Some(c)) => Known {
+            outside: Some(u64::from(c.cost)),
+            floor: 0,
+        },
+        // None consistent exists at all.
+        (Some(r), None) if r.stop_reason == StopReason::Exhausted => Known {
+            outside: None,
+            floor: u64::MAX,
+        },
+        (None, _) => Known {
+            outside: None,
+            floor: u64::MAX,
+        },
+        // A limit ended it with nothing found: nothing is known.
+        (Some(_), None) => Known::default(),
+    };
+    let mut rest = options.clone();
+    rest.limits.timeout = options
+        .limits
+        .timeout
+        .map(|t| t.saturating_sub(started.elapsed()));
+    let mut out = synthesize_route(examples, &rest, known)?;
+    let objective = |s: &Solution| u64::from(s.cost) + u64::from(lambda) * s.errors as u64;
+    let mut answer = false;
+    if let Some(c) = &consistent {
+        if out
+            .solutions
+            .first()
+            .is_none_or(|s| objective(s) >= u64::from(c.cost))
+        {
+            out.solutions = vec![c.clone()];
+            answer = true;
+        }
+    }
+    // A bound proven up to the answer's objective proves the answer, whichever limit ended
+    // the enumeration after that.
+    let best = out.solutions.first().map(objective);
+    if let (Some(b), Some(lower)) = (best, out.stats.lower_bound) {
+        let lower = lower.min(b);
+        out.stats.lower_bound = Some(lower);
+        if lower == b {
+            out.stop_reason = StopReason::Found;
+        }
+    }
+    out.stats.millis = started.elapsed().as_millis() as u64;
+    out.stats.consistent_first = rung.map(|r| ConsistentFirst {
+        stop_reason: r.stop_reason,
+        cost: consistent.as_ref().map(|c| c.cost),
+        millis: r.stats.millis,
+        answer,
+    });
+    Ok(out)
+}
+
+/// One search on the examples as given: every example at once, or the growing subset;
+/// `known` (noise tolerance) reaches the search of every example at once only.
+fn synthesize_route(
+    examples: &Examples,
+    options: &SynthOptions,
+    known: Known,
+) -> Result<Outcome, SynthError> {
     let started = Instant::now();
     let units = units_of(&options.cost)?;
     for s in &options.universe {
@@ -234,7 +355,7 @@ fn synthesize_as_given(examples: &Examples, options: &SynthOptions) -> Result<Ou
     if subset {
         incremental(examples, options, started, units)
     } else {
-        search(examples, options, started, units)
+        search(examples, options, started, units, known)
     }
 }
 
@@ -292,7 +413,7 @@ fn incremental(
                 examples: pos.len() + neg.len(),
             });
         }
-        let mut out = search(&subset, &round_options, started, units)?;
+        let mut out = search(&subset, &round_options, started, units, Known::default())?;
         work.candidates += out.stats.candidates;
         work.attempts += out.stats.budgeted_attempts;
         work.pruned += out.stats.pruned;
@@ -415,6 +536,7 @@ fn search(
     options: &SynthOptions,
     started: Instant,
     units: Units,
+    known: Known,
 ) -> Result<Outcome, SynthError> {
     let deadline = Deadline {
         at: options.limits.timeout.map(|t| started + t),
@@ -455,6 +577,7 @@ fn search(
         pool: worker_pool(options.threads),
         deadline,
         universe,
+        known,
     };
     let (engine, end, work) = attempts.run();
     let solutions = engine
@@ -486,20 +609,27 @@ fn search(
                 .noise_lambda
                 .map(|_| proven_objective(&engine, &end, units)),
             unavoidable_errors: 0,
+            consistent_first: None,
         },
     })
 }
 
-/// With noise tolerance, the least objective proven: the first solution's once the search
-/// found it; else every regex up to the last complete level was considered, so a better one
-/// costs at least the next level's cost.
+/// With noise tolerance, the least objective proven: the first solution's (or the answer known
+/// from outside, if lower) once the search found it; else every regex up to the last complete
+/// level was considered, so a better one costs at least the next level's cost, and pays an
+/// error or costs at least the known floor of the regexes with none.
 fn proven_objective(engine: &Engine, end: &RunEnd, units: Units) -> u64 {
-    let best = engine.sink.found.first().map_or(u64::MAX, |f| f.objective);
+    let sink = &engine.sink;
+    let best = sink
+        .found
+        .first()
+        .map_or(u64::MAX, |f| f.objective)
+        .min(sink.known.outside.unwrap_or(u64::MAX));
     if end.stop == StopReason::Found {
         return best;
     }
     let next = u64::from(end.max_level) + u64::from(units.gcd);
-    best.min(next)
+    best.min(sink.unseen_floor(next, sink.lambda.unwrap_or(0)))
 }
 
 /// Worker threads for `threads` (None: all cores); None when one thread runs everything.
@@ -535,6 +665,8 @@ struct Attempts<'a> {
     pool: Option<Arc<rayon::ThreadPool>>,
     deadline: Deadline,
     universe: Arc<Universe>,
+    /// What the noise-tolerant search knows before it starts.
+    known: Known,
 }
 
 impl Attempts<'_> {
@@ -544,7 +676,7 @@ impl Attempts<'_> {
             self.universe.clone(),
             self.units,
             self.examples.alphabet().symbols().to_vec(),
-            Sink::new(options.top_k, options.noise_lambda, self.deadline.clone()),
+            Sink::new(options.top_k, options.noise_lambda, self.deadline.clone()).knowing(self.known),
             self.pool.clone(),
             ledger,
         )

@@ -154,3 +154,34 @@ fn a_memory_limited_noisy_search_is_partial() {
         assert_eq!(out.stats.route == Route::Subset, subset, "{route:?}");
     }
 }
+
+/// The consistent search that runs first proves what the noise-tolerant enumeration alone
+/// cannot reach: ten Overcooked event strings (figure 5's kind, λ = 200, Table 4). Without it
+/// the enumeration ends on the memory limit with `((D|P)*(O|SP*))*` (cost 160, one error,
+/// objective 360); the least consistent regex costs 200, and every regex with an error pays
+/// at least 10 + 200, so the consistent one is the answer, proven.
+#[test]
+fn the_consistent_search_first_proves_the_answer() {
+    let pos = ["DPOSPOO", "DPPOSP", "PSPODP", "OPOPDPOPS", "OPPSOPDOPO"];
+    let neg = ["POPD", "OPOPOP", "OPOOPPD", "POOPDP", "OOPOPP"];
+    let ex = Examples::from_strings(
+        pos.iter().map(|s| s.to_string()).collect(),
+        neg.iter().map(|s| s.to_string()).collect(),
+    )
+    .unwrap();
+    let mut opts = noisy(CostModel::table4(), 200, Incremental::Never);
+    opts.limits.max_bytes = Some(512 << 20);
+    let out = synthesize(&ex, &opts).unwrap();
+    assert_eq!(out.stop_reason, StopReason::Found, "{:?}", out.stats);
+    let sol = &out.solutions[0];
+    assert_eq!((sol.cost, sol.errors), (200, 0), "{}", sol.regex);
+    assert_eq!(errors(&sol.regex, &ex), 0);
+    assert_eq!(out.stats.lower_bound, Some(200));
+    let first = out.stats.consistent_first.expect("it ran");
+    assert_eq!(
+        (first.stop_reason, first.cost, first.answer),
+        (StopReason::Found, Some(200), true)
+    );
+    // The enumeration with errors stopped at once: a regex with one costs 10 + 200 at least.
+    assert!(out.stats.max_level <= 10, "{:?}", out.stats);
+}

@@ -122,6 +122,9 @@ proptest! {
             opts.threads = Some(threads);
             let mut out = synthesize(&ex, &opts).unwrap();
             out.stats.millis = 0;
+            if let Some(first) = &mut out.stats.consistent_first {
+                first.millis = 0;
+            }
             outcomes.push(out);
         }
         prop_assert_eq!(&outcomes[0], &outcomes[1]);

@@ -12,4 +12,4 @@ mod run;
 mod task;
 
 pub(crate) use level::Units;
-pub(crate) use run::{Engine, RunEnd, Sink};
+pub(crate) use run::{Engine, Known, RunEnd, Sink};

@@ -33,6 +33,17 @@ pub(crate) struct Found {
     pub objective: u64,
 }
 
+/// What a noise-tolerant search knows before it starts (see the crate doc on the consistent
+/// search that runs first): an answer found outside it and a proven floor on the cost of every
+/// regex with no error. The default knows nothing.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Known {
+    /// The objective of an answer found outside the search: a candidate must beat it.
+    pub outside: Option<u64>,
+    /// Every regex that misclassifies no example costs at least this.
+    pub floor: u64,
+}
+
 /// The solutions found so far, and what the search asked for.
 pub(crate) struct Sink {
     pub top_k: usize,
@@ -46,6 +57,8 @@ pub(crate) struct Sink {
     pub deadline: Deadline,
     /// Constructions evaluated (64-lane batches count their live lanes).
     pub candidates: u64,
+    /// What the search knew before it started (noise tolerance).
+    pub known: Known,
 }
 
 impl Sink {
@@ -58,7 +71,30 @@ impl Sink {
             max_err: 0,
             deadline,
             candidates: 0,
+            known: Known::default(),
         }
+    }
+
+    /// The sink, knowing `known` before the search starts.
+    pub fn knowing(self, known: Known) -> Sink {
+        Sink { known, ..self }
+    }
+
+    /// The objective a candidate must beat to be taken: the K-th found once K are, or the
+    /// answer known from outside the search, whichever is lower (`u64::MAX`: any).
+    fn bar(&self) -> u64 {
+        let kth = if self.full() {
+            self.kth_objective()
+        } else {
+            u64::MAX
+        };
+        kth.min(self.known.outside.unwrap_or(u64::MAX))
+    }
+
+    /// With noise tolerance `lambda`: the least objective a regex of cost `>= wide` can have.
+    /// With no error it costs at least `known.floor` too; with one or more it pays `lambda`.
+    pub fn unseen_floor(&self, wide: u64, lambda: Cost) -> u64 {
+        wide.max(self.known.floor).min(wide + u64::from(lambda))
     }
 
     fn full(&self) -> bool {
@@ -218,9 +254,13 @@ impl Engine {
             return Err(RunEnd::plain(stop, 0));
         }
         let wide = c as u64 * u64::from(self.units.gcd);
-        // With noise tolerance the K-th objective may be proven before `max_cost` is passed.
-        if self.sink.lambda.is_some() && self.sink.full() && wide >= self.sink.kth_objective() {
-            return Err(RunEnd::plain(StopReason::Found, 0));
+        // With noise tolerance the K-th objective (or the answer known from outside) may be
+        // proven before `max_cost` is passed: no regex left can beat it.
+        if let Some(lambda) = self.sink.lambda {
+            let bar = self.sink.bar();
+            if bar < u64::MAX && self.sink.unseen_floor(wide, lambda) >= bar {
+                return Err(RunEnd::plain(StopReason::Found, 0));
+            }
         }
         // A level whose cost a `Cost` cannot hold is past every `max_cost`.
         let Ok(cost) = Cost::try_from(wide) else {
@@ -265,12 +305,12 @@ impl Engine {
     fn max_errors(&self, cost: Cost) -> usize {
         match self.sink.lambda {
             None => 0,
-            Some(_) if !self.sink.full() => usize::MAX,
+            Some(_) if self.sink.bar() == u64::MAX => usize::MAX,
             Some(0) => usize::MAX,
             Some(l) => {
-                // Below the K-th objective (checked before the level).
-                let kth = self.sink.kth_objective();
-                ((kth - cost as u64 - 1) / l as u64) as usize
+                // Below the bar (checked before the level, so `cost < bar`).
+                let bar = self.sink.bar();
+                (bar.saturating_sub(cost as u64 + 1) / l as u64) as usize
             }
         }
     }
@@ -381,11 +421,7 @@ impl Engine {
             top_k: sink.top_k,
             lambda: sink.lambda,
             max_err: sink.max_err,
-            bound: if sink.full() {
-                sink.kth_objective()
-            } else {
-                u64::MAX
-            },
+            bound: sink.bar(),
             deadline: &sink.deadline,
         }
     }
@@ -466,7 +502,7 @@ impl Engine {
     fn take(&mut self, node: Node, cost: Cost, errors: usize, row: Option<&[u64]>) -> bool {
         let sink = &mut self.sink;
         let objective = cost as u64 + sink.lambda.map_or(0, |l| l as u64 * errors as u64);
-        if sink.full() && objective >= sink.kth_objective() {
+        if objective >= sink.bar() {
             return false;
         }
         if let Some(row) = row {
