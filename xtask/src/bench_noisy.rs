@@ -136,6 +136,15 @@ struct Row {
     /// Highest cost level the search completed (every regex up to it was considered).
     max_level: u32,
     rounds: u32,
+    /// The least objective the search proved (equal to `objective` when proven).
+    #[serde(default)]
+    lower_bound: Option<u64>,
+    /// The cost of the consistent regex the search found first, if any, and whether it is
+    /// the answer (`rerl_synth::Stats::consistent_first`).
+    #[serde(default)]
+    consistent_cost: Option<u32>,
+    #[serde(default)]
+    consistent_answer: bool,
     languages: usize,
     millis: u64,
     /// Peak resident memory of the child process, MiB (absent where `/proc` is missing).
@@ -505,6 +514,9 @@ fn solve(p: &Problem, spec: &Spec, cost: CostModel) -> anyhow::Result<Row> {
         matched_or_beaten: objective.is_some_and(|o| o <= intent_objective),
         max_level: out.stats.max_level,
         rounds: out.stats.rounds,
+        lower_bound: out.stats.lower_bound,
+        consistent_cost: out.stats.consistent_first.and_then(|c| c.cost),
+        consistent_answer: out.stats.consistent_first.is_some_and(|c| c.answer),
         languages: out.stats.languages,
         millis: out.stats.millis,
         peak_mib: peak_mib(),
@@ -514,8 +526,8 @@ fn solve(p: &Problem, spec: &Spec, cost: CostModel) -> anyhow::Result<Row> {
 /// A Markdown table, one line per (demonstrations, length cap, noise) cell over its replicates.
 fn table(spec: &Spec, rows: &[Row]) -> String {
     let mut out = String::from(
-        "| demos | length | noise | proven | matched or beaten | min ms | max ms | max peak MiB | rounds | stop reasons |\n\
-         |---|---|---|---|---|---|---|---|---|---|\n",
+        "| demos | length | noise | proven | matched or beaten | consistent found (answer) | min ms | max ms | max peak MiB | rounds | stop reasons |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for &n in &spec.demonstrations {
         for &l in &spec.max_lengths {
@@ -543,13 +555,15 @@ fn table(spec: &Spec, rows: &[Row]) -> String {
                 }
                 let count = |f: fn(&Row) -> bool| cell.iter().filter(|r| f(r)).count();
                 out.push_str(&format!(
-                    "| {n} | {}-{l} | {:.0}% | {}/{} | {}/{} | {} | {} | {peak:.0} | {rounds} | {} |\n",
+                    "| {n} | {}-{l} | {:.0}% | {}/{} | {}/{} | {} ({}) | {} | {} | {peak:.0} | {rounds} | {} |\n",
                     spec.min_length,
                     noise * 100.0,
                     count(|r| r.proven),
                     cell.len(),
                     count(|r| r.matched_or_beaten),
                     cell.len(),
+                    count(|r| r.consistent_cost.is_some()),
+                    count(|r| r.consistent_answer),
                     ms[0],
                     ms[ms.len() - 1],
                     reasons.join(", ")

@@ -148,8 +148,8 @@
 //! [`Stats::lower_bound`].
 //!
 //! *The consistent search first.* With noise tolerance and one solution, the noiseless search
-//! above (budgeted pruning included) runs first, on the same examples, with at most half the
-//! time limit; memory is held by one search at a time. If it ends with
+//! above (budgeted pruning included) runs first, on the same examples, with at most three
+//! quarters of the time limit; memory is held by one search at a time. If it ends with
 //! [`StopReason::Found`], its regex `R0` is consistent and of the least cost `c0` of any
 //! consistent regex. Then (i) `o(R0) = c0` bounds the least objective from above; (ii) every
 //! regex with no error costs at least `c0`, and every regex with an error has

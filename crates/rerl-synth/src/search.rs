@@ -245,7 +245,9 @@ fn synthesize_as_given(examples: &Examples, options: &SynthOptions) -> Result<Ou
 /// the crate doc): that regex's cost bounds the least objective from above, and once proven
 /// least it is a floor under every regex with no error, so the noise-tolerant enumeration can
 /// stop at the level where every regex left would pay an error's `λ` or that floor. The
-/// consistent search gets at most half of the time limit; memory is held by one at a time.
+/// consistent search gets at most three quarters of the time limit (the noise-tolerant one
+/// then needs little: it stops at once, or at its memory limit, which on figure 5's
+/// demonstrations it reaches in under 10 s); memory is held by one at a time.
 fn consistent_first(
     examples: &Examples,
     options: &SynthOptions,
@@ -262,7 +264,7 @@ fn consistent_first(
         Ok(distinct) => {
             let mut first = options.clone();
             first.noise_lambda = None;
-            first.limits.timeout = options.limits.timeout.map(|t| t / 2);
+            first.limits.timeout = options.limits.timeout.map(|t| t * 3 / 4);
             Some(synthesize_route(&distinct, &first, Known::default())?)
         }
         // A string with both labels (a caller's set that was not netted): none is consistent.
