@@ -65,6 +65,12 @@ pub fn valid_models(key: &str, models: &[ModelSpec]) -> Check {
             if r.k == 0 {
                 return Err(Invalid::at(format!("{key}[{i}]"), SpecProblem::NoRegexes));
             }
+            if r.ties != crate::registry::Ties::First && (r.k != 1 || r.noise_lambda.is_some()) {
+                return Err(Invalid::at(
+                    format!("{key}[{i}].ties"),
+                    SpecProblem::TiesNeedOneExactRegex,
+                ));
+            }
         }
         if !seen.insert(model.kind()) {
             return Err(Invalid::at(

@@ -19,6 +19,11 @@ pub enum ExperimentError {
         /// source; its own sources are).
         problem: SpecProblem,
     },
+    /// The tie census of a cell (RERL's `ties` reading) could not be taken: the synthesizer
+    /// refused the demonstrations, found no proven least cost within its limits, or a tied
+    /// regex did not compile.
+    #[error("tie census: {0}")]
+    Ties(String),
     /// A file could not be read or written.
     #[error("{}: {source}", path.display())]
     Io {

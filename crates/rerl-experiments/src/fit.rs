@@ -23,6 +23,10 @@ pub enum FitStatus {
     Partial {
         /// Which limit.
         stop: StopReason,
+        /// With noise tolerance: the least objective (`cost + λ · errors`) the search proved
+        /// before the limit (the answer's objective is above it).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        bound: Option<u64>,
     },
     /// Fitting failed.
     Failed {

@@ -44,6 +44,9 @@ pub enum SpecProblem {
     /// RERL with K = 0.
     #[error("k must be at least 1")]
     NoRegexes,
+    /// RERL's `ties` reading with K > 1 or with noise tolerance.
+    #[error("ties = \"worst\" or \"best\" reads the least-cost ties of K = 1 without noise tolerance (k must be 1, noise_lambda unset)")]
+    TiesNeedOneExactRegex,
     /// A model listed twice in one table.
     #[error("model {0} is listed twice")]
     ListedTwice(ModelKind),

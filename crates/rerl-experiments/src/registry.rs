@@ -134,6 +134,32 @@ pub struct RerlSpec {
     /// records made before it was a field keep their hashes).
     #[serde(skip_serializing_if = "DistinctOn::is_test")]
     pub distinct_on: DistinctOn,
+    /// Which of the regexes sharing the least cost a K = 1 fit of figures 2, 3 and 7 is scored
+    /// with (the tie census, issue 23; left out of cells at the default, `first`, so that
+    /// records made before it was a field keep their hashes).
+    #[serde(skip_serializing_if = "Ties::is_first")]
+    pub ties: Ties,
+}
+
+/// Which least-cost regex a K = 1 fit is scored with: a reading the paper leaves open (its
+/// synthesizer breaks ties in its own order).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Ties {
+    /// The first the search finds (its enumeration order): the paper reading.
+    #[default]
+    First,
+    /// The one with the lowest mean AP over the cell's test environments (an oracle choice:
+    /// how low the reading can go).
+    Worst,
+    /// The one with the highest mean AP (how high it can go).
+    Best,
+}
+
+impl Ties {
+    fn is_first(&self) -> bool {
+        *self == Ties::First
+    }
 }
 
 /// The strings on which RERL's K > 1 solutions must differ: a reading the paper leaves open.
@@ -197,6 +223,7 @@ impl Default for RerlSpec {
             time_limit_s: 60,
             memory_mib: DEFAULT_MEMORY_MIB,
             distinct_on: DistinctOn::Test,
+            ties: Ties::First,
         }
     }
 }
@@ -512,7 +539,10 @@ impl Model {
         };
         if let (FitStatus::Ok, Some(m)) = (&status, rerl) {
             if let Some(stop) = m.last_stop_reason().filter(|_| !m.fit_is_proven()) {
-                status = FitStatus::Partial { stop };
+                status = FitStatus::Partial {
+                    stop,
+                    bound: m.last_lower_bound(),
+                };
             }
         }
         let regex = self.regex().filter(|_| status.is_fitted());
@@ -588,7 +618,7 @@ mod tests {
         let (proven, _) = fit(None);
         assert_eq!(proven.status, FitStatus::Ok, "{proven:?}");
         let (cut, scores) = fit(Some(3));
-        let FitStatus::Partial { stop } = cut.status else {
+        let FitStatus::Partial { stop, .. } = cut.status else {
             panic!("{cut:?}");
         };
         assert_ne!(stop, StopReason::Found);

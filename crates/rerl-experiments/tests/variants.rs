@@ -54,9 +54,18 @@ fn strings(v: &Value) -> BTreeSet<String> {
 /// The keys whose values `variant` changes from `paper` (tasks may be a subset).
 fn changes(paper: &BTreeMap<String, Value>, variant: &BTreeMap<String, Value>, shown: &str) -> Vec<String> {
     let mut changed = Vec::new();
+    // Model keys paper.toml leaves at their defaults.
+    let defaults: BTreeMap<&str, Value> = [
+        ("distinct_on", Value::String("test".into())),
+        ("ties", Value::String("first".into())),
+    ]
+    .into_iter()
+    .collect();
     for (key, value) in variant {
+        let default = key.rsplit('.').next().and_then(|leaf| defaults.get(leaf));
         let before = paper
             .get(key)
+            .or(default)
             .unwrap_or_else(|| panic!("{shown}: {key} is not in paper.toml"));
         if key.ends_with(".tasks") {
             assert!(strings(value).is_subset(&strings(before)), "{shown}: tasks");
@@ -86,7 +95,11 @@ fn every_variant_differs_from_its_paper_spec_in_one_choice() {
         let changed = changes(&paper, &variant, &shown);
         let entry = &list.variants[list.specs().iter().position(|p| *p == path).unwrap()];
         if entry.combines.is_empty() {
-            assert_eq!(changed.len(), 1, "{shown}: changes {changed:?}");
+            // One choice; K > 1 with its solutions distinct on the training demonstrations (the
+            // inductive reading) is one reading of RERL's posterior, in two keys.
+            let inductive_k = changed
+                == [".bars.models[RERL].distinct_on", ".bars.models[RERL].k"].map(String::from);
+            assert!(changed.len() == 1 || inductive_k, "{shown}: changes {changed:?}");
         } else {
             // A combination changes exactly what its single-choice variants change, to their
             // values.
@@ -114,7 +127,7 @@ fn every_variant_differs_from_its_paper_spec_in_one_choice() {
     }
 }
 
-/// The inductive K > 1 specs (issue 23, not yet in the sweep list): each is its transductive
+/// The inductive K > 1 specs (issue 23): each is its transductive
 /// counterpart with the K solutions distinct on the training demonstrations, the same cells
 /// (keys and seeds) otherwise.
 #[test]

@@ -90,6 +90,7 @@ pub struct Rerl {
     members: Vec<Member>,
     alphabet: Option<Alphabet>,
     last_stop: Option<StopReason>,
+    last_bound: Option<u64>,
     cancel: Option<Arc<AtomicBool>>,
 }
 
@@ -101,6 +102,7 @@ impl Rerl {
             members: Vec::new(),
             alphabet: None,
             last_stop: None,
+            last_bound: None,
             cancel: None,
         }
     }
@@ -150,6 +152,13 @@ impl Rerl {
     /// keeps the fewer than K found; see [`Rerl::fit_is_proven`].
     pub fn last_stop_reason(&self) -> Option<StopReason> {
         self.last_stop
+    }
+
+    /// With noise tolerance: the least objective (`cost + λ · errors`) the last search proved
+    /// any regex has; the answer's own objective when the fit is proven, below it when a limit
+    /// ended the search first. None without noise tolerance.
+    pub fn last_lower_bound(&self) -> Option<u64> {
+        self.last_bound
     }
 
     /// Whether the last fit's regexes are proven: the search ended having found all K cheapest
@@ -316,6 +325,7 @@ impl RewardModel for Rerl {
         options.cancel = self.cancel.clone();
         let outcome = synthesize(&examples, &options).map_err(|e| self.fit_error(e))?;
         self.last_stop = Some(outcome.stop_reason);
+        self.last_bound = outcome.stats.lower_bound;
         if outcome.solutions.is_empty() {
             if !matches!(outcome.stop_reason, StopReason::Found | StopReason::Exhausted) {
                 return Err(RewardError::Limit {

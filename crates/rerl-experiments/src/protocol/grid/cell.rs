@@ -10,8 +10,10 @@ use rerl_eval::{average_precision, pr_auc_trapezoid, roc_auc};
 use rerl_reward::Labelled;
 use serde::{Deserialize, Serialize};
 
+use super::ties::{self, TieCensus};
 use crate::cell::nan;
-use crate::registry::{FitNote, Model, ModelInput, ModelSpec};
+use crate::fit::FitStatus;
+use crate::registry::{FitNote, Model, ModelInput, ModelSpec, Ties};
 use crate::seed::derive_seed;
 use crate::world::{GridTask, WorldOptions};
 use crate::Result;
@@ -117,11 +119,21 @@ impl FitCell {
         Ok((task, demos, tests, model))
     }
 
-    /// Fits once and evaluates on every test environment.
+    /// Fits once and evaluates on every test environment; a RERL spec with a `ties` reading
+    /// is scored with the least-cost regex it picks ([`super::ties`]).
     pub fn run(&self, seed: u64) -> Result<BarsMetrics> {
-        let (_, demos, tests, mut model) = self.prepare(seed)?;
-        let fit = model.fit(&demos, false);
-        let eval = evaluate(&model, &fit, &tests)?;
+        let (task, demos, tests, mut model) = self.prepare(seed)?;
+        let mut fit = model.fit(&demos, false);
+        let mut eval = evaluate(&model, &fit, &tests)?;
+        let mut census = None;
+        if let ModelSpec::Rerl(spec) = &self.model {
+            if spec.ties != Ties::First && fit.status == FitStatus::Ok {
+                let (regex, aucs, tie) = ties::pick(spec, &task.alphabet(), &demos, &tests)?;
+                fit.regex = Some(regex.to_string());
+                eval.aucs = aucs;
+                census = Some(tie);
+            }
+        }
         Ok(BarsMetrics {
             aucs: eval.aucs,
             test_trajectories: eval.trajectories,
@@ -129,6 +141,7 @@ impl FitCell {
             demos: demos.len(),
             demo_positives: demos.iter().filter(|d| d.label).count(),
             fit,
+            ties: census,
         })
     }
 }
@@ -223,6 +236,9 @@ pub struct BarsMetrics {
     pub demo_positives: usize,
     /// The fit.
     pub fit: FitNote,
+    /// RERL's least-cost ties, with a `ties` reading (absent otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ties: Option<TieCensus>,
 }
 
 /// What a figure-4 cell records: one entry per round.

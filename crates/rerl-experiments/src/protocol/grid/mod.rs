@@ -13,6 +13,7 @@ use crate::Result;
 
 pub mod cell;
 pub mod render;
+pub mod ties;
 
 use cell::Run;
 pub use cell::{Aucs, BarsMetrics, FitCell, InteractiveCell, InteractiveMetrics};

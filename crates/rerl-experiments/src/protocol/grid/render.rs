@@ -6,6 +6,7 @@ use std::path::PathBuf;
 
 use rerl_envs::WorldKind;
 
+use super::ties::{TieCensus, TIE_CAP};
 use super::{
     BarsMetrics, BarsSpec, DataEfficiencySpec, FitCell, InteractiveCell, InteractiveMetrics, InteractiveSpec,
 };
@@ -24,6 +25,8 @@ struct Buckets {
     ap: BTreeMap<BarKey, Vec<f64>>,
     trapezoid: BTreeMap<BarKey, Vec<f64>>,
     fits: FitTally,
+    /// RERL's least-cost ties per (world, N, task), with a `ties` reading.
+    ties: BTreeMap<(WorldKind, usize, String), Vec<TieCensus>>,
 }
 
 /// The models of `cells` in the spec's (legend) order.
@@ -90,6 +93,13 @@ pub fn render_bars(
             .entry(bucket)
             .or_default()
             .extend(&m.aucs.trapezoid);
+        if let Some(tie) = m.ties {
+            buckets
+                .ties
+                .entry((cell.world, cell.n, cell.task.clone()))
+                .or_default()
+                .push(tie);
+        }
     }
     let models = ordered_models(&spec.models, records.iter().map(|r| r.cell));
     let tasks = ordered_tasks(records.iter().map(|r| r.cell));
@@ -156,6 +166,12 @@ pub fn render_bars(
             world_summary(&buckets, world, &models, &tasks),
         ));
     }
+    if !buckets.ties.is_empty() {
+        sections.push((
+            "Least-cost ties (RERL, K = 1)".to_string(),
+            tie_table(&buckets.ties),
+        ));
+    }
     let title = canvas.heading.text("AUC per task, 2N training demonstrations");
     let title = title.as_str();
     let columns = 3;
@@ -187,6 +203,53 @@ pub fn render_bars(
     let md = document(title, &about, &sections);
     write_markdown(canvas.base, &md, &mut written)?;
     Ok(written)
+}
+
+/// The tie census: per task and N, how many regexes share RERL's least cost (distinct on the
+/// demonstrations' infixes, counted up to the cap) and the mean AP of the first found, the
+/// worst and the best of them, means over the cells.
+fn tie_table(ties: &BTreeMap<(WorldKind, usize, String), Vec<TieCensus>>) -> String {
+    let mut table = Table::new(
+        [
+            "world",
+            "task",
+            "2N",
+            "cells",
+            "tied (mean)",
+            "tied (max)",
+            "cells at the cap",
+            "AP first",
+            "AP worst",
+            "AP best",
+        ]
+        .map(String::from),
+    );
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    for ((world, n, task), cells) in ties {
+        let counts: Vec<f64> = cells.iter().map(|c| c.count as f64).collect();
+        table.row([
+            world_title(*world).to_string(),
+            task.clone(),
+            (2 * n).to_string(),
+            cells.len().to_string(),
+            format!("{:.1}", mean(&counts)),
+            cells.iter().map(|c| c.count).max().unwrap_or(0).to_string(),
+            cells.iter().filter(|c| c.capped).count().to_string(),
+            format!(
+                "{:.3}",
+                mean(&cells.iter().map(|c| c.ap_first).collect::<Vec<_>>())
+            ),
+            format!("{:.3}", mean(&cells.iter().map(|c| c.ap_min).collect::<Vec<_>>())),
+            format!("{:.3}", mean(&cells.iter().map(|c| c.ap_max).collect::<Vec<_>>())),
+        ]);
+    }
+    format!(
+        "Every regex of RERL's least cost on a cell's demonstrations, pairwise distinct on their \
+         infixes, up to {TIE_CAP} (a cell \"at the cap\" has more, or its search for them ended \
+         on a limit); AP is the mean over the cell's test environments, averaged over its \
+         cells. This figure scores each cell with the tie its `ties` reading picks.\n\n{}",
+        table.to_markdown()
+    )
 }
 
 /// One world's models over every task, N and run: mean AP with its 95% interval, and the tasks
