@@ -97,8 +97,8 @@ fn every_variant_differs_from_its_paper_spec_in_one_choice() {
         if entry.combines.is_empty() {
             // One choice; K > 1 with its solutions distinct on the training demonstrations (the
             // inductive reading) is one reading of RERL's posterior, in two keys.
-            let inductive_k = changed
-                == [".bars.models[RERL].distinct_on", ".bars.models[RERL].k"].map(String::from);
+            let inductive_k =
+                changed == [".bars.models[RERL].distinct_on", ".bars.models[RERL].k"].map(String::from);
             assert!(changed.len() == 1 || inductive_k, "{shown}: changes {changed:?}");
         } else {
             // A combination changes exactly what its single-choice variants change, to their

@@ -161,9 +161,11 @@
 //! and stops at its first level when `c0 <= λ` plus the cheapest leaf. If a limit ends it at
 //! a level of cost `L` first, the bound proven is the same minimum with `w` the next level's
 //! cost; when it equals `b`, the answer is proven all the same and the outcome is `Found`. A
-//! consistent search ended by a limit proves no floor (its regex, if any, still bounds from
-//! above); one that ends [`StopReason::Exhausted`] proves that no consistent regex exists
-//! (floor `∞`). [`Stats::consistent_first`] says what it found and whether its regex is the
+//! consistent search ended by a limit before any regex still proves a floor: no consistent
+//! regex costs up to the last level `M` it completed (below its budget when pruned, the argument
+//! of budgeted pruning; on a subset of the examples, none consistent with the subset), so the
+//! floor is the next level's cost, and `b` is then the best the noise-tolerant search finds. One
+//! that ends [`StopReason::Exhausted`] proves that no consistent regex exists (floor `∞`). [`Stats::consistent_first`] says what it found and whether its regex is the
 //! answer. On figure 5's demonstrations (event strings over 4 symbols, λ = 200) the least
 //! consistent regex costs 120-230, so every fit is proven by it with at most a shallow
 //! enumeration, where the enumeration alone would have to reach the objective of the best

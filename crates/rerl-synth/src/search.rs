@@ -272,27 +272,7 @@ fn consistent_first(
         Err(e) => return Err(e),
     };
     let consistent = rung.as_ref().and_then(|r| r.solutions.first().cloned());
-    let known = match (&rung, &consistent) {
-        (Some(r), Some(c)) if r.stop_reason == StopReason::Found => Known {
-            outside: Some(u64::from(c.cost)),
-            floor: u64::from(c.cost),
-        },
-        (Some(_), Some(c)) => Known {
-            outside: Some(u64::from(c.cost)),
-            floor: 0,
-        },
-        // None consistent exists at all.
-        (Some(r), None) if r.stop_reason == StopReason::Exhausted => Known {
-            outside: None,
-            floor: u64::MAX,
-        },
-        (None, _) => Known {
-            outside: None,
-            floor: u64::MAX,
-        },
-        // A limit ended it with nothing found: nothing is known.
-        (Some(_), None) => Known::default(),
-    };
+    let known = known_from(rung.as_ref(), units_of(&options.cost)?.gcd);
     let mut rest = options.clone();
     rest.limits.timeout = options
         .limits
@@ -329,6 +309,44 @@ fn consistent_first(
         answer,
     });
     Ok(out)
+}
+
+/// What the consistent search `rung` proves for the noise-tolerant one (None: it could not run,
+/// since a string carries both labels), `gcd` the gcd of the prices.
+fn known_from(rung: Option<&Outcome>, gcd: Cost) -> Known {
+    let Some(r) = rung else {
+        // No regex is consistent with a string and its contrary.
+        return Known {
+            outside: None,
+            floor: u64::MAX,
+        };
+    };
+    match (r.stop_reason, r.solutions.first()) {
+        // The least cost of any consistent regex, and one that has it.
+        (StopReason::Found, Some(c)) => Known {
+            outside: Some(u64::from(c.cost)),
+            floor: u64::from(c.cost),
+        },
+        // A consistent regex, not proven the cheapest (not a stop the noiseless search with
+        // one solution makes, kept for safety).
+        (_, Some(c)) => Known {
+            outside: Some(u64::from(c.cost)),
+            floor: 0,
+        },
+        // None consistent exists at all.
+        (StopReason::Exhausted, None) => Known {
+            outside: None,
+            floor: u64::MAX,
+        },
+        // A limit ended it with nothing found: no consistent regex costs up to the last level
+        // it completed (exact below its budget when pruned; on a subset of the examples, none
+        // consistent with the subset, so none with all of them), so each costs the next
+        // level's cost at least.
+        (_, None) => Known {
+            outside: None,
+            floor: u64::from(r.stats.max_level) + u64::from(gcd),
+        },
+    }
 }
 
 /// One search on the examples as given: every example at once, or the growing subset;
@@ -793,5 +811,45 @@ fn gcd(a: Cost, b: Cost) -> Cost {
         a
     } else {
         gcd(b, a % b)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn outcome(stop: StopReason, cost: Option<Cost>, max_level: Cost) -> Outcome {
+        Outcome {
+            solutions: cost
+                .map(|c| Solution {
+                    regex: Regex::sym('a'),
+                    cost: c,
+                    errors: 0,
+                })
+                .into_iter()
+                .collect(),
+            stop_reason: stop,
+            stats: Stats {
+                max_level,
+                ..Stats::default()
+            },
+        }
+    }
+
+    /// The consistent search's outcome read as the noise-tolerant search's knowledge: a proven
+    /// regex bounds and floors; a limit before any regex floors at the next level; none
+    /// possible floors at infinity.
+    #[test]
+    fn what_the_consistent_search_proves() {
+        let k = known_from(Some(&outcome(StopReason::Found, Some(200), 195)), 5);
+        assert_eq!((k.outside, k.floor), (Some(200), 200));
+        let k = known_from(Some(&outcome(StopReason::Timeout, None, 150)), 5);
+        assert_eq!((k.outside, k.floor), (None, 155));
+        let k = known_from(Some(&outcome(StopReason::Memory, None, 0)), 5);
+        assert_eq!((k.outside, k.floor), (None, 5));
+        let k = known_from(Some(&outcome(StopReason::Exhausted, None, 90)), 5);
+        assert_eq!((k.outside, k.floor), (None, u64::MAX));
+        let k = known_from(None, 5);
+        assert_eq!((k.outside, k.floor), (None, u64::MAX));
     }
 }
