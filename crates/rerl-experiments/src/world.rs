@@ -56,6 +56,25 @@ pub struct WorldOptions {
     /// How test environments are drawn.
     #[serde(skip_serializing_if = "is_default")]
     pub test_environments: TestEnvironments,
+    /// Whether test environments hold the training environment's number of objects (`same`,
+    /// drawn as it is) or another (`differ`: crafting wood, iron and gem counts each the other
+    /// of 1 and 2 than the training environment's; collection 4 or 6 objects against its
+    /// `objects`, drawn per test environment). The paper's words are "testing environments
+    /// with a different number of objects".
+    #[serde(skip_serializing_if = "is_default")]
+    pub test_objects: TestObjects,
+}
+
+/// Whether a test environment has the training environment's number of objects (see
+/// [`WorldOptions::test_objects`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TestObjects {
+    /// Drawn as the training environment is (the counts may coincide).
+    #[default]
+    Same,
+    /// Other counts than the training environment's.
+    Differ,
 }
 
 impl Default for WorldOptions {
@@ -67,6 +86,7 @@ impl Default for WorldOptions {
             trajectories: TrajectoryRule::default(),
             train_environments: TestEnvironments::default(),
             test_environments: TestEnvironments::default(),
+            test_objects: TestObjects::default(),
         }
     }
 }
@@ -172,6 +192,49 @@ impl GridTask {
         Ok((demos.world.trajectories(), labelled))
     }
 
+    /// A test environment's trajectories with their labels, beside the training environment of
+    /// `env_seed` (with `n` demonstrations per label): as [`GridTask::test_environment`] draws
+    /// it, or, with [`TestObjects::Differ`], with other object counts than that environment's.
+    /// A crafting environment's trajectories depend on its counts alone, so with `differ` every
+    /// test environment of a crafting run has the same trajectories, and it is kept whether or
+    /// not it holds a positive (no redraw can change that).
+    pub fn test_environment_beside(
+        &self,
+        seed: u64,
+        (n, env_seed): (usize, u64),
+        options: &WorldOptions,
+    ) -> Result<(Vec<String>, Vec<bool>)> {
+        if options.test_objects == TestObjects::Same {
+            return self.test_environment(seed, options);
+        }
+        let (train, _) = self.training_world(n, env_seed, options)?;
+        let trajectories = match &train {
+            rerl_envs::World::Crafting(c) => {
+                let k = c.counts();
+                let other = |count: usize| if count == 1 { 2 } else { 1 };
+                rerl_envs::Crafting::with_counts(other(k.wood), other(k.iron), other(k.gem), seed)?
+                    .with_options(options.demo_options(Resample::Never).world.crafting)
+                    .trajectories()
+            }
+            rerl_envs::World::Collection(_) => {
+                use rand::{Rng, SeedableRng};
+                let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+                let objects = if rng.random_bool(0.5) {
+                    options.objects.saturating_sub(1).max(1)
+                } else {
+                    options.objects + 1
+                };
+                let other = WorldOptions {
+                    objects,
+                    ..options.clone()
+                };
+                return self.test_environment(rng.random(), &other);
+            }
+        };
+        let labels = trajectories.iter().map(|t| self.label(t)).collect();
+        Ok((trajectories, labels))
+    }
+
     /// A test environment's trajectories with their labels.
     pub fn test_environment(&self, seed: u64, options: &WorldOptions) -> Result<(Vec<String>, Vec<bool>)> {
         let (trajectories, _) = self.sample(0, seed, options, options.test_environments.resample())?;
@@ -254,6 +317,49 @@ mod tests {
             assert_eq!(d.label, c5.label(&d.trajectory));
         }
         assert_eq!(demos, c5.demonstrations(3, 1, &options)?);
+        Ok(())
+    }
+
+    /// With `test_objects = "differ"` a crafting test environment has each count the other of
+    /// 1 and 2 than the training environment's, and a collection one 4 or 6 objects against 5;
+    /// with `same` the test environments are what `test_environment` draws.
+    #[test]
+    fn test_objects_differ_from_the_training_environment() -> Result<()> {
+        use rerl_envs::GridWorld;
+        let differ = WorldOptions {
+            test_objects: TestObjects::Differ,
+            ..WorldOptions::default()
+        };
+        let c1 = GridTask::get("c1")?;
+        for env_seed in [1, 2, 3, 4] {
+            let (train, _) = c1.training_world(3, env_seed, &differ)?;
+            let rerl_envs::World::Crafting(t) = &train else {
+                panic!("crafting")
+            };
+            let k = t.counts();
+            let (trajectories, _) = c1.test_environment_beside(9, (3, env_seed), &differ)?;
+            let other = rerl_envs::Crafting::with_counts(3 - k.wood, 3 - k.iron, 3 - k.gem, 0)?;
+            assert_eq!(trajectories, other.trajectories(), "{k:?}");
+            let same = c1.test_environment_beside(9, (3, env_seed), &WorldOptions::default())?;
+            assert_eq!(same, c1.test_environment(9, &WorldOptions::default())?);
+        }
+        let f1 = GridTask::get("f1")?;
+        let mut sizes = std::collections::BTreeSet::new();
+        for seed in 0..12 {
+            let (trajectories, _) = f1.test_environment_beside(seed, (3, 1), &differ)?;
+            let longest = trajectories.iter().map(|t| t.chars().count()).max().unwrap_or(0);
+            // Three feature symbols per object; a trajectory visiting every object is longest.
+            assert!(
+                longest % 3 == 0 && longest != 15,
+                "seed {seed}: {longest} symbols"
+            );
+            sizes.insert(longest / 3);
+        }
+        assert_eq!(
+            sizes,
+            [4, 6].into_iter().collect(),
+            "objects per test environment"
+        );
         Ok(())
     }
 

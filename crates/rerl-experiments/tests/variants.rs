@@ -54,10 +54,11 @@ fn strings(v: &Value) -> BTreeSet<String> {
 /// The keys whose values `variant` changes from `paper` (tasks may be a subset).
 fn changes(paper: &BTreeMap<String, Value>, variant: &BTreeMap<String, Value>, shown: &str) -> Vec<String> {
     let mut changed = Vec::new();
-    // Model keys paper.toml leaves at their defaults.
+    // Keys paper.toml leaves at their defaults.
     let defaults: BTreeMap<&str, Value> = [
         ("distinct_on", Value::String("test".into())),
         ("ties", Value::String("first".into())),
+        ("test_objects", Value::String("same".into())),
     ]
     .into_iter()
     .collect();
