@@ -195,7 +195,8 @@
 //! best known at the start of the level or found by the task itself (the merged K-th best can
 //! only be lower), and, with one exact solution asked for, everything after its first solution.
 //!
-//! **The code.** `options` and `search` are the public face (`search` runs the engines of one
+//! **The code.** `options`, `entry` and `search` are the public face (`entry` is [`synthesize`]:
+//! the netting and the consistent search first under noise; `search` runs the engines of one
 //! search: the plain one, then budgeted attempts, or the rounds of [`Incremental`]); `engine`
 //! is the enumeration (`level`: prices in gcd units and the built levels; `task`: a level cut
 //! into tasks; `kernel`: the bit-sliced constructions; `run`: the run loop and the merge);
@@ -212,6 +213,7 @@
 
 mod bits;
 mod engine;
+mod entry;
 mod examples;
 mod format;
 mod ledger;
@@ -222,8 +224,9 @@ mod stop;
 mod store;
 mod universe;
 
+pub use entry::synthesize;
 pub use examples::{Count, Examples, Misclassified, SynthError};
 pub use format::{parse_demonstrations, parse_examples, Demonstrations, Format, FormatError};
 pub use options::{Incremental, Limits, OnProgress, Progress, SynthOptions};
-pub use search::{synthesize, ConsistentFirst, Outcome, Route, Solution, Stats};
+pub use search::{ConsistentFirst, Outcome, Route, Solution, Stats};
 pub use stop::StopReason;

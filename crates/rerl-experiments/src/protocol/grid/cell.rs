@@ -10,8 +10,8 @@ use rerl_eval::{average_precision, pr_auc_trapezoid, roc_auc};
 use rerl_reward::Labelled;
 use serde::{Deserialize, Serialize};
 
+pub use super::aucs::Aucs;
 use super::ties::{self, TieCensus};
-use crate::cell::nan;
 use crate::fit::FitStatus;
 use crate::registry::{FitNote, Model, ModelInput, ModelSpec, Ties};
 use crate::seed::derive_seed;
@@ -197,28 +197,6 @@ impl InteractiveCell {
             metrics.fits.push(fit);
         }
         Ok(metrics)
-    }
-}
-
-/// A model's areas under its curves, one entry per test environment (per round in figure 4).
-#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
-pub struct Aucs {
-    /// Average precision (the headline AUC).
-    #[serde(deserialize_with = "nan::vec")]
-    pub ap: Vec<f64>,
-    /// Trapezoidal PR-AUC.
-    #[serde(deserialize_with = "nan::vec")]
-    pub trapezoid: Vec<f64>,
-    /// ROC-AUC (empty in records made before it was recorded).
-    #[serde(default, deserialize_with = "nan::vec", skip_serializing_if = "Vec::is_empty")]
-    pub roc_auc: Vec<f64>,
-}
-
-impl Aucs {
-    fn extend(&mut self, more: Aucs) {
-        self.ap.extend(more.ap);
-        self.trapezoid.extend(more.trapezoid);
-        self.roc_auc.extend(more.roc_auc);
     }
 }
 

@@ -11,6 +11,7 @@ use crate::registry::{ModelKind, ModelSpec};
 use crate::world::{GridTask, WorldOptions};
 use crate::Result;
 
+mod aucs;
 pub mod cell;
 pub mod render;
 pub mod ties;

@@ -15,7 +15,7 @@ use rerl_reward::Labelled;
 use rerl_synth::{synthesize, Examples, StopReason, SynthOptions};
 use serde::{Deserialize, Serialize};
 
-use super::cell::Aucs;
+use super::aucs::Aucs;
 use crate::registry::{RerlSpec, Ties};
 use crate::{ExperimentError, Result};
 
