@@ -19,6 +19,9 @@ class InferStats(TypedDict):
     infixes: int
     languages: int
     millis: int
+    lower_bound: Optional[int]
+    """With ``noise``: the least objective ``cost + noise * errors`` proven (the answer's when
+    ``found``); ``None`` without noise tolerance."""
 
 
 class Explanation(TypedDict):

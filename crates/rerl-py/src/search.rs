@@ -204,6 +204,9 @@ pub struct InferResult {
     /// Its cost.
     #[pyo3(get)]
     pub cost: Option<Cost>,
+    /// The examples it misclassifies, repeats counted (0 without noise tolerance).
+    #[pyo3(get)]
+    pub errors: Option<usize>,
     /// `(regex, cost)` pairs, cheapest first.
     #[pyo3(get)]
     pub solutions: Vec<(String, Cost)>,
@@ -213,6 +216,7 @@ pub struct InferResult {
     infixes: usize,
     languages: usize,
     millis: u64,
+    lower_bound: Option<u64>,
 }
 
 impl InferResult {
@@ -228,24 +232,29 @@ impl InferResult {
             found: complete && !solutions.is_empty(),
             regex: solutions.first().map(|s| s.0.clone()),
             cost: solutions.first().map(|s| s.1),
+            errors: outcome.solutions.first().map(|s| s.errors),
             solutions,
             stop_reason: crate::stop::stop_reason_name(outcome.stop_reason),
             infixes: outcome.stats.infixes,
             languages: outcome.stats.languages,
             millis: outcome.stats.millis,
+            lower_bound: outcome.stats.lower_bound,
         }
     }
 }
 
 #[pymethods]
 impl InferResult {
-    /// `{"infixes": ..., "languages": ..., "millis": ...}`.
+    /// `{"infixes": ..., "languages": ..., "millis": ..., "lower_bound": ...}` (`lower_bound`:
+    /// with noise tolerance the least objective `cost + noise * errors` proven, the answer's
+    /// when `found`; `None` without noise tolerance).
     #[getter]
     fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("infixes", self.infixes)?;
         d.set_item("languages", self.languages)?;
         d.set_item("millis", self.millis)?;
+        d.set_item("lower_bound", self.lower_bound)?;
         Ok(d)
     }
 

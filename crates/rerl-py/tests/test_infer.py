@@ -22,7 +22,7 @@ def test_the_readme_snippet() -> None:
     assert len(res.solutions) == 3
     costs = [c for _, c in res.solutions]
     assert costs == sorted(costs)
-    assert set(res.stats) == {"infixes", "languages", "millis"}
+    assert set(res.stats) == {"infixes", "languages", "millis", "lower_bound"}
     for regex, cost in res.solutions:
         r = rerl.Regex(regex)
         assert all(r.matches(s) for s in ["WISG", "IWSGG"])
@@ -128,6 +128,8 @@ def test_noise_counts_demonstrations_with_their_multiplicity(tmp_path: pathlib.P
     res = rerl.infer(positive, negative, cost="table4", noise=50)
     # (I|W)*S pays for the one negative WIS; rejecting WIS would pay for its two positives.
     assert (res.regex, res.cost, res.found) == ("(I|W)*S", 75, True)
+    assert res.errors == 1 and res.stats["lower_bound"] == 75 + 50
+    assert rerl.infer(["WIS"], ["SG"], cost="table4").stats["lower_bound"] is None
     path = tmp_path / "noisy.txt"
     path.write_text("".join(f"+ {p}\n" for p in positive) + "".join(f"- {n}\n" for n in negative))
     assert rerl.infer_file(str(path), cost="table4", noise=50).regex == "(I|W)*S"
