@@ -192,23 +192,22 @@ impl GridTask {
         Ok((demos.world.trajectories(), labelled))
     }
 
-    /// A test environment's trajectories with their labels, beside the training environment of
-    /// `env_seed` (with `n` demonstrations per label): as [`GridTask::test_environment`] draws
-    /// it, or, with [`TestObjects::Differ`], with other object counts than that environment's.
+    /// A test environment's trajectories with their labels, beside the training environment
+    /// `train`: as [`GridTask::test_environment`] draws it, or, with [`TestObjects::Differ`],
+    /// with other object counts than `train`'s.
     /// A crafting environment's trajectories depend on its counts alone, so with `differ` every
     /// test environment of a crafting run has the same trajectories, and it is kept whether or
     /// not it holds a positive (no redraw can change that).
     pub fn test_environment_beside(
         &self,
         seed: u64,
-        (n, env_seed): (usize, u64),
+        train: &rerl_envs::World,
         options: &WorldOptions,
     ) -> Result<(Vec<String>, Vec<bool>)> {
         if options.test_objects == TestObjects::Same {
             return self.test_environment(seed, options);
         }
-        let (train, _) = self.training_world(n, env_seed, options)?;
-        let trajectories = match &train {
+        let trajectories = match train {
             rerl_envs::World::Crafting(c) => {
                 let k = c.counts();
                 let other = |count: usize| if count == 1 { 2 } else { 1 };
@@ -337,16 +336,17 @@ mod tests {
                 panic!("crafting")
             };
             let k = t.counts();
-            let (trajectories, _) = c1.test_environment_beside(9, (3, env_seed), &differ)?;
+            let (trajectories, _) = c1.test_environment_beside(9, &train, &differ)?;
             let other = rerl_envs::Crafting::with_counts(3 - k.wood, 3 - k.iron, 3 - k.gem, 0)?;
             assert_eq!(trajectories, other.trajectories(), "{k:?}");
-            let same = c1.test_environment_beside(9, (3, env_seed), &WorldOptions::default())?;
+            let same = c1.test_environment_beside(9, &train, &WorldOptions::default())?;
             assert_eq!(same, c1.test_environment(9, &WorldOptions::default())?);
         }
         let f1 = GridTask::get("f1")?;
         let mut sizes = std::collections::BTreeSet::new();
+        let (train, _) = f1.training_world(3, 1, &differ)?;
         for seed in 0..12 {
-            let (trajectories, _) = f1.test_environment_beside(seed, (3, 1), &differ)?;
+            let (trajectories, _) = f1.test_environment_beside(seed, &train, &differ)?;
             let longest = trajectories.iter().map(|t| t.chars().count()).max().unwrap_or(0);
             // Three feature symbols per object; a trajectory visiting every object is longest.
             assert!(

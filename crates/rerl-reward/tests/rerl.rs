@@ -76,10 +76,6 @@ fn contradiction_names_the_string_and_noise_tolerance_fits() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("\"WIS\""), "{err}");
-    let mut tolerant = Rerl::new(RerlConfig {
-        noise_lambda: Some(50),
-        ..RerlConfig::default()
-    });
     let noisy = examples(&[
         ("WIS", true),
         ("IWS", true),
@@ -88,16 +84,22 @@ fn contradiction_names_the_string_and_noise_tolerance_fits() {
         ("GS", false),
         ("IIS", true),
     ]);
-    tolerant.fit(&noisy).unwrap();
-    let ex = tolerant.explain();
     // IIS is no outlier: (I|W)*S (Table 4: 10 + 10 + 20 + 20 + 10 + 5 = 75) fits all six. An
     // erring regex pays 50 an error on top of its own cost, so it would have to cost under 25:
     // a lone symbol, ε or ∅, which accept no string of three symbols. The fit has no error.
+    assert_eq!(noisy_answer(50, &noisy), ("(I|W)*S".to_string(), 75, 0));
+}
+
+/// The one regex a noise-tolerant fit with penalty `lambda` keeps: (regex, cost, errors).
+fn noisy_answer(lambda: u32, data: &[Labelled]) -> (String, u32, usize) {
+    let mut tolerant = Rerl::new(RerlConfig {
+        noise_lambda: Some(lambda),
+        ..RerlConfig::default()
+    });
+    tolerant.fit(data).unwrap();
+    let ex = tolerant.explain();
     assert_eq!(ex.len(), 1, "{ex:?}");
-    assert_eq!(
-        (ex[0].regex.as_str(), ex[0].cost, ex[0].errors),
-        ("(I|W)*S", 75, 0)
-    );
+    (ex[0].regex.clone(), ex[0].cost, ex[0].errors)
 }
 
 /// Under noise every demonstration counts with its multiplicity, and a trajectory may carry both
@@ -115,18 +117,8 @@ fn noise_tolerance_counts_demonstrations_with_their_multiplicity() {
         ("GS", false),
     ]);
     assert!(Rerl::new(RerlConfig::default()).fit(&data).is_err());
-    let mut tolerant = Rerl::new(RerlConfig {
-        noise_lambda: Some(50),
-        ..RerlConfig::default()
-    });
-    tolerant.fit(&data).unwrap();
-    let ex = tolerant.explain();
-    assert_eq!(ex.len(), 1, "{ex:?}");
     // (I|W)*S gets only the negative WIS wrong; rejecting WIS would cost its two positives.
-    assert_eq!(
-        (ex[0].regex.as_str(), ex[0].cost, ex[0].errors),
-        ("(I|W)*S", 75, 1)
-    );
+    assert_eq!(noisy_answer(50, &data), ("(I|W)*S".to_string(), 75, 1));
 }
 
 #[test]

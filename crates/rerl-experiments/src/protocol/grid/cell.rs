@@ -105,11 +105,9 @@ impl FitCell {
     #[allow(clippy::type_complexity)]
     fn prepare(&self, seed: u64) -> Result<(GridTask, Vec<Labelled>, Vec<(Vec<String>, Vec<bool>)>, Model)> {
         let task = GridTask::get(&self.task)?;
-        let demos = task.demonstrations(self.n, self.env_seed, &self.world_options)?;
+        let (train, demos) = task.training_world(self.n, self.env_seed, &self.world_options)?;
         let tests = (0..self.test_seeds.len())
-            .map(|j| {
-                task.test_environment_beside(self.test_seeds[j], (self.n, self.env_seed), &self.world_options)
-            })
+            .map(|j| task.test_environment_beside(self.test_seeds[j], &train, &self.world_options))
             .collect::<Result<Vec<_>>>()?;
         let mut universe: Vec<String> = tests.iter().flat_map(|(t, _)| t.iter().cloned()).collect();
         universe.sort_unstable();
