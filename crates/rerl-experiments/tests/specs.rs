@@ -41,6 +41,40 @@ fn the_committed_records_hold_every_paper_cell() {
     }
 }
 
+/// The committed records come from one clean revision (issue 23): every manifest under
+/// experiments/records names the same git revision, not dirty, each one run of all its cells
+/// (none skipped, no earlier runs folded in), and experiments/README.md names that revision.
+/// A rerun of one folder fails this until the README says what changed.
+#[test]
+fn every_committed_sweep_ran_at_the_revision_the_readme_names() {
+    let root = repo().join("experiments/records");
+    let mut revisions = std::collections::BTreeMap::<String, Vec<String>>::new();
+    for figure in std::fs::read_dir(&root).unwrap() {
+        let figure = figure.unwrap().path();
+        for folder in std::fs::read_dir(&figure).unwrap() {
+            let folder = folder.unwrap().path();
+            let path = folder.join("manifest.json");
+            let text = std::fs::read_to_string(&path)
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            let m: serde_json::Value = serde_json::from_str(&text).unwrap();
+            let name = folder.strip_prefix(&root).unwrap().display().to_string();
+            assert_eq!(m["git_dirty"], false, "{name}: run from a dirty tree");
+            assert_eq!(m["cells_skipped"], 0, "{name}: cells reused from an earlier run");
+            assert_eq!(m["cells_run"], m["cells_total"], "{name}: cells missing");
+            assert!(m.get("previous_runs").is_none(), "{name}: earlier runs in the folder");
+            let revision = m["git_revision"].as_str().unwrap().to_string();
+            revisions.entry(revision).or_default().push(name);
+        }
+    }
+    assert_eq!(revisions.len(), 1, "more than one revision: {revisions:?}");
+    let revision = revisions.keys().next().unwrap();
+    let readme = std::fs::read_to_string(repo().join("experiments/README.md")).unwrap();
+    assert!(
+        readme.contains(&format!("names {}, clean", &revision[..7])),
+        "experiments/README.md does not name {revision}"
+    );
+}
+
 /// Earlier records (the first lines of each figure's records before migration, kept as a
 /// fixture) migrate to the paper specs' cells with every metric unchanged.
 #[test]
