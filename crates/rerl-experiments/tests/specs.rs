@@ -54,14 +54,16 @@ fn every_committed_sweep_ran_at_the_revision_the_readme_names() {
         for folder in std::fs::read_dir(&figure).unwrap() {
             let folder = folder.unwrap().path();
             let path = folder.join("manifest.json");
-            let text = std::fs::read_to_string(&path)
-                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
             let m: serde_json::Value = serde_json::from_str(&text).unwrap();
             let name = folder.strip_prefix(&root).unwrap().display().to_string();
             assert_eq!(m["git_dirty"], false, "{name}: run from a dirty tree");
             assert_eq!(m["cells_skipped"], 0, "{name}: cells reused from an earlier run");
             assert_eq!(m["cells_run"], m["cells_total"], "{name}: cells missing");
-            assert!(m.get("previous_runs").is_none(), "{name}: earlier runs in the folder");
+            assert!(
+                m.get("previous_runs").is_none(),
+                "{name}: earlier runs in the folder"
+            );
             let revision = m["git_revision"].as_str().unwrap().to_string();
             revisions.entry(revision).or_default().push(name);
         }
