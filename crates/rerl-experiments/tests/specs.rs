@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
+use rerl_experiments::manifest::Manifest;
 use rerl_experiments::migrate::{legacy_params, migrate_dir};
 use rerl_experiments::store::load_records;
 use rerl_experiments::{current_records, expand, ExperimentError, Spec, SpecFile};
@@ -55,16 +56,14 @@ fn every_committed_sweep_ran_at_the_revision_the_readme_names() {
             let folder = folder.unwrap().path();
             let path = folder.join("manifest.json");
             let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-            let m: serde_json::Value = serde_json::from_str(&text).unwrap();
+            let m: Manifest =
+                serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
             let name = folder.strip_prefix(&root).unwrap().display().to_string();
-            assert_eq!(m["git_dirty"], false, "{name}: run from a dirty tree");
-            assert_eq!(m["cells_skipped"], 0, "{name}: cells reused from an earlier run");
-            assert_eq!(m["cells_run"], m["cells_total"], "{name}: cells missing");
-            assert!(
-                m.get("previous_runs").is_none(),
-                "{name}: earlier runs in the folder"
-            );
-            let revision = m["git_revision"].as_str().unwrap().to_string();
+            assert!(!m.git_dirty, "{name}: run from a dirty tree");
+            assert_eq!(m.cells_skipped, 0, "{name}: cells reused from an earlier run");
+            assert_eq!(m.cells_run, m.cells_total, "{name}: cells missing");
+            assert!(m.previous_runs.is_empty(), "{name}: earlier runs in the folder");
+            let revision = m.git_revision;
             revisions.entry(revision).or_default().push(name);
         }
     }
