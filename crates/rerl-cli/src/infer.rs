@@ -37,9 +37,10 @@ impl From<FormatArg> for Format {
 /// `--incremental`: when to search a subset of the examples first.
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
 pub enum IncrementalArg {
-    /// When the split tables of every example would take more than 32 MiB.
+    /// When the split tables of every example would take more than 32 MiB (and for the
+    /// consistent search that --noise runs first).
     Auto,
-    /// Whenever it is exact (one solution, no noise tolerance).
+    /// Whenever it is exact (one solution).
     Always,
     /// Never: search the infix closure of every example at once.
     Never,
@@ -107,8 +108,9 @@ pub struct Args {
     /// >= 0 (`200` or `200.0`), instead of requiring every example to be classified right.
     #[arg(long, value_name = "LAMBDA", value_parser = noise_lambda)]
     pub noise: Option<Cost>,
-    /// Search a growing subset of the examples first (same cost; one solution, no noise):
-    /// auto does so when the examples' split tables would pass 32 MiB.
+    /// Search a growing subset of the examples first (same cost or objective; one solution):
+    /// auto does so when the examples' split tables would pass 32 MiB, and always for the
+    /// consistent search that --noise runs first.
     #[arg(long, value_enum, default_value_t = IncrementalArg::Auto)]
     pub incremental: IncrementalArg,
     /// Print a line per finished cost level, budgeted search and incremental round to standard
@@ -451,8 +453,13 @@ fn print_human(outcome: &Outcome, wrong: &[Vec<Wrong>], top_k: u32, noise: bool)
             Some(c) => format!("cost {c}"),
             None => "none".to_string(),
         };
+        let rounds = match first.rounds {
+            0 => String::new(),
+            1 => ", 1 round".to_string(),
+            n => format!(", {n} rounds"),
+        };
         println!(
-            "consistent search first: {found} ({}, {} ms){}",
+            "consistent search first: {found} ({}, {} ms{rounds}){}",
             stop_reason_name(first.stop_reason),
             first.millis,
             if first.answer { ", the answer" } else { "" }

@@ -8,7 +8,7 @@ use std::time::Instant;
 use rerl_lang::Cost;
 
 use crate::engine::Known;
-use crate::options::SynthOptions;
+use crate::options::{Incremental, SynthOptions};
 use crate::search::{synthesize_route, units_of, ConsistentFirst, Outcome, Solution};
 use crate::stop::StopReason;
 use crate::{Examples, SynthError};
@@ -159,6 +159,11 @@ fn consistent_first(
             let mut first = options.clone();
             first.noise_lambda = None;
             first.limits.timeout = options.limits.timeout.map(|t| t * 3 / 4);
+            // On a growing subset of the examples unless the caller said never (see the crate
+            // doc): a fig5-like problem's least consistent regex is right on a few of them.
+            if first.incremental == Incremental::Auto {
+                first.incremental = Incremental::Always;
+            }
             Some(synthesize_route(&distinct, &first, Known::default())?)
         }
         // A string with both labels (a caller's set that was not netted): none is consistent.
@@ -200,6 +205,7 @@ fn consistent_first(
         stop_reason: r.stop_reason,
         cost: consistent.as_ref().map(|c| c.cost),
         millis: r.stats.millis,
+        rounds: r.stats.rounds,
         answer,
     });
     Ok(out)

@@ -149,7 +149,12 @@
 //!
 //! *The consistent search first.* With noise tolerance and one solution, the noiseless search
 //! above (budgeted pruning included) runs first, on the same examples, with at most three
-//! quarters of the time limit; memory is held by one search at a time. If it ends with
+//! quarters of the time limit; memory is held by one search at a time. It takes the subset
+//! route above under [`Incremental::Auto`] as under [`Incremental::Always`] (whatever the size
+//! of the tables; [`Incremental::Never`] keeps it on every example): on figure 5's
+//! demonstrations the least consistent regex is already the least on a few of them, and the
+//! slowest of its 40 fits takes 6.5 s that way against 24.5 s on all 100 windows at once (the
+//! 40 fits' demonstrations, one thread, one after the other on one machine). If it ends with
 //! [`StopReason::Found`], its regex `R0` is consistent and of the least cost `c0` of any
 //! consistent regex. Then (i) `o(R0) = c0` bounds the least objective from above; (ii) every
 //! regex with no error costs at least `c0`, and every regex with an error has

@@ -85,7 +85,8 @@ pub struct SynthOptions {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Incremental {
     /// When the split tables of all the examples would take more than
-    /// [`Incremental::AUTO_ABOVE_BYTES`].
+    /// [`Incremental::AUTO_ABOVE_BYTES`]; and always for the search of a consistent regex that
+    /// a noise-tolerant search with one solution runs first (see the crate doc).
     #[default]
     Auto,
     /// Whenever it is exact (one solution) and there are more than two examples.

@@ -94,6 +94,10 @@ pub struct ConsistentFirst {
     pub cost: Option<Cost>,
     /// Its wall-clock milliseconds (counted in the whole search's too).
     pub millis: u64,
+    /// Its rounds on a growing subset of the examples ([`Stats::rounds`]; 0: it searched every
+    /// example at once, as with [`Incremental::Never`]).
+    #[serde(default)]
+    pub rounds: u32,
     /// Whether its regex is the answer (no regex with errors had a lower objective).
     pub answer: bool,
 }

@@ -185,3 +185,41 @@ fn the_consistent_search_first_proves_the_answer() {
     // The enumeration with errors stopped at once: a regex with one costs 10 + 200 at least.
     assert!(out.stats.max_level <= 10, "{:?}", out.stats);
 }
+
+/// Under `Incremental::Auto` the consistent search takes the subset route whatever the size of
+/// the tables (figure 5's slowest fit: 6.5 s against 24.5 s on every example), and proves the
+/// same answer as on every example at once; `Never` keeps it on every example.
+#[test]
+fn the_consistent_search_first_takes_the_subset_route() {
+    let pos = ["DPOSPOO", "DPPOSP", "PSPODP", "OPOPDPOPS", "OPPSOPDOPO"];
+    let neg = ["POPD", "OPOPOP", "OPOOPPD", "POOPDP", "OOPOPP"];
+    let ex = Examples::from_strings(
+        pos.iter().map(|s| s.to_string()).collect(),
+        neg.iter().map(|s| s.to_string()).collect(),
+    )
+    .unwrap();
+    let mut answers = Vec::new();
+    for route in [Incremental::Auto, Incremental::Never] {
+        let mut opts = noisy(CostModel::table4(), 200, route);
+        opts.limits.max_bytes = Some(512 << 20);
+        let out = synthesize(&ex, &opts).unwrap();
+        assert_eq!(out.stop_reason, StopReason::Found, "{route:?}: {:?}", out.stats);
+        let first = out.stats.consistent_first.expect("it ran");
+        assert_eq!(
+            (first.stop_reason, first.cost, first.answer),
+            (StopReason::Found, Some(200), true),
+            "{route:?}"
+        );
+        assert_eq!(
+            first.rounds >= 1,
+            route == Incremental::Auto,
+            "{route:?}: {first:?}"
+        );
+        // The noise-tolerant search after it keeps Auto's own rule: small tables, every example.
+        assert_eq!(out.stats.route, Route::AllExamples, "{route:?}");
+        let sol = &out.solutions[0];
+        assert_eq!(errors(&sol.regex, &ex), 0, "{route:?}: {}", sol.regex);
+        answers.push((sol.cost, sol.errors));
+    }
+    assert_eq!(answers[0], answers[1]);
+}
