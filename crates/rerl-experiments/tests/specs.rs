@@ -42,14 +42,28 @@ fn the_committed_records_hold_every_paper_cell() {
     }
 }
 
-/// The committed records come from one clean revision (issue 23): every manifest under
-/// experiments/records names the same git revision, not dirty, each one run of all its cells
-/// (none skipped, no earlier runs folded in), and experiments/README.md names that revision.
-/// A rerun of one folder fails this until the README says what changed.
+/// The committed records come from clean revisions that experiments/README.md names (issues
+/// 23 and 20): every manifest under experiments/records is one run of all its cells (none
+/// skipped, no earlier runs folded in), not dirty; the folders holding a noise-tolerant fit
+/// (figure 5's) name one revision, and every other folder names one revision. Issue 20's change
+/// after issue 23's rerun is in the noise-tolerant search only, which no other folder runs, so
+/// only the noise-tolerant folders were rerun; the test fails once any folder of either group
+/// names another revision than the rest of its group, until the README says what changed.
 #[test]
 fn every_committed_sweep_ran_at_the_revision_the_readme_names() {
     let root = repo().join("experiments/records");
-    let mut revisions = std::collections::BTreeMap::<String, Vec<String>>::new();
+    // Whether a cell's parameters hold a noise penalty (`noise_lambda` set, at any depth).
+    fn noisy(v: &serde_json::Value) -> bool {
+        match v {
+            serde_json::Value::Object(m) => m
+                .iter()
+                .any(|(k, v)| (k == "noise_lambda" && !v.is_null()) || noisy(v)),
+            serde_json::Value::Array(a) => a.iter().any(noisy),
+            _ => false,
+        }
+    }
+    // revision -> folders, for the noise-tolerant folders and for the others.
+    let mut groups: [std::collections::BTreeMap<String, Vec<String>>; 2] = Default::default();
     for figure in std::fs::read_dir(&root).unwrap() {
         let figure = figure.unwrap().path();
         for folder in std::fs::read_dir(&figure).unwrap() {
@@ -63,16 +77,30 @@ fn every_committed_sweep_ran_at_the_revision_the_readme_names() {
             assert_eq!(m.cells_skipped, 0, "{name}: cells reused from an earlier run");
             assert_eq!(m.cells_run, m.cells_total, "{name}: cells missing");
             assert!(m.previous_runs.is_empty(), "{name}: earlier runs in the folder");
-            let revision = m.git_revision;
-            revisions.entry(revision).or_default().push(name);
+            let records = load_records(&folder).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(records.len(), m.cells_total, "{name}: records against the manifest");
+            let noise = records
+                .iter()
+                .any(|r| noisy(&serde_json::to_value(&r.params).unwrap()));
+            groups[usize::from(noise)]
+                .entry(m.git_revision)
+                .or_default()
+                .push(name);
         }
     }
-    assert_eq!(revisions.len(), 1, "more than one revision: {revisions:?}");
-    let revision = revisions.keys().next().unwrap();
     let readme = std::fs::read_to_string(repo().join("experiments/README.md")).unwrap();
+    for (group, what) in groups.iter().zip(["noise-free", "noise-tolerant"]) {
+        assert_eq!(group.len(), 1, "the {what} folders name more than one revision: {group:?}");
+        let revision = group.keys().next().unwrap();
+        assert!(
+            readme.contains(&format!("names {}, clean", &revision[..7])),
+            "experiments/README.md does not name {revision} ({what} folders)"
+        );
+    }
     assert!(
-        readme.contains(&format!("names {}, clean", &revision[..7])),
-        "experiments/README.md does not name {revision}"
+        groups[1].values().flatten().all(|f| f.starts_with("fig5/")),
+        "noise-tolerant folders outside figure 5: {:?}",
+        groups[1]
     );
 }
 
