@@ -78,7 +78,11 @@ fn every_committed_sweep_ran_at_the_revision_the_readme_names() {
             assert_eq!(m.cells_run, m.cells_total, "{name}: cells missing");
             assert!(m.previous_runs.is_empty(), "{name}: earlier runs in the folder");
             let records = load_records(&folder).unwrap_or_else(|e| panic!("{name}: {e}"));
-            assert_eq!(records.len(), m.cells_total, "{name}: records against the manifest");
+            assert_eq!(
+                records.len(),
+                m.cells_total,
+                "{name}: records against the manifest"
+            );
             let noise = records
                 .iter()
                 .any(|r| noisy(&serde_json::to_value(&r.params).unwrap()));
@@ -90,7 +94,11 @@ fn every_committed_sweep_ran_at_the_revision_the_readme_names() {
     }
     let readme = std::fs::read_to_string(repo().join("experiments/README.md")).unwrap();
     for (group, what) in groups.iter().zip(["noise-free", "noise-tolerant"]) {
-        assert_eq!(group.len(), 1, "the {what} folders name more than one revision: {group:?}");
+        assert_eq!(
+            group.len(),
+            1,
+            "the {what} folders name more than one revision: {group:?}"
+        );
         let revision = group.keys().next().unwrap();
         assert!(
             readme.contains(&format!("names {}, clean", &revision[..7])),
