@@ -155,6 +155,18 @@ fn a_memory_limited_noisy_search_is_partial() {
     }
 }
 
+/// Ten Overcooked event strings (figure 5's kind): the least consistent regex costs 200 under
+/// Table 4.
+fn overcooked_ten() -> Examples {
+    let pos = ["DPOSPOO", "DPPOSP", "PSPODP", "OPOPDPOPS", "OPPSOPDOPO"];
+    let neg = ["POPD", "OPOPOP", "OPOOPPD", "POOPDP", "OOPOPP"];
+    Examples::from_strings(
+        pos.iter().map(|s| s.to_string()).collect(),
+        neg.iter().map(|s| s.to_string()).collect(),
+    )
+    .unwrap()
+}
+
 /// The consistent search that runs first proves what the noise-tolerant enumeration alone
 /// cannot reach: ten Overcooked event strings (figure 5's kind, λ = 200, Table 4). Without it
 /// the enumeration ends on the memory limit with `((D|P)*(O|SP*))*` (cost 160, one error,
@@ -162,13 +174,7 @@ fn a_memory_limited_noisy_search_is_partial() {
 /// at least 10 + 200, so the consistent one is the answer, proven.
 #[test]
 fn the_consistent_search_first_proves_the_answer() {
-    let pos = ["DPOSPOO", "DPPOSP", "PSPODP", "OPOPDPOPS", "OPPSOPDOPO"];
-    let neg = ["POPD", "OPOPOP", "OPOOPPD", "POOPDP", "OOPOPP"];
-    let ex = Examples::from_strings(
-        pos.iter().map(|s| s.to_string()).collect(),
-        neg.iter().map(|s| s.to_string()).collect(),
-    )
-    .unwrap();
+    let ex = overcooked_ten();
     let mut opts = noisy(CostModel::table4(), 200, Incremental::Never);
     opts.limits.max_bytes = Some(512 << 20);
     let out = synthesize(&ex, &opts).unwrap();
@@ -191,13 +197,7 @@ fn the_consistent_search_first_proves_the_answer() {
 /// same answer as on every example at once; `Never` keeps it on every example.
 #[test]
 fn the_consistent_search_first_takes_the_subset_route() {
-    let pos = ["DPOSPOO", "DPPOSP", "PSPODP", "OPOPDPOPS", "OPPSOPDOPO"];
-    let neg = ["POPD", "OPOPOP", "OPOOPPD", "POOPDP", "OOPOPP"];
-    let ex = Examples::from_strings(
-        pos.iter().map(|s| s.to_string()).collect(),
-        neg.iter().map(|s| s.to_string()).collect(),
-    )
-    .unwrap();
+    let ex = overcooked_ten();
     let mut answers = Vec::new();
     for route in [Incremental::Auto, Incremental::Never] {
         let mut opts = noisy(CostModel::table4(), 200, route);
