@@ -145,6 +145,19 @@ struct Row {
     consistent_cost: Option<u32>,
     #[serde(default)]
     consistent_answer: bool,
+    /// Trimming (`rerl_synth::Stats::trimmed`): the least objective among its regexes, its
+    /// rounds, the strings it set aside, its milliseconds, and whether its regex is the answer
+    /// (absent in rows measured before it existed).
+    #[serde(default)]
+    trim_objective: Option<u64>,
+    #[serde(default)]
+    trim_rounds: u32,
+    #[serde(default)]
+    trim_set_aside: usize,
+    #[serde(default)]
+    trim_millis: u64,
+    #[serde(default)]
+    trim_answer: bool,
     languages: usize,
     millis: u64,
     /// Peak resident memory of the child process, MiB (absent where `/proc` is missing).
@@ -515,8 +528,19 @@ fn solve(p: &Problem, spec: &Spec, cost: CostModel) -> anyhow::Result<Row> {
         max_level: out.stats.max_level,
         rounds: out.stats.rounds,
         lower_bound: out.stats.lower_bound,
-        consistent_cost: out.stats.consistent_first.and_then(|c| c.cost),
-        consistent_answer: out.stats.consistent_first.is_some_and(|c| c.answer),
+        // The least consistent regex, found by the consistent search or proven by trimming.
+        consistent_cost: (out.stats.consistent_first.and_then(|c| c.cost))
+            .or(out.stats.trimmed.and_then(|t| t.consistent_cost)),
+        consistent_answer: out.stats.consistent_first.is_some_and(|c| c.answer)
+            || out
+                .stats
+                .trimmed
+                .is_some_and(|t| t.answer && t.consistent_cost.is_some()),
+        trim_objective: out.stats.trimmed.and_then(|t| t.objective),
+        trim_rounds: out.stats.trimmed.map_or(0, |t| t.rounds),
+        trim_set_aside: out.stats.trimmed.map_or(0, |t| t.set_aside),
+        trim_millis: out.stats.trimmed.map_or(0, |t| t.millis),
+        trim_answer: out.stats.trimmed.is_some_and(|t| t.answer),
         languages: out.stats.languages,
         millis: out.stats.millis,
         peak_mib: peak_mib(),
@@ -526,8 +550,8 @@ fn solve(p: &Problem, spec: &Spec, cost: CostModel) -> anyhow::Result<Row> {
 /// A Markdown table, one line per (demonstrations, length cap, noise) cell over its replicates.
 fn table(spec: &Spec, rows: &[Row]) -> String {
     let mut out = String::from(
-        "| demos | length | noise | proven | matched or beaten | consistent found (answer) | min ms | max ms | max peak MiB | rounds | stop reasons |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| demos | length | noise | proven | matched or beaten | consistent found (answer) | trimming's answer | min ms | max ms | max peak MiB | rounds | stop reasons |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for &n in &spec.demonstrations {
         for &l in &spec.max_lengths {
@@ -555,7 +579,7 @@ fn table(spec: &Spec, rows: &[Row]) -> String {
                 }
                 let count = |f: fn(&Row) -> bool| cell.iter().filter(|r| f(r)).count();
                 out.push_str(&format!(
-                    "| {n} | {}-{l} | {:.0}% | {}/{} | {}/{} | {} ({}) | {} | {} | {peak:.0} | {rounds} | {} |\n",
+                    "| {n} | {}-{l} | {:.0}% | {}/{} | {}/{} | {} ({}) | {} | {} | {} | {peak:.0} | {rounds} | {} |\n",
                     spec.min_length,
                     noise * 100.0,
                     count(|r| r.proven),
@@ -564,6 +588,7 @@ fn table(spec: &Spec, rows: &[Row]) -> String {
                     cell.len(),
                     count(|r| r.consistent_cost.is_some()),
                     count(|r| r.consistent_answer),
+                    count(|r| r.trim_answer),
                     ms[0],
                     ms[ms.len() - 1],
                     reasons.join(", ")

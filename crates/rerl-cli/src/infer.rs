@@ -38,11 +38,11 @@ impl From<FormatArg> for Format {
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
 pub enum IncrementalArg {
     /// When the split tables of every example would take more than 32 MiB (and for the
-    /// consistent search that --noise runs first).
+    /// trimming and the consistent search that --noise runs first).
     Auto,
     /// Whenever it is exact (one solution).
     Always,
-    /// Never: search the infix closure of every example at once.
+    /// Never: search the infix closure of every example at once (with --noise, no trimming).
     Never,
 }
 
@@ -110,7 +110,7 @@ pub struct Args {
     pub noise: Option<Cost>,
     /// Search a growing subset of the examples first (same cost or objective; one solution):
     /// auto does so when the examples' split tables would pass 32 MiB, and always for the
-    /// consistent search that --noise runs first.
+    /// trimming and the consistent search that --noise runs first (never: neither).
     #[arg(long, value_enum, default_value_t = IncrementalArg::Auto)]
     pub incremental: IncrementalArg,
     /// Print a line per finished cost level, budgeted search and incremental round to standard
@@ -353,6 +353,9 @@ struct StatsReport {
     /// With --noise and one solution: the consistent search that ran first.
     #[serde(skip_serializing_if = "Option::is_none")]
     consistent_first: Option<rerl_synth::ConsistentFirst>,
+    /// With --noise and one solution: the trimming stage that ran before it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    trimmed: Option<rerl_synth::Trimmed>,
 }
 
 fn json(outcome: &Outcome, wrong: &[Vec<Wrong>]) -> String {
@@ -385,6 +388,7 @@ fn json(outcome: &Outcome, wrong: &[Vec<Wrong>]) -> String {
                 .lower_bound
                 .map(|_| outcome.stats.unavoidable_errors),
             consistent_first: outcome.stats.consistent_first,
+            trimmed: outcome.stats.trimmed,
         },
     };
     serde_json::to_string(&report).expect("a report of strings and numbers serializes")
@@ -446,6 +450,23 @@ fn print_human(outcome: &Outcome, wrong: &[Vec<Wrong>], top_k: u32, noise: bool)
         println!(
             "incremental: {} rounds on a growing subset of the examples, the last on {} of them",
             stats.rounds, stats.examples_searched
+        );
+    }
+    if let Some(t) = &stats.trimmed {
+        let found = match t.objective {
+            Some(o) => format!("objective {o}"),
+            None => "none".to_string(),
+        };
+        let rounds = match t.rounds {
+            1 => "1 round".to_string(),
+            n => format!("{n} rounds"),
+        };
+        println!(
+            "trimming first: {found} ({}, {} ms, {rounds}, {} set aside){}",
+            stop_reason_name(t.stop_reason),
+            t.millis,
+            t.set_aside,
+            if t.answer { ", the answer" } else { "" }
         );
     }
     if let Some(first) = &stats.consistent_first {

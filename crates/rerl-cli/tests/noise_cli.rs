@@ -82,10 +82,20 @@ fn noise_trades_a_mislabelled_line_for_cost() {
         best["misclassified"],
         serde_json::json!([{"line": 10, "label": false}])
     );
-    // The consistent regex found first (115) was beaten; the objective 90 is proven.
+    // Trimming set line 10 aside (no regex right on it costs below 40 + 50) and found the
+    // answer; its floor under every consistent regex (90) proves it, so the consistent search
+    // does not run. Without trimming (`--incremental never`) that search finds 0|(00)* (115),
+    // and the answer is the same.
     assert_eq!(v["stats"]["lower_bound"], 90, "{v}");
-    assert_eq!(v["stats"]["consistent_first"]["cost"], 115, "{v}");
-    assert_eq!(v["stats"]["consistent_first"]["answer"], false, "{v}");
+    assert_eq!(v["stats"]["trimmed"]["objective"], 90, "{v}");
+    assert_eq!(v["stats"]["trimmed"]["set_aside"], 1, "{v}");
+    assert_eq!(v["stats"]["trimmed"]["answer"], true, "{v}");
+    assert!(v["stats"].get("consistent_first").is_none(), "{v}");
+    let never = infer_json(&["--noise", "50", "--incremental", "never", &file], None, 0);
+    assert_eq!(never["solutions"], v["solutions"], "{never}");
+    assert_eq!(never["stats"]["consistent_first"]["cost"], 115, "{never}");
+    assert_eq!(never["stats"]["consistent_first"]["answer"], false, "{never}");
+    assert!(never["stats"].get("trimmed").is_none(), "{never}");
     // Whole floats are the same penalty; the text output names the line.
     let w = infer_json(&["--noise", "50.0", &file], None, 0);
     assert_eq!(w["solutions"], v["solutions"]);

@@ -9,8 +9,9 @@ use rerl_lang::Cost;
 
 use crate::engine::Known;
 use crate::options::{Incremental, SynthOptions};
-use crate::search::{synthesize_route, units_of, ConsistentFirst, Outcome, Solution};
+use crate::search::{synthesize_route, units_of, ConsistentFirst, Outcome, Solution, Trimmed};
 use crate::stop::StopReason;
+use crate::trim::trim;
 use crate::{Examples, SynthError};
 
 /// Finds the cheapest regexes consistent with `examples` (see the crate doc for the algorithm
@@ -121,6 +122,9 @@ impl Netted {
         }
         let unavoidable = self.lambda as u64 * self.offset as u64;
         out.stats.lower_bound = out.stats.lower_bound.map(|b| b + unavoidable);
+        if let Some(t) = &mut out.stats.trimmed {
+            t.objective = t.objective.map(|o| o + unavoidable);
+        }
         out.stats.unavoidable_errors = self.offset;
         Ok(out)
     }
@@ -135,60 +139,85 @@ fn synthesize_as_given(examples: &Examples, options: &SynthOptions) -> Result<Ou
     }
 }
 
-/// The noise-tolerant search with one solution, after a search for a consistent regex (see
-/// the crate doc): that regex's cost bounds the least objective from above, and once proven
-/// least it is a floor under every regex with no error, so the noise-tolerant enumeration can
-/// stop at the level where every regex left would pay an error's `λ` or that floor. The
-/// consistent search gets at most three quarters of the time limit (the noise-tolerant one
-/// then needs little: it stops at once, or at its memory limit, which on figure 5's
-/// demonstrations it reaches in under 10 s); memory is held by one at a time.
+/// The noise-tolerant search with one solution, after trimming and a search for a consistent
+/// regex (see the crate doc). Trimming gets at most three quarters of the time limit and finds
+/// an answer with errors; the consistent search runs only where trimming set strings aside and
+/// its floor is below its answer (else trimming was that search, or nothing is left to find),
+/// with what is left of the three quarters, capped at trimming's objective. Their answers bound
+/// the least objective from above; their floors bound the cost of every regex with no error
+/// from below, so the noise-tolerant enumeration can stop at the level where every regex left
+/// would pay an error's `λ` or that floor (it then needs little time: it stops at once, or at
+/// its memory limit, which on figure 5's demonstrations it reaches in under 10 s). Memory is
+/// held by one search at a time.
 fn consistent_first(
     examples: &Examples,
     options: &SynthOptions,
     lambda: Cost,
 ) -> Result<Outcome, SynthError> {
     let started = Instant::now();
-    // Netted (or never doubly labelled) strings: the set of them is contradiction-free.
-    let distinct = Examples::new(
-        examples.alphabet().clone(),
-        examples.positive().to_vec(),
-        examples.negative().to_vec(),
-    );
-    let rung = match distinct {
-        Ok(distinct) => {
-            let mut first = options.clone();
-            first.noise_lambda = None;
-            first.limits.timeout = options.limits.timeout.map(|t| t * 3 / 4);
-            // On a growing subset of the examples unless the caller said never (see the crate
-            // doc): a fig5-like problem's least consistent regex is right on a few of them.
-            if first.incremental == Incremental::Auto {
-                first.incremental = Incremental::Always;
-            }
-            Some(synthesize_route(&distinct, &first, Known::default())?)
-        }
-        // A string with both labels (a caller's set that was not netted): none is consistent.
-        Err(SynthError::Contradiction { .. }) => None,
-        Err(e) => return Err(e),
+    let units = units_of(&options.cost)?;
+    let trimmed = match options.incremental {
+        Incremental::Never => None,
+        _ => trim(
+            examples,
+            options,
+            lambda,
+            units,
+            options.limits.timeout.map(|t| t * 3 / 4),
+        )?,
     };
+    let objective = |s: &Solution| u64::from(s.cost) + u64::from(lambda) * s.errors as u64;
+    let trim_best = trimmed.as_ref().and_then(|t| t.best.clone());
+    // Whether the consistent search still has something to find: not when trimming proved the
+    // least consistent regex, nor when it set nothing aside (it was then that very search, on
+    // the subset route, ended by a limit), nor when its floor is already at its answer's
+    // objective (no consistent regex can beat it).
+    let needed = trimmed
+        .as_ref()
+        .is_none_or(|t| t.stats.set_aside > 0 && t.best.as_ref().is_none_or(|b| t.floor < objective(b)));
+    let rung = match trimmed.as_ref().and_then(|t| t.consistent.clone()) {
+        // What the consistent search would find and prove.
+        Some(c) => Some(Outcome {
+            solutions: vec![c],
+            stop_reason: StopReason::Found,
+            stats: Default::default(),
+        }),
+        None if needed => consistent_search(examples, options, started, trim_best.as_ref().map(objective))?,
+        None => None,
+    };
+    let ran = needed && rung.is_some();
     let consistent = rung.as_ref().and_then(|r| r.solutions.first().cloned());
-    let known = known_from(rung.as_ref(), units_of(&options.cost)?.gcd);
+    let mut known = match (&rung, &trimmed) {
+        // Skipped: trimming's floor (below) is what is known.
+        (None, Some(_)) => Known::default(),
+        _ => known_from(rung.as_ref(), units.gcd),
+    };
+    if let Some(t) = &trimmed {
+        known.floor = known.floor.max(t.floor);
+    }
+    if let Some(b) = &trim_best {
+        known.outside = Some(known.outside.map_or(objective(b), |o| o.min(objective(b))));
+    }
     let mut rest = options.clone();
     rest.limits.timeout = options
         .limits
         .timeout
         .map(|t| t.saturating_sub(started.elapsed()));
     let mut out = synthesize_route(examples, &rest, known)?;
-    let objective = |s: &Solution| u64::from(s.cost) + u64::from(lambda) * s.errors as u64;
-    let mut answer = false;
-    if let Some(c) = &consistent {
-        if out
-            .solutions
-            .first()
-            .is_none_or(|s| objective(s) >= u64::from(c.cost))
-        {
+    // The enumeration takes only answers that beat both; else the better of the two (ties
+    // keep the consistent one).
+    let beaten = |o: u64| out.solutions.first().is_none_or(|s| objective(s) >= o);
+    let (mut consistent_answer, mut trim_answer) = (false, false);
+    match (&consistent, &trim_best) {
+        (Some(c), t) if beaten(objective(c)) && t.as_ref().is_none_or(|t| objective(c) <= objective(t)) => {
             out.solutions = vec![c.clone()];
-            answer = true;
+            consistent_answer = true;
         }
+        (_, Some(t)) if beaten(objective(t)) => {
+            out.solutions = vec![t.clone()];
+            trim_answer = true;
+        }
+        _ => {}
     }
     // A bound proven up to the answer's objective proves the answer, whichever limit ended
     // the enumeration after that.
@@ -201,14 +230,58 @@ fn consistent_first(
         }
     }
     out.stats.millis = started.elapsed().as_millis() as u64;
-    out.stats.consistent_first = rung.map(|r| ConsistentFirst {
+    out.stats.consistent_first = rung.filter(|_| ran).map(|r| ConsistentFirst {
         stop_reason: r.stop_reason,
         cost: consistent.as_ref().map(|c| c.cost),
         millis: r.stats.millis,
         rounds: r.stats.rounds,
-        answer,
+        answer: consistent_answer,
+    });
+    out.stats.trimmed = trimmed.map(|t| Trimmed {
+        answer: trim_answer || (consistent_answer && !ran),
+        ..t.stats
     });
     Ok(out)
+}
+
+/// The search for the least consistent regex, on the strings of `examples` (netted, or never
+/// doubly labelled), within three quarters of the time limit counted from `started`, and below
+/// `cap` (an objective already found: a consistent regex costing more cannot be the answer, and
+/// the floor it then proves is above `cap`). None when a string carries both labels.
+fn consistent_search(
+    examples: &Examples,
+    options: &SynthOptions,
+    started: Instant,
+    cap: Option<u64>,
+) -> Result<Option<Outcome>, SynthError> {
+    let distinct = Examples::new(
+        examples.alphabet().clone(),
+        examples.positive().to_vec(),
+        examples.negative().to_vec(),
+    );
+    match distinct {
+        Ok(distinct) => {
+            let mut first = options.clone();
+            first.noise_lambda = None;
+            first.limits.timeout = options
+                .limits
+                .timeout
+                .map(|t| (t * 3 / 4).saturating_sub(started.elapsed()));
+            if let Some(cap) = cap {
+                let cap = Cost::try_from(cap).unwrap_or(Cost::MAX);
+                first.limits.max_cost = Some(first.limits.max_cost.map_or(cap, |m| m.min(cap)));
+            }
+            // On a growing subset of the examples unless the caller said never (see the crate
+            // doc): a fig5-like problem's least consistent regex is right on a few of them.
+            if first.incremental == Incremental::Auto {
+                first.incremental = Incremental::Always;
+            }
+            Ok(Some(synthesize_route(&distinct, &first, Known::default())?))
+        }
+        // A string with both labels (a caller's set that was not netted): none is consistent.
+        Err(SynthError::Contradiction { .. }) => Ok(None),
+        Err(e) => Err(e),
+    }
 }
 
 /// What the consistent search `rung` proves for the noise-tolerant one (None: it could not run,

@@ -147,9 +147,37 @@
 //! limit's stop reason, the best answer so far (its errors on `F`) and `L` in
 //! [`Stats::lower_bound`].
 //!
+//! *Trimming first.* With noise tolerance and one solution (and [`Incremental`] not `Never`),
+//! the noiseless subset route above runs first, with at most three quarters of the time limit,
+//! changed so that it *sets aside* each string not worth fixing. With `R` the current regex
+//! (the least consistent with the taken subset `E`), it looks at the strings `R` gets wrong
+//! that are neither taken nor set aside. As the subset route does, it first tries the shortest
+//! positive and the shortest negative of them together; for strings `W` demonstrated `m` times
+//! in all it searches `E ∪ W` for the least consistent regex of cost below `cost(R) + λ · m`
+//! (fixing them is worth at most their errors' price). If one exists, `W` joins `E` and that
+//! regex is the next `R`; else it tries each string `w` alone, shortest first, and sets `w`
+//! aside when no regex below `cost(R) + λ · m(w)` is consistent with `E ∪ {w}`. It ends when
+//! every string `R` gets wrong is set aside, or on a limit (which ends only this stage). It is
+//! a heuristic for the *answer*: each round's regex is scored on every demonstration, and the
+//! least objective `T` among them is an upper bound of the least, which the later stages must
+//! beat. It also proves a *floor* under every consistent regex, by the subset argument: a
+//! regex consistent with every example is consistent with `E ∪ W`, so it costs at least the
+//! least consistent regex of `E` (each `R`), and more than the last level `M` that a search of
+//! `E ∪ W` completed without finding one. With nothing set aside, trimming *is* the subset
+//! route of the consistent search below (the caps never bind), so that search is not run
+//! again: when trimming ends with nothing wrong, its last regex is the least consistent one
+//! (the subset route's proof); on a limit, its floor is what that search would have proved.
+//! With strings set aside, the consistent search runs with what is left of three quarters of
+//! the limit, below the cap `T` (a consistent regex dearer than `T` cannot be the answer, and a
+//! search stopped by that cap proves a floor above `T`, which is all the enumeration below
+//! needs), unless the floor is at `T` already. [`Stats::trimmed`] says what it found.
+//! Exactness is unaffected: the answer is the least objective found by any stage, and the
+//! proof below uses only bounds each stage proves.
+//!
 //! *The consistent search first.* With noise tolerance and one solution, the noiseless search
-//! above (budgeted pruning included) runs first, on the same examples, with at most three
-//! quarters of the time limit; memory is held by one search at a time. It takes the subset
+//! above (budgeted pruning included) runs first (after trimming, where it still has something
+//! to find), on the same examples, within three quarters of the time limit; memory is held by
+//! one search at a time. It takes the subset
 //! route above under [`Incremental::Auto`] as under [`Incremental::Always`] (whatever the size
 //! of the tables; [`Incremental::Never`] keeps it on every example): on figure 5's
 //! demonstrations the least consistent regex is already the least on a few of them, and the
@@ -201,7 +229,7 @@
 //! only be lower), and, with one exact solution asked for, everything after its first solution.
 //!
 //! **The code.** `options`, `entry` and `search` are the public face (`entry` is [`synthesize`]:
-//! the netting and the consistent search first under noise; `search` runs the engines of one
+//! the netting, then trimming (`trim`) and the consistent search first under noise; `search` runs the engines of one
 //! search: the plain one, then budgeted attempts, or the rounds of [`Incremental`]); `engine`
 //! is the enumeration (`level`: prices in gcd units and the built levels; `task`: a level cut
 //! into tasks; `kernel`: the bit-sliced constructions; `run`: the run loop and the merge);
@@ -227,11 +255,12 @@ mod prune;
 mod search;
 mod stop;
 mod store;
+mod trim;
 mod universe;
 
 pub use entry::synthesize;
 pub use examples::{Count, Examples, Misclassified, SynthError};
 pub use format::{parse_demonstrations, parse_examples, Demonstrations, Format, FormatError};
 pub use options::{Incremental, Limits, OnProgress, Progress, SynthOptions};
-pub use search::{ConsistentFirst, Outcome, Route, Solution, Stats};
+pub use search::{ConsistentFirst, Outcome, Route, Solution, Stats, Trimmed};
 pub use stop::StopReason;

@@ -78,9 +78,50 @@ pub struct Stats {
     #[serde(default)]
     pub unavoidable_errors: usize,
     /// With noise tolerance and one solution: the search for a consistent regex that ran
-    /// before the noise-tolerant one (see the crate doc); None when it did not run.
+    /// before the noise-tolerant one (see the crate doc); None when it did not run (trimming
+    /// left it nothing to find, or a string carries both labels).
     #[serde(default)]
     pub consistent_first: Option<ConsistentFirst>,
+    /// With noise tolerance and one solution: trimming, the stage that runs before the
+    /// consistent search (see the crate doc); None when it did not run
+    /// ([`Incremental::Never`], or a string carries both labels).
+    #[serde(default)]
+    pub trimmed: Option<Trimmed>,
+}
+
+/// Trimming (see the crate doc, "Trimming first"): consistent searches on a growing subset of
+/// the examples that set aside each string whose fix would cost at least its errors' `λ`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Trimmed {
+    /// [`StopReason::Found`] when it ran to its end; else the limit that ended a round.
+    pub stop_reason: StopReason,
+    /// Rounds: regexes found, each the least consistent with the subset of its round.
+    pub rounds: u32,
+    /// Distinct strings set aside (paid for as errors rather than fixed).
+    pub set_aside: usize,
+    /// The least objective among the rounds' regexes, on every example (None: no round ended).
+    pub objective: Option<u64>,
+    /// The least cost of any consistent regex, when it proved it (it set nothing aside and ran
+    /// to its end; its last regex has that cost): the consistent search is then not run.
+    pub consistent_cost: Option<Cost>,
+    /// Its wall-clock milliseconds (counted in the whole search's too).
+    pub millis: u64,
+    /// Whether its regex is the answer.
+    pub answer: bool,
+}
+
+impl Default for Trimmed {
+    fn default() -> Self {
+        Trimmed {
+            stop_reason: StopReason::Found,
+            rounds: 0,
+            set_aside: 0,
+            objective: None,
+            consistent_cost: None,
+            millis: 0,
+            answer: false,
+        }
+    }
 }
 
 /// The search for a consistent regex (no misclassified example) that a noise-tolerant search
@@ -326,7 +367,7 @@ fn misclassified(
 }
 
 /// The search of every example at once (the crate doc's algorithm).
-fn search(
+pub(crate) fn search(
     examples: &Examples,
     options: &SynthOptions,
     started: Instant,
@@ -405,6 +446,7 @@ fn search(
                 .map(|_| proven_objective(&engine, &end, units)),
             unavoidable_errors: 0,
             consistent_first: None,
+            trimmed: None,
         },
     })
 }

@@ -1,8 +1,9 @@
 //! Noise tolerance (`cost + λ · errors`), checked against code that shares nothing with the
 //! search (see `common`): the least objective against every tree up to a small cost, with
 //! random λ and flipped labels, on both routes (every example at once, and the growing subset);
-//! the subset route against the plain one where it takes several rounds; a memory limit that
-//! ends a noisy search.
+//! the subset route against the plain one where it takes several rounds (trimming runs on the
+//! subset route, never on the plain one); a memory limit that ends a noisy search; trimming's
+//! set-aside string and its proven floor.
 
 mod common;
 
@@ -192,9 +193,11 @@ fn the_consistent_search_first_proves_the_answer() {
     assert!(out.stats.max_level <= 10, "{:?}", out.stats);
 }
 
-/// Under `Incremental::Auto` the consistent search takes the subset route whatever the size of
-/// the tables (figure 5's slowest fit: 6.5 s against 24.5 s on every example), and proves the
-/// same answer as on every example at once; `Never` keeps it on every example.
+/// Under `Incremental::Auto` the least consistent regex is proven on a growing subset of the
+/// examples (by trimming, which then leaves nothing for the consistent search, or by the
+/// consistent search on the subset route: figure 5's slowest fit took 6.5 s there against
+/// 24.5 s on every example), and it is the same answer as on every example at once; `Never`
+/// runs no trimming and keeps the consistent search on every example.
 #[test]
 fn the_consistent_search_first_takes_the_subset_route() {
     let ex = overcooked_ten();
@@ -204,17 +207,33 @@ fn the_consistent_search_first_takes_the_subset_route() {
         opts.limits.max_bytes = Some(512 << 20);
         let out = synthesize(&ex, &opts).unwrap();
         assert_eq!(out.stop_reason, StopReason::Found, "{route:?}: {:?}", out.stats);
-        let first = out.stats.consistent_first.expect("it ran");
-        assert_eq!(
-            (first.stop_reason, first.cost, first.answer),
-            (StopReason::Found, Some(200), true),
-            "{route:?}"
-        );
-        assert_eq!(
-            first.rounds >= 1,
-            route == Incremental::Auto,
-            "{route:?}: {first:?}"
-        );
+        assert_eq!(out.stats.lower_bound, Some(200), "{route:?}");
+        match (route, out.stats.trimmed, out.stats.consistent_first) {
+            (Incremental::Never, None, Some(first)) => {
+                assert_eq!(
+                    (first.stop_reason, first.cost, first.answer, first.rounds),
+                    (StopReason::Found, Some(200), true, 0)
+                );
+            }
+            (Incremental::Auto, Some(t), None) => {
+                // Trimming proved it: nothing set aside, its last regex right on every string.
+                assert_eq!(
+                    (t.stop_reason, t.set_aside, t.consistent_cost, t.answer),
+                    (StopReason::Found, 0, Some(200), true),
+                    "{t:?}"
+                );
+                assert!(t.rounds >= 2, "{t:?}");
+            }
+            (Incremental::Auto, Some(t), Some(first)) => {
+                assert_eq!(t.consistent_cost, None, "{t:?}");
+                assert_eq!(
+                    (first.stop_reason, first.cost, first.answer),
+                    (StopReason::Found, Some(200), true)
+                );
+                assert!(first.rounds >= 1, "{first:?}");
+            }
+            other => panic!("{route:?}: {other:?}"),
+        }
         // The noise-tolerant search after it keeps Auto's own rule: small tables, every example.
         assert_eq!(out.stats.route, Route::AllExamples, "{route:?}");
         let sol = &out.solutions[0];
@@ -222,4 +241,51 @@ fn the_consistent_search_first_takes_the_subset_route() {
         answers.push((sol.cost, sol.errors));
     }
     assert_eq!(answers[0], answers[1]);
+}
+
+/// Trimming sets aside a mislabelled string whose fix costs more than its error: strings of 0s
+/// with `000` labelled negative (the CLI's `noisy.txt`), Table 2 costs, λ = 50. Growing its
+/// subset from `0`, it reaches `0*` (40), finds that no regex right on `000` too costs below
+/// 40 + 50 (the least, `0|(00)*`, costs 115), sets `000` aside and ends: `0*` with one error,
+/// objective 90, which is the answer. The floor trimming proved (every consistent regex costs
+/// 90 or more) proves it at once, without the consistent search: the same least objective as
+/// without trimming, where the consistent search finds `0|(00)*` on the way.
+#[test]
+fn trimming_sets_aside_a_mislabelled_string() {
+    let ex = Examples::from_strings(
+        ["0", "00", "00", "0000"].map(String::from).to_vec(),
+        ["1", "01", "000", "10"].map(String::from).to_vec(),
+    )
+    .unwrap();
+    let model = CostModel::table2();
+    let out = synthesize(&ex, &noisy(model, 50, Incremental::Auto)).unwrap();
+    assert_eq!(out.stop_reason, StopReason::Found, "{:?}", out.stats);
+    let sol = &out.solutions[0];
+    assert_eq!(
+        (sol.regex.to_string(), sol.cost, sol.errors),
+        ("0*".to_string(), 40, 1)
+    );
+    assert_eq!(out.stats.lower_bound, Some(90));
+    let t = out.stats.trimmed.expect("trimming ran");
+    assert_eq!(
+        (
+            t.stop_reason,
+            t.set_aside,
+            t.objective,
+            t.consistent_cost,
+            t.answer
+        ),
+        (StopReason::Found, 1, Some(90), None, true),
+        "{t:?}"
+    );
+    assert!(t.rounds >= 2, "{t:?}");
+    // Its floor (a consistent regex costs 90 or more) is the answer's objective already: the
+    // consistent search has nothing to find and does not run.
+    assert_eq!(out.stats.consistent_first, None);
+    // Without trimming: the same least objective, the consistent regex found on the way.
+    let plain = synthesize(&ex, &noisy(model, 50, Incremental::Never)).unwrap();
+    assert_eq!(plain.stop_reason, StopReason::Found);
+    assert_eq!(plain.stats.trimmed, None);
+    assert_eq!(plain.stats.lower_bound, Some(90));
+    assert_eq!(plain.stats.consistent_first.and_then(|c| c.cost), Some(115));
 }

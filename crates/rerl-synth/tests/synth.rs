@@ -125,6 +125,9 @@ proptest! {
             if let Some(first) = &mut out.stats.consistent_first {
                 first.millis = 0;
             }
+            if let Some(trimmed) = &mut out.stats.trimmed {
+                trimmed.millis = 0;
+            }
             outcomes.push(out);
         }
         prop_assert_eq!(&outcomes[0], &outcomes[1]);
