@@ -175,22 +175,19 @@ fn consistent_first(
     let needed = trimmed
         .as_ref()
         .is_none_or(|t| t.stats.set_aside > 0 && t.best.as_ref().is_none_or(|b| t.floor < objective(b)));
-    let rung = match trimmed.as_ref().and_then(|t| t.consistent.clone()) {
-        // What the consistent search would find and prove.
-        Some(c) => Some(Outcome {
-            solutions: vec![c],
-            stop_reason: StopReason::Found,
-            stats: Default::default(),
-        }),
-        None if needed => consistent_search(examples, options, started, trim_best.as_ref().map(objective))?,
-        None => None,
+    let searched = if needed {
+        consistent_search(examples, options, started, trim_best.as_ref().map(objective))?
+    } else {
+        None
     };
-    let ran = needed && rung.is_some();
-    let consistent = rung.as_ref().and_then(|r| r.solutions.first().cloned());
-    let mut known = match (&rung, &trimmed) {
-        // Skipped: trimming's floor (below) is what is known.
+    // The least consistent regex: proven by trimming, or found by the consistent search.
+    let trim_consistent = trimmed.as_ref().and_then(|t| t.consistent.clone());
+    let from_trim = trim_consistent.is_some();
+    let consistent = trim_consistent.or_else(|| searched.as_ref().and_then(|r| r.solutions.first().cloned()));
+    let mut known = match (&searched, &trimmed) {
+        // Not run: trimming's bounds (below) are what is known.
         (None, Some(_)) => Known::default(),
-        _ => known_from(rung.as_ref(), units.gcd),
+        _ => known_from(searched.as_ref(), units.gcd),
     };
     if let Some(t) = &trimmed {
         known.floor = known.floor.max(t.floor);
@@ -230,7 +227,7 @@ fn consistent_first(
         }
     }
     out.stats.millis = started.elapsed().as_millis() as u64;
-    out.stats.consistent_first = rung.filter(|_| ran).map(|r| ConsistentFirst {
+    out.stats.consistent_first = searched.map(|r| ConsistentFirst {
         stop_reason: r.stop_reason,
         cost: consistent.as_ref().map(|c| c.cost),
         millis: r.stats.millis,
@@ -238,7 +235,7 @@ fn consistent_first(
         answer: consistent_answer,
     });
     out.stats.trimmed = trimmed.map(|t| Trimmed {
-        answer: trim_answer || (consistent_answer && !ran),
+        answer: trim_answer || (consistent_answer && from_trim),
         ..t.stats
     });
     Ok(out)

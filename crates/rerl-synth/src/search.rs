@@ -110,20 +110,6 @@ pub struct Trimmed {
     pub answer: bool,
 }
 
-impl Default for Trimmed {
-    fn default() -> Self {
-        Trimmed {
-            stop_reason: StopReason::Found,
-            rounds: 0,
-            set_aside: 0,
-            objective: None,
-            consistent_cost: None,
-            millis: 0,
-            answer: false,
-        }
-    }
-}
-
 /// The search for a consistent regex (no misclassified example) that a noise-tolerant search
 /// with one solution runs first: its answer is an upper bound of the least objective, and its
 /// cost, once proven least, a floor under every regex with no error.
@@ -349,6 +335,16 @@ impl Bounds {
     }
 }
 
+/// Whether `regex` accepts a string: by its DFA, or by the tree matcher where the automaton
+/// cannot be built (the same answers).
+pub(crate) fn acceptor<'a>(regex: &'a Regex, alphabet: &Alphabet) -> impl Fn(&str) -> bool + 'a {
+    let dfa = regex.compile(alphabet).ok();
+    move |s: &str| match &dfa {
+        Some(d) => d.is_match(s),
+        None => regex.matches_naive(s),
+    }
+}
+
 /// The positives `regex` rejects and the negatives it accepts (indices).
 fn misclassified(
     regex: &Regex,
@@ -356,11 +352,7 @@ fn misclassified(
     pos: &[String],
     neg: &[String],
 ) -> (Vec<usize>, Vec<usize>) {
-    let dfa = regex.compile(alphabet).ok();
-    let accepts = |s: &str| match &dfa {
-        Some(d) => d.is_match(s),
-        None => regex.matches_naive(s),
-    };
+    let accepts = acceptor(regex, alphabet);
     let wrong_pos = (0..pos.len()).filter(|&i| !accepts(&pos[i])).collect();
     let wrong_neg = (0..neg.len()).filter(|&i| accepts(&neg[i])).collect();
     (wrong_pos, wrong_neg)

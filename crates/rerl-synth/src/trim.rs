@@ -11,7 +11,7 @@ use rerl_lang::{Cost, Regex};
 
 use crate::engine::{Known, Units};
 use crate::options::{Incremental, SynthOptions};
-use crate::search::{search, Solution, Trimmed};
+use crate::search::{acceptor, search, Solution, Trimmed};
 use crate::stop::StopReason;
 use crate::{Examples, SynthError};
 
@@ -106,7 +106,12 @@ pub(crate) fn trim(
 
     let mut stats = Trimmed {
         stop_reason: StopReason::Found,
-        ..Trimmed::default()
+        rounds: 0,
+        set_aside: 0,
+        objective: None,
+        consistent_cost: None,
+        millis: 0,
+        answer: false,
     };
     let mut floor = 0u64;
     let mut best: Option<(Solution, u64)> = None;
@@ -214,11 +219,7 @@ pub(crate) fn trim(
 
 /// The items `regex` gets wrong.
 fn misclassified(regex: &Regex, examples: &Examples, items: &[Item<'_>]) -> Vec<usize> {
-    let dfa = regex.compile(examples.alphabet()).ok();
-    let accepts = |s: &str| match &dfa {
-        Some(d) => d.is_match(s),
-        None => regex.matches_naive(s),
-    };
+    let accepts = acceptor(regex, examples.alphabet());
     (0..items.len())
         .filter(|&i| accepts(items[i].string) != items[i].positive)
         .collect()
