@@ -47,6 +47,11 @@ pub struct Args {
     /// Print the table of rows saved by `--json` instead of searching.
     #[arg(long, value_name = "ROWS")]
     redraw: Option<PathBuf>,
+    /// Write each problem's demonstrations to DIR/<name>.txt (`rerl infer`'s `+ s` / `- s`
+    /// lines, its intent and flips in a comment) instead of searching, e.g. for
+    /// `rerl infer --noise 200 --cost table4 --alphabet <symbols> DIR/<name>.txt`.
+    #[arg(long, value_name = "DIR")]
+    write: Option<PathBuf>,
     /// Internal: search problem number N of the spec and print its row as JSON.
     #[arg(long, hide = true, value_name = "N")]
     one: Option<usize>,
@@ -199,6 +204,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         print!("{}", table(&spec, &rows));
         return Ok(());
     }
+    if let Some(dir) = &args.write {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        for p in &problems {
+            let path = dir.join(format!("{}.txt", p.name));
+            std::fs::write(&path, problem_text(p, &spec))
+                .with_context(|| format!("writing {}", path.display()))?;
+        }
+        println!("wrote {} problems to {}", problems.len(), dir.display());
+        return Ok(());
+    }
     if args.dry_run {
         for p in &problems {
             println!(
@@ -269,6 +284,28 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .with_context(|| format!("writing {}", path.display()))?;
     }
     Ok(())
+}
+
+/// A problem as `rerl infer` reads it: `+ s` / `- s` lines (a demonstration per line, with
+/// its multiplicity), after comment lines that say where it comes from.
+fn problem_text(p: &Problem, spec: &Spec) -> String {
+    let symbols: String = p.alphabet.symbols().iter().collect();
+    let mut text = format!(
+        "# {}: intent {}, {} flipped of {} demonstrations (noise {}), seed {}\n\
+         # rerl infer --noise {} --cost {} --alphabet {symbols} {}.txt\n",
+        p.name, p.intent, p.flipped, p.demonstrations, p.noise, spec.seed, spec.lambda, spec.cost, p.name
+    );
+    for (sign, strings) in [('+', &p.positive), ('-', &p.negative)] {
+        for s in strings {
+            text.push(sign);
+            if !s.is_empty() {
+                text.push(' ');
+                text.push_str(s);
+            }
+            text.push('\n');
+        }
+    }
+    text
 }
 
 /// Rejects a spec the generator cannot follow, naming the key.
@@ -550,8 +587,8 @@ fn solve(p: &Problem, spec: &Spec, cost: CostModel) -> anyhow::Result<Row> {
 /// A Markdown table, one line per (demonstrations, length cap, noise) cell over its replicates.
 fn table(spec: &Spec, rows: &[Row]) -> String {
     let mut out = String::from(
-        "| demos | length | noise | proven | matched or beaten | consistent found (answer) | trimming's answer | min ms | max ms | max peak MiB | rounds | stop reasons |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| demos | length | noise | proven | matched or beaten | consistent found (answer) | trimming's answer | largest gap | min ms | max ms | max peak MiB | rounds | stop reasons |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for &n in &spec.demonstrations {
         for &l in &spec.max_lengths {
@@ -578,8 +615,15 @@ fn table(spec: &Spec, rows: &[Row]) -> String {
                     }
                 }
                 let count = |f: fn(&Row) -> bool| cell.iter().filter(|r| f(r)).count();
+                // How far the answer's objective is above the least objective proven (0 where
+                // proven; `-` where rows have no bound).
+                let gap = cell
+                    .iter()
+                    .filter_map(|r| Some(r.objective?.saturating_sub(r.lower_bound?)))
+                    .max()
+                    .map_or("-".to_string(), |g| g.to_string());
                 out.push_str(&format!(
-                    "| {n} | {}-{l} | {:.0}% | {}/{} | {}/{} | {} ({}) | {} | {} | {} | {peak:.0} | {rounds} | {} |\n",
+                    "| {n} | {}-{l} | {:.0}% | {}/{} | {}/{} | {} ({}) | {} | {gap} | {} | {} | {peak:.0} | {rounds} | {} |\n",
                     spec.min_length,
                     noise * 100.0,
                     count(|r| r.proven),
@@ -623,6 +667,20 @@ mod tests {
     fn spec() -> Spec {
         let text = std::fs::read_to_string(repo_root().join("docs/bench/noisy-small.toml")).unwrap();
         toml::from_str(&text).unwrap()
+    }
+
+    /// `--write`'s text reads back as the same demonstrations, with their multiplicity, so
+    /// `rerl infer --noise` searches the problem the bench searched.
+    #[test]
+    fn written_problems_read_back_as_the_same_demonstrations() {
+        let s = spec();
+        for p in generate(&s).unwrap().iter().filter(|p| p.flipped > 0).take(3) {
+            let text = problem_text(p, &s);
+            let demos = rerl_synth::parse_demonstrations(&text, None, Some(&p.alphabet)).unwrap();
+            assert_eq!(demos.examples.positive(), &p.positive[..], "{}", p.name);
+            assert_eq!(demos.examples.negative(), &p.negative[..], "{}", p.name);
+            assert!(text.starts_with(&format!("# {}: intent {}", p.name, p.intent)));
+        }
     }
 
     /// The generator is seeded, labels flip as the noise level says, and the clean labels are
