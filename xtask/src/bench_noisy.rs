@@ -163,6 +163,18 @@ struct Row {
     trim_millis: u64,
     #[serde(default)]
     trim_answer: bool,
+    /// Polishing: the objective it started from and reached, its edits and time, and whether
+    /// its regex is the answer (absent in rows measured before it existed).
+    #[serde(default)]
+    polish_from: Option<u64>,
+    #[serde(default)]
+    polish_objective: Option<u64>,
+    #[serde(default)]
+    polish_moves: u32,
+    #[serde(default)]
+    polish_millis: u64,
+    #[serde(default)]
+    polish_answer: bool,
     languages: usize,
     millis: u64,
     /// Peak resident memory of the child process, MiB (absent where `/proc` is missing).
@@ -578,6 +590,11 @@ fn solve(p: &Problem, spec: &Spec, cost: CostModel) -> anyhow::Result<Row> {
         trim_set_aside: out.stats.trimmed.map_or(0, |t| t.set_aside),
         trim_millis: out.stats.trimmed.map_or(0, |t| t.millis),
         trim_answer: out.stats.trimmed.is_some_and(|t| t.answer),
+        polish_from: out.stats.polished.map(|p| p.from),
+        polish_objective: out.stats.polished.map(|p| p.objective),
+        polish_moves: out.stats.polished.map_or(0, |p| p.moves),
+        polish_millis: out.stats.polished.map_or(0, |p| p.millis),
+        polish_answer: out.stats.polished.is_some_and(|p| p.answer),
         languages: out.stats.languages,
         millis: out.stats.millis,
         peak_mib: peak_mib(),
@@ -587,8 +604,8 @@ fn solve(p: &Problem, spec: &Spec, cost: CostModel) -> anyhow::Result<Row> {
 /// A Markdown table, one line per (demonstrations, length cap, noise) cell over its replicates.
 fn table(spec: &Spec, rows: &[Row]) -> String {
     let mut out = String::from(
-        "| demos | length | noise | proven | matched or beaten | consistent found (answer) | trimming's answer | largest gap | min ms | max ms | max peak MiB | rounds | stop reasons |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| demos | length | noise | proven | matched or beaten | consistent found (answer) | trimming's answer | polished answer | largest gap | min ms | max ms | max peak MiB | rounds | stop reasons |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for &n in &spec.demonstrations {
         for &l in &spec.max_lengths {
@@ -623,7 +640,7 @@ fn table(spec: &Spec, rows: &[Row]) -> String {
                     .max()
                     .map_or("-".to_string(), |g| g.to_string());
                 out.push_str(&format!(
-                    "| {n} | {}-{l} | {:.0}% | {}/{} | {}/{} | {} ({}) | {} | {gap} | {} | {} | {peak:.0} | {rounds} | {} |\n",
+                    "| {n} | {}-{l} | {:.0}% | {}/{} | {}/{} | {} ({}) | {} | {} | {gap} | {} | {} | {peak:.0} | {rounds} | {} |\n",
                     spec.min_length,
                     noise * 100.0,
                     count(|r| r.proven),
@@ -633,6 +650,7 @@ fn table(spec: &Spec, rows: &[Row]) -> String {
                     count(|r| r.consistent_cost.is_some()),
                     count(|r| r.consistent_answer),
                     count(|r| r.trim_answer),
+                    count(|r| r.polish_answer),
                     ms[0],
                     ms[ms.len() - 1],
                     reasons.join(", ")

@@ -356,6 +356,9 @@ struct StatsReport {
     /// With --noise and one solution: the trimming stage that ran before it.
     #[serde(skip_serializing_if = "Option::is_none")]
     trimmed: Option<rerl_synth::Trimmed>,
+    /// With --noise and one solution: polishing, after a limit ended the search unproven.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    polished: Option<rerl_synth::Polished>,
 }
 
 fn json(outcome: &Outcome, wrong: &[Vec<Wrong>]) -> String {
@@ -389,6 +392,7 @@ fn json(outcome: &Outcome, wrong: &[Vec<Wrong>]) -> String {
                 .map(|_| outcome.stats.unavoidable_errors),
             consistent_first: outcome.stats.consistent_first,
             trimmed: outcome.stats.trimmed,
+            polished: outcome.stats.polished,
         },
     };
     serde_json::to_string(&report).expect("a report of strings and numbers serializes")
@@ -484,6 +488,29 @@ fn print_human(outcome: &Outcome, wrong: &[Vec<Wrong>], top_k: u32, noise: bool)
             stop_reason_name(first.stop_reason),
             first.millis,
             if first.answer { ", the answer" } else { "" }
+        );
+    }
+    if let Some(p) = &stats.polished {
+        let moves = match p.moves {
+            1 => "1 edit".to_string(),
+            n => format!("{n} edits"),
+        };
+        let starts = match p.starts {
+            1 => "1 start".to_string(),
+            n => format!("{n} starts"),
+        };
+        println!(
+            "polishing last: objective {} to {} ({starts}, {moves}, {} candidates, {} ms{}){}",
+            p.from,
+            p.objective,
+            p.candidates,
+            p.millis,
+            if p.local_optimum {
+                ", no edit improves them"
+            } else {
+                ", out of time"
+            },
+            if p.answer { ", the answer" } else { "" }
         );
     }
     if let (Some(bound), StopReason::Timeout | StopReason::Memory | StopReason::Cancelled) =

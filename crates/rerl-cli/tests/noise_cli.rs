@@ -91,6 +91,7 @@ fn noise_trades_a_mislabelled_line_for_cost() {
     assert_eq!(v["stats"]["trimmed"]["set_aside"], 1, "{v}");
     assert_eq!(v["stats"]["trimmed"]["answer"], true, "{v}");
     assert!(v["stats"].get("consistent_first").is_none(), "{v}");
+    assert!(v["stats"].get("polished").is_none(), "{v}");
     let never = infer_json(&["--noise", "50", "--incremental", "never", &file], None, 0);
     assert_eq!(never["solutions"], v["solutions"], "{never}");
     assert_eq!(never["stats"]["consistent_first"]["cost"], 115, "{never}");
@@ -208,4 +209,47 @@ fn a_limit_leaves_the_best_so_far_unproven() {
         reported(best),
         wrong_lines(best["regex"].as_str().unwrap(), &demos)
     );
+}
+
+/// A noisy search that a memory limit ends unproven polishes its answer: one edit takes the
+/// cheap `(B|C|D|F)*` (14 errors) to one that pays for far fewer. The polished answer's
+/// objective is its cost plus λ times its errors, the bound proven stays below it, and a
+/// proven search (the test above) reports no polishing.
+#[test]
+fn a_partial_noisy_search_polishes_its_answer() {
+    let file = fixture("noisy-partial.txt");
+    let args = [
+        "--noise",
+        "200",
+        "--cost",
+        "table4",
+        "--alphabet",
+        "ABCDEF",
+        "--threads",
+        "1",
+        "--timeout",
+        "0",
+        "--max-memory",
+        "32",
+        &file,
+    ];
+    let v = infer_json(&args, None, 1);
+    assert_eq!(v["stop_reason"], "memory", "{v}");
+    let best = &v["solutions"][0];
+    let objective = best["cost"].as_u64().unwrap() + 200 * best["errors"].as_u64().unwrap();
+    let p = &v["stats"]["polished"];
+    assert_eq!(p["answer"], true, "{v}");
+    assert_eq!(p["objective"].as_u64(), Some(objective), "{v}");
+    assert!(p["from"].as_u64().unwrap() > objective, "{v}");
+    assert!(p["moves"].as_u64().unwrap() >= 1, "{v}");
+    assert!(v["stats"]["lower_bound"].as_u64().unwrap() < objective, "{v}");
+    assert_eq!(
+        best["misclassified"].as_array().unwrap().len() as u64,
+        best["errors"].as_u64().unwrap()
+    );
+    // The same run twice gives the same answer (no time limit: the climb is deterministic).
+    let again = infer_json(&args, None, 1);
+    assert_eq!(again["solutions"], v["solutions"]);
+    let out = text(&rerl(&["infer"].iter().chain(&args).copied().collect::<Vec<_>>(), None).stdout);
+    assert!(out.contains("polishing last: objective "), "{out}");
 }

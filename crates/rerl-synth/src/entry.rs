@@ -9,7 +9,8 @@ use rerl_lang::Cost;
 
 use crate::engine::Known;
 use crate::options::{Incremental, SynthOptions};
-use crate::search::{synthesize_route, units_of, ConsistentFirst, Outcome, Solution, Trimmed};
+use crate::polish::polish;
+use crate::search::{synthesize_route, units_of, ConsistentFirst, Outcome, Polished, Solution, Trimmed};
 use crate::stop::StopReason;
 use crate::trim::trim;
 use crate::{Examples, SynthError};
@@ -125,6 +126,10 @@ impl Netted {
         if let Some(t) = &mut out.stats.trimmed {
             t.objective = t.objective.map(|o| o + unavoidable);
         }
+        if let Some(p) = &mut out.stats.polished {
+            p.from += unavoidable;
+            p.objective += unavoidable;
+        }
         out.stats.unavoidable_errors = self.offset;
         Ok(out)
     }
@@ -195,15 +200,17 @@ fn consistent_first(
     if let Some(b) = &trim_best {
         known.outside = Some(known.outside.map_or(objective(b), |o| o.min(objective(b))));
     }
+    // The enumeration leaves a tenth of the limit to polishing.
     let mut rest = options.clone();
     rest.limits.timeout = options
         .limits
         .timeout
-        .map(|t| t.saturating_sub(started.elapsed()));
+        .map(|t| t.saturating_sub(started.elapsed()).saturating_sub(t / 10));
     let mut out = synthesize_route(examples, &rest, known)?;
     // The enumeration takes only answers that beat both; else the better of the two (ties
     // keep the consistent one).
     let beaten = |o: u64| out.solutions.first().is_none_or(|s| objective(s) >= o);
+    let enumerated = out.solutions.first().cloned();
     let (mut consistent_answer, mut trim_answer) = (false, false);
     match (&consistent, &trim_best) {
         (Some(c), t) if beaten(objective(c)) && t.as_ref().is_none_or(|t| objective(c) <= objective(t)) => {
@@ -218,12 +225,81 @@ fn consistent_first(
     }
     // A bound proven up to the answer's objective proves the answer, whichever limit ended
     // the enumeration after that.
-    let best = out.solutions.first().map(objective);
-    if let (Some(b), Some(lower)) = (best, out.stats.lower_bound) {
-        let lower = lower.min(b);
-        out.stats.lower_bound = Some(lower);
-        if lower == b {
-            out.stop_reason = StopReason::Found;
+    let prove = |out: &mut Outcome| {
+        let best = out.solutions.first().map(objective);
+        if let (Some(b), Some(lower)) = (best, out.stats.lower_bound) {
+            let lower = lower.min(b);
+            out.stats.lower_bound = Some(lower);
+            if lower == b {
+                out.stop_reason = StopReason::Found;
+            }
+        }
+    };
+    prove(&mut out);
+    // Still unproven on a time or memory limit: polish, with what is left of the time, the
+    // answer and then each other stage's regex (least objective first), keeping the best.
+    if matches!(out.stop_reason, StopReason::Timeout | StopReason::Memory) {
+        let mut starts: Vec<Solution> = Vec::new();
+        for s in out
+            .solutions
+            .first()
+            .into_iter()
+            .chain(&trim_best)
+            .chain(&consistent)
+            .chain(&enumerated)
+        {
+            if !starts.iter().any(|t| t.regex == s.regex) {
+                starts.push(s.clone());
+            }
+        }
+        // The answer first, then the others by objective (a stable sort keeps ties in order).
+        if starts.len() > 2 {
+            starts[1..].sort_by_key(objective);
+        }
+        let polishing = Instant::now();
+        let deadline = options.limits.timeout.map(|t| started + t);
+        let mut record: Option<Polished> = None;
+        let mut best: Option<Solution> = out.solutions.first().cloned();
+        for start in &starts {
+            if record.is_some() && deadline.is_some_and(|d| Instant::now() >= d) {
+                break;
+            }
+            let p = polish(
+                start,
+                examples,
+                &options.cost,
+                lambda,
+                options.limits.max_cost,
+                deadline,
+            );
+            let r = record.get_or_insert(Polished {
+                from: objective(start),
+                objective: objective(start),
+                starts: 0,
+                moves: 0,
+                candidates: 0,
+                local_optimum: true,
+                millis: 0,
+                answer: false,
+            });
+            r.starts += 1;
+            r.moves += p.moves;
+            r.candidates += p.candidates;
+            r.local_optimum &= p.local_optimum;
+            r.objective = r.objective.min(objective(&p.best));
+            if best.as_ref().is_none_or(|b| objective(&p.best) < objective(b)) {
+                best = Some(p.best);
+                r.answer = true;
+            }
+        }
+        if let Some(mut r) = record {
+            r.millis = polishing.elapsed().as_millis() as u64;
+            if r.answer {
+                out.solutions = best.into_iter().collect();
+                (consistent_answer, trim_answer) = (false, false);
+                prove(&mut out);
+            }
+            out.stats.polished = Some(r);
         }
     }
     out.stats.millis = started.elapsed().as_millis() as u64;

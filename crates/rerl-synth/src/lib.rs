@@ -204,6 +204,24 @@
 //! enumeration, where the enumeration alone would have to reach the objective of the best
 //! regex with errors and ended on the memory limit in 24 of 40 fits.
 //!
+//! *Polishing last.* With noise tolerance and one solution, a search that a time or memory
+//! limit ends unproven (the bound proven below the answer's objective) polishes its answer: a
+//! hill climb by edits of the regex tree, each candidate scored on every demonstration. An
+//! edit, at any node, replaces the node by a small regex (a symbol, a union or sequence of two
+//! symbols, the star of one of these or of every symbol's union, `ε`), puts one before or
+//! after it or in a union with it, stars it or makes it optional, replaces it by a child, or
+//! drops a child of a concatenation or union; each round takes the edit of least objective
+//! (the first in a fixed order among equals) until none lowers it, 64 edits, or the time
+//! limit. It climbs from the answer, then from each other stage's regex (trimming's, the
+//! consistent one, the enumeration's) while time is left, and keeps the least objective. The
+//! enumeration leaves it a tenth of the time limit. It is a heuristic for the *answer* only:
+//! the bound proven is unchanged, so when the climb reaches it the answer is proven
+//! ([`StopReason::Found`]) by the same argument as above; a proven search never polishes, so
+//! its answer is what it was. On 100 demonstrations of length up to 50 with 10% flipped labels
+//! the exact stages reach cost levels near 120, while the intent costs 45-235 and pays for the
+//! flips: an edit or two of a cheap answer (`(B|C|D|F)*` to `(B|C|D|F)*(FA)*`) often reaches
+//! past the intent's objective (docs/BENCHMARKS.md). [`Stats::polished`] says what it did.
+//!
 //! *Strings with both labels* (noise tolerance, [`Examples::with_multiplicity`]) are netted
 //! before any search. A string `w` demonstrated `p` times positive and `n` times negative costs
 //! every regex `λ · n` if it accepts `w` and `λ · p` if it rejects it, that is
@@ -229,7 +247,8 @@
 //! only be lower), and, with one exact solution asked for, everything after its first solution.
 //!
 //! **The code.** `options`, `entry` and `search` are the public face (`entry` is [`synthesize`]:
-//! the netting, then trimming (`trim`) and the consistent search first under noise; `search` runs the engines of one
+//! the netting, then trimming (`trim`) and the consistent search first under noise, and
+//! polishing (`polish`) last; `search` runs the engines of one
 //! search: the plain one, then budgeted attempts, or the rounds of [`Incremental`]); `engine`
 //! is the enumeration (`level`: prices in gcd units and the built levels; `task`: a level cut
 //! into tasks; `kernel`: the bit-sliced constructions; `run`: the run loop and the merge);
@@ -251,6 +270,7 @@ mod examples;
 mod format;
 mod ledger;
 mod options;
+mod polish;
 mod prune;
 mod search;
 mod stop;
@@ -262,5 +282,5 @@ pub use entry::synthesize;
 pub use examples::{Count, Examples, Misclassified, SynthError};
 pub use format::{parse_demonstrations, parse_examples, Demonstrations, Format, FormatError};
 pub use options::{Incremental, Limits, OnProgress, Progress, SynthOptions};
-pub use search::{ConsistentFirst, Outcome, Route, Solution, Stats, Trimmed};
+pub use search::{ConsistentFirst, Outcome, Polished, Route, Solution, Stats, Trimmed};
 pub use stop::StopReason;

@@ -87,6 +87,32 @@ pub struct Stats {
     /// ([`Incremental::Never`], or a string carries both labels).
     #[serde(default)]
     pub trimmed: Option<Trimmed>,
+    /// With noise tolerance and one solution: polishing, the hill climb that runs last when a
+    /// limit ended the search unproven (see the crate doc); None when it did not run.
+    #[serde(default)]
+    pub polished: Option<Polished>,
+}
+
+/// Polishing (see the crate doc, "Polishing last"): a hill climb by edits of the best answer's
+/// tree, scored on every demonstration, after a limit ended the search unproven.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Polished {
+    /// The objective of the answer it started from.
+    pub from: u64,
+    /// The least objective it reached from any start (`from` when no edit improved one).
+    pub objective: u64,
+    /// Regexes it started from: the answer, then each other stage's regex while time was left.
+    pub starts: u32,
+    /// Improving edits taken, over every start.
+    pub moves: u32,
+    /// Candidate regexes scored.
+    pub candidates: u64,
+    /// Whether every start ended at a regex no single edit improves (else time ran out).
+    pub local_optimum: bool,
+    /// Its wall-clock milliseconds (counted in the whole search's too).
+    pub millis: u64,
+    /// Whether its regex is the answer (it improved on the start).
+    pub answer: bool,
 }
 
 /// Trimming (see the crate doc, "Trimming first"): consistent searches on a growing subset of
@@ -439,6 +465,7 @@ pub(crate) fn search(
             unavoidable_errors: 0,
             consistent_first: None,
             trimmed: None,
+            polished: None,
         },
     })
 }

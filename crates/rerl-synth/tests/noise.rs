@@ -151,6 +151,13 @@ fn a_memory_limited_noisy_search_is_partial() {
         let objective = u64::from(sol.cost) + u64::from(lambda) * sol.errors as u64;
         let lower = out.stats.lower_bound.expect("noise tolerance");
         assert!(lower <= objective, "{route:?}: {lower} > {objective}");
+        // Unproven on a limit: polishing ran from the answer, and only ever lowered it.
+        let p = out.stats.polished.expect("an unproven search polishes");
+        assert!(p.objective <= p.from, "{route:?}: {p:?}");
+        assert_eq!(p.answer, p.objective < p.from, "{route:?}: {p:?}");
+        if p.answer {
+            assert_eq!(p.objective, objective, "{route:?}: {p:?}");
+        }
         let subset = route == Incremental::Always;
         assert_eq!(out.stats.route == Route::Subset, subset, "{route:?}");
     }
@@ -208,6 +215,8 @@ fn the_consistent_search_first_takes_the_subset_route() {
         let out = synthesize(&ex, &opts).unwrap();
         assert_eq!(out.stop_reason, StopReason::Found, "{route:?}: {:?}", out.stats);
         assert_eq!(out.stats.lower_bound, Some(200), "{route:?}");
+        // Proven: nothing to polish.
+        assert_eq!(out.stats.polished, None, "{route:?}");
         match (route, out.stats.trimmed, out.stats.consistent_first) {
             (Incremental::Never, None, Some(first)) => {
                 assert_eq!(
