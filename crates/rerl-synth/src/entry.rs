@@ -260,21 +260,32 @@ fn consistent_first(
         let deadline = options.limits.timeout.map(|t| started + t);
         let mut record: Option<Polished> = None;
         let mut best: Option<Solution> = out.solutions.first().cloned();
-        for start in &starts {
+        // Plain climbs from each start, then a beam from the best regex they reached (None
+        // below stands for it).
+        let climbs = starts
+            .into_iter()
+            .map(|s| (Some(s), 1, 0))
+            .chain(std::iter::once((None, BEAM_WIDTH, BEAM_PATIENCE)));
+        for (start, width, patience) in climbs {
             if record.is_some() && deadline.is_some_and(|d| Instant::now() >= d) {
                 break;
             }
+            let Some(start) = start.or_else(|| best.clone()) else {
+                break;
+            };
             let p = polish(
-                start,
+                &start,
                 examples,
                 &options.cost,
                 lambda,
                 options.limits.max_cost,
                 deadline,
+                width,
+                patience,
             );
             let r = record.get_or_insert(Polished {
-                from: objective(start),
-                objective: objective(start),
+                from: objective(&start),
+                objective: objective(&start),
                 starts: 0,
                 moves: 0,
                 candidates: 0,
@@ -316,6 +327,11 @@ fn consistent_first(
     });
     Ok(out)
 }
+
+/// Polishing's last climb, from the best regex the plain climbs reached: a beam of this many
+/// regexes, ended after this many rounds in a row without a better one.
+const BEAM_WIDTH: usize = 4;
+const BEAM_PATIENCE: u32 = 2;
 
 /// The search for the least consistent regex, on the strings of `examples` (netted, or never
 /// doubly labelled), within three quarters of the time limit counted from `started`, and below

@@ -30,6 +30,8 @@ pub(crate) struct Polish {
 struct Scorer<'a> {
     examples: &'a Examples,
     strings: Vec<(&'a str, usize, usize)>,
+    /// Each string as indices into the alphabet's symbols.
+    coded: Vec<Vec<u8>>,
     model: &'a CostModel,
     lambda: u64,
 }
@@ -37,6 +39,14 @@ struct Scorer<'a> {
 impl Scorer<'_> {
     /// Errors (demonstrations misclassified) of `regex`.
     fn errors(&self, regex: &Regex) -> usize {
+        if let Some(g) = Glushkov::of(regex, self.examples.alphabet().symbols()) {
+            return self
+                .strings
+                .iter()
+                .zip(&self.coded)
+                .map(|(&(_, p, n), s)| if g.accepts(s) { n } else { p })
+                .sum();
+        }
         let accepts = acceptor(regex, self.examples.alphabet());
         self.strings
             .iter()
@@ -49,9 +59,14 @@ impl Scorer<'_> {
     }
 }
 
-/// Hill-climbs from `start` until no edit lowers the objective, `MAX_MOVES` edits, or
-/// `deadline`, taking no regex dearer than `max_cost`. Deterministic for a given start: candidates are tried in a fixed order and the
-/// best of each round is taken (the first of equal objectives).
+/// Climbs from `start`, taking no regex dearer than `max_cost`, until `deadline` or
+/// `MAX_MOVES` rounds. With `width` 1 each round moves to the best edit that lowers the
+/// objective and the climb ends when none does (a local optimum). A wider climb is a beam: each
+/// round keeps the `width` best regexes one edit from the last round's (lower or not, never one
+/// it kept before), and it ends once `patience` rounds in a row found nothing below the best.
+/// Deterministic for a given start: candidates come in a fixed order, and among equal
+/// objectives the first is kept.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn polish(
     start: &Solution,
     examples: &Examples,
@@ -59,24 +74,41 @@ pub(crate) fn polish(
     lambda: Cost,
     max_cost: Option<Cost>,
     deadline: Option<Instant>,
+    width: usize,
+    patience: u32,
 ) -> Polish {
+    let symbols = examples.alphabet().symbols();
+    let strings: Vec<(&str, usize, usize)> = examples
+        .counts()
+        .iter()
+        .map(|c| (c.string, c.positive, c.negative))
+        .collect();
+    let coded = strings
+        .iter()
+        .map(|(s, _, _)| {
+            s.chars()
+                .map(|c| symbols.iter().position(|&a| a == c).map_or(u8::MAX, |i| i as u8))
+                .collect()
+        })
+        .collect();
     let scorer = Scorer {
         examples,
-        strings: examples
-            .counts()
-            .iter()
-            .map(|c| (c.string, c.positive, c.negative))
-            .collect(),
+        strings,
+        coded,
         model,
         lambda: u64::from(lambda),
     };
-    let fillers = fillers(examples.alphabet().symbols());
+    let fillers = fillers(symbols);
+    let width = width.max(1);
     let mut best = start.clone();
     let mut best_objective = scorer.objective(best.cost, best.errors);
-    let (mut moves, mut candidates) = (0u32, 0u64);
+    let mut beam: Vec<Regex> = vec![start.regex.clone()];
+    let mut kept: FxHashSet<Regex> = FxHashSet::default();
+    kept.insert(start.regex.clone());
+    let (mut moves, mut candidates, mut rounds, mut stale) = (0u32, 0u64, 0u32, 0u32);
     let late = || deadline.is_some_and(|d| Instant::now() >= d);
     loop {
-        if moves >= MAX_MOVES || late() {
+        if rounds >= MAX_MOVES || late() {
             return Polish {
                 best,
                 moves,
@@ -84,47 +116,203 @@ pub(crate) fn polish(
                 local_optimum: false,
             };
         }
+        rounds += 1;
         let mut seen: FxHashSet<Regex> = FxHashSet::default();
-        let mut round_best: Option<(Regex, Cost, usize, u64)> = None;
+        // The round's best, least objective first (at most `width`).
+        let mut pool: Vec<(u64, Solution)> = Vec::new();
         let mut out_of_time = false;
-        for candidate in neighbours(&best.regex, &fillers) {
-            if !seen.insert(candidate.clone()) {
-                continue;
-            }
-            let cost = scorer.model.cost(&candidate);
-            let bar = round_best.as_ref().map_or(best_objective, |b| b.3);
-            // Its cost alone already reaches the bar (no error count can bring it below), or
-            // passes the caller's cap.
-            if u64::from(cost) >= bar || max_cost.is_some_and(|m| cost > m) {
-                continue;
-            }
-            if candidates % 64 == 0 && late() {
-                out_of_time = true;
-                break;
-            }
-            candidates += 1;
-            let errors = scorer.errors(&candidate);
-            let objective = scorer.objective(cost, errors);
-            if objective < bar {
-                round_best = Some((candidate, cost, errors, objective));
-            }
-        }
-        match round_best {
-            Some((regex, cost, errors, objective)) => {
-                best = Solution { regex, cost, errors };
-                best_objective = objective;
-                moves += 1;
-            }
-            None => {
-                return Polish {
-                    best,
-                    moves,
-                    candidates,
-                    local_optimum: !out_of_time,
+        'beam: for from in &beam {
+            for candidate in neighbours(from, &fillers) {
+                if kept.contains(&candidate) || !seen.insert(candidate.clone()) {
+                    continue;
+                }
+                let cost = scorer.model.cost(&candidate);
+                // A plain climb takes only what beats the best; a beam what beats its last.
+                let bar = if pool.len() == width {
+                    pool[width - 1].0
+                } else if width == 1 {
+                    best_objective
+                } else {
+                    u64::MAX
+                };
+                // Its cost alone already reaches the bar (no error count can bring it below),
+                // or passes the caller's cap.
+                if u64::from(cost) >= bar || max_cost.is_some_and(|m| cost > m) {
+                    continue;
+                }
+                if candidates % 64 == 0 && late() {
+                    out_of_time = true;
+                    break 'beam;
+                }
+                candidates += 1;
+                let errors = scorer.errors(&candidate);
+                let objective = scorer.objective(cost, errors);
+                if objective < bar {
+                    let at = pool.partition_point(|(o, _)| *o <= objective);
+                    pool.insert(
+                        at,
+                        (
+                            objective,
+                            Solution {
+                                regex: candidate,
+                                cost,
+                                errors,
+                            },
+                        ),
+                    );
+                    pool.truncate(width);
                 }
             }
         }
+        let improved = pool.first().is_some_and(|(o, _)| *o < best_objective);
+        if improved {
+            let (o, s) = &pool[0];
+            best_objective = *o;
+            best = s.clone();
+            moves += 1;
+            stale = 0;
+        } else {
+            stale += 1;
+        }
+        if out_of_time || pool.is_empty() || stale > patience {
+            return Polish {
+                best,
+                moves,
+                candidates,
+                local_optimum: !out_of_time,
+            };
+        }
+        beam = pool.into_iter().map(|(_, s)| s.regex).collect();
+        kept.extend(beam.iter().cloned());
     }
+}
+
+/// A regex's position automaton (Glushkov's): one state per symbol leaf, at most 128, so that
+/// a string is matched with a few bit operations per symbol, without building a DFA.
+struct Glushkov {
+    /// Positions holding each symbol (by its index in the alphabet).
+    masks: Vec<u128>,
+    /// Positions that may follow each position.
+    follow: Vec<u128>,
+    first: u128,
+    last: u128,
+    nullable: bool,
+}
+
+impl Glushkov {
+    /// None when the regex has more than 128 symbol leaves or a symbol outside `symbols`
+    /// (the caller then falls back on a DFA).
+    fn of(regex: &Regex, symbols: &[char]) -> Option<Glushkov> {
+        let mut g = Glushkov {
+            masks: vec![0; symbols.len()],
+            follow: Vec::new(),
+            first: 0,
+            last: 0,
+            nullable: false,
+        };
+        let (nullable, first, last) = g.build(regex, symbols)?;
+        (g.first, g.last, g.nullable) = (first, last, nullable);
+        Some(g)
+    }
+
+    /// (nullable, first, last) of `r`, its positions added and their follow sets filled in.
+    fn build(&mut self, r: &Regex, symbols: &[char]) -> Option<(bool, u128, u128)> {
+        Some(match r {
+            Regex::Empty => (false, 0, 0),
+            Regex::Epsilon => (true, 0, 0),
+            Regex::Symbol(c) => {
+                let p = self.follow.len();
+                if p >= 128 {
+                    return None;
+                }
+                let i = symbols.iter().position(|a| a == c)?;
+                self.follow.push(0);
+                self.masks[i] |= 1 << p;
+                (false, 1 << p, 1 << p)
+            }
+            Regex::Union(v) => {
+                let mut out = (false, 0, 0);
+                for e in v {
+                    let (n, f, l) = self.build(e, symbols)?;
+                    out = (out.0 || n, out.1 | f, out.2 | l);
+                }
+                out
+            }
+            Regex::Concat(v) => {
+                let parts: Vec<(bool, u128, u128)> =
+                    v.iter().map(|e| self.build(e, symbols)).collect::<Option<_>>()?;
+                // What may come first after part k: the firsts of the parts after it, up to and
+                // including the first one that is not nullable.
+                let mut after = 0u128;
+                for k in (0..parts.len()).rev() {
+                    let (n, f, l) = parts[k];
+                    for p in bits(l) {
+                        self.follow[p] |= after;
+                    }
+                    after = if n { after | f } else { f };
+                }
+                let nullable = parts.iter().all(|p| p.0);
+                let mut first = 0;
+                for &(n, f, _) in &parts {
+                    first |= f;
+                    if !n {
+                        break;
+                    }
+                }
+                let mut last = 0;
+                for &(n, _, l) in parts.iter().rev() {
+                    last |= l;
+                    if !n {
+                        break;
+                    }
+                }
+                (nullable, first, last)
+            }
+            Regex::Star(e) => {
+                let (_, f, l) = self.build(e, symbols)?;
+                for p in bits(l) {
+                    self.follow[p] |= f;
+                }
+                (true, f, l)
+            }
+            Regex::Option(e) => {
+                let (_, f, l) = self.build(e, symbols)?;
+                (true, f, l)
+            }
+        })
+    }
+
+    /// Whether the whole of `s` (symbol indices; `u8::MAX` for one outside the alphabet)
+    /// matches.
+    fn accepts(&self, s: &[u8]) -> bool {
+        let Some((&c0, rest)) = s.split_first() else {
+            return self.nullable;
+        };
+        let mask = |c: u8| self.masks.get(c as usize).copied().unwrap_or(0);
+        let mut state = self.first & mask(c0);
+        for &c in rest {
+            if state == 0 {
+                return false;
+            }
+            let mut next = 0u128;
+            for p in bits(state) {
+                next |= self.follow[p];
+            }
+            state = next & mask(c);
+        }
+        state & self.last != 0
+    }
+}
+
+/// The indices of the set bits of `x`, lowest first.
+fn bits(mut x: u128) -> impl Iterator<Item = usize> {
+    std::iter::from_fn(move || {
+        (x != 0).then(|| {
+            let i = x.trailing_zeros() as usize;
+            x &= x - 1;
+            i
+        })
+    })
 }
 
 /// The small regexes an edit may put in: each symbol, a union of two, a sequence of two, each
@@ -305,6 +493,52 @@ mod tests {
         .unwrap()
     }
 
+    /// The position automaton accepts what the regex's DFA accepts, on every string up to
+    /// length 6 over three symbols, for regexes with every kind of node.
+    #[test]
+    fn the_position_automaton_matches_as_the_dfa_does() {
+        let alphabet = rerl_lang::Alphabet::new("abc").unwrap();
+        let symbols = alphabet.symbols();
+        let mut strings = vec![String::new()];
+        for _ in 0..6 {
+            let longer: Vec<String> = strings
+                .iter()
+                .filter(|s| s.len() == strings.last().map_or(0, |l| l.len()))
+                .flat_map(|s| symbols.iter().map(move |c| format!("{s}{c}")))
+                .collect();
+            strings.extend(longer);
+        }
+        for text in [
+            "a",
+            "ε",
+            "∅",
+            "a*",
+            "ab",
+            "a|b",
+            "(ab)*",
+            "a*b*",
+            "(a|bc)*c?",
+            "a(b|ε)*c",
+            "((a?b)*|c)a",
+            "(a*|b)(c*|a)*",
+            "a∅",
+            "(a|∅)b",
+            "a?b?c?",
+            "((ab)?c*)*",
+        ] {
+            let r: Regex = text.parse().unwrap();
+            let g = Glushkov::of(&r, symbols).unwrap();
+            let dfa = r.compile(&alphabet).unwrap();
+            for s in &strings {
+                let coded: Vec<u8> = s
+                    .chars()
+                    .map(|c| symbols.iter().position(|&a| a == c).unwrap() as u8)
+                    .collect();
+                assert_eq!(g.accepts(&coded), dfa.is_match(s), "{text} on {s:?}");
+            }
+        }
+    }
+
     /// Edits keep the tree well formed, and every node of it can be reached.
     #[test]
     fn edits_replace_the_node_they_name() {
@@ -332,7 +566,7 @@ mod tests {
             regex: start_regex,
         };
         assert_eq!(start.errors, 5);
-        let p = polish(&start, &e, &model, 200, None, None);
+        let p = polish(&start, &e, &model, 200, None, None, 1, 0);
         assert!(p.local_optimum);
         assert!(p.moves >= 1);
         assert_eq!(p.best.errors, 0, "{}", p.best.regex);
@@ -340,7 +574,7 @@ mod tests {
         assert_eq!(p.best.cost, model.cost(&p.best.regex));
         assert!(p.best.cost < 200 * 5);
         // The same start gives the same climb.
-        let q = polish(&start, &e, &model, 200, None, None);
+        let q = polish(&start, &e, &model, 200, None, None, 1, 0);
         assert_eq!(
             (q.best.regex, q.moves, q.candidates),
             (p.best.regex, p.moves, p.candidates)
