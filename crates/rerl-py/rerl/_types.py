@@ -13,6 +13,26 @@ that came first (``rerl._rerl.STOP_REASONS`` lists them as Rust does; a test hol
 equal)."""
 
 
+# The functional form, since one key is the keyword ``from``.
+PolishStats = TypedDict(
+    "PolishStats",
+    {
+        "from": int,
+        "objective": int,
+        "starts": int,
+        "moves": int,
+        "candidates": int,
+        "local_optimum": bool,
+        "millis": int,
+        "answer": bool,
+    },
+)
+"""``InferStats["polished"]``: the hill climb that polishes an unproven noisy answer: the
+objective it started from (``from``) and the least it reached (``objective``), its starts,
+improving edits and candidates scored, whether every climb ended where no edit improves it,
+its milliseconds, and whether the answer is a regex it reached."""
+
+
 class InferStats(TypedDict):
     """``InferResult.stats``: the search's statistics."""
 
@@ -22,6 +42,9 @@ class InferStats(TypedDict):
     lower_bound: Optional[int]
     """With ``noise``: the least objective ``cost + noise * errors`` proven (the answer's when
     ``found``); ``None`` without noise tolerance."""
+    polished: Optional[PolishStats]
+    """With ``noise``, when a limit ended the search unproven: what polishing did (the answer
+    is then the best regex found, polished by one-node edits); ``None`` otherwise."""
 
 
 class Explanation(TypedDict):

@@ -217,6 +217,7 @@ pub struct InferResult {
     languages: usize,
     millis: u64,
     lower_bound: Option<u64>,
+    polished: Option<rerl_synth::Polished>,
 }
 
 impl InferResult {
@@ -239,15 +240,19 @@ impl InferResult {
             languages: outcome.stats.languages,
             millis: outcome.stats.millis,
             lower_bound: outcome.stats.lower_bound,
+            polished: outcome.stats.polished,
         }
     }
 }
 
 #[pymethods]
 impl InferResult {
-    /// `{"infixes": ..., "languages": ..., "millis": ..., "lower_bound": ...}` (`lower_bound`:
-    /// with noise tolerance the least objective `cost + noise * errors` proven, the answer's
-    /// when `found`; `None` without noise tolerance).
+    /// `{"infixes": ..., "languages": ..., "millis": ..., "lower_bound": ..., "polished": ...}`
+    /// (`lower_bound`: with noise tolerance the least objective `cost + noise * errors` proven,
+    /// the answer's when `found`; `None` without noise tolerance. `polished`: with noise
+    /// tolerance, when a limit ended the search unproven, what polishing did, as a dict
+    /// `{"from", "objective", "starts", "moves", "candidates", "local_optimum", "millis",
+    /// "answer"}`; else `None`).
     #[getter]
     fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
@@ -255,6 +260,21 @@ impl InferResult {
         d.set_item("languages", self.languages)?;
         d.set_item("millis", self.millis)?;
         d.set_item("lower_bound", self.lower_bound)?;
+        match &self.polished {
+            Some(p) => {
+                let q = PyDict::new(py);
+                q.set_item("from", p.from)?;
+                q.set_item("objective", p.objective)?;
+                q.set_item("starts", p.starts)?;
+                q.set_item("moves", p.moves)?;
+                q.set_item("candidates", p.candidates)?;
+                q.set_item("local_optimum", p.local_optimum)?;
+                q.set_item("millis", p.millis)?;
+                q.set_item("answer", p.answer)?;
+                d.set_item("polished", q)?;
+            }
+            None => d.set_item("polished", py.None())?,
+        }
         Ok(d)
     }
 

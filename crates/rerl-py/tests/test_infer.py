@@ -22,7 +22,8 @@ def test_the_readme_snippet() -> None:
     assert len(res.solutions) == 3
     costs = [c for _, c in res.solutions]
     assert costs == sorted(costs)
-    assert set(res.stats) == {"infixes", "languages", "millis", "lower_bound"}
+    assert set(res.stats) == {"infixes", "languages", "millis", "lower_bound", "polished"}
+    assert res.stats["polished"] is None
     for regex, cost in res.solutions:
         r = rerl.Regex(regex)
         assert all(r.matches(s) for s in ["WISG", "IWSGG"])
@@ -249,3 +250,22 @@ def test_no_panic_crosses_into_python() -> None:
         _rerl._testing.panic()
     with pytest.raises(RuntimeError, match="internal error in rerl.*deliberate panic on the search thread"):
         _rerl._testing.panic_in_worker()
+
+
+def test_an_unproven_noisy_answer_is_polished() -> None:
+    # The CLI's fixture noisy-partial.txt (a benchmark problem: 50 demonstrations, 5 labels
+    # flipped): 2 s is far too short to prove its answer, so the best regex found is polished.
+    path = pathlib.Path(__file__).parents[2] / "rerl-cli" / "tests" / "fixtures" / "noisy-partial.txt"
+    res = rerl.infer_file(str(path), cost="table4", alphabet="ABCDEF", noise=200, timeout=2.0)
+    assert not res.found and res.stop_reason in ("timeout", "memory")
+    p = res.stats["polished"]
+    assert p is not None
+    assert set(p) == {"from", "objective", "starts", "moves", "candidates", "local_optimum", "millis", "answer"}
+    assert res.cost is not None and res.errors is not None
+    objective = res.cost + 200 * res.errors
+    assert p["objective"] <= p["from"]
+    assert p["answer"] == (p["objective"] < p["from"])
+    if p["answer"]:
+        assert p["objective"] == objective
+    bound = res.stats["lower_bound"]
+    assert bound is not None and bound < objective
