@@ -508,7 +508,7 @@ fn print_human(outcome: &Outcome, wrong: &[Vec<Wrong>], top_k: u32, noise: bool)
             if p.local_optimum {
                 ", no edit improves them"
             } else {
-                ", out of time"
+                ", stopped by its time or candidate limit"
             },
             if p.answer { ", the answer" } else { "" }
         );

@@ -211,8 +211,8 @@
 //! symbols, the star of one of these or of every symbol's union, `ε`), puts one before or
 //! after it or in a union with it, stars it or makes it optional, replaces it by a child, or
 //! drops a child of a concatenation or union; each round takes the edit of least objective
-//! (the first in a fixed order among equals) until none lowers it, 64 edits, or the time
-//! limit. It climbs from the answer, then from each other stage's regex (trimming's, the
+//! (the first in a fixed order among equals) until none lowers it, 64 rounds, or the time
+//! limit (without one, 250,000 candidates a climb, so that the result stays deterministic). It climbs from the answer, then from each other stage's regex (trimming's, the
 //! consistent one, the enumeration's) while time is left, and keeps the least objective. The
 //! enumeration leaves it a tenth of the time limit. It is a heuristic for the *answer* only:
 //! the bound proven is unchanged, so when the climb reaches it the answer is proven

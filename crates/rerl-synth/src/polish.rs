@@ -11,8 +11,12 @@ use rustc_hash::FxHashSet;
 use crate::search::{acceptor, Solution};
 use crate::Examples;
 
-/// The most improving edits one polish makes (a bound for searches without a time limit).
+/// The most rounds one climb makes (a bound for searches without a time limit).
 const MAX_MOVES: u32 = 64;
+
+/// The most candidates one climb scores when there is no time limit (a deterministic bound in
+/// place of one: a few seconds on 100 demonstrations).
+const MAX_UNTIMED_CANDIDATES: u64 = 250_000;
 
 /// What polishing did.
 pub(crate) struct Polish {
@@ -22,7 +26,7 @@ pub(crate) struct Polish {
     pub moves: u32,
     /// Candidate regexes scored.
     pub candidates: u64,
-    /// Whether it stopped at a regex no single edit improves (else the deadline stopped it).
+    /// Whether it stopped at a regex no single edit improves (else its deadline, candidate bound or rounds stopped it).
     pub local_optimum: bool,
 }
 
@@ -59,8 +63,8 @@ impl Scorer<'_> {
     }
 }
 
-/// Climbs from `start`, taking no regex dearer than `max_cost`, until `deadline` or
-/// `MAX_MOVES` rounds. With `width` 1 each round moves to the best edit that lowers the
+/// Climbs from `start`, taking no regex dearer than `max_cost`, until `deadline` (without one,
+/// `MAX_UNTIMED_CANDIDATES` candidates) or `MAX_MOVES` rounds. With `width` 1 each round moves to the best edit that lowers the
 /// objective and the climb ends when none does (a local optimum). A wider climb is a beam: each
 /// round keeps the `width` best regexes one edit from the last round's (lower or not, never one
 /// it kept before), and it ends once `patience` rounds in a row found nothing below the best.
@@ -106,9 +110,13 @@ pub(crate) fn polish(
     let mut kept: FxHashSet<Regex> = FxHashSet::default();
     kept.insert(start.regex.clone());
     let (mut moves, mut candidates, mut rounds, mut stale) = (0u32, 0u64, 0u32, 0u32);
-    let late = || deadline.is_some_and(|d| Instant::now() >= d);
+    // Out of time, or (without a time limit) out of candidates.
+    let late = |candidates: u64| match deadline {
+        Some(d) => Instant::now() >= d,
+        None => candidates >= MAX_UNTIMED_CANDIDATES,
+    };
     loop {
-        if rounds >= MAX_MOVES || late() {
+        if rounds >= MAX_MOVES || late(candidates) {
             return Polish {
                 best,
                 moves,
@@ -140,7 +148,7 @@ pub(crate) fn polish(
                 if u64::from(cost) >= bar || max_cost.is_some_and(|m| cost > m) {
                     continue;
                 }
-                if candidates % 64 == 0 && late() {
+                if (deadline.is_none() || candidates % 64 == 0) && late(candidates) {
                     out_of_time = true;
                     break 'beam;
                 }
