@@ -107,7 +107,8 @@ pub struct Polished {
     pub moves: u32,
     /// Candidate regexes scored.
     pub candidates: u64,
-    /// Whether every start ended at a regex no single edit improves (else its time, its candidate bound or its 64 rounds ran out).
+    /// Whether every start ended at a regex no single edit improves (else its time, its
+    /// candidate bound or its 64 rounds ran out).
     pub local_optimum: bool,
     /// Its wall-clock milliseconds (counted in the whole search's too).
     pub millis: u64,
