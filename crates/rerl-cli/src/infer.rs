@@ -310,6 +310,14 @@ fn exit_code(outcome: &Outcome) -> ExitCode {
     }
 }
 
+/// `1 round`, `3 rounds`.
+fn counted(n: u64, noun: &str) -> String {
+    match n {
+        1 => format!("1 {noun}"),
+        n => format!("{n} {noun}s"),
+    }
+}
+
 fn stop_reason_name(reason: StopReason) -> String {
     serde_json::to_value(reason)
         .ok()
@@ -461,10 +469,7 @@ fn print_human(outcome: &Outcome, wrong: &[Vec<Wrong>], top_k: u32, noise: bool)
             Some(o) => format!("objective {o}"),
             None => "none".to_string(),
         };
-        let rounds = match t.rounds {
-            1 => "1 round".to_string(),
-            n => format!("{n} rounds"),
-        };
+        let rounds = counted(u64::from(t.rounds), "round");
         println!(
             "trimming first: {found} ({}, {} ms, {rounds}, {} set aside){}",
             stop_reason_name(t.stop_reason),
@@ -491,14 +496,10 @@ fn print_human(outcome: &Outcome, wrong: &[Vec<Wrong>], top_k: u32, noise: bool)
         );
     }
     if let Some(p) = &stats.polished {
-        let moves = match p.moves {
-            1 => "1 edit".to_string(),
-            n => format!("{n} edits"),
-        };
-        let starts = match p.starts {
-            1 => "1 start".to_string(),
-            n => format!("{n} starts"),
-        };
+        let (moves, starts) = (
+            counted(u64::from(p.moves), "edit"),
+            counted(u64::from(p.starts), "start"),
+        );
         println!(
             "polishing last: objective {} to {} ({starts}, {moves}, {} candidates, {} ms{}){}",
             p.from,

@@ -10,7 +10,7 @@ use rerl_lang::Cost;
 use crate::engine::Known;
 use crate::options::{Incremental, SynthOptions};
 use crate::polish::polish;
-use crate::search::{synthesize_route, units_of, ConsistentFirst, Outcome, Polished, Solution, Trimmed};
+use crate::search::{synthesize_route, units_of, ConsistentFirst, Outcome, Solution, Trimmed};
 use crate::stop::StopReason;
 use crate::trim::trim;
 use crate::{Examples, SynthError};
@@ -236,81 +236,31 @@ fn consistent_first(
         }
     };
     prove(&mut out);
-    // Still unproven on a time or memory limit: polish, with what is left of the time, the
-    // answer and then each other stage's regex (least objective first), keeping the best.
+    // Still unproven on a time or memory limit: polish the answer, then each other stage's
+    // regex, with what is left of the time (see polish.rs).
     if matches!(out.stop_reason, StopReason::Timeout | StopReason::Memory) {
-        let mut starts: Vec<Solution> = Vec::new();
-        for s in out
-            .solutions
-            .first()
-            .into_iter()
+        let starts: Vec<Solution> = (out.solutions.first().into_iter())
             .chain(&trim_best)
             .chain(&consistent)
             .chain(&enumerated)
-        {
-            if !starts.iter().any(|t| t.regex == s.regex) {
-                starts.push(s.clone());
-            }
-        }
-        // The answer first, then the others by objective (a stable sort keeps ties in order).
-        if starts.len() > 2 {
-            starts[1..].sort_by_key(objective);
-        }
-        let polishing = Instant::now();
+            .cloned()
+            .collect();
         let deadline = options.limits.timeout.map(|t| started + t);
-        let mut record: Option<Polished> = None;
-        let mut best: Option<Solution> = out.solutions.first().cloned();
-        // Plain climbs from each start, then a beam from the best regex they reached (None
-        // below stands for it).
-        let climbs = starts
-            .into_iter()
-            .map(|s| (Some(s), 1, 0))
-            .chain(std::iter::once((None, BEAM_WIDTH, BEAM_PATIENCE)));
-        for (start, width, patience) in climbs {
-            if record.is_some() && deadline.is_some_and(|d| Instant::now() >= d) {
-                break;
-            }
-            let Some(start) = start.or_else(|| best.clone()) else {
-                break;
-            };
-            let p = polish(
-                &start,
-                examples,
-                &options.cost,
-                lambda,
-                options.limits.max_cost,
-                deadline,
-                width,
-                patience,
-            );
-            let r = record.get_or_insert(Polished {
-                from: objective(&start),
-                objective: objective(&start),
-                starts: 0,
-                moves: 0,
-                candidates: 0,
-                local_optimum: true,
-                millis: 0,
-                answer: false,
-            });
-            r.starts += 1;
-            r.moves += p.moves;
-            r.candidates += p.candidates;
-            r.local_optimum &= p.local_optimum;
-            r.objective = r.objective.min(objective(&p.best));
-            if best.as_ref().is_none_or(|b| objective(&p.best) < objective(b)) {
-                best = Some(p.best);
-                r.answer = true;
-            }
-        }
-        if let Some(mut r) = record {
-            r.millis = polishing.elapsed().as_millis() as u64;
-            if r.answer {
-                out.solutions = best.into_iter().collect();
+        let polished = polish(
+            &starts,
+            examples,
+            &options.cost,
+            lambda,
+            options.limits.max_cost,
+            deadline,
+        );
+        if let Some((record, best)) = polished {
+            if record.answer {
+                out.solutions = vec![best];
                 (consistent_answer, trim_answer) = (false, false);
                 prove(&mut out);
             }
-            out.stats.polished = Some(r);
+            out.stats.polished = Some(record);
         }
     }
     out.stats.millis = started.elapsed().as_millis() as u64;
@@ -327,11 +277,6 @@ fn consistent_first(
     });
     Ok(out)
 }
-
-/// Polishing's last climb, from the best regex the plain climbs reached: a beam of this many
-/// regexes, ended after this many rounds in a row without a better one.
-const BEAM_WIDTH: usize = 4;
-const BEAM_PATIENCE: u32 = 2;
 
 /// The search for the least consistent regex, on the strings of `examples` (netted, or never
 /// doubly labelled), within three quarters of the time limit counted from `started`, and below

@@ -8,7 +8,7 @@ use std::time::Instant;
 use rerl_lang::{Cost, CostModel, Regex};
 use rustc_hash::FxHashSet;
 
-use crate::search::{acceptor, Solution};
+use crate::search::{acceptor, Polished, Solution};
 use crate::Examples;
 
 /// The most rounds one climb makes (a bound for searches without a time limit).
@@ -18,16 +18,83 @@ const MAX_MOVES: u32 = 64;
 /// place of one: a few seconds on 100 demonstrations).
 const MAX_UNTIMED_CANDIDATES: u64 = 250_000;
 
-/// What polishing did.
-pub(crate) struct Polish {
+/// The last climb, from the best regex the plain climbs reached: a beam of this many regexes,
+/// ended after this many rounds in a row without a better one.
+const BEAM_WIDTH: usize = 4;
+const BEAM_PATIENCE: u32 = 2;
+
+/// Polishes an unproven answer: plain climbs from each of `starts` (the answer first, then the
+/// other stages' regexes, least objective first; repeats dropped), then a beam from the best
+/// regex reached, until `deadline` (the first climb runs whatever the time). Returns what it
+/// did and the best regex, which beats the answer when `Polished::answer`; None without starts.
+pub(crate) fn polish(
+    starts: &[Solution],
+    examples: &Examples,
+    model: &CostModel,
+    lambda: Cost,
+    max_cost: Option<Cost>,
+    deadline: Option<Instant>,
+) -> Option<(Polished, Solution)> {
+    let began = Instant::now();
+    let (answer, others) = starts.split_first()?;
+    let climber = Climber::new(examples, model, lambda, max_cost, deadline);
+    let objective = |s: &Solution| climber.scorer.objective(s.cost, s.errors);
+    let mut order: Vec<&Solution> = vec![answer];
+    for s in others {
+        if !order.iter().any(|t| t.regex == s.regex) {
+            order.push(s);
+        }
+    }
+    // A stable sort keeps equal objectives in the order given.
+    order[1..].sort_by_key(|s| objective(s));
+    let mut record = Polished {
+        from: objective(answer),
+        objective: objective(answer),
+        starts: 0,
+        moves: 0,
+        candidates: 0,
+        local_optimum: true,
+        millis: 0,
+        answer: false,
+    };
+    let mut best = answer.clone();
+    // `None` stands for the best regex so far, where the beam starts.
+    let climbs =
+        order
+            .into_iter()
+            .map(|s| (Some(s), 1, 0))
+            .chain(std::iter::once((None, BEAM_WIDTH, BEAM_PATIENCE)));
+    for (start, width, patience) in climbs {
+        if record.starts > 0 && deadline.is_some_and(|d| Instant::now() >= d) {
+            break;
+        }
+        let start = start.cloned().unwrap_or_else(|| best.clone());
+        let c = climber.climb(&start, width, patience);
+        record.starts += 1;
+        record.moves += c.moves;
+        record.candidates += c.candidates;
+        record.local_optimum &= c.local_optimum;
+        record.objective = record.objective.min(objective(&c.best));
+        if objective(&c.best) < objective(&best) {
+            best = c.best;
+            record.answer = true;
+        }
+    }
+    record.millis = began.elapsed().as_millis() as u64;
+    Some((record, best))
+}
+
+/// What one climb did.
+struct Climb {
     /// The best regex it reached (the start when no edit improved it).
-    pub best: Solution,
+    best: Solution,
     /// Improving edits taken.
-    pub moves: u32,
+    moves: u32,
     /// Candidate regexes scored.
-    pub candidates: u64,
-    /// Whether it stopped at a regex no single edit improves (else its deadline, candidate bound or rounds stopped it).
-    pub local_optimum: bool,
+    candidates: u64,
+    /// Whether it stopped at a regex no single edit improves (else its deadline, candidate
+    /// bound or rounds stopped it).
+    local_optimum: bool,
 }
 
 /// Scores regexes on the distinct strings of `examples`, with their multiplicities.
@@ -63,135 +130,151 @@ impl Scorer<'_> {
     }
 }
 
-/// Climbs from `start`, taking no regex dearer than `max_cost`, until `deadline` (without one,
-/// `MAX_UNTIMED_CANDIDATES` candidates) or `MAX_MOVES` rounds. With `width` 1 each round moves to the best edit that lowers the
-/// objective and the climb ends when none does (a local optimum). A wider climb is a beam: each
-/// round keeps the `width` best regexes one edit from the last round's (lower or not, never one
-/// it kept before), and it ends once `patience` rounds in a row found nothing below the best.
-/// Deterministic for a given start: candidates come in a fixed order, and among equal
-/// objectives the first is kept.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn polish(
-    start: &Solution,
-    examples: &Examples,
-    model: &CostModel,
-    lambda: Cost,
+/// What every climb of one polish shares: the scorer, the fillers and the limits.
+struct Climber<'a> {
+    scorer: Scorer<'a>,
+    fillers: Vec<Regex>,
     max_cost: Option<Cost>,
     deadline: Option<Instant>,
-    width: usize,
-    patience: u32,
-) -> Polish {
-    let symbols = examples.alphabet().symbols();
-    let strings: Vec<(&str, usize, usize)> = examples
-        .counts()
-        .iter()
-        .map(|c| (c.string, c.positive, c.negative))
-        .collect();
-    let coded = strings
-        .iter()
-        .map(|(s, _, _)| {
-            s.chars()
-                .map(|c| symbols.iter().position(|&a| a == c).map_or(u8::MAX, |i| i as u8))
-                .collect()
-        })
-        .collect();
-    let scorer = Scorer {
-        examples,
-        strings,
-        coded,
-        model,
-        lambda: u64::from(lambda),
-    };
-    let fillers = fillers(symbols);
-    let width = width.max(1);
-    let mut best = start.clone();
-    let mut best_objective = scorer.objective(best.cost, best.errors);
-    let mut beam: Vec<Regex> = vec![start.regex.clone()];
-    let mut kept: FxHashSet<Regex> = FxHashSet::default();
-    kept.insert(start.regex.clone());
-    let (mut moves, mut candidates, mut rounds, mut stale) = (0u32, 0u64, 0u32, 0u32);
-    // Out of time, or (without a time limit) out of candidates.
-    let late = |candidates: u64| match deadline {
-        Some(d) => Instant::now() >= d,
-        None => candidates >= MAX_UNTIMED_CANDIDATES,
-    };
-    loop {
-        if rounds >= MAX_MOVES || late(candidates) {
-            return Polish {
-                best,
-                moves,
-                candidates,
-                local_optimum: false,
-            };
+}
+
+impl<'a> Climber<'a> {
+    fn new(
+        examples: &'a Examples,
+        model: &'a CostModel,
+        lambda: Cost,
+        max_cost: Option<Cost>,
+        deadline: Option<Instant>,
+    ) -> Self {
+        let symbols = examples.alphabet().symbols();
+        let strings: Vec<(&str, usize, usize)> = examples
+            .counts()
+            .iter()
+            .map(|c| (c.string, c.positive, c.negative))
+            .collect();
+        let coded = strings
+            .iter()
+            .map(|(s, _, _)| {
+                s.chars()
+                    .map(|c| symbols.iter().position(|&a| a == c).map_or(u8::MAX, |i| i as u8))
+                    .collect()
+            })
+            .collect();
+        Climber {
+            scorer: Scorer {
+                examples,
+                strings,
+                coded,
+                model,
+                lambda: u64::from(lambda),
+            },
+            fillers: fillers(symbols),
+            max_cost,
+            deadline,
         }
-        rounds += 1;
-        let mut seen: FxHashSet<Regex> = FxHashSet::default();
-        // The round's best, least objective first (at most `width`).
-        let mut pool: Vec<(u64, Solution)> = Vec::new();
-        let mut out_of_time = false;
-        'beam: for from in &beam {
-            for candidate in neighbours(from, &fillers) {
-                if kept.contains(&candidate) || !seen.insert(candidate.clone()) {
-                    continue;
-                }
-                let cost = scorer.model.cost(&candidate);
-                // A plain climb takes only what beats the best; a beam what beats its last.
-                let bar = if pool.len() == width {
-                    pool[width - 1].0
-                } else if width == 1 {
-                    best_objective
-                } else {
-                    u64::MAX
+    }
+
+    /// Climbs from `start`, taking no regex dearer than `max_cost`, until `deadline` (without
+    /// one, `MAX_UNTIMED_CANDIDATES` candidates) or `MAX_MOVES` rounds. With `width` 1 each
+    /// round moves to the best edit that lowers the objective and the climb ends when none
+    /// does (a local optimum). A wider climb is a beam: each round keeps the `width` best
+    /// regexes one edit from the last round's (lower or not, never one it kept before), and it
+    /// ends once `patience` rounds in a row found nothing below the best. Deterministic for a
+    /// given start: candidates come in a fixed order, and among equal objectives the first is
+    /// kept.
+    fn climb(&self, start: &Solution, width: usize, patience: u32) -> Climb {
+        let (scorer, fillers, max_cost, deadline) =
+            (&self.scorer, &self.fillers, self.max_cost, self.deadline);
+        let width = width.max(1);
+        let mut best = start.clone();
+        let mut best_objective = scorer.objective(best.cost, best.errors);
+        let mut beam: Vec<Regex> = vec![start.regex.clone()];
+        let mut kept: FxHashSet<Regex> = FxHashSet::default();
+        kept.insert(start.regex.clone());
+        let (mut moves, mut candidates, mut rounds, mut stale) = (0u32, 0u64, 0u32, 0u32);
+        // Out of time, or (without a time limit) out of candidates.
+        let late = |candidates: u64| match deadline {
+            Some(d) => Instant::now() >= d,
+            None => candidates >= MAX_UNTIMED_CANDIDATES,
+        };
+        loop {
+            if rounds >= MAX_MOVES || late(candidates) {
+                return Climb {
+                    best,
+                    moves,
+                    candidates,
+                    local_optimum: false,
                 };
-                // Its cost alone already reaches the bar (no error count can bring it below),
-                // or passes the caller's cap.
-                if u64::from(cost) >= bar || max_cost.is_some_and(|m| cost > m) {
-                    continue;
-                }
-                if (deadline.is_none() || candidates % 64 == 0) && late(candidates) {
-                    out_of_time = true;
-                    break 'beam;
-                }
-                candidates += 1;
-                let errors = scorer.errors(&candidate);
-                let objective = scorer.objective(cost, errors);
-                if objective < bar {
-                    let at = pool.partition_point(|(o, _)| *o <= objective);
-                    pool.insert(
-                        at,
-                        (
-                            objective,
-                            Solution {
-                                regex: candidate,
-                                cost,
-                                errors,
-                            },
-                        ),
-                    );
-                    pool.truncate(width);
+            }
+            rounds += 1;
+            let mut seen: FxHashSet<Regex> = FxHashSet::default();
+            // The round's best, least objective first (at most `width`).
+            let mut pool: Vec<(u64, Solution)> = Vec::new();
+            let mut out_of_time = false;
+            'beam: for from in &beam {
+                for candidate in neighbours(from, fillers) {
+                    if kept.contains(&candidate) || !seen.insert(candidate.clone()) {
+                        continue;
+                    }
+                    let cost = scorer.model.cost(&candidate);
+                    // A plain climb takes only what beats the best; a beam what beats its last.
+                    let bar = if pool.len() == width {
+                        pool[width - 1].0
+                    } else if width == 1 {
+                        best_objective
+                    } else {
+                        u64::MAX
+                    };
+                    // Its cost alone already reaches the bar (no error count can bring it below),
+                    // or passes the caller's cap.
+                    if u64::from(cost) >= bar || max_cost.is_some_and(|m| cost > m) {
+                        continue;
+                    }
+                    if (deadline.is_none() || candidates % 64 == 0) && late(candidates) {
+                        out_of_time = true;
+                        break 'beam;
+                    }
+                    candidates += 1;
+                    let errors = scorer.errors(&candidate);
+                    let objective = scorer.objective(cost, errors);
+                    if objective < bar {
+                        let at = pool.partition_point(|(o, _)| *o <= objective);
+                        pool.insert(
+                            at,
+                            (
+                                objective,
+                                Solution {
+                                    regex: candidate,
+                                    cost,
+                                    errors,
+                                },
+                            ),
+                        );
+                        pool.truncate(width);
+                    }
                 }
             }
+            let improved = pool.first().is_some_and(|(o, _)| *o < best_objective);
+            if improved {
+                let (o, s) = &pool[0];
+                best_objective = *o;
+                best = s.clone();
+                moves += 1;
+                stale = 0;
+            } else {
+                stale += 1;
+            }
+            if out_of_time || pool.is_empty() || stale > patience {
+                return Climb {
+                    best,
+                    moves,
+                    candidates,
+                    local_optimum: !out_of_time,
+                };
+            }
+            beam = pool.into_iter().map(|(_, s)| s.regex).collect();
+            kept.extend(beam.iter().cloned());
         }
-        let improved = pool.first().is_some_and(|(o, _)| *o < best_objective);
-        if improved {
-            let (o, s) = &pool[0];
-            best_objective = *o;
-            best = s.clone();
-            moves += 1;
-            stale = 0;
-        } else {
-            stale += 1;
-        }
-        if out_of_time || pool.is_empty() || stale > patience {
-            return Polish {
-                best,
-                moves,
-                candidates,
-                local_optimum: !out_of_time,
-            };
-        }
-        beam = pool.into_iter().map(|(_, s)| s.regex).collect();
-        kept.extend(beam.iter().cloned());
     }
 }
 
@@ -574,7 +657,8 @@ mod tests {
             regex: start_regex,
         };
         assert_eq!(start.errors, 5);
-        let p = polish(&start, &e, &model, 200, None, None, 1, 0);
+        let climber = Climber::new(&e, &model, 200, None, None);
+        let p = climber.climb(&start, 1, 0);
         assert!(p.local_optimum);
         assert!(p.moves >= 1);
         assert_eq!(p.best.errors, 0, "{}", p.best.regex);
@@ -582,7 +666,7 @@ mod tests {
         assert_eq!(p.best.cost, model.cost(&p.best.regex));
         assert!(p.best.cost < 200 * 5);
         // The same start gives the same climb.
-        let q = polish(&start, &e, &model, 200, None, None, 1, 0);
+        let q = climber.climb(&start, 1, 0);
         assert_eq!(
             (q.best.regex, q.moves, q.candidates),
             (p.best.regex, p.moves, p.candidates)
