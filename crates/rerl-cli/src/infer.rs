@@ -146,9 +146,9 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         .map(|s| input.misclassified(s))
         .collect::<anyhow::Result<Vec<_>>>()?;
     if args.json {
-        println!("{}", json(&outcome, &wrong));
+        println!("{}", json(&outcome, &wrong, args.noise));
     } else {
-        print_human(&outcome, &wrong, args.top_k, args.noise.is_some());
+        print_human(&outcome, &wrong, args.top_k, args.noise);
     }
     if let Some(why) = too_large(&outcome, &options) {
         eprintln!("rerl: {why}");
@@ -342,6 +342,9 @@ struct SolutionReport {
     /// Demonstrations it misclassifies (0 without noise tolerance).
     errors: usize,
     misclassified: Vec<Wrong>,
+    /// With --noise: `cost + LAMBDA · errors`, what the search minimises.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    objective: Option<u64>,
 }
 
 #[derive(serde::Serialize)]
@@ -369,7 +372,12 @@ struct StatsReport {
     polished: Option<rerl_synth::Polished>,
 }
 
-fn json(outcome: &Outcome, wrong: &[Vec<Wrong>]) -> String {
+/// `cost + lambda · errors` under --noise.
+fn objective(s: &rerl_synth::Solution, noise: Option<Cost>) -> Option<u64> {
+    noise.map(|l| u64::from(s.cost) + u64::from(l) * s.errors as u64)
+}
+
+fn json(outcome: &Outcome, wrong: &[Vec<Wrong>], noise: Option<Cost>) -> String {
     let solutions: Vec<SolutionReport> = outcome
         .solutions
         .iter()
@@ -379,6 +387,7 @@ fn json(outcome: &Outcome, wrong: &[Vec<Wrong>]) -> String {
             cost: s.cost,
             errors: s.errors,
             misclassified: w.clone(),
+            objective: objective(s, noise),
         })
         .collect();
     let report = Report {
@@ -419,9 +428,10 @@ fn errors_text(wrong: &[Wrong]) -> String {
     }
 }
 
-fn print_human(outcome: &Outcome, wrong: &[Vec<Wrong>], top_k: u32, noise: bool) {
+fn print_human(outcome: &Outcome, wrong: &[Vec<Wrong>], top_k: u32, noise: Option<Cost>) {
     let stats = &outcome.stats;
     let reason = stop_reason_name(outcome.stop_reason);
+    let objective = |s: &rerl_synth::Solution| objective(s, noise);
     match outcome.solutions.as_slice() {
         [] => println!(
             "no regex found: stopped by {reason} after cost level {}",
@@ -430,16 +440,16 @@ fn print_human(outcome: &Outcome, wrong: &[Vec<Wrong>], top_k: u32, noise: bool)
         [only] => {
             println!("{}", only.regex);
             println!("cost: {}", only.cost);
-            if noise {
+            if let Some(o) = objective(only) {
                 println!("{}", errors_text(&wrong[0]));
+                println!("objective: {o}");
             }
         }
         many => {
             for (i, s) in many.iter().enumerate() {
-                let errors = if noise {
-                    format!(", {}", errors_text(&wrong[i]))
-                } else {
-                    String::new()
+                let errors = match objective(s) {
+                    Some(o) => format!(", {}, objective {o}", errors_text(&wrong[i])),
+                    None => String::new(),
                 };
                 println!("{:>3}. {}  (cost {}{errors})", i + 1, s.regex, s.cost);
             }
@@ -450,6 +460,12 @@ fn print_human(outcome: &Outcome, wrong: &[Vec<Wrong>], top_k: u32, noise: bool)
         StopReason::Found => {}
         StopReason::Exhausted => {
             println!("only {found} distinct solutions exist on the universe ({top_k} requested)")
+        }
+        _ if found > 0 && noise.is_some() && top_k == 1 => {
+            println!("stopped by {reason} before the answer's objective was proven least")
+        }
+        _ if found > 0 && noise.is_some() => {
+            println!("stopped by {reason} before the {top_k} least objectives were proven")
         }
         _ if found > 0 => println!("stopped by {reason} before all {top_k} requested solutions were found"),
         _ => {}
@@ -517,7 +533,16 @@ fn print_human(outcome: &Outcome, wrong: &[Vec<Wrong>], top_k: u32, noise: bool)
     if let (Some(bound), StopReason::Timeout | StopReason::Memory | StopReason::Cancelled) =
         (stats.lower_bound, outcome.stop_reason)
     {
-        println!("least objective proven: at least {bound}");
+        match outcome.solutions.as_slice() {
+            [only] => {
+                let o = objective(only).unwrap_or(bound);
+                println!(
+                    "least objective proven: at least {bound} (the answer's {o}, a gap of {})",
+                    o.saturating_sub(bound)
+                );
+            }
+            _ => println!("least objective proven: at least {bound}"),
+        }
     }
     if stats.budgeted_attempts > 0 {
         println!(

@@ -71,6 +71,7 @@ fn noise_trades_a_mislabelled_line_for_cost() {
     assert_eq!(exact["cost"], 115, "{exact}");
     assert_eq!(exact["solutions"][0]["errors"], 0);
     assert_eq!(exact["solutions"][0]["misclassified"], serde_json::json!([]));
+    assert!(exact["solutions"][0].get("objective").is_none(), "{exact}");
     // With it, 0* (40) and one error at 50 beat it.
     let v = infer_json(&["--noise", "50", &file], None, 0);
     assert_eq!(v["stop_reason"], "found", "{v}");
@@ -78,6 +79,7 @@ fn noise_trades_a_mislabelled_line_for_cost() {
     assert_eq!(v["cost"], 40);
     let best = &v["solutions"][0];
     assert_eq!(best["errors"], 1);
+    assert_eq!(best["objective"], 90, "{v}");
     assert_eq!(
         best["misclassified"],
         serde_json::json!([{"line": 10, "label": false}])
@@ -103,7 +105,10 @@ fn noise_trades_a_mislabelled_line_for_cost() {
     let o = rerl(&["infer", "--noise", "50", &file], None);
     assert_eq!(o.status.code(), Some(0));
     let out = text(&o.stdout);
-    assert!(out.contains("0*\ncost: 40\n1 error: line 10 (-)\n"), "{out}");
+    assert!(
+        out.contains("0*\ncost: 40\n1 error: line 10 (-)\nobjective: 90\n"),
+        "{out}"
+    );
 }
 
 #[test]
@@ -237,12 +242,14 @@ fn a_partial_noisy_search_polishes_its_answer() {
     assert_eq!(v["stop_reason"], "memory", "{v}");
     let best = &v["solutions"][0];
     let objective = best["cost"].as_u64().unwrap() + 200 * best["errors"].as_u64().unwrap();
+    assert_eq!(best["objective"].as_u64(), Some(objective), "{v}");
     let p = &v["stats"]["polished"];
     assert_eq!(p["answer"], true, "{v}");
     assert_eq!(p["objective"].as_u64(), Some(objective), "{v}");
     assert!(p["from"].as_u64().unwrap() > objective, "{v}");
     assert!(p["moves"].as_u64().unwrap() >= 1, "{v}");
-    assert!(v["stats"]["lower_bound"].as_u64().unwrap() < objective, "{v}");
+    let bound = v["stats"]["lower_bound"].as_u64().unwrap();
+    assert!(bound < objective, "{v}");
     assert_eq!(
         best["misclassified"].as_array().unwrap().len() as u64,
         best["errors"].as_u64().unwrap()
@@ -252,4 +259,14 @@ fn a_partial_noisy_search_polishes_its_answer() {
     assert_eq!(again["solutions"], v["solutions"]);
     let out = text(&rerl(&["infer"].iter().chain(&args).copied().collect::<Vec<_>>(), None).stdout);
     assert!(out.contains("polishing last: objective "), "{out}");
+    assert!(out.contains(&format!("\nobjective: {objective}\n")), "{out}");
+    assert!(
+        out.contains("stopped by memory before the answer's objective was proven least"),
+        "{out}"
+    );
+    let gap = format!(
+        "at least {bound} (the answer's {objective}, a gap of {})",
+        objective - bound
+    );
+    assert!(out.contains(&gap), "{out}");
 }

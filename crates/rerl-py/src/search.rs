@@ -207,6 +207,9 @@ pub struct InferResult {
     /// The examples it misclassifies, repeats counted (0 without noise tolerance).
     #[pyo3(get)]
     pub errors: Option<usize>,
+    /// With noise tolerance, what the search minimises: `cost + noise * errors` (else `None`).
+    #[pyo3(get)]
+    pub objective: Option<u64>,
     /// `(regex, cost)` pairs, cheapest first.
     #[pyo3(get)]
     pub solutions: Vec<(String, Cost)>,
@@ -221,8 +224,8 @@ pub struct InferResult {
 }
 
 impl InferResult {
-    /// Converts a search outcome.
-    pub fn new(outcome: &Outcome) -> Self {
+    /// Converts a search outcome; `noise` is the search's λ.
+    pub fn new(outcome: &Outcome, noise: Option<Cost>) -> Self {
         let complete = matches!(outcome.stop_reason, StopReason::Found | StopReason::Exhausted);
         let solutions: Vec<(String, Cost)> = outcome
             .solutions
@@ -234,6 +237,10 @@ impl InferResult {
             regex: solutions.first().map(|s| s.0.clone()),
             cost: solutions.first().map(|s| s.1),
             errors: outcome.solutions.first().map(|s| s.errors),
+            objective: noise.and_then(|l| {
+                let s = outcome.solutions.first()?;
+                Some(u64::from(s.cost) + u64::from(l) * s.errors as u64)
+            }),
             solutions,
             stop_reason: crate::stop::stop_reason_name(outcome.stop_reason),
             infixes: outcome.stats.infixes,
@@ -313,9 +320,10 @@ pub fn infer(
         let options = options(cost_model(cost)?, top_k, timeout, max_cost, self::noise(noise)?)?;
         let alphabet = self::alphabet(alphabet)?;
         let named = from_lists(positive, negative);
-        let noisy = options.noise_lambda.is_some();
-        let examples = examples(&named, alphabet.as_ref(), noisy).map_err(PyValueError::new_err)?;
-        Ok(InferResult::new(&run_search(py, examples, options)?))
+        let lambda = options.noise_lambda;
+        let examples =
+            examples(&named, alphabet.as_ref(), lambda.is_some()).map_err(PyValueError::new_err)?;
+        Ok(InferResult::new(&run_search(py, examples, options)?, lambda))
     })
 }
 
@@ -357,7 +365,8 @@ pub fn infer_file(
             None => parse_examples(&text, format, alphabet.as_ref()),
         }
         .map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?;
-        Ok(InferResult::new(&run_search(py, examples, options)?))
+        let lambda = options.noise_lambda;
+        Ok(InferResult::new(&run_search(py, examples, options)?, lambda))
     })
 }
 

@@ -130,7 +130,9 @@ def test_noise_counts_demonstrations_with_their_multiplicity(tmp_path: pathlib.P
     # (I|W)*S pays for the one negative WIS; rejecting WIS would pay for its two positives.
     assert (res.regex, res.cost, res.found) == ("(I|W)*S", 75, True)
     assert res.errors == 1 and res.stats["lower_bound"] == 75 + 50
-    assert rerl.infer(["WIS"], ["SG"], cost="table4").stats["lower_bound"] is None
+    assert res.objective == 75 + 50
+    exact = rerl.infer(["WIS"], ["SG"], cost="table4")
+    assert exact.stats["lower_bound"] is None and exact.objective is None
     path = tmp_path / "noisy.txt"
     path.write_text("".join(f"+ {p}\n" for p in positive) + "".join(f"- {n}\n" for n in negative))
     assert rerl.infer_file(str(path), cost="table4", noise=50).regex == "(I|W)*S"
@@ -263,6 +265,7 @@ def test_an_unproven_noisy_answer_is_polished() -> None:
     assert set(p) == {"from", "objective", "starts", "moves", "candidates", "local_optimum", "millis", "answer"}
     assert res.cost is not None and res.errors is not None
     objective = res.cost + 200 * res.errors
+    assert res.objective == objective
     assert p["objective"] <= p["from"]
     assert p["answer"] == (p["objective"] < p["from"])
     if p["answer"]:
