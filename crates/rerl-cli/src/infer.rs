@@ -431,7 +431,6 @@ fn errors_text(wrong: &[Wrong]) -> String {
 fn print_human(outcome: &Outcome, wrong: &[Vec<Wrong>], top_k: u32, noise: Option<Cost>) {
     let stats = &outcome.stats;
     let reason = stop_reason_name(outcome.stop_reason);
-    let objective = |s: &rerl_synth::Solution| objective(s, noise);
     match outcome.solutions.as_slice() {
         [] => println!(
             "no regex found: stopped by {reason} after cost level {}",
@@ -440,14 +439,14 @@ fn print_human(outcome: &Outcome, wrong: &[Vec<Wrong>], top_k: u32, noise: Optio
         [only] => {
             println!("{}", only.regex);
             println!("cost: {}", only.cost);
-            if let Some(o) = objective(only) {
+            if let Some(o) = objective(only, noise) {
                 println!("{}", errors_text(&wrong[0]));
                 println!("objective: {o}");
             }
         }
         many => {
             for (i, s) in many.iter().enumerate() {
-                let errors = match objective(s) {
+                let errors = match objective(s, noise) {
                     Some(o) => format!(", {}, objective {o}", errors_text(&wrong[i])),
                     None => String::new(),
                 };
@@ -535,7 +534,7 @@ fn print_human(outcome: &Outcome, wrong: &[Vec<Wrong>], top_k: u32, noise: Optio
     {
         match outcome.solutions.as_slice() {
             [only] => {
-                let o = objective(only).unwrap_or(bound);
+                let o = objective(only, noise).unwrap_or(bound);
                 println!(
                     "least objective proven: at least {bound} (the answer's {o}, a gap of {})",
                     o.saturating_sub(bound)
