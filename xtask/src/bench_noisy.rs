@@ -552,7 +552,7 @@ fn solve(p: &Problem, spec: &Spec, cost: CostModel) -> anyhow::Result<Row> {
     options.limits.max_bytes = Some(spec.max_memory_mib << 20);
     let out = synthesize(&examples, &options)?;
     let best = out.solutions.first();
-    let objective = best.map(|s| u64::from(s.cost) + lambda * s.errors as u64);
+    let objective = best.map(|s| s.objective(spec.lambda));
     let proven = matches!(out.stop_reason, StopReason::Found | StopReason::Exhausted) && best.is_some();
     Ok(Row {
         name: p.name.clone(),

@@ -372,9 +372,9 @@ struct StatsReport {
     polished: Option<rerl_synth::Polished>,
 }
 
-/// `cost + lambda · errors` under --noise.
+/// `cost + LAMBDA · errors` under --noise.
 fn objective(s: &rerl_synth::Solution, noise: Option<Cost>) -> Option<u64> {
-    noise.map(|l| u64::from(s.cost) + u64::from(l) * s.errors as u64)
+    noise.map(|l| s.objective(l))
 }
 
 fn json(outcome: &Outcome, wrong: &[Vec<Wrong>], noise: Option<Cost>) -> String {

@@ -237,10 +237,7 @@ impl InferResult {
             regex: solutions.first().map(|s| s.0.clone()),
             cost: solutions.first().map(|s| s.1),
             errors: outcome.solutions.first().map(|s| s.errors),
-            objective: noise.and_then(|l| {
-                let s = outcome.solutions.first()?;
-                Some(u64::from(s.cost) + u64::from(l) * s.errors as u64)
-            }),
+            objective: noise.and_then(|l| Some(outcome.solutions.first()?.objective(l))),
             solutions,
             stop_reason: crate::stop::stop_reason_name(outcome.stop_reason),
             infixes: outcome.stats.infixes,

@@ -171,7 +171,7 @@ fn consistent_first(
             options.limits.timeout.map(|t| t * 3 / 4),
         )?,
     };
-    let objective = |s: &Solution| u64::from(s.cost) + u64::from(lambda) * s.errors as u64;
+    let objective = |s: &Solution| s.objective(lambda);
     let trim_best = trimmed.as_ref().and_then(|t| t.best.clone());
     // Whether the consistent search still has something to find: not when trimming proved the
     // least consistent regex, nor when it set nothing aside (it was then that very search, on

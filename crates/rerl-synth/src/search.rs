@@ -27,6 +27,20 @@ pub struct Solution {
     pub errors: usize,
 }
 
+impl Solution {
+    /// Its objective under noise tolerance `lambda`: `cost + lambda · errors`.
+    ///
+    /// ```
+    /// use rerl_synth::Solution;
+    /// let s = Solution { regex: "0*".parse()?, cost: 40, errors: 1 };
+    /// assert_eq!(s.objective(50), 90);
+    /// # Ok::<(), rerl_lang::LangError>(())
+    /// ```
+    pub fn objective(&self, lambda: Cost) -> u64 {
+        u64::from(self.cost) + u64::from(lambda) * self.errors as u64
+    }
+}
+
 /// Search statistics.
 #[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Stats {
