@@ -181,7 +181,14 @@ fn consistent_first(
         .as_ref()
         .is_none_or(|t| t.stats.set_aside > 0 && t.best.as_ref().is_none_or(|b| t.floor < objective(b)));
     let searched = if needed {
-        consistent_search(examples, options, started, trim_best.as_ref().map(objective))?
+        let floor = trimmed.as_ref().map_or(0, |t| t.floor);
+        consistent_search(
+            examples,
+            options,
+            started,
+            trim_best.as_ref().map(objective),
+            floor,
+        )?
     } else {
         None
     };
@@ -281,12 +288,14 @@ fn consistent_first(
 /// The search for the least consistent regex, on the strings of `examples` (netted, or never
 /// doubly labelled), within three quarters of the time limit counted from `started`, and below
 /// `cap` (an objective already found: a consistent regex costing more cannot be the answer, and
-/// the floor it then proves is above `cap`). None when a string carries both labels.
+/// the floor it then proves is above `cap`), knowing that none costs less than `floor`
+/// (trimming's: its budgeted attempts start there). None when a string carries both labels.
 fn consistent_search(
     examples: &Examples,
     options: &SynthOptions,
     started: Instant,
     cap: Option<u64>,
+    floor: u64,
 ) -> Result<Option<Outcome>, SynthError> {
     let distinct = Examples::new(
         examples.alphabet().clone(),
@@ -310,7 +319,11 @@ fn consistent_search(
             if first.incremental == Incremental::Auto {
                 first.incremental = Incremental::Always;
             }
-            Ok(Some(synthesize_route(&distinct, &first, Known::default())?))
+            let known = Known {
+                floor,
+                ..Known::default()
+            };
+            Ok(Some(synthesize_route(&distinct, &first, known)?))
         }
         // A string with both labels (a caller's set that was not netted): none is consistent.
         Err(SynthError::Contradiction { .. }) => Ok(None),

@@ -50,7 +50,9 @@ pub struct Stats {
     pub languages: usize,
     /// Wall-clock milliseconds.
     pub millis: u64,
-    /// Highest cost level completed.
+    /// Highest cost level completed: every regex up to it was considered. After budgeted
+    /// attempts, the widest budget one of them ran to if that is higher (every solution up to
+    /// it was found), since a last attempt ended by a limit may have completed fewer levels.
     pub max_level: Cost,
     /// Constructions evaluated (checked or built), a machine-independent measure of work.
     #[serde(default)]
@@ -193,7 +195,8 @@ pub struct Outcome {
 }
 
 /// One search on the examples as given: every example at once, or the growing subset;
-/// `known` (noise tolerance) reaches the search of every example at once only.
+/// `known` reaches the search of every example at once, and without noise the subset route's
+/// rounds take its floor.
 pub(crate) fn synthesize_route(
     examples: &Examples,
     options: &SynthOptions,
@@ -216,7 +219,7 @@ pub(crate) fn synthesize_route(
             }
         };
     if subset {
-        incremental(examples, options, started, units)
+        incremental(examples, options, started, units, known)
     } else {
         search(examples, options, started, units, known)
     }
@@ -241,6 +244,7 @@ fn incremental(
     options: &SynthOptions,
     started: Instant,
     units: Units,
+    known: Known,
 ) -> Result<Outcome, SynthError> {
     let alphabet = examples.alphabet();
     let (pos, neg) = (examples.positive(), examples.negative());
@@ -259,6 +263,13 @@ fn incremental(
     round_options.universe = Vec::new();
     let mut work = Work::default();
     let mut bounds = Bounds::default();
+    // Without noise: no consistent regex costs less than this (the caller's floor, then each
+    // round's answer, least on a subset of the next round's examples).
+    let mut floor = if options.noise_lambda.is_none() {
+        known.floor
+    } else {
+        0
+    };
     for round in 1.. {
         let taken = |strings: &[String], take: &[bool]| -> Vec<String> {
             strings
@@ -276,7 +287,12 @@ fn incremental(
                 examples: pos.len() + neg.len(),
             });
         }
-        let mut out = search(&subset, &round_options, started, units, Known::default())?;
+        // The budgeted attempts start at the floor (see `Attempts::budgeted`).
+        let round_known = Known {
+            floor,
+            ..Known::default()
+        };
+        let mut out = search(&subset, &round_options, started, units, round_known)?;
         work.candidates += out.stats.candidates;
         work.attempts += out.stats.budgeted_attempts;
         work.pruned += out.stats.pruned;
@@ -293,6 +309,9 @@ fn incremental(
             bounds.keep(&mut out);
             return Ok(out);
         };
+        if options.noise_lambda.is_none() {
+            floor = floor.max(u64::from(answer.cost));
+        }
         let (wrong_pos, wrong_neg) = misclassified(&answer.regex, alphabet, pos, neg);
         let done = match options.noise_lambda {
             None => noiseless_round(&mut out, &wrong_pos, &wrong_neg),
@@ -586,8 +605,18 @@ impl Attempts<'_> {
         let (options, limits, units) = (self.options, &self.options.limits, self.units);
         let checked = (end.max_level / units.gcd) as usize;
         let step = (checked / 8).max(2);
-        let mut budget = checked + step;
+        // No solution costs less than the known floor (a smaller subset's least cost on the
+        // subset route): an attempt below it would prove only what is known, so the first
+        // budget is the first of `checked + step`, `checked + 2 step`, ... at or above it.
+        let floor = match self.known.floor {
+            u64::MAX => 0,
+            f => usize::try_from(f.div_ceil(u64::from(units.gcd))).unwrap_or(usize::MAX),
+        };
+        let mut budget = checked + step * floor.saturating_sub(checked).div_ceil(step).max(1);
         let mut last: Option<Pruner> = None;
+        // Every solution up to this (units) has been found: by the plain search's complete
+        // levels, then by each attempt that ran to its budget.
+        let mut cleared = checked;
         loop {
             if let Some(m) = limits.max_cost {
                 budget = budget.min((m / units.gcd) as usize);
@@ -618,12 +647,18 @@ impl Attempts<'_> {
             if !end.over_budget {
                 break;
             }
+            cleared = cleared.max(budget);
             if at_max {
                 end.stop = StopReason::MaxCost;
                 break;
             }
             last = engine.take_pruner();
             budget += step;
+        }
+        // An attempt ended by a limit completed fewer levels than the attempts before it
+        // cleared; what they proved still holds.
+        if end.stop != StopReason::Found {
+            end.max_level = end.max_level.max((cleared as Cost).saturating_mul(units.gcd));
         }
         (engine, end, work)
     }

@@ -87,7 +87,8 @@ pub(crate) fn trim(
     round_options.limits.timeout = share;
     let user_max = options.limits.max_cost;
     // The least consistent regex on the taken strings, below `cap` (inclusive) if given.
-    let consistent_on = |place: &[Place], cap: Option<Cost>| {
+    // `floor`: a least cost proven on fewer of them (the budgeted attempts start there).
+    let consistent_on = |place: &[Place], cap: Option<Cost>, floor: u64| {
         let taken = |positive: bool| -> Vec<String> {
             (0..items.len())
                 .filter(|&i| place[i] == Place::Taken && items[i].positive == positive)
@@ -100,7 +101,11 @@ pub(crate) fn trim(
             (Some(c), Some(m)) => Some(c.min(m)),
             (c, m) => c.or(m),
         };
-        search(&subset, &o, started, units, Known::default())
+        let known = Known {
+            floor,
+            ..Known::default()
+        };
+        search(&subset, &o, started, units, known)
     };
     let next_level = |max_level: Cost| u64::from(max_level) + u64::from(units.gcd);
 
@@ -115,7 +120,7 @@ pub(crate) fn trim(
     };
     let mut floor = 0u64;
     let mut best: Option<(Solution, u64)> = None;
-    let out = consistent_on(&place, None)?;
+    let out = consistent_on(&place, None, 0)?;
     let proven = out.stop_reason == StopReason::Found;
     let Some(mut current) = out.solutions.first().cloned().filter(|_| proven) else {
         stats.stop_reason = out.stop_reason;
@@ -167,7 +172,8 @@ pub(crate) fn trim(
             for &w in &ws {
                 place[w] = Place::Taken;
             }
-            let out = consistent_on(&place, Some(cap))?;
+            // The taken strings include those `current` is least on.
+            let out = consistent_on(&place, Some(cap), u64::from(current.cost))?;
             // Every regex consistent with the subset and `ws`, hence with every example,
             // costs more than the last level the search completed (whatever ended it).
             let completed = next_level(out.stats.max_level);

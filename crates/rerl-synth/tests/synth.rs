@@ -162,6 +162,30 @@ proptest! {
         }
     }
 
+    /// The subset route with budgeted pruning forced in every round (each round's attempts
+    /// start at the floor the round before proved, its answer's cost) finds the same least cost
+    /// as the plain search, and a consistent answer. An attempt finds every answer up to its
+    /// budget, so where the attempts start changes the time, not the answer; this holds the
+    /// rounds' budgeted attempts to the plain search's answers.
+    #[test]
+    fn incremental_budgets_from_the_last_rounds_floor(ex in examples(5), preset in 0usize..3) {
+        let model = [CostModel::uniform(), CostModel::table2(), CostModel::table4()][preset];
+        let mut plain = SynthOptions::new(model);
+        plain.incremental = Incremental::Never;
+        plain.prune_after_bytes = None;
+        let mut subset = plain.clone();
+        subset.incremental = Incremental::Always;
+        subset.prune_after_bytes = Some(0);
+        let a = synthesize(&ex, &plain).unwrap();
+        let b = synthesize(&ex, &subset).unwrap();
+        let costs = |o: &rerl_synth::Outcome| o.solutions.iter().map(|s| s.cost).collect::<Vec<_>>();
+        prop_assert_eq!(costs(&a), costs(&b));
+        prop_assert_eq!(a.stop_reason, b.stop_reason);
+        for s in &b.solutions {
+            prop_assert!(consistent(&s.regex, ex.positive(), ex.negative()), "{:?}", s.regex);
+        }
+    }
+
     /// Noise tolerance: the objective cost + lambda * errors is minimal over the languages of a
     /// plain enumeration, and `errors` is what the regex really misclassifies.
     #[test]
@@ -490,4 +514,33 @@ fn auto_searches_a_subset_only_when_the_tables_are_large() {
     top.incremental = Incremental::Always;
     let out = synthesize(&short, &top).unwrap();
     assert_eq!((out.stats.rounds, out.stats.examples_searched), (0, 10));
+}
+
+/// A budgeted search whose last attempt a limit ends still reports, as its completed level,
+/// the widest budget an earlier attempt ran to: every regex up to it was considered, though
+/// the last attempt, starting over, completed fewer levels.
+#[test]
+fn a_limit_in_a_later_attempt_keeps_what_the_earlier_ones_cleared() {
+    let budgets = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+    let seen = budgets.clone();
+    let mut opts = SynthOptions::new(CostModel::table4());
+    opts.threads = Some(1);
+    opts.prune_after_bytes = Some(1 << 20);
+    opts.limits.max_bytes = Some(48 << 20);
+    opts.limits.timeout = Some(Duration::from_secs(300));
+    opts.on_progress = Some(rerl_synth::OnProgress::new(move |p| {
+        if let rerl_synth::Progress::Budget { budget } = p {
+            seen.lock().unwrap().push(*budget);
+        }
+    }));
+    let out = synthesize(&common::random_l25(), &opts).unwrap();
+    let budgets = budgets.lock().unwrap().clone();
+    assert_eq!(out.stop_reason, StopReason::Memory, "{:?}", out.stats);
+    assert!(budgets.len() >= 2, "{budgets:?}");
+    let cleared = budgets[budgets.len() - 2];
+    assert!(
+        out.stats.max_level >= cleared,
+        "{} < {cleared}: {budgets:?}",
+        out.stats.max_level
+    );
 }
