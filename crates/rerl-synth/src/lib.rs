@@ -130,7 +130,9 @@
 //! Each round adds at least one example the last answer got wrong, so that answer never comes
 //! back, and the rounds end, at the latest with `E = F`, which is the plain search. A round
 //! that stops on a limit without an answer, or finds that no regex is consistent with `E`,
-//! ends the whole search the same way (none is consistent with `F` within the limit either).
+//! ends the whole search the same way (none is consistent with `F` within the limit either),
+//! with [`Stats::max_level`] at least the level below the last answer's cost (every regex
+//! consistent with `E` costs at least that answer's, least on a subset of `E`).
 //! The answer may differ from the plain search's among regexes of the same least cost. This is
 //! not exact for `K > 1` (two regexes equal on `E`'s infix closure may differ on `F`'s, and
 //! top-K distinctness is defined on `F`'s closure and the caller's universe), so top-K always

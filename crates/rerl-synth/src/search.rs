@@ -52,7 +52,9 @@ pub struct Stats {
     pub millis: u64,
     /// Highest cost level completed: every regex up to it was considered. After budgeted
     /// attempts, the widest budget one of them ran to if that is higher (every solution up to
-    /// it was found), since a last attempt ended by a limit may have completed fewer levels.
+    /// it was found), since a last attempt ended by a limit may have completed fewer levels; on
+    /// the subset route without noise, ended by a limit, at least the level below the last
+    /// round's answer (no regex consistent with the examples costs less).
     pub max_level: Cost,
     /// Constructions evaluated (checked or built), a machine-independent measure of work.
     #[serde(default)]
@@ -305,8 +307,14 @@ fn incremental(
             // No answer within a limit, or none at all, on the subset: then none on every
             // example either (a regex consistent with all of them is consistent with the
             // subset). With noise tolerance every regex is an answer, so only a limit leaves
-            // none: the best of the earlier rounds stands, partial.
+            // none: the best of the earlier rounds stands, partial. Without noise, no regex
+            // consistent with the subset costs less than the floor: every level below it is
+            // complete, whatever this round completed.
             bounds.keep(&mut out);
+            if options.noise_lambda.is_none() && floor > 0 {
+                let below = Cost::try_from(floor.saturating_sub(u64::from(units.gcd))).unwrap_or(Cost::MAX);
+                out.stats.max_level = out.stats.max_level.max(below);
+            }
             return Ok(out);
         };
         if options.noise_lambda.is_none() {

@@ -544,3 +544,41 @@ fn a_limit_in_a_later_attempt_keeps_what_the_earlier_ones_cleared() {
         out.stats.max_level
     );
 }
+
+/// The subset route ended by a limit in a later round reports, as its completed level, at
+/// least what the rounds before proved: each round's answer costs more than the last level
+/// that round completed, and no regex consistent with every example costs less than it. Here
+/// the limit is a cancel at the start of round 3, which completes no level of its own.
+#[test]
+fn a_limit_in_a_later_round_keeps_the_floor_of_the_rounds_before() {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::{Arc, Mutex};
+    let levels = Arc::new(Mutex::new(Vec::new()));
+    let cancel = Arc::new(AtomicBool::new(false));
+    let (seen, flag) = (levels.clone(), cancel.clone());
+    let mut opts = SynthOptions::new(CostModel::table4());
+    opts.threads = Some(1);
+    opts.incremental = Incremental::Always;
+    opts.cancel = Some(cancel);
+    opts.on_progress = Some(rerl_synth::OnProgress::new(move |p| match p {
+        rerl_synth::Progress::Round { round: 3, .. } => flag.store(true, Ordering::SeqCst),
+        rerl_synth::Progress::Level { cost, .. } if !flag.load(Ordering::SeqCst) => {
+            seen.lock().unwrap().push(*cost)
+        }
+        _ => {}
+    }));
+    let out = synthesize(&demonstrations(24, true), &opts).unwrap();
+    assert_eq!(out.stop_reason, StopReason::Cancelled, "{:?}", out.stats);
+    assert_eq!(out.stats.rounds, 3, "{:?}", out.stats);
+    let before = *levels
+        .lock()
+        .unwrap()
+        .iter()
+        .max()
+        .expect("rounds 1 and 2 completed levels");
+    assert!(
+        out.stats.max_level >= before,
+        "{} < {before}",
+        out.stats.max_level
+    );
+}
