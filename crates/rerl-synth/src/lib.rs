@@ -229,8 +229,9 @@
 //! flips: an edit or two of a cheap answer (`(B|C|D|F)*` to `(B|C|D|F)*(FA)*`) often reaches
 //! past the intent's objective (docs/BENCHMARKS.md). [`Stats::polished`] says what it did.
 //! A proof of such an answer needs the consistent search's floor at the answer's objective: there,
-//! each budget 15 units wider took 2-5 times as long (docs/BENCHMARKS.md, "What a proof would
-//! take"), and the nearest of those answers, 85 units above its 10 s bound, took 29 minutes.
+//! each budget 15 units wider took 3-5 times as long (docs/BENCHMARKS.md, "What a proof would
+//! take"), and the nearest of those answers, 30 units above its 10 s bound, took 108 s on the
+//! subset route (29 minutes on every example at once).
 //!
 //! *Strings with both labels* (noise tolerance, [`Examples::with_multiplicity`]) are netted
 //! before any search. A string `w` demonstrated `p` times positive and `n` times negative costs
