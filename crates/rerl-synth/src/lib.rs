@@ -93,7 +93,8 @@
 //! budget that holds the solutions gives them, minimal as before. Each attempt that runs to its
 //! budget proves that no solution costs up to it, and a limit that ends a later attempt (which
 //! starts over from level 0) keeps that: [`Stats::max_level`] is then the widest such budget if
-//! the last attempt completed fewer levels. Where a floor under every solution is known (the
+//! the last attempt completed fewer levels, and with top-K the solutions are the earlier
+//! attempt's if the last one found fewer of them. Where a floor under every solution is known (the
 //! subset route's last round, below: its answer, least on fewer examples), the budgets below it
 //! are skipped, as they could prove only that. Budgeted searches are not used
 //! with noise tolerance (but the consistent search that runs first under noise, below, is a

@@ -475,17 +475,8 @@ pub(crate) fn search(
         universe,
         known,
     };
-    let (engine, end, work) = attempts.run();
-    let solutions = engine
-        .sink
-        .found
-        .iter()
-        .map(|f| Solution {
-            regex: engine.regex(f.node).flatten(),
-            cost: f.cost,
-            errors: f.errors,
-        })
-        .collect();
+    let (engine, end, mut work) = attempts.run();
+    let solutions = work.kept.take().unwrap_or_else(|| solutions_of(&engine));
     Ok(Outcome {
         solutions,
         stop_reason: end.stop,
@@ -510,6 +501,20 @@ pub(crate) fn search(
             polished: None,
         },
     })
+}
+
+/// The solutions `engine` found, best first.
+fn solutions_of(engine: &Engine) -> Vec<Solution> {
+    engine
+        .sink
+        .found
+        .iter()
+        .map(|f| Solution {
+            regex: engine.regex(f.node).flatten(),
+            cost: f.cost,
+            errors: f.errors,
+        })
+        .collect()
 }
 
 /// With noise tolerance, the least objective proven: the first solution's (or the answer known
@@ -553,6 +558,9 @@ struct Work {
     /// Budgeted attempts run.
     attempts: u32,
     pruned: u64,
+    /// The solutions an earlier attempt found, where the last one, ended by a limit, found
+    /// fewer of them.
+    kept: Option<Vec<Solution>>,
 }
 
 /// The engines of one search over one universe: the plain one, then budgeted attempts.
@@ -625,6 +633,9 @@ impl Attempts<'_> {
         // Every solution up to this (units) has been found: by the plain search's complete
         // levels, then by each attempt that ran to its budget.
         let mut cleared = checked;
+        // The solutions found so far (fewer than asked for): every one up to the last attempt's
+        // budget (the plain search's, up to the level it reached).
+        let mut kept = solutions_of(&engine);
         loop {
             if let Some(m) = limits.max_cost {
                 budget = budget.min((m / units.gcd) as usize);
@@ -656,6 +667,9 @@ impl Attempts<'_> {
                 break;
             }
             cleared = cleared.max(budget);
+            if engine.sink.found.len() >= kept.len() {
+                kept = solutions_of(&engine);
+            }
             if at_max {
                 end.stop = StopReason::MaxCost;
                 break;
@@ -667,6 +681,14 @@ impl Attempts<'_> {
         // cleared; what they proved still holds.
         if end.stop != StopReason::Found {
             end.max_level = end.max_level.max((cleared as Cost).saturating_mul(units.gcd));
+        }
+        // A limit may end the last attempt before it finds again what the one before found.
+        let limit = !matches!(
+            end.stop,
+            StopReason::Found | StopReason::MaxCost | StopReason::Exhausted
+        );
+        if limit && engine.sink.found.len() < kept.len() {
+            work.kept = Some(kept);
         }
         (engine, end, work)
     }

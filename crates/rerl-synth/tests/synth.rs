@@ -582,3 +582,60 @@ fn a_limit_in_a_later_round_keeps_the_floor_of_the_rounds_before() {
         out.stats.max_level
     );
 }
+
+/// Top-K under budgeted pruning, cancelled at the start of its `n`-th attempt, keeps every
+/// solution the attempts before found: each attempt finds every solution up to its budget, and
+/// the next starts over from level 0, so a cancel before it reaches them must not lose them.
+#[test]
+fn a_cancelled_attempt_keeps_the_solutions_found_before_it() {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::{Arc, Mutex};
+    let ex = Examples::from_strings(
+        vec!["ab".into(), "aab".into(), "abab".into(), "b".into()],
+        vec!["a".into(), "ba".into(), "aa".into()],
+    )
+    .unwrap();
+    let mut opts = SynthOptions::new(CostModel::table4());
+    opts.threads = Some(1);
+    opts.top_k = 6;
+    opts.incremental = Incremental::Never;
+    opts.prune_after_bytes = Some(0);
+    let full = synthesize(&ex, &opts).unwrap();
+    assert_eq!(full.stop_reason, StopReason::Found);
+    let mut kept_some = false;
+    for n in 2..=full.stats.budgeted_attempts as usize {
+        let budgets = Arc::new(Mutex::new(Vec::new()));
+        let cancel = Arc::new(AtomicBool::new(false));
+        let (seen, flag) = (budgets.clone(), cancel.clone());
+        let mut cut = opts.clone();
+        cut.cancel = Some(cancel);
+        cut.on_progress = Some(rerl_synth::OnProgress::new(move |p| {
+            if let rerl_synth::Progress::Budget { budget } = p {
+                let mut b = seen.lock().unwrap();
+                b.push(*budget);
+                if b.len() == n {
+                    flag.store(true, Ordering::SeqCst);
+                }
+            }
+        }));
+        let out = synthesize(&ex, &cut).unwrap();
+        assert_eq!(out.stop_reason, StopReason::Cancelled, "attempt {n}");
+        let before = budgets.lock().unwrap()[n - 2];
+        let expected: Vec<_> = full
+            .solutions
+            .iter()
+            .filter(|s| s.cost <= before)
+            .map(|s| s.cost)
+            .collect();
+        let got: Vec<_> = out.solutions.iter().map(|s| s.cost).collect();
+        assert_eq!(
+            got, expected,
+            "cancelled at attempt {n}, the one before had budget {before}"
+        );
+        kept_some |= !got.is_empty();
+    }
+    assert!(
+        kept_some,
+        "no attempt before a cancel found a solution: the test tests nothing"
+    );
+}
