@@ -266,7 +266,7 @@ fn incremental(
     let mut work = Work::default();
     let mut bounds = Bounds::default();
     // Without noise: no consistent regex costs less than this (the caller's floor, then each
-    // round's answer, least on a subset of the next round's examples).
+    // round's answer, least on a subset of the next round's examples); with noise, always 0.
     let mut floor = if options.noise_lambda.is_none() {
         known.floor
     } else {
@@ -311,7 +311,7 @@ fn incremental(
             // consistent with the subset costs less than the floor: every level below it is
             // complete, whatever this round completed.
             bounds.keep(&mut out);
-            if options.noise_lambda.is_none() && floor > 0 {
+            if floor > 0 {
                 let below = Cost::try_from(floor.saturating_sub(u64::from(units.gcd))).unwrap_or(Cost::MAX);
                 out.stats.max_level = out.stats.max_level.max(below);
             }
